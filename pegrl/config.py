@@ -1,0 +1,594 @@
+"""Typed recipe configuration.
+
+A recipe is a YAML file whose keys mirror the dataclasses below; every field has a
+docstring-style comment that doubles as CLI help (`pegrl train --help-config`). All
+defaults come from ../shared/SPEC.md; geometry is in SI units (metres, radians unless a
+name ends in `_deg`), and tolerances are derived from the geometry, never hard-coded.
+
+Loading goes through OmegaConf structured configs, so an unknown key or a wrong type is
+caught at load time and reported with the key and the file (`PegrlError`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from pegrl.errors import PegrlError
+
+# --------------------------------------------------------------------------------------
+# Simulation (SPEC §1)
+# --------------------------------------------------------------------------------------
+
+
+@dataclass
+class GeometryConfig:
+    """Peg and hole dimensions (SPEC §1), in metres."""
+
+    peg_diameter: float = 0.02495
+    """Peg (cylinder) diameter."""
+    peg_length: float = 0.060
+    """Peg length; 60 mm so that it can reach the 28.5 mm insertion depth (SPEC §1)."""
+    hole_diameter: float = 0.02500
+    """Straight-bore diameter; radial clearance = (hole - peg) / 2."""
+    hole_depth: float = 0.036
+    """Total hole depth from the top face, chamfer included."""
+    chamfer_depth: float = 0.002
+    """Axial depth of the entry chamfer."""
+    chamfer_top_diameter: float = 0.040
+    """Chamfer diameter at the top face."""
+    goal_depth: float = 0.0285
+    """Insertion goal below the top face; the task-frame origin sits there (SPEC §1)."""
+    wall_thickness: float = 0.012
+    """Radial thickness of each bore wall box (thick, so no allowed force pushes through)."""
+    bottom_thickness: float = 0.010
+    """Thickness of the plate closing the bottom of the hole."""
+    bore_segments: int = 32
+    """Number of boxes tangent to the bore (and tilted boxes in the chamfer ring)."""
+    plate_half_width: float = 0.045
+    """Half width of the square hole block."""
+
+    @property
+    def radial_clearance(self) -> float:
+        return 0.5 * (self.hole_diameter - self.peg_diameter)
+
+
+@dataclass
+class ContactConfig:
+    """Contact model between peg and hole (STACK.md: a stiff, low-penetration setting)."""
+
+    friction: float = 0.15
+    """Sliding friction coefficient; the 15 deg chamfer self-locks above ~0.27 (STACK.md)."""
+    torsional_friction: float = 0.0001
+    """Torsional friction (MuJoCo condim 4/6 second coefficient)."""
+    solref: list[float] = field(default_factory=lambda: [0.001, 1.0])
+    """MuJoCo contact solref (time constant, damping ratio)."""
+    solimp: list[float] = field(default_factory=lambda: [0.99, 0.999, 0.0001, 0.5, 2.0])
+    """MuJoCo contact solimp (dmin, dmax, width, midpoint, power)."""
+    margin: float = 0.0
+    """Contact margin; 0 so that contacts are exactly at touching distance."""
+
+
+@dataclass
+class PhysicsConfig:
+    """MuJoCo solver options."""
+
+    timestep: float = 0.0005
+    """Physics timestep; 0.5 ms keeps penetration below half the clearance (STACK.md)."""
+    impratio: float = 10.0
+    """Frictional-to-normal impedance ratio (elliptic cones), reduces slip."""
+    cone: str = "elliptic"
+    """Friction cone: elliptic or pyramidal."""
+    integrator: str = "implicitfast"
+    """MuJoCo integrator."""
+    iterations: int = 50
+    """Constraint solver iterations."""
+
+
+@dataclass
+class ArmConfig:
+    """UR5 servo and placement parameters."""
+
+    servo_kp: float = 3000.0
+    """Joint position-servo stiffness, N m / rad."""
+    servo_damping_ratio: float = 1.0
+    """Joint damping as a multiple of the critical value for each joint's armature."""
+    hole_position: list[float] = field(default_factory=lambda: [0.45, 0.11, 0.10])
+    """World position of the hole axis on the top face of the hole block (base at origin)."""
+    dls_damping: float = 0.01
+    """Damped-least-squares regularisation lambda of the Jacobian inverse."""
+    track_position_gain: float = 20.0
+    """Cartesian feedback gain (1/s) that pulls the tool back onto its integrated target."""
+
+
+@dataclass
+class ControlConfig:
+    """Cartesian velocity command (SPEC §1: action in [-1, 1] per axis -> tool speed)."""
+
+    max_linear_speed: float = 0.02
+    """Tool speed for |action| = 1 on a translational axis, m/s."""
+    max_angular_speed: float = 0.2
+    """Tool speed for |action| = 1 on a rotational axis, rad/s."""
+    orientation_gain: float = 5.0
+    """Inner P-loop gain (1/s) holding roll/pitch during search (SPEC §2, eq. 4)."""
+
+
+@dataclass
+class SimConfig:
+    """The physical scene: geometry, contacts, solver, arm and controller."""
+
+    geometry: GeometryConfig = field(default_factory=GeometryConfig)
+    contact: ContactConfig = field(default_factory=ContactConfig)
+    physics: PhysicsConfig = field(default_factory=PhysicsConfig)
+    arm: ArmConfig = field(default_factory=ArmConfig)
+    control: ControlConfig = field(default_factory=ControlConfig)
+
+
+# --------------------------------------------------------------------------------------
+# Phases (SPEC §2, §4, §5)
+# --------------------------------------------------------------------------------------
+
+
+@dataclass
+class RewardConfig:
+    """Reward scales (SPEC §4); each `*_max` is the limiter's xmax."""
+
+    k: float = 0.5
+    """Weight K of the contact terms; (1 - K) weighs the position / depth term."""
+    force_max: float = 50.0
+    """Force limiter xmax, N."""
+    torque_max: float = 2.0
+    """Torque limiter xmax (cube-root limiter g), N m."""
+    position_max: float = 0.015
+    """Search position limiter xmax, m (distance to the hand-over point)."""
+    depth_max: float = 0.0285
+    """Insert depth term hmax, m."""
+
+
+@dataclass
+class NoiseConfig:
+    """Additive noise on one group of channels (SPEC §3). Units of the raw channel."""
+
+    gaussian_std: float = 0.0
+    """Standard deviation of zero-mean Gaussian noise."""
+    uniform_half_width: float = 0.0
+    """Half width of zero-mean uniform noise."""
+    bias: float = 0.0
+    """Constant offset."""
+
+
+@dataclass
+class SearchGuideConfig:
+    """Hole-search guide gains, eq. 5 (SI: v in m/s, w in rad/s, p in m, F in N, T in N m)."""
+
+    kx1: float = -6.0
+    kx2: float = 0.0
+    ky1: float = -6.0
+    ky2: float = 0.0
+    b1: float = -0.02
+    kx3: float = -5.0
+    kx4: float = 0.0
+    ky3: float = -5.0
+    ky4: float = 0.0
+
+
+@dataclass
+class InsertGuideConfig:
+    """Hole-insert guide gains, eq. 10 (same units as the search guide)."""
+
+    kx5: float = 0.0005
+    ky5: float = 0.0005
+    b2: float = -0.01
+    kx6: float = 0.05
+    ky6: float = 0.05
+
+
+@dataclass
+class SearchConfig:
+    """Hole-search phase (SPEC §2 left column)."""
+
+    control_period: float = 0.050
+    """Agent step, s (20 steps = 1 s)."""
+    max_steps: int = 20
+    start_xy: float = 0.009
+    """Start px, py uniform in (-start_xy, start_xy)."""
+    start_z: list[float] = field(default_factory=lambda: [0.030, 0.0405])
+    """Start pz range (low, high)."""
+    start_tilt_deg: float = 0.5
+    """Start roll/pitch uniform within +-this."""
+    limit_xy: float = 0.009
+    """Allowed |px|, |py| (exclusive)."""
+    limit_z: list[float] = field(default_factory=lambda: [0.027, 0.0405])
+    """Allowed pz range (exclusive)."""
+    success_z: float = 0.0285
+    """Hand-over height: success when pz <= this with the tip inside the chamfer."""
+    force_abort: float = 50.0
+    """Abort when |Fz| exceeds this, N."""
+    reward: RewardConfig = field(default_factory=RewardConfig)
+    guide: SearchGuideConfig = field(default_factory=SearchGuideConfig)
+    observation_scale: list[float] = field(
+        default_factory=lambda: [100.0, 100.0, 100.0, 0.02, 0.02, 0.02]
+    )
+    """Per-channel scale of [px, py, pz, Fx, Fy, Fz] seen by the networks (m -> cm, N / 50)."""
+
+
+@dataclass
+class InsertConfig:
+    """Hole-insert phase (SPEC §2 right column)."""
+
+    control_period: float = 0.005
+    """Agent step, s (450 steps = 2.25 s)."""
+    max_steps: int = 450
+    start_z: float = 0.0285
+    """Start tip height (at the chamfer top)."""
+    start_lateral: float = 0.001
+    """Start px, py uniform within +-this."""
+    start_tilt_deg: float = 2.0
+    """Start roll/pitch uniform within +-this."""
+    limit_z: float = 0.0295
+    """Abort when pz rises above this (withdrawn)."""
+    limit_tilt_deg: float = 4.0
+    """Abort when |roll| or |pitch| exceeds this."""
+    limit_lateral: float = 0.002
+    """Abort when |px| or |py| exceeds this."""
+    success_z: float = 0.0
+    """Success when pz <= this (28.5 mm deep)."""
+    force_abort: float = 50.0
+    """Abort when |Fz| exceeds this, N."""
+    reward: RewardConfig = field(default_factory=RewardConfig)
+    guide: InsertGuideConfig = field(default_factory=InsertGuideConfig)
+    observation_scale: list[float] = field(
+        default_factory=lambda: [1.0 / 0.0285, 0.02, 0.02, 0.02, 0.5, 0.5]
+    )
+    """Per-channel scale of [pz, Fx, Fy, Fz, Tx, Ty] seen by the networks."""
+
+
+# --------------------------------------------------------------------------------------
+# TorchRL environment (SPEC §3)
+# --------------------------------------------------------------------------------------
+
+
+@dataclass
+class EnvConfig:
+    """Observation/action processing chain (SPEC §3)."""
+
+    transforms: list[str] = field(
+        default_factory=lambda: ["action_noise", "deadband", "sensor_noise", "scale"]
+    )
+    """Transforms applied, in this order, after the raw env. Names: deadband, sensor_noise,
+    action_noise, scale (see pegrl.envs.transforms.TRANSFORMS)."""
+    deadband: float = 0.0005
+    """Deadband half width a on px, py, m (SPEC §3)."""
+    position_noise: NoiseConfig = field(default_factory=NoiseConfig)
+    """Noise on the position channels (m)."""
+    ft_noise: NoiseConfig = field(default_factory=NoiseConfig)
+    """Noise on the force (N) and torque (N m) channels."""
+    action_noise: NoiseConfig = field(default_factory=NoiseConfig)
+    """Noise on the commanded action (normalised units, kept in [-1, 1])."""
+
+
+# --------------------------------------------------------------------------------------
+# Learning (SPEC §6)
+# --------------------------------------------------------------------------------------
+
+
+@dataclass
+class NetworkConfig:
+    actor_hidden: list[int] = field(default_factory=lambda: [256, 256])
+    """Hidden layer widths of the actor MLP."""
+    critic_hidden: list[int] = field(default_factory=lambda: [256, 256])
+    """Hidden layer widths of each critic MLP."""
+
+
+@dataclass
+class LossConfig:
+    gamma: float = 0.99
+    """Discount."""
+    normalized_return: bool = True
+    """Use the normalised target y = (r + g Q') / (1 + g) (eq. 13); false = plain TD3."""
+    policy_noise: float = 0.2
+    """Target policy smoothing std sigma (eq. 19)."""
+    noise_clip: float = 0.5
+    """Target policy smoothing clip c (eq. 19)."""
+    tau: float = 0.005
+    """Soft target update rate (eq. 16)."""
+    policy_delay: int = 2
+    """Actor (and target) update every this many critic updates."""
+    actor_lr: float = 3e-4
+    critic_lr: float = 3e-4
+
+
+@dataclass
+class ReplayConfig:
+    capacity: int = 1_000_000
+    """FIFO capacity (SPEC §6)."""
+    batch_size: int = 1024
+    prioritized: bool = True
+    """TorchRL prioritised replay (priority = TD error); false = uniform."""
+    alpha: float = 0.6
+    beta: float = 0.4
+
+
+@dataclass
+class CollectorConfig:
+    total_frames: int = 60_000
+    """Environment steps to collect in total."""
+    frames_per_batch: int = 450
+    """Steps per collector batch."""
+    init_random_frames: int = 2_000
+    """Steps collected before the first update."""
+    updates_per_batch: int = 0
+    """Gradient updates per batch; 0 = as many as frames in the batch (UTD 1)."""
+    exploration_std: float = 0.1
+    """Std of the Gaussian exploration noise added to the actor's action."""
+    sync: bool = False
+    """True: collect and learn in one thread (exactly reproducible); false: concurrent."""
+
+
+@dataclass
+class GuidanceConfig:
+    """Guided exploration with adaptive annealing (SPEC §6, Algorithm 3)."""
+
+    epsilon: float = 0.5
+    """Initial probability of taking the guide's action (0 disables guidance)."""
+    threshold: int = 5
+    """Initial completion threshold N."""
+    test_every_episodes: int = 100
+    """Run a test every this many training episodes."""
+    test_episodes: int = 10
+    """Deterministic test episodes per test."""
+    passes_to_halve: int = 3
+    """Consecutive passes that halve epsilon (and raise N by one)."""
+
+
+@dataclass
+class PretrainConfig:
+    """Pretraining on guide data (SPEC §6)."""
+
+    actor: bool = True
+    """Regress the actor on guide actions over uniformly drawn states."""
+    critic: bool = True
+    """Regress the critics on immediate rewards (gamma = 0)."""
+    samples: int = 50_000
+    """Uniformly drawn states (and actions) per data set."""
+    steps: int = 2_000
+    """Gradient steps per network."""
+    batch_size: int = 256
+    lr: float = 1e-3
+    done_reward: float = 0.7
+    """Reward target at done states (SPEC §6)."""
+
+
+@dataclass
+class LoggerConfig:
+    backend: str = "wandb"
+    """wandb | csv | none. wandb runs offline unless WANDB_MODE=online."""
+    project: str = "pegrl"
+    log_every: int = 1
+    """Log every this many collector batches."""
+
+
+@dataclass
+class EvalConfig:
+    episodes: int = 100
+    """Episodes of the final evaluation."""
+    seed: int = 10_000
+    """Seed of the final evaluation (fresh seeds, distinct from training)."""
+
+
+@dataclass
+class TrainConfig:
+    network: NetworkConfig = field(default_factory=NetworkConfig)
+    loss: LossConfig = field(default_factory=LossConfig)
+    replay: ReplayConfig = field(default_factory=ReplayConfig)
+    collector: CollectorConfig = field(default_factory=CollectorConfig)
+    guidance: GuidanceConfig = field(default_factory=GuidanceConfig)
+    pretrain: PretrainConfig = field(default_factory=PretrainConfig)
+    logger: LoggerConfig = field(default_factory=LoggerConfig)
+    eval: EvalConfig = field(default_factory=EvalConfig)
+    checkpoint_every: int = 20
+    """Checkpoint every this many collector batches."""
+    threads: int = 2
+    """torch intra-op threads."""
+
+
+@dataclass
+class RecipeConfig:
+    """A complete pegrl recipe."""
+
+    name: str = "pegrl"
+    """Run name (runs/<name>/)."""
+    phase: str = "insert"
+    """search | insert."""
+    seed: int = 0
+    """Seed of every random draw of the run."""
+    sim: SimConfig = field(default_factory=SimConfig)
+    search: SearchConfig = field(default_factory=SearchConfig)
+    insert: InsertConfig = field(default_factory=InsertConfig)
+    env: EnvConfig = field(default_factory=EnvConfig)
+    train: TrainConfig = field(default_factory=TrainConfig)
+
+    def phase_config(self, phase: str | None = None) -> SearchConfig | InsertConfig:
+        """The SearchConfig or InsertConfig of `phase` (default: this recipe's phase)."""
+        phase = phase or self.phase
+        check_phase(phase)
+        return self.search if phase == "search" else self.insert
+
+
+PHASES = ("search", "insert")
+
+
+def check_phase(phase: str) -> str:
+    if phase not in PHASES:
+        raise PegrlError(f"unknown phase {phase!r}: expected one of {', '.join(PHASES)}")
+    return phase
+
+
+# --------------------------------------------------------------------------------------
+# Validation
+# --------------------------------------------------------------------------------------
+
+
+def validate(cfg: RecipeConfig) -> RecipeConfig:
+    """Reject impossible values with a one-line `PegrlError` naming the field."""
+    check_phase(cfg.phase)
+    g = cfg.sim.geometry
+    positive = {
+        "sim.geometry.peg_diameter": g.peg_diameter,
+        "sim.geometry.peg_length": g.peg_length,
+        "sim.geometry.hole_diameter": g.hole_diameter,
+        "sim.geometry.hole_depth": g.hole_depth,
+        "sim.geometry.chamfer_depth": g.chamfer_depth,
+        "sim.geometry.goal_depth": g.goal_depth,
+        "sim.geometry.wall_thickness": g.wall_thickness,
+        "sim.geometry.bottom_thickness": g.bottom_thickness,
+        "sim.physics.timestep": cfg.sim.physics.timestep,
+        "sim.control.max_linear_speed": cfg.sim.control.max_linear_speed,
+        "sim.control.max_angular_speed": cfg.sim.control.max_angular_speed,
+        "search.control_period": cfg.search.control_period,
+        "insert.control_period": cfg.insert.control_period,
+    }
+    for key, value in positive.items():
+        if not value > 0:
+            raise PegrlError(f"{key} must be > 0, got {value}")
+    if g.peg_diameter >= g.hole_diameter:
+        raise PegrlError(
+            f"sim.geometry.peg_diameter ({g.peg_diameter}) must be smaller than "
+            f"sim.geometry.hole_diameter ({g.hole_diameter}): clearance "
+            f"{g.radial_clearance * 1e3:.4f} mm is not positive"
+        )
+    if g.chamfer_top_diameter <= g.hole_diameter:
+        raise PegrlError(
+            f"sim.geometry.chamfer_top_diameter ({g.chamfer_top_diameter}) must exceed "
+            f"sim.geometry.hole_diameter ({g.hole_diameter})"
+        )
+    if not g.chamfer_depth < g.goal_depth < g.hole_depth:
+        raise PegrlError(
+            "sim.geometry: need chamfer_depth < goal_depth < hole_depth, got "
+            f"{g.chamfer_depth} / {g.goal_depth} / {g.hole_depth}"
+        )
+    if g.peg_length <= g.goal_depth:
+        raise PegrlError(
+            f"sim.geometry.peg_length ({g.peg_length}) cannot reach goal_depth ({g.goal_depth})"
+        )
+    if g.bore_segments < 8:
+        raise PegrlError(f"sim.geometry.bore_segments must be >= 8, got {g.bore_segments}")
+    if cfg.sim.contact.friction < 0:
+        raise PegrlError(f"sim.contact.friction must be >= 0, got {cfg.sim.contact.friction}")
+    for phase in PHASES:
+        pc = cfg.phase_config(phase)
+        ratio = pc.control_period / cfg.sim.physics.timestep
+        if abs(ratio - round(ratio)) > 1e-6 or round(ratio) < 1:
+            raise PegrlError(
+                f"{phase}.control_period ({pc.control_period}) must be a whole multiple of "
+                f"sim.physics.timestep ({cfg.sim.physics.timestep})"
+            )
+        if pc.max_steps < 1:
+            raise PegrlError(f"{phase}.max_steps must be >= 1, got {pc.max_steps}")
+        if len(pc.observation_scale) != 6:
+            raise PegrlError(f"{phase}.observation_scale needs 6 values")
+        if not 0 < pc.reward.k < 1:
+            raise PegrlError(f"{phase}.reward.k must be in (0, 1), got {pc.reward.k}")
+    if cfg.env.deadband < 0:
+        raise PegrlError(f"env.deadband must be >= 0, got {cfg.env.deadband}")
+    for group in ("position_noise", "ft_noise", "action_noise"):
+        noise: NoiseConfig = getattr(cfg.env, group)
+        for name in ("gaussian_std", "uniform_half_width"):
+            if getattr(noise, name) < 0:
+                raise PegrlError(f"env.{group}.{name} must be >= 0, got {getattr(noise, name)}")
+    gd = cfg.train.guidance
+    if not 0 <= gd.epsilon <= 1:
+        raise PegrlError(f"train.guidance.epsilon must be in [0, 1], got {gd.epsilon}")
+    return cfg
+
+
+# --------------------------------------------------------------------------------------
+# Loading
+# --------------------------------------------------------------------------------------
+
+
+def _read_yaml(path: Path) -> dict[str, Any]:
+    import yaml
+
+    if not path.is_file():
+        raise PegrlError(f"recipe file not found: {path}")
+    try:
+        data = yaml.safe_load(path.read_text()) or {}
+    except yaml.YAMLError as exc:
+        raise PegrlError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
+    if not isinstance(data, dict):
+        raise PegrlError(f"{path}: a recipe must be a mapping of keys")
+    base = data.pop("base", None)
+    if base is not None:
+        parent = _read_yaml((path.parent / base).resolve())
+        data = _deep_merge(parent, data)
+    return data
+
+
+def _deep_merge(a: dict[str, Any], b: dict[str, Any]) -> dict[str, Any]:
+    out = dict(a)
+    for key, value in b.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = _deep_merge(out[key], value)
+        else:
+            out[key] = value
+    return out
+
+
+def normalise_override(arg: str) -> str:
+    """Accept `key=value` and the `--key=value` form a wandb sweep agent passes."""
+    arg = arg.removeprefix("--")
+    if "=" not in arg:
+        raise PegrlError(f"override {arg!r} must look like key=value")
+    return arg
+
+
+def load_recipe(
+    path: str | Path | None = None, overrides: list[str] | None = None
+) -> RecipeConfig:
+    """Load a recipe YAML (or the defaults when `path` is None), apply `key=value` overrides
+    and validate. Errors name the key and the file."""
+    from omegaconf import OmegaConf
+    from omegaconf.errors import OmegaConfBaseException
+
+    source = str(path) if path is not None else "<defaults>"
+    schema = OmegaConf.structured(RecipeConfig)
+    try:
+        if path is not None:
+            data = _read_yaml(Path(path))
+            schema = OmegaConf.merge(schema, OmegaConf.create(data))
+        if overrides:
+            dotlist = [normalise_override(o) for o in overrides]
+            source = "command line"
+            schema = OmegaConf.merge(schema, OmegaConf.from_dotlist(dotlist))
+    except OmegaConfBaseException as exc:
+        key = getattr(exc, "full_key", None) or "?"
+        kind = type(exc).__name__
+        if kind == "ConfigKeyError":
+            raise PegrlError(f"{source}: unknown key {key!r}") from None
+        msg = str(exc).splitlines()[0]
+        raise PegrlError(f"{source}: bad value for {key!r}: {msg}") from None
+    cfg: RecipeConfig = OmegaConf.to_object(schema)  # type: ignore[assignment]
+    return validate(cfg)
+
+
+def to_dict(cfg: RecipeConfig) -> dict[str, Any]:
+    """Plain-dict form (for YAML dumps, wandb config and checkpoints)."""
+    return dataclasses.asdict(cfg)
+
+
+def save_recipe(cfg: RecipeConfig, path: str | Path) -> None:
+    """Write the resolved recipe atomically."""
+    import yaml
+
+    from pegrl.io import atomic_write_text
+
+    atomic_write_text(Path(path), yaml.safe_dump(to_dict(cfg), sort_keys=False))
+
+
+def deg(x: float) -> float:
+    """Degrees to radians (config fields ending in `_deg`)."""
+    return math.radians(x)
