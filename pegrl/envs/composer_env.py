@@ -1,0 +1,238 @@
+"""`ComposerEnv`: a TorchRL `EnvBase` over a dm_control composer environment.
+
+TorchRL's `DMControlWrapper` refuses `composer.Environment` (it expects
+`dm_control.rl.control.Environment` and seeds through `env.task._random`, STACK.md), so
+this small wrapper does the job. Seeding goes through the composer env's `random_state`
+(one `np.random.RandomState` shared by the task, re-seeded in place).
+
+Tensordict keys (docs/architecture.md), all with batch size `()`:
+
+- `observation` float32 (6,): the SPEC §2 vector, SI units;
+  search `[px, py, pz, Fx, Fy, Fz]`, insert `[pz, Fx, Fy, Fz, Tx, Ty]`.
+- `position`, `orientation` float32 (3,): true tool pose, tip centre (m), roll/pitch/yaw (rad).
+- `force`, `torque` float32 (3,): raw F/T on the peg in the task frame (N, N m).
+- `action` float32 (3,) search `[vx, vy, vz]` / (5,) insert `[vx, vy, vz, wx, wy]`, in [-1, 1].
+- `reward` float32 (1,): SPEC §4 step reward.
+- `done`, `terminated`, `truncated` bool (1,): terminated on success or abort, truncated at
+  the step limit.
+- `success` bool (1,): SPEC §2 success test of this step.
+- `abort_reason` int64 (1,): an `ABORT_REASONS` code (0 = none).
+- `("reward_terms", name)` float32 (1,): each SPEC §4 term of this step's reward (0 at reset).
+
+Bootstrapping: a truncated step keeps `terminated = False`, so a value target that masks
+with `terminated` bootstraps through the step limit but not through success or abort
+(SPEC §4).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+import torch
+from tensordict import TensorDict, TensorDictBase
+from torchrl.data import Bounded, Categorical, Composite, Unbounded
+from torchrl.envs import EnvBase
+
+from pegrl.errors import PegrlError
+
+ACTION_DIMS = {"search": 3, "insert": 5}  # SPEC §2
+
+# (key, size): the float observation entries, in the order they are packed.
+FLOAT_OBSERVATIONS: tuple[tuple[str, int], ...] = (
+    ("observation", 6),
+    ("position", 3),
+    ("orientation", 3),
+    ("force", 3),
+    ("torque", 3),
+)
+
+ABORT_REASONS: dict[int, str] = {
+    0: "NONE: not aborted",
+    1: "FORCE: |Fz| above force_abort",
+    2: "LATERAL: px or py out of the allowed region",
+    3: "HEIGHT: pz out of the allowed region (search: too low or too high; insert: withdrawn)",
+    4: "TILT: roll or pitch beyond the tilt limit (insert)",
+    5: "UNSTABLE: the physics diverged",
+}
+"""The `abort_reason` codes (pegrl.sim.tasks.AbortReason, docs/architecture.md)."""
+
+
+def _observable_index(obs_spec: dict[str, Any], name: str) -> str:
+    """The composer observation key of observable `name` (bare, or `<prefix>/name`)."""
+    if name in obs_spec:
+        return name
+    matches = [k for k in obs_spec if k.split("/")[-1] == name]
+    if len(matches) != 1:
+        raise PegrlError(
+            f"composer env has {'no' if not matches else 'several'} observable {name!r} "
+            f"(has {', '.join(sorted(obs_spec))})"
+        )
+    return matches[0]
+
+
+class ComposerEnv(EnvBase):
+    """TorchRL env over a `composer.Environment` built by `pegrl.sim.tasks`.
+
+    Args:
+        env: the composer environment (its task exposes `success`, `abort_reason`,
+            `reward_terms`, `steps`).
+        phase: "search" or "insert" (sets the action size, SPEC §2).
+        reward_terms: names of the reward terms (default: read from the task).
+    """
+
+    batch_locked = True
+
+    def __init__(
+        self,
+        env: Any,
+        phase: str,
+        reward_terms: Sequence[str] | None = None,
+        device: torch.device | str = "cpu",
+    ) -> None:
+        from pegrl.config import check_phase
+
+        check_phase(phase)
+        super().__init__(device=device, batch_size=torch.Size([]))
+        self._env = env
+        self.phase = phase
+        self.action_dim = ACTION_DIMS[phase]
+        dm_obs_spec = env.observation_spec()
+        self._obs_keys = [_observable_index(dm_obs_spec, k) for k, _ in FLOAT_OBSERVATIONS]
+        for (_, size), dm_key in zip(FLOAT_OBSERVATIONS, self._obs_keys, strict=True):
+            shape = dm_obs_spec[dm_key].shape
+            if int(np.prod(shape)) != size:
+                raise PegrlError(f"observable {dm_key!r} has shape {shape}, expected {size} values")
+        dm_act = env.action_spec()
+        if tuple(dm_act.shape) != (self.action_dim,):
+            raise PegrlError(
+                f"{phase} composer env takes actions of shape {dm_act.shape}, "
+                f"expected ({self.action_dim},)"
+            )
+        if reward_terms is None:
+            reward_terms = self._task_reward_terms()
+        self.reward_term_names = tuple(reward_terms)
+        self._n_float = sum(n for _, n in FLOAT_OBSERVATIONS)
+        self._make_specs(dm_act)
+
+    # ----------------------------------------------------------------------------------
+    @property
+    def composer_env(self) -> Any:
+        """The wrapped `composer.Environment`."""
+        return self._env
+
+    @property
+    def task(self) -> Any:
+        return self._env.task
+
+    def _task_reward_terms(self) -> list[str]:
+        names = getattr(self._env.task, "reward_term_names", None)
+        if names is None:
+            terms = getattr(self._env.task, "reward_terms", None) or {}
+            names = list(terms)
+        if not names:
+            raise PegrlError("the composer task reports no reward terms (task.reward_terms)")
+        return list(names)
+
+    def _make_specs(self, dm_act: Any) -> None:
+        f32 = torch.float32
+        flag = Categorical(n=2, shape=(1,), dtype=torch.bool, device=self.device)
+        obs = {
+            key: Unbounded(shape=(n,), dtype=f32, device=self.device)
+            for key, n in FLOAT_OBSERVATIONS
+        }
+        obs["success"] = flag.clone()
+        obs["abort_reason"] = Categorical(
+            n=len(ABORT_REASONS), shape=(1,), dtype=torch.int64, device=self.device
+        )
+        obs["reward_terms"] = Composite(
+            {
+                name: Unbounded(shape=(1,), dtype=f32, device=self.device)
+                for name in self.reward_term_names
+            },
+            device=self.device,
+        )
+        self.observation_spec = Composite(obs, device=self.device)
+        low = np.broadcast_to(np.asarray(dm_act.minimum, dtype=np.float32), (self.action_dim,))
+        high = np.broadcast_to(np.asarray(dm_act.maximum, dtype=np.float32), (self.action_dim,))
+        self.action_spec = Bounded(
+            low=torch.tensor(low),
+            high=torch.tensor(high),
+            shape=(self.action_dim,),
+            dtype=f32,
+            device=self.device,
+        )
+        self.reward_spec = Unbounded(shape=(1,), dtype=f32, device=self.device)
+        self.done_spec = Composite(
+            done=flag.clone(), terminated=flag.clone(), truncated=flag.clone(), device=self.device
+        )
+
+    # ----------------------------------------------------------------------------------
+    def _pack(self, timestep: Any, first: bool) -> TensorDictBase:
+        """One tensordict from a dm_env TimeStep and the task status."""
+        task = self._env.task
+        n_terms = len(self.reward_term_names)
+        # All floats in one float32 buffer -> one tensor, entries are views (cheap).
+        buf = np.empty(self._n_float + 1 + n_terms, dtype=np.float32)
+        i = 0
+        for (_, n), dm_key in zip(FLOAT_OBSERVATIONS, self._obs_keys, strict=True):
+            buf[i : i + n] = np.ravel(timestep.observation[dm_key])[-n:]
+            i += n
+        if first:
+            buf[i:] = 0.0
+            flags = np.zeros(4, dtype=bool)
+            abort = 0
+        else:
+            buf[i] = timestep.reward
+            terms = task.reward_terms
+            for j, name in enumerate(self.reward_term_names):
+                buf[i + 1 + j] = terms.get(name, 0.0)
+            success = bool(task.success)
+            abort = int(task.abort_reason)
+            last = timestep.last()
+            # terminated: success or abort (discount 0); truncated: step limit (discount 1).
+            terminated = bool(last and (success or abort != 0 or timestep.discount == 0.0))
+            truncated = bool(last and not terminated)
+            flags = np.array([last, terminated, truncated, success], dtype=bool)
+        t = torch.from_numpy(buf)
+        f = torch.from_numpy(flags)
+        out: dict[str, Any] = {}
+        i = 0
+        for key, n in FLOAT_OBSERVATIONS:
+            out[key] = t[i : i + n]
+            i += n
+        if not first:
+            out["reward"] = t[i : i + 1]
+        out["reward_terms"] = TensorDict._new_unsafe(
+            {name: t[i + 1 + j : i + 2 + j] for j, name in enumerate(self.reward_term_names)},
+            batch_size=torch.Size([]),
+        )
+        out["done"] = f[0:1]
+        out["terminated"] = f[1:2]
+        out["truncated"] = f[2:3]
+        out["success"] = f[3:4]
+        out["abort_reason"] = torch.tensor([abort], dtype=torch.int64)
+        return TensorDict._new_unsafe(out, batch_size=torch.Size([]))
+
+    def _reset(self, tensordict: TensorDictBase | None = None, **kwargs: Any) -> TensorDictBase:
+        return self._pack(self._env.reset(), first=True)
+
+    def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
+        action = tensordict.get("action").detach().cpu().numpy().astype(np.float64)
+        return self._pack(self._env.step(action), first=False)
+
+    def _set_seed(self, seed: int | None) -> None:
+        # Composer draws every episode's start from env.random_state (a RandomState the
+        # task shares): re-seed it in place, so the same seed gives the same episodes.
+        if seed is not None:
+            self._env.random_state.seed(int(seed) % (2**32))
+
+    def close(self, *, raise_if_closed: bool = True) -> None:
+        env = self.__dict__.get("_env")
+        if env is not None and getattr(env, "_physics", None) is not None:
+            env.close()
+        super().close(raise_if_closed=raise_if_closed)
+
+    def __repr__(self) -> str:
+        return f"ComposerEnv(phase={self.phase!r}, action_dim={self.action_dim})"

@@ -1,0 +1,150 @@
+"""`make_env(phase, recipe=None, **overrides)`: the one way to build a pegrl TorchRL env.
+
+    env = make_env("insert")                                   # default recipe, its seed
+    env = make_env("search", "recipes/x.yaml", seed=3)
+    env = make_env("insert", **{"env.deadband": 0.001})        # recipe overrides ...
+    env = make_env("insert", env__ft_noise__gaussian_std=0.5)  # ... "." or "__" paths
+    env = make_batched_env("insert", num_workers=2)            # ParallelEnv (or SerialEnv)
+
+The env is a `PegrlEnv` (a `TransformedEnv`) over a `ComposerEnv`, with the recipe's
+transform chain (`pegrl.envs.transforms.build_transforms`, documented there). Seeding:
+`set_seed(s)` re-seeds the composer env's random state with `s` and every noise transform
+with its own stream derived from `s`; a batched env seeds worker i with TorchRL's i-th
+derived seed, so workers differ and a given seed reproduces the whole batch.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import functools
+from pathlib import Path
+from typing import Any
+
+from torchrl.envs import EnvBase, ParallelEnv, SerialEnv, TransformedEnv
+from torchrl.envs.transforms import Compose, Transform
+
+from pegrl.config import RecipeConfig, check_phase, load_recipe, validate
+from pegrl.envs.composer_env import ComposerEnv
+from pegrl.envs.transforms import _Seeded, build_transforms, derive_seed
+from pegrl.errors import PegrlError
+
+
+class PegrlEnv(TransformedEnv):
+    """A `TransformedEnv` whose `set_seed` also seeds its noise transforms.
+
+    (TorchRL's `TransformedEnv.set_seed` only seeds the base env, so transforms with
+    their own generator would repeat the same noise across seeds.)
+    """
+
+    def set_seed(self, seed: int | None = None, static_seed: bool = False) -> int | None:
+        out = self.base_env.set_seed(seed, static_seed=static_seed)
+        if seed is not None:
+            for i, t in enumerate(self.noise_transforms()):
+                t.seed(derive_seed(seed, i))
+        return out
+
+    def noise_transforms(self) -> list[Transform]:
+        """The seeded transforms of the chain, in order."""
+        chain = self.transform
+        items = list(chain.transforms) if isinstance(chain, Compose) else [chain]
+        return [t for t in items if isinstance(t, _Seeded)]
+
+
+def _resolve_recipe(recipe: RecipeConfig | str | Path | None) -> RecipeConfig:
+    if recipe is None:
+        return load_recipe()
+    if isinstance(recipe, RecipeConfig):
+        return validate(copy.deepcopy(recipe))
+    if isinstance(recipe, (str, Path)):
+        return load_recipe(recipe)
+    raise PegrlError(f"recipe must be a RecipeConfig or a YAML path, got {type(recipe).__name__}")
+
+
+def apply_overrides(cfg: RecipeConfig, overrides: dict[str, Any]) -> RecipeConfig:
+    """A validated copy of `cfg` with `{"a.b": v}` / `{"a__b": v}` overrides applied."""
+    if not overrides:
+        return cfg
+    from omegaconf import OmegaConf
+    from omegaconf.errors import OmegaConfBaseException
+
+    nested: dict[str, Any] = {}
+    for key, value in overrides.items():
+        parts = key.replace("__", ".").split(".")
+        node = nested
+        for p in parts[:-1]:
+            node = node.setdefault(p, {})
+        node[parts[-1]] = value
+    try:
+        merged = OmegaConf.merge(OmegaConf.structured(cfg), OmegaConf.create(nested))
+    except OmegaConfBaseException as exc:
+        key = getattr(exc, "full_key", None) or "?"
+        if type(exc).__name__ == "ConfigKeyError":
+            raise PegrlError(f"make_env: unknown recipe key {key!r}") from None
+        msg = str(exc).splitlines()[0]
+        raise PegrlError(f"make_env: bad value for {key!r}: {msg}") from None
+    out: RecipeConfig = OmegaConf.to_object(merged)  # type: ignore[assignment]
+    return validate(out)
+
+
+def make_base_env(cfg: RecipeConfig, phase: str, seed: int) -> ComposerEnv:
+    """The raw TorchRL env (no transforms) over `pegrl.sim.tasks.make_composer_env`."""
+    from pegrl.sim.tasks import make_composer_env
+
+    check_phase(phase)
+    return ComposerEnv(make_composer_env(cfg, phase, seed), phase)
+
+
+def make_env(
+    phase: str,
+    recipe: RecipeConfig | str | Path | None = None,
+    *,
+    seed: int | None = None,
+    **overrides: Any,
+) -> PegrlEnv:
+    """A TorchRL env for `phase` ("search" or "insert") built from `recipe`.
+
+    Args:
+        phase: SPEC §2 phase.
+        recipe: a `RecipeConfig`, a recipe YAML path, or None for the defaults.
+        seed: env seed (default: the recipe's `seed`); applied with `set_seed`.
+        **overrides: recipe overrides, dotted (`**{"env.deadband": 0.001}`) or with `__`
+            (`env__deadband=0.001`).
+
+    Raises:
+        PegrlError: unknown phase, unknown transform name, bad recipe value.
+    """
+    check_phase(phase)
+    cfg = apply_overrides(_resolve_recipe(recipe), overrides)
+    seed = cfg.seed if seed is None else int(seed)
+    transforms = build_transforms(cfg, phase)  # validates names and values first
+    env = PegrlEnv(make_base_env(cfg, phase, seed), Compose(*transforms))
+    env.recipe = cfg  # type: ignore[attr-defined]
+    env.set_seed(seed)
+    return env
+
+
+def make_batched_env(
+    phase: str,
+    num_workers: int = 2,
+    recipe: RecipeConfig | str | Path | None = None,
+    *,
+    parallel: bool = True,
+    seed: int | None = None,
+    **overrides: Any,
+) -> EnvBase:
+    """`num_workers` copies of `make_env(phase, ...)` in a `ParallelEnv` (processes) or a
+    `SerialEnv`; seeded with `seed` (default: the recipe's), worker i with TorchRL's
+    i-th seed derived from it."""
+    check_phase(phase)
+    if num_workers < 1:
+        raise PegrlError(f"num_workers must be >= 1, got {num_workers}")
+    cfg = apply_overrides(_resolve_recipe(recipe), overrides)
+    seed = cfg.seed if seed is None else int(seed)
+    build_transforms(cfg, phase)  # fail here, not in a worker
+    fn = functools.partial(make_env, phase, dataclasses.replace(cfg), seed=seed)
+    cls = ParallelEnv if parallel else SerialEnv
+    kwargs: dict[str, Any] = {"mp_start_method": "fork"} if parallel else {}
+    env = cls(num_workers, fn, **kwargs)
+    env.set_seed(seed)
+    return env

@@ -1,0 +1,477 @@
+"""Observation and action processing (SPEC §3) as TorchRL transforms.
+
+All observation transforms act on channels of the one observation vector
+(`observation`, SPEC §2 order, see `OBSERVATION_CHANNELS`); the raw per-channel keys
+(`position`, `force`, ...) stay raw and true, for logs and figures. Channels are named:
+
+| phase  | observation channels                |
+|--------|-------------------------------------|
+| search | px, py, pz, Fx, Fy, Fz              |
+| insert | pz, Fx, Fy, Fz, Tx, Ty              |
+
+Transforms
+----------
+- `Deadband(a)`: px, py -> 0 inside [-a, a], x - a above, x + a below (SPEC §3, Fig. 1).
+- `SensorNoise(keys, gaussian_std=, uniform_half_width=, bias=)`: additive noise per channel.
+- `ActionNoise(gaussian_std=, uniform_half_width=, bias=)`: additive noise on the command
+  that reaches the env (an inverse transform: the policy's `action` in the data stays the
+  policy's), clipped to the action bounds.
+- `ObservationScale(scales)`: fixed per-channel multiplication (not running statistics).
+
+The recipe chooses the chain (`cfg.env.transforms`, names in `TRANSFORMS`, applied in list
+order after the raw env); `build_transforms(cfg, phase)` is the one place that turns names
+into transforms. With the default recipe the chain per phase is:
+
+1. `action_noise`: `ActionNoise(env.action_noise)` on the 3 (search) or 5 (insert) axes.
+2. `deadband`: search `Deadband(env.deadband)` on px, py; insert: left out (its
+   observation has no px, py, SPEC §2).
+3. `sensor_noise`: one `SensorNoise` on all six channels, position channels (px, py, pz)
+   with `env.position_noise`, force/torque channels with `env.ft_noise` (raw units).
+4. `scale`: `ObservationScale(search.observation_scale / insert.observation_scale)`.
+
+Noise transforms draw from their own `torch.Generator`; `PegrlEnv.set_seed` (factory.py)
+seeds each one from the env seed, so a seeded env gives the same noise sequence.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
+import numpy as np
+import torch
+from tensordict import TensorDictBase
+from torchrl.data import Bounded, Composite, TensorSpec, Unbounded
+from torchrl.envs.transforms import Transform
+
+from pegrl.errors import PegrlError
+
+if TYPE_CHECKING:
+    from pegrl.config import RecipeConfig
+
+OBSERVATION_KEY = "observation"
+ACTION_KEY = "action"
+
+# SPEC §2: the observation vector of each phase, channel by channel.
+OBSERVATION_CHANNELS: dict[str, tuple[str, ...]] = {
+    "search": ("px", "py", "pz", "Fx", "Fy", "Fz"),
+    "insert": ("pz", "Fx", "Fy", "Fz", "Tx", "Ty"),
+}
+POSITION_CHANNELS = ("px", "py", "pz")
+FT_CHANNELS = ("Fx", "Fy", "Fz", "Tx", "Ty", "Tz")
+
+TRANSFORMS = ("deadband", "sensor_noise", "action_noise", "scale")
+"""Names a recipe may list in `env.transforms`."""
+
+
+# --------------------------------------------------------------------------------------
+# Helpers
+# --------------------------------------------------------------------------------------
+
+
+def _layout(layout: str | Sequence[str]) -> tuple[str, ...]:
+    if isinstance(layout, str):
+        if layout not in OBSERVATION_CHANNELS:
+            raise PegrlError(
+                f"unknown observation layout {layout!r}: expected a phase "
+                f"({', '.join(OBSERVATION_CHANNELS)}) or a sequence of channel names"
+            )
+        return OBSERVATION_CHANNELS[layout]
+    return tuple(layout)
+
+
+def _channel_indices(channels: Sequence[str], layout: tuple[str, ...]) -> list[int]:
+    out = []
+    for name in channels:
+        if name not in layout:
+            raise PegrlError(
+                f"unknown observation channel {name!r}: this observation has {', '.join(layout)}"
+            )
+        out.append(layout.index(name))
+    if len(set(out)) != len(out):
+        raise PegrlError(f"observation channels repeated in {list(channels)}")
+    return out
+
+
+def _per_channel(value: float | Sequence[float], n: int, what: str) -> torch.Tensor:
+    """A float32 tensor of `n` values from a scalar or a length-`n` sequence."""
+    arr = np.asarray(value, dtype=np.float64)
+    if arr.ndim == 0:
+        arr = np.full(n, float(arr))
+    if arr.shape != (n,):
+        raise PegrlError(f"{what} needs 1 or {n} values, got {list(np.atleast_1d(arr))}")
+    if not np.all(np.isfinite(arr)):
+        raise PegrlError(f"{what} must be finite, got {arr.tolist()}")
+    return torch.as_tensor(arr, dtype=torch.float32)
+
+
+def _check_nonnegative(t: torch.Tensor, what: str) -> None:
+    if bool((t < 0).any()):
+        raise PegrlError(f"{what} must be >= 0, got {t.tolist()}")
+
+
+def derive_seed(seed: int, index: int) -> int:
+    """A 63-bit seed for sub-stream `index` of `seed` (numpy SeedSequence: independent
+    streams for each noise transform of one env)."""
+    state = np.random.SeedSequence([int(seed) & 0xFFFFFFFFFFFFFFFF, index]).generate_state(
+        2, dtype=np.uint32
+    )
+    return (int(state[0]) << 31) ^ int(state[1])
+
+
+class _ObservationChannels(Transform):
+    """Base of the transforms that change some channels of the observation vector.
+
+    Subclasses implement `_apply_channels(x)` on the selected channels (last dim) and,
+    for Bounded specs, `_transform_bounds(low, high)`. Reset observations go through the
+    same code (`_reset` calls `_call`; TorchRL's default `_reset` would leave them raw).
+    """
+
+    def __init__(
+        self,
+        channels: Sequence[str],
+        layout: str | Sequence[str],
+        in_key: str = OBSERVATION_KEY,
+    ) -> None:
+        super().__init__(in_keys=[in_key], out_keys=[in_key])
+        self.layout = _layout(layout)
+        self.channels = tuple(channels)
+        self.indices = _channel_indices(self.channels, self.layout)
+        self._index = torch.as_tensor(self.indices, dtype=torch.long)
+
+    # the transform itself ------------------------------------------------------------
+    def _apply_channels(self, x: torch.Tensor) -> torch.Tensor:
+        raise NotImplementedError
+
+    def _apply_transform(self, obs: torch.Tensor) -> torch.Tensor:
+        if obs.shape[-1] != len(self.layout):
+            raise PegrlError(
+                f"{type(self).__name__}: observation has {obs.shape[-1]} channels, "
+                f"the layout {self.layout} has {len(self.layout)}"
+            )
+        out = obs.clone()
+        out[..., self._index] = self._apply_channels(obs[..., self._index]).to(obs.dtype)
+        return out
+
+    def _reset(
+        self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase
+    ) -> TensorDictBase:
+        return self._call(tensordict_reset)
+
+    # specs -------------------------------------------------------------------------
+    def _transform_bounds(
+        self, low: torch.Tensor, high: torch.Tensor
+    ) -> tuple[torch.Tensor, torch.Tensor] | None:
+        """New (low, high) of the selected channels, or None for an unbounded result."""
+        return low, high
+
+    def _transform_leaf_spec(self, spec: TensorSpec) -> TensorSpec:
+        if not isinstance(spec, Bounded):
+            return spec
+        low = spec.space.low.clone()
+        high = spec.space.high.clone()
+        new = self._transform_bounds(low[..., self._index], high[..., self._index])
+        if new is None:
+            return Unbounded(shape=spec.shape, dtype=spec.dtype, device=spec.device)
+        low[..., self._index] = new[0].to(low.dtype)
+        high[..., self._index] = new[1].to(high.dtype)
+        return Bounded(low=low, high=high, shape=spec.shape, dtype=spec.dtype, device=spec.device)
+
+    def transform_observation_spec(self, observation_spec: TensorSpec) -> TensorSpec:
+        key = self.in_keys[0]
+        if isinstance(observation_spec, Composite):
+            if key in observation_spec.keys(True, True):
+                observation_spec[key] = self._transform_leaf_spec(observation_spec[key].clone())
+            return observation_spec
+        return self._transform_leaf_spec(observation_spec)
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}(channels={list(self.channels)}, key={self.in_keys[0]!r})"
+
+
+class _Seeded:
+    """A private torch.Generator, seeded by `seed()` (from the env seed, see factory.py)."""
+
+    def _init_generator(self, seed: int | None) -> None:
+        self.__dict__["_generator"] = torch.Generator()
+        self.seed(0 if seed is None else seed)
+
+    def seed(self, seed: int) -> None:
+        """Restart the noise sequence from `seed`."""
+        self.__dict__["_seed"] = int(seed)
+        self._generator.manual_seed(int(seed) & 0xFFFFFFFFFFFFFFFF)
+
+    def _draw_noise(
+        self,
+        shape: torch.Size,
+        std: torch.Tensor,
+        half_width: torch.Tensor,
+        bias: torch.Tensor,
+    ) -> torch.Tensor:
+        """bias + std * N(0, 1) + half_width * U(-1, 1), per channel (last dim)."""
+        noise = bias.expand(shape).clone()
+        if bool((std > 0).any()):
+            noise += std * torch.randn(shape, generator=self._generator)
+        if bool((half_width > 0).any()):
+            noise += half_width * (2.0 * torch.rand(shape, generator=self._generator) - 1.0)
+        return noise
+
+
+# --------------------------------------------------------------------------------------
+# The transforms
+# --------------------------------------------------------------------------------------
+
+
+class Deadband(_ObservationChannels):
+    """Position deadband (SPEC §3, paper Fig. 1) on px, py:
+
+    `p' = 0` for `|p| <= a`, `p - a` for `p > a`, `p + a` for `p < -a`.
+
+    Args:
+        a: half width, in the units of the channel (m for the raw env), >= 0.
+        channels: the channels it acts on (default px, py).
+        layout: a phase name or the channel names of the observation vector.
+    """
+
+    def __init__(
+        self,
+        a: float,
+        channels: Sequence[str] = ("px", "py"),
+        layout: str | Sequence[str] = "search",
+        in_key: str = OBSERVATION_KEY,
+    ) -> None:
+        a = float(a)
+        if not np.isfinite(a) or a < 0:
+            raise PegrlError(f"deadband a must be >= 0, got {a}")
+        super().__init__(channels, layout, in_key)
+        self.a = a
+
+    def _apply_channels(self, x: torch.Tensor) -> torch.Tensor:
+        # sign(x) * max(|x| - a, 0): exactly 0 at |x| == a, continuous, shifted by a outside.
+        return torch.sign(x) * torch.clamp(x.abs() - self.a, min=0.0) + 0.0  # no -0.0
+
+    def _transform_bounds(self, low, high):
+        return self._apply_channels(low), self._apply_channels(high)  # monotone
+
+    def __repr__(self) -> str:
+        return f"Deadband(a={self.a}, channels={list(self.channels)})"
+
+
+class SensorNoise(_ObservationChannels, _Seeded):
+    """Additive sensor noise (SPEC §3) on some observation channels:
+
+    `x' = x + bias + gaussian_std * N(0, 1) + uniform_half_width * U(-1, 1)`, drawn
+    independently per channel and per step (reset observations included).
+
+    Args:
+        keys: channel names (e.g. `("Fx", "Fy", "Fz")`) of the observation vector.
+        gaussian_std, uniform_half_width, bias: a scalar or one value per channel, in the
+            units of the channel (>= 0 for the first two).
+        layout: a phase name or the channel names of the observation vector.
+        seed: initial seed of the private generator (the env reseeds it in `set_seed`).
+    """
+
+    def __init__(
+        self,
+        keys: Sequence[str],
+        gaussian_std: float | Sequence[float] = 0.0,
+        uniform_half_width: float | Sequence[float] = 0.0,
+        bias: float | Sequence[float] = 0.0,
+        layout: str | Sequence[str] = "search",
+        in_key: str = OBSERVATION_KEY,
+        seed: int | None = None,
+    ) -> None:
+        n = len(keys)
+        std = _per_channel(gaussian_std, n, "sensor noise gaussian_std")
+        hw = _per_channel(uniform_half_width, n, "sensor noise uniform_half_width")
+        _check_nonnegative(std, "sensor noise gaussian_std")
+        _check_nonnegative(hw, "sensor noise uniform_half_width")
+        super().__init__(keys, layout, in_key)
+        self.gaussian_std = std
+        self.uniform_half_width = hw
+        self.bias = _per_channel(bias, n, "sensor noise bias")
+        self._init_generator(seed)
+
+    def _apply_channels(self, x: torch.Tensor) -> torch.Tensor:
+        noise = self._draw_noise(x.shape, self.gaussian_std, self.uniform_half_width, self.bias)
+        return x + noise.to(x.dtype)
+
+    def _transform_bounds(self, low, high):
+        if bool((self.gaussian_std > 0).any()):
+            return None
+        return low + self.bias - self.uniform_half_width, high + self.bias + self.uniform_half_width
+
+    def __repr__(self) -> str:
+        return (
+            f"SensorNoise(keys={list(self.channels)}, gaussian_std={self.gaussian_std.tolist()}, "
+            f"uniform_half_width={self.uniform_half_width.tolist()}, bias={self.bias.tolist()})"
+        )
+
+
+class ObservationScale(_ObservationChannels):
+    """Fixed per-channel scaling `x' = scale * x` (SPEC §3) of the observation vector, so
+    the networks see values of order 1. Not running statistics: the scales are recipe
+    values (`search/insert.observation_scale`); `unscale` inverts it (the guide uses that).
+    """
+
+    def __init__(
+        self,
+        scales: Sequence[float],
+        layout: str | Sequence[str] = "search",
+        in_key: str = OBSERVATION_KEY,
+    ) -> None:
+        names = _layout(layout)
+        scale = _per_channel(scales, len(names), "observation scale")
+        if bool((scale == 0).any()):
+            raise PegrlError(f"observation scale must be non-zero, got {scale.tolist()}")
+        super().__init__(names, names, in_key)
+        self.scales = scale
+
+    def _apply_channels(self, x: torch.Tensor) -> torch.Tensor:
+        return x * self.scales.to(x.dtype)
+
+    def unscale(self, x: torch.Tensor) -> torch.Tensor:
+        """Back to raw units (the inverse of the forward transform)."""
+        return x / self.scales.to(x.dtype)
+
+    def _transform_bounds(self, low, high):
+        a, b = low * self.scales, high * self.scales
+        return torch.minimum(a, b), torch.maximum(a, b)
+
+    def __repr__(self) -> str:
+        return f"ObservationScale(scales={self.scales.tolist()})"
+
+
+class ActionNoise(Transform, _Seeded):
+    """Control noise (SPEC §3) on the command that reaches the env:
+
+    `a_env = clip(a + bias + gaussian_std * N(0, 1) + uniform_half_width * U(-1, 1), low, high)`
+
+    It is an inverse transform: the tensordict keeps the policy's action (what the
+    learner trains on), the base env steps with the noisy one. Values are in normalised
+    action units; the bounds come from the action spec (or `low`, `high`).
+    """
+
+    def __init__(
+        self,
+        gaussian_std: float | Sequence[float] = 0.0,
+        uniform_half_width: float | Sequence[float] = 0.0,
+        bias: float | Sequence[float] = 0.0,
+        action_dim: int | None = None,
+        low: float | Sequence[float] | None = None,
+        high: float | Sequence[float] | None = None,
+        in_key: str = ACTION_KEY,
+        seed: int | None = None,
+    ) -> None:
+        super().__init__(in_keys=[], out_keys=[], in_keys_inv=[in_key], out_keys_inv=[in_key])
+        self._raw = {"gaussian_std": gaussian_std, "uniform_half_width": uniform_half_width}
+        for name, value in self._raw.items():
+            if bool((np.asarray(value, dtype=np.float64) < 0).any()):
+                raise PegrlError(f"action noise {name} must be >= 0, got {value}")
+        self._raw["bias"] = bias
+        self._bounds = (low, high)
+        self._params: tuple[torch.Tensor, ...] | None = None
+        if action_dim is not None:
+            self._build(action_dim)
+        self._init_generator(seed)
+
+    def _build(self, n: int) -> tuple[torch.Tensor, ...]:
+        std = _per_channel(self._raw["gaussian_std"], n, "action noise gaussian_std")
+        hw = _per_channel(self._raw["uniform_half_width"], n, "action noise uniform_half_width")
+        bias = _per_channel(self._raw["bias"], n, "action noise bias")
+        low, high = self._bounds
+        if low is None or high is None:
+            spec = None
+            if self.parent is not None:
+                spec = self.parent.full_action_spec[self.in_keys_inv[0]]
+            if isinstance(spec, Bounded):
+                lo, hi = spec.space.low.float(), spec.space.high.float()
+            else:
+                lo, hi = torch.full((n,), -1.0), torch.full((n,), 1.0)  # SPEC §1: [-1, 1]
+        else:
+            lo = _per_channel(low, n, "action low")
+            hi = _per_channel(high, n, "action high")
+        self._params = (std, hw, bias, lo, hi)
+        return self._params
+
+    @property
+    def gaussian_std(self) -> torch.Tensor:
+        return self._params[0] if self._params else torch.as_tensor(self._raw["gaussian_std"])
+
+    @property
+    def uniform_half_width(self) -> torch.Tensor:
+        return self._params[1] if self._params else torch.as_tensor(self._raw["uniform_half_width"])
+
+    @property
+    def bias(self) -> torch.Tensor:
+        return self._params[2] if self._params else torch.as_tensor(self._raw["bias"])
+
+    def _inv_apply_transform(self, action: torch.Tensor) -> torch.Tensor:
+        params = self._params or self._build(action.shape[-1])
+        std, hw, bias, lo, hi = params
+        noise = self._draw_noise(action.shape, std, hw, bias).to(action.dtype)
+        return torch.clamp(action + noise, lo.to(action.dtype), hi.to(action.dtype))
+
+    def transform_action_spec(self, action_spec: TensorSpec) -> TensorSpec:
+        # The policy's action keeps its bounds: noise is clipped into them.
+        return action_spec
+
+    def __repr__(self) -> str:
+        return (
+            f"ActionNoise(gaussian_std={self._raw['gaussian_std']}, "
+            f"uniform_half_width={self._raw['uniform_half_width']}, bias={self._raw['bias']})"
+        )
+
+
+# --------------------------------------------------------------------------------------
+# Recipe -> transforms
+# --------------------------------------------------------------------------------------
+
+
+def _noise_values(layout: tuple[str, ...], cfg: RecipeConfig) -> dict[str, list[float]]:
+    out: dict[str, list[float]] = {"gaussian_std": [], "uniform_half_width": [], "bias": []}
+    for name in layout:
+        group = cfg.env.position_noise if name in POSITION_CHANNELS else cfg.env.ft_noise
+        for field in out:
+            out[field].append(float(getattr(group, field)))
+    return out
+
+
+def build_transforms(cfg: RecipeConfig, phase: str) -> list[Transform]:
+    """The recipe's transform chain for `phase` (see the table in this module's docstring).
+
+    Raises `PegrlError` for an unknown name or a bad value (naming it).
+    """
+    from pegrl.config import check_phase
+
+    check_phase(phase)
+    layout = OBSERVATION_CHANNELS[phase]
+    action_dim = 3 if phase == "search" else 5  # SPEC §2
+    out: list[Transform] = []
+    for name in cfg.env.transforms:
+        if name not in TRANSFORMS:
+            raise PegrlError(
+                f"unknown transform {name!r} in env.transforms: "
+                f"expected one of {', '.join(TRANSFORMS)}"
+            )
+        if name == "deadband":
+            xy = [c for c in ("px", "py") if c in layout]
+            if xy:  # insert observes no px, py (SPEC §2): nothing to deadband
+                out.append(Deadband(cfg.env.deadband, channels=xy, layout=layout))
+        elif name == "sensor_noise":
+            out.append(SensorNoise(layout, layout=layout, **_noise_values(layout, cfg)))
+        elif name == "action_noise":
+            n = cfg.env.action_noise
+            out.append(
+                ActionNoise(
+                    gaussian_std=n.gaussian_std,
+                    uniform_half_width=n.uniform_half_width,
+                    bias=n.bias,
+                    action_dim=action_dim,
+                    low=-1.0,
+                    high=1.0,
+                )
+            )
+        elif name == "scale":
+            out.append(ObservationScale(cfg.phase_config(phase).observation_scale, layout=layout))
+    return out
