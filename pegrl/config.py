@@ -281,6 +281,10 @@ class NetworkConfig:
     """Hidden layer widths of the actor MLP."""
     critic_hidden: list[int] = field(default_factory=lambda: [256, 256])
     """Hidden layer widths of each critic MLP."""
+    critic_tanh: bool = False
+    """Squash the critic output with tanh (only with loss.normalized_return; the plain-TD3
+    ablation is never squashed). Off by default: abort targets are exactly -1, where tanh
+    saturates (see pegrl.agents.td3.make_critic)."""
 
 
 @dataclass
@@ -298,7 +302,11 @@ class LossConfig:
     policy_delay: int = 2
     """Actor (and target) update every this many critic updates."""
     actor_lr: float = 3e-4
+    """Adam learning rate of the actor."""
     critic_lr: float = 3e-4
+    """Adam learning rate of the twin critics."""
+    loss_function: str = "smooth_l1"
+    """Critic regression loss passed to TorchRL's TD3Loss: l1 | l2 | smooth_l1."""
 
 
 @dataclass
@@ -360,6 +368,9 @@ class PretrainConfig:
     lr: float = 1e-3
     done_reward: float = 0.7
     """Reward target at done states (SPEC §6)."""
+    insert_z_margin: float = 0.001
+    """Insert pretraining draws pz from success_z - this up to limit_z, so that a few drawn
+    states lie past the goal and count as done, m."""
 
 
 @dataclass

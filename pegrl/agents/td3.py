@@ -1,0 +1,320 @@
+"""TD3 building blocks (SPEC §6): actor and critic networks, the normalised-return critic
+target (paper eq. 13 / Algorithm 2), TorchRL's `TD3Loss` and an updater that owns the
+optimisers, the delayed actor update and the soft target update.
+
+Typical use (the training loop, `pegrl.train`):
+
+    actor = make_actor(cfg, obs_dim, action_spec)
+    critics = [make_critic(cfg, obs_dim, act_dim) for _ in range(2)]
+    ...pretrain actor / critics (pegrl.agents.pretrain)...
+    loss = make_loss(cfg, actor, critics, action_spec)   # targets = copies of current nets
+    updater = TD3Updater(cfg, loss)
+    metrics = updater.update(batch)                       # writes batch["td_error"]
+    replay.update_tensordict_priority(batch)
+
+The actor module passed to `make_loss` shares its parameters with the loss, so the
+collector's policy (built on the same actor module) sees every actor update.
+"""
+
+from __future__ import annotations
+
+import copy
+from collections.abc import Sequence
+from typing import Any
+
+import torch
+from tensordict import TensorDictBase
+from tensordict.nn import TensorDictModule
+from torch import nn
+from torchrl.data import Bounded, Composite, TensorSpec
+from torchrl.modules import MLP
+from torchrl.objectives import SoftUpdate, TD3Loss, ValueEstimators
+from torchrl.objectives.value import TD0Estimator
+
+from pegrl.config import RecipeConfig
+
+__all__ = [
+    "NormalizedTD0Estimator",
+    "TD3Updater",
+    "action_bounds",
+    "make_actor",
+    "make_critic",
+    "make_loss",
+]
+
+
+# --------------------------------------------------------------------------------------
+# Networks
+# --------------------------------------------------------------------------------------
+
+
+def action_bounds(action_spec: TensorSpec) -> tuple[torch.Tensor, torch.Tensor]:
+    """(low, high) of a Bounded action spec (or of the `action` entry of a Composite)."""
+    spec = action_spec
+    if isinstance(spec, Composite):
+        spec = spec["action"]
+    if not isinstance(spec, Bounded):
+        raise TypeError(f"the action spec must be Bounded, got {type(spec).__name__}")
+    low = spec.space.low.reshape(-1)[-spec.shape[-1] :].to(torch.float32)
+    high = spec.space.high.reshape(-1)[-spec.shape[-1] :].to(torch.float32)
+    return low, high
+
+
+class BoundedTanh(nn.Module):
+    """`low + (tanh(x) + 1) / 2 * (high - low)`: identity-scaled tanh for [-1, 1] specs."""
+
+    def __init__(self, low: torch.Tensor, high: torch.Tensor) -> None:
+        super().__init__()
+        self.register_buffer("loc", (high + low) / 2)
+        self.register_buffer("scale", (high - low) / 2)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return self.loc + self.scale * torch.tanh(x)
+
+
+def make_actor(cfg: RecipeConfig, obs_dim: int, action_spec: TensorSpec) -> TensorDictModule:
+    """Deterministic TD3 actor mu(s) (SPEC §6): MLP (ReLU, widths
+    `cfg.train.network.actor_hidden`) with a tanh output bounded to the action spec.
+
+    in_keys ["observation"] (the scaled observation), out_keys ["action"].
+    """
+    low, high = action_bounds(action_spec)
+    net = nn.Sequential(
+        MLP(
+            in_features=obs_dim,
+            out_features=int(low.numel()),
+            num_cells=list(cfg.train.network.actor_hidden),
+            activation_class=nn.ReLU,
+        ),
+        BoundedTanh(low, high),
+    )
+    return TensorDictModule(net, in_keys=["observation"], out_keys=["action"])
+
+
+def make_critic(cfg: RecipeConfig, obs_dim: int, action_dim: int) -> TensorDictModule:
+    """One critic Q(s, a) (SPEC §6): MLP over cat(observation, action), ReLU hidden layers
+    of widths `cfg.train.network.critic_hidden`, one linear output.
+
+    Output squashing: with the normalised target (eq. 13) every target is a convex
+    combination of rewards in [-1, 1), so Q stays in (-1, 1) without any squashing. A tanh
+    head would enforce that, but abort transitions have the target exactly -1 (SPEC §4),
+    which tanh only reaches at -inf: its gradient vanishes there and the pre-activation is
+    pushed without bound. So the output is linear by default; `network.critic_tanh=true`
+    adds tanh, and only when `loss.normalized_return` is on (the plain-TD3 ablation has
+    targets far outside (-1, 1) and is never squashed).
+
+    in_keys ["observation", "action"], out_keys ["state_action_value"].
+    """
+    net_cfg = cfg.train.network
+    mlp = MLP(
+        in_features=obs_dim + action_dim,
+        out_features=1,
+        num_cells=list(net_cfg.critic_hidden),
+        activation_class=nn.ReLU,
+    )
+    module: nn.Module = mlp
+    if net_cfg.critic_tanh and cfg.train.loss.normalized_return:
+        module = _CatThen(nn.Sequential(mlp, nn.Tanh()))
+    return TensorDictModule(
+        module, in_keys=["observation", "action"], out_keys=["state_action_value"]
+    )
+
+
+class _CatThen(nn.Module):
+    """Concatenate the inputs along the last dim, then apply `net` (MLP does this itself)."""
+
+    def __init__(self, net: nn.Module) -> None:
+        super().__init__()
+        self.net = net
+
+    def forward(self, *inputs: torch.Tensor) -> torch.Tensor:
+        return self.net(torch.cat(inputs, -1))
+
+
+def _reinitialised_copy(module: nn.Module) -> nn.Module:
+    """A deep copy whose layers are re-drawn with PyTorch's default initialisation."""
+    twin = copy.deepcopy(module)
+    for sub in twin.modules():
+        if hasattr(sub, "reset_parameters") and sub is not twin:
+            sub.reset_parameters()
+    return twin
+
+
+# --------------------------------------------------------------------------------------
+# Normalised long-term return (SPEC §6, eq. 13, Algorithm 2)
+# --------------------------------------------------------------------------------------
+
+
+class NormalizedTD0Estimator(TD0Estimator):
+    """TorchRL's TD(0) estimator with the paper's normalised target (eq. 13):
+
+        y = (r + (1 - terminated) * gamma * Q'(s', a')) / (1 + (1 - terminated) * gamma)
+
+    where TD3Loss supplies Q'(s', a') = min_j Q'_j(s', a'~) as ("next", value key). For a
+    terminal step y = r; otherwise y is the convex combination of r and Q' with weights
+    1/(1+gamma), gamma/(1+gamma), so rewards and Q in (-1, 1) keep y in (-1, 1).
+
+    The mask is `terminated`, not `done` (STACK.md): a step-limit truncation bootstraps
+    with the full weight gamma, like any non-terminal step (SPEC §4).
+    """
+
+    def value_estimate(
+        self,
+        tensordict: TensorDictBase,
+        target_params: TensorDictBase | None = None,
+        next_value: torch.Tensor | None = None,
+        **kwargs: Any,
+    ) -> torch.Tensor:
+        """Return y of eq. 13 for each transition of `tensordict`, shape like the reward."""
+        # The numerator r + (1 - terminated) gamma Q' is exactly TorchRL's TD(0) target.
+        numerator = super().value_estimate(
+            tensordict, target_params=target_params, next_value=next_value, **kwargs
+        )
+        reward = tensordict.get(("next", self.tensor_keys.reward))
+        gamma = self.gamma.to(reward.device)
+        steps_to_next_obs = tensordict.get(self.tensor_keys.steps_to_next_obs, None)
+        if steps_to_next_obs is not None:
+            gamma = gamma ** steps_to_next_obs.view_as(reward)
+        done = tensordict.get(("next", self.tensor_keys.done))
+        terminated = tensordict.get(("next", self.tensor_keys.terminated), default=done)
+        not_terminated = (~terminated).to(numerator.dtype)
+        return numerator / (1.0 + not_terminated * gamma)
+
+
+def make_loss(
+    cfg: RecipeConfig,
+    actor: TensorDictModule,
+    critic: TensorDictModule | Sequence[TensorDictModule],
+    action_spec: TensorSpec,
+) -> TD3Loss:
+    """TorchRL `TD3Loss` (SPEC §6) with twin critics, target policy smoothing
+    (`policy_noise`, `noise_clip`), target networks for both actor and critics, and the
+    critic target of eq. 13 (`NormalizedTD0Estimator`) when
+    `cfg.train.loss.normalized_return`, else TorchRL's plain TD(0) target; gamma from cfg.
+
+    `critic` is either one critic module, whose twin is a freshly initialised deep copy, or
+    a list of two critic modules (e.g. both pretrained). Passing a list also keeps TorchRL
+    from re-drawing the second critic's weights as `uniform(min, max)` of the first.
+    The target networks are copies of the networks as they are now: pretrain first.
+    """
+    lc = cfg.train.loss
+    if isinstance(critic, TensorDictModule):
+        twin = TensorDictModule(
+            _reinitialised_copy(critic.module),
+            in_keys=list(critic.in_keys),
+            out_keys=list(critic.out_keys),
+        )
+        critics = [critic, twin]
+    else:
+        critics = list(critic)
+    if len(critics) != 2:
+        raise ValueError(f"TD3 needs exactly 2 critics, got {len(critics)}")
+    loss = TD3Loss(
+        actor,
+        critics,
+        action_spec=action_spec,
+        num_qvalue_nets=2,
+        policy_noise=lc.policy_noise,
+        noise_clip=lc.noise_clip,
+        loss_function=lc.loss_function,
+        delay_actor=True,
+        delay_qvalue=True,
+    )
+    if lc.normalized_return:
+        estimator = NormalizedTD0Estimator(gamma=lc.gamma, value_network=None)
+        # The instance path of make_value_estimator does not forward the loss's keys.
+        keys = loss.tensor_keys
+        estimator.set_keys(
+            value=keys.state_action_value,
+            reward=keys.reward,
+            done=keys.done,
+            terminated=keys.terminated,
+        )
+        loss.make_value_estimator(estimator)
+    else:
+        loss.make_value_estimator(ValueEstimators.TD0, gamma=lc.gamma)
+    return loss
+
+
+# --------------------------------------------------------------------------------------
+# Updater
+# --------------------------------------------------------------------------------------
+
+
+class TD3Updater:
+    """One TD3 learner step per `update` call (SPEC §6):
+
+    - critic step: Adam on both critics, loss `TD3Loss.value_loss` (priority weighted when
+      the batch carries `priority_weight` from the prioritised buffer);
+    - every `policy_delay`-th call: actor step (Adam, `TD3Loss.actor_loss`) followed by the
+      soft target update `SoftUpdate(loss, tau)` of actor and critic targets (eq. 16).
+
+    `update` writes `td_error` (shape [B]: max over the two critics of |Q_j(s, a) - y|, the
+    proportional priority of Schaul et al.) into the batch for
+    `replay.update_tensordict_priority(batch)`.
+    """
+
+    def __init__(self, cfg: RecipeConfig, loss: TD3Loss) -> None:
+        lc = cfg.train.loss
+        if lc.policy_delay < 1:
+            raise ValueError(f"train.loss.policy_delay must be >= 1, got {lc.policy_delay}")
+        self.loss = loss
+        self.policy_delay = int(lc.policy_delay)
+        self.actor_params = list(loss.actor_network_params.values(True, True))
+        self.critic_params = list(loss.qvalue_network_params.values(True, True))
+        self.actor_optim = torch.optim.Adam(self.actor_params, lr=lc.actor_lr)
+        self.critic_optim = torch.optim.Adam(self.critic_params, lr=lc.critic_lr)
+        self.target_updater = SoftUpdate(loss, tau=lc.tau)
+        self.num_updates = 0
+        """Critic steps done so far (the actor steps on every policy_delay-th)."""
+
+    def update(self, batch: TensorDictBase) -> dict[str, float]:
+        """One critic step, and on every `policy_delay`-th call the actor step and the soft
+        target update. Returns floats: loss_qvalue, q_mean, target_mean, td_error_mean,
+        actor_updated (0/1) and, on actor steps, loss_actor."""
+        loss = self.loss
+        loss_q, meta = loss.value_loss(batch)
+        self.critic_optim.zero_grad(set_to_none=True)
+        loss_q.backward()
+        self.critic_optim.step()
+
+        # |delta| per transition, worst of the two critics (TD3Loss gives delta^2).
+        td_error = meta["td_error"].detach().sqrt().max(0)[0]
+        batch.set(loss.tensor_keys.priority, td_error)
+        self.num_updates += 1
+        out = {
+            "loss_qvalue": float(loss_q.detach()),
+            "q_mean": float(meta["pred_value"].mean()),
+            "target_mean": float(meta["target_value"].mean()),
+            "td_error_mean": float(td_error.mean()),
+            "actor_updated": 0.0,
+        }
+        if self.num_updates % self.policy_delay == 0:
+            loss_a, _ = loss.actor_loss(batch)
+            self.actor_optim.zero_grad(set_to_none=True)
+            loss_a.backward()
+            self.actor_optim.step()
+            self.target_updater.step()
+            out["loss_actor"] = float(loss_a.detach())
+            out["actor_updated"] = 1.0
+        return out
+
+    def state_dict(self) -> dict[str, Any]:
+        """Networks and target networks (the loss's state), both optimisers, the counter."""
+        return {
+            "loss": self.loss.state_dict(),
+            "actor_optim": self.actor_optim.state_dict(),
+            "critic_optim": self.critic_optim.state_dict(),
+            "num_updates": self.num_updates,
+        }
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        """Restore what `state_dict` saved (in place: the actor module stays shared).
+
+        The optimiser states are deep-copied first: torch's `Optimizer.load_state_dict`
+        keeps the given moment tensors, so loading another live updater's state would
+        otherwise make both share (and double-step) them."""
+        self.loss.load_state_dict(state["loss"])
+        self.actor_optim.load_state_dict(copy.deepcopy(state["actor_optim"]))
+        self.critic_optim.load_state_dict(copy.deepcopy(state["critic_optim"]))
+        self.num_updates = int(state["num_updates"])

@@ -1,0 +1,245 @@
+"""TD3 building blocks (SPEC §6): networks, the eq. 13 target inside TorchRL's TD3Loss,
+the updater's delayed actor / soft target update, priorities and checkpoints."""
+
+from __future__ import annotations
+
+import io
+import math
+
+import pytest
+import torch
+from tensordict import TensorDict
+from torch import nn
+from torchrl.data import Bounded
+from torchrl.objectives import TD3Loss
+from torchrl.objectives.value import TD0Estimator
+
+from pegrl.agents.td3 import (
+    NormalizedTD0Estimator,
+    TD3Updater,
+    make_actor,
+    make_critic,
+    make_loss,
+)
+from pegrl.config import RecipeConfig, load_recipe
+
+pytestmark = pytest.mark.filterwarnings("ignore:No target network updater")
+
+SMALL = ["train.network.actor_hidden=[16,16]", "train.network.critic_hidden=[16,16]"]
+OBS, ACT = 6, 5
+GAMMA = 0.99
+
+
+def _cfg(*extra: str) -> RecipeConfig:
+    return load_recipe(None, [*SMALL, f"train.loss.gamma={GAMMA}", *extra])
+
+
+def _spec() -> Bounded:
+    return Bounded(-1.0, 1.0, shape=(ACT,))
+
+
+def _build(cfg: RecipeConfig) -> tuple[nn.Module, TD3Loss]:
+    torch.manual_seed(0)
+    actor = make_actor(cfg, OBS, _spec())
+    loss = make_loss(cfg, actor, make_critic(cfg, OBS, ACT), _spec())
+    return actor, loss
+
+
+def _set_constant(params: TensorDict, values: list[float]) -> None:
+    """Make critic j output the constant values[j]: zero weights, last bias = value."""
+    params.apply(lambda x: x.data.zero_())
+    last_bias = [k for k in params.keys(True, True) if k[-1] == "bias"][-1]
+    params.get(last_bias).data.copy_(torch.tensor(values).view(2, 1))
+
+
+def _batch(reward: list[float], terminated: list[bool], truncated: list[bool]) -> TensorDict:
+    n = len(reward)
+    term = torch.tensor(terminated).view(n, 1)
+    trunc = torch.tensor(truncated).view(n, 1)
+    g = torch.Generator().manual_seed(1)
+    return TensorDict(
+        {
+            "observation": torch.randn(n, OBS, generator=g),
+            "action": torch.rand(n, ACT, generator=g) * 2 - 1,
+            "next": {
+                "observation": torch.randn(n, OBS, generator=g),
+                "reward": torch.tensor(reward).view(n, 1),
+                "done": term | trunc,
+                "terminated": term,
+                "truncated": trunc,
+            },
+        },
+        [n],
+    )
+
+
+# Three transitions: plain, terminated (abort / success), truncated at the step limit.
+REWARD = [0.2, -1.0, -0.4]
+TERMINATED = [False, True, False]
+TRUNCATED = [False, False, True]
+Q_TARGETS = [0.5, 0.3]  # target critics' constant outputs: min_j Q'_j = 0.3
+
+
+def test_actor_and_critic_shapes_and_bounds() -> None:
+    cfg = _cfg()
+    actor = make_actor(cfg, OBS, _spec())
+    critic = make_critic(cfg, OBS, ACT)
+    assert actor.in_keys == ["observation"] and actor.out_keys == ["action"]
+    assert critic.in_keys == ["observation", "action"]
+    assert critic.out_keys == ["state_action_value"]
+    td = TensorDict({"observation": 1e3 * torch.randn(64, OBS)}, [64])
+    actor(td)
+    assert td["action"].shape == (64, ACT)
+    assert td["action"].abs().max() <= 1.0
+    critic(td)
+    assert td["state_action_value"].shape == (64, 1)
+    widths = [m.out_features for m in actor.module.modules() if isinstance(m, nn.Linear)]
+    assert widths == [16, 16, ACT]
+
+
+def test_critic_tanh_only_with_normalised_return() -> None:
+    big = TensorDict({"observation": torch.ones(4, OBS), "action": torch.ones(4, ACT)}, [4])
+    squashed = make_critic(_cfg("train.network.critic_tanh=true"), OBS, ACT)
+    plain = make_critic(
+        _cfg("train.network.critic_tanh=true", "train.loss.normalized_return=false"), OBS, ACT
+    )
+    for critic in (squashed, plain):
+        last = [m for m in critic.module.modules() if isinstance(m, nn.Linear)][-1]
+        nn.init.constant_(last.bias, 50.0)
+    assert squashed(big.clone())["state_action_value"].max() <= 1.0
+    assert plain(big.clone())["state_action_value"].min() > 40.0  # ablation not clipped
+
+
+def test_normalised_estimator_is_the_one_the_loss_uses() -> None:
+    _, loss = _build(_cfg())
+    assert isinstance(loss.value_estimator, NormalizedTD0Estimator)
+    assert loss.value_estimator.tensor_keys.value == "state_action_value"
+    assert loss.value_estimator.tensor_keys.terminated == "terminated"
+    assert float(loss.value_estimator.gamma) == pytest.approx(GAMMA)
+    _, plain = _build(_cfg("train.loss.normalized_return=false"))
+    assert type(plain.value_estimator) is TD0Estimator
+
+
+@pytest.mark.parametrize("normalized", [True, False])
+def test_loss_target_matches_eq13_by_hand(normalized: bool) -> None:
+    cfg = _cfg(f"train.loss.normalized_return={str(normalized).lower()}")
+    _, loss = _build(cfg)
+    _set_constant(loss.target_qvalue_network_params, Q_TARGETS)
+    batch = _batch(REWARD, TERMINATED, TRUNCATED)
+    _, meta = loss.value_loss(batch)
+    q_next = 0.3  # min(0.5, 0.3)
+    if normalized:
+        # eq. 13: y = (r + (1 - term) g Q') / (1 + (1 - term) g)
+        expected = [
+            (0.2 + 0.99 * 0.3) / 1.99,  # 0.249748...
+            -1.0,  # terminated: y = r
+            (-0.4 + 0.99 * 0.3) / 1.99,  # truncated, not terminated: bootstraps
+        ]
+    else:
+        expected = [0.2 + 0.99 * q_next, -1.0, -0.4 + 0.99 * q_next]
+    assert meta["target_value"].tolist() == pytest.approx(expected, abs=1e-6)
+    assert meta["next_state_value"].tolist() == pytest.approx([q_next] * 3, abs=1e-6)
+    # The full forward pass (what TorchRL's own loops call) gives the same target.
+    out = loss(_batch(REWARD, TERMINATED, TRUNCATED))
+    assert out["target_value"].tolist() == pytest.approx(expected, abs=1e-6)
+
+
+def test_normalised_estimator_alone_on_hand_batch() -> None:
+    est = NormalizedTD0Estimator(gamma=0.9, value_network=None)
+    est.set_keys(value="state_action_value")
+    td = TensorDict(
+        {
+            "next": {
+                "reward": torch.tensor([[0.5], [0.5], [-0.2]]),
+                "done": torch.tensor([[False], [True], [True]]),
+                "terminated": torch.tensor([[False], [True], [False]]),
+                "state_action_value": torch.tensor([[-0.6], [0.9], [0.8]]),
+            }
+        },
+        [3],
+    )
+    y = est.value_estimate(td).view(-1).tolist()
+    assert y == pytest.approx([(0.5 - 0.54) / 1.9, 0.5, (-0.2 + 0.72) / 1.9], abs=1e-7)
+
+
+def test_updater_writes_abs_td_error_by_hand() -> None:
+    cfg = _cfg()
+    _, loss = _build(cfg)
+    updater = TD3Updater(cfg, loss)  # SoftUpdate's init copies online -> target: set after
+    _set_constant(loss.target_qvalue_network_params, Q_TARGETS)
+    _set_constant(loss.qvalue_network_params, [0.1, -0.2])
+    batch = _batch(REWARD, TERMINATED, TRUNCATED)
+    updater.update(batch)
+    # td_error = max_j |Q_j - y| with Q = (0.1, -0.2), computed before the critic step.
+    y = [(0.2 + 0.99 * 0.3) / 1.99, -1.0, (-0.4 + 0.99 * 0.3) / 1.99]
+    expected = [max(abs(0.1 - t), abs(-0.2 - t)) for t in y]  # [0.4497, 1.1, 0.4507]
+    assert batch["td_error"].shape == (3,)
+    assert batch["td_error"].tolist() == pytest.approx(expected, abs=1e-6)
+
+
+def test_updater_delayed_actor_and_soft_update() -> None:
+    cfg = _cfg("train.loss.policy_delay=2", "train.loss.tau=0.25")
+    actor, loss = _build(cfg)
+    updater = TD3Updater(cfg, loss)
+    obs = TensorDict({"observation": torch.randn(3, OBS)}, [3])
+    a0 = actor(obs.clone())["action"]
+    actor0 = loss.actor_network_params.clone()
+    target_actor0 = loss.target_actor_network_params.clone()
+    target_critic0 = loss.target_qvalue_network_params.clone()
+    critic0 = loss.qvalue_network_params.clone()
+
+    m1 = updater.update(_batch(REWARD, TERMINATED, TRUNCATED))
+    assert m1["actor_updated"] == 0.0 and "loss_actor" not in m1
+    assert (loss.actor_network_params == actor0).all()  # first call: no actor step
+    assert (loss.target_actor_network_params == target_actor0).all()
+    assert (loss.target_qvalue_network_params == target_critic0).all()
+    assert not (loss.qvalue_network_params == critic0).all()  # the critic did step
+
+    m2 = updater.update(_batch(REWARD, TERMINATED, TRUNCATED))
+    assert m2["actor_updated"] == 1.0 and math.isfinite(m2["loss_actor"])
+    assert updater.num_updates == 2
+    assert not torch.allclose(actor(obs.clone())["action"], a0)  # shared with the loss
+    # Soft update (eq. 16): target <- (1 - tau) target + tau online, tau = 0.25.
+    for key, online in loss.actor_network_params.items(True, True):
+        want = 0.75 * target_actor0.get(key) + 0.25 * online
+        torch.testing.assert_close(loss.target_actor_network_params.get(key), want)
+    for key, online in loss.qvalue_network_params.items(True, True):
+        want = 0.75 * target_critic0.get(key) + 0.25 * online
+        torch.testing.assert_close(loss.target_qvalue_network_params.get(key), want)
+
+
+def test_critic_converges_to_terminal_reward() -> None:
+    cfg = _cfg("train.loss.critic_lr=0.01")
+    _, loss = _build(cfg)
+    updater = TD3Updater(cfg, loss)
+    batch = _batch([0.5] * 8, [True] * 8, [False] * 8)
+    for _ in range(200):
+        metrics = updater.update(batch.clone())
+    assert metrics["target_mean"] == pytest.approx(0.5, abs=1e-6)
+    assert metrics["q_mean"] == pytest.approx(0.5, abs=0.02)
+
+
+def test_updater_state_dict_round_trip() -> None:
+    cfg = _cfg()
+    _, loss_a = _build(cfg)
+    ua = TD3Updater(cfg, loss_a)
+    for _ in range(3):
+        ua.update(_batch(REWARD, TERMINATED, TRUNCATED))
+    torch.manual_seed(7)
+    actor_b = make_actor(cfg, OBS, _spec())
+    ub = TD3Updater(cfg, make_loss(cfg, actor_b, make_critic(cfg, OBS, ACT), _spec()))
+    buffer = io.BytesIO()  # through a checkpoint file, as pegrl.train does
+    torch.save(ua.state_dict(), buffer)
+    buffer.seek(0)
+    ub.load_state_dict(torch.load(buffer, weights_only=True))
+    assert ub.num_updates == 3
+    for key, value in ua.loss.state_dict().items():
+        torch.testing.assert_close(ub.loss.state_dict()[key], value)
+    # Same optimiser moments and counter: the next update (same noise) is identical.
+    torch.manual_seed(3)
+    ma = ua.update(_batch(REWARD, TERMINATED, TRUNCATED))
+    torch.manual_seed(3)
+    mb = ub.update(_batch(REWARD, TERMINATED, TRUNCATED))
+    assert ma == mb and ma["actor_updated"] == 1.0
+    obs = TensorDict({"observation": torch.randn(4, OBS)}, [4])
+    torch.testing.assert_close(actor_b(obs.clone())["action"], ua.loss.actor_network(obs)["action"])
