@@ -127,13 +127,18 @@ class ComposerEnv(EnvBase):
         return self._env.task
 
     def _task_reward_terms(self) -> list[str]:
+        """The names of `task.reward_terms` (it is empty until the first step): asked of
+        the task if it tells, else of the SPEC §4 reward functions on a zero state."""
         names = getattr(self._env.task, "reward_term_names", None)
-        if names is None:
-            terms = getattr(self._env.task, "reward_terms", None) or {}
-            names = list(terms)
-        if not names:
-            raise PegrlError("the composer task reports no reward terms (task.reward_terms)")
-        return list(names)
+        if names is not None:
+            return list(names)
+        from pegrl.config import RewardConfig
+        from pegrl.sim import rewards
+
+        z = np.zeros(3)
+        if self.phase == "search":
+            return list(rewards.search_reward_terms(z, z, z, RewardConfig()))
+        return list(rewards.insert_reward_terms(z, z, 0.0, RewardConfig()))
 
     def _make_specs(self, dm_act: Any) -> None:
         f32 = torch.float32

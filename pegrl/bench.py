@@ -1,0 +1,158 @@
+"""`pegrl bench physics|env`: speed figures (printed, never asserted by timed tests).
+
+- `env` (pegrl.envs): agent steps/s of the raw composer env, the TorchRL `ComposerEnv`,
+  the TorchRL env with the recipe's default transforms (`make_env`), and a 2-worker
+  `ParallelEnv`; plus the wrapper cost in ms/step over the raw env (target <= 0.25 ms).
+  Every variant replays the same seeded action sequence from the same env seed, so all
+  do the same physics; each figure is the best of `repeats` timed runs.
+- `physics` (pegrl.sim): written by the sim developer.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from typing import Any
+
+import numpy as np
+import torch
+
+from pegrl.config import RecipeConfig, check_phase, load_recipe
+
+WRAPPER_BUDGET_MS = 0.25
+"""The most the TorchRL wrapper may add to a raw composer step (issue 3)."""
+
+
+def _actions(phase: str, steps: int, num: int = 1, seed: int = 0) -> np.ndarray:
+    dim = 3 if phase == "search" else 5  # SPEC §2
+    rng = np.random.RandomState(seed)
+    return rng.uniform(-1.0, 1.0, size=(steps, num, dim)).astype(np.float32)
+
+
+def _best(fn, repeats: int) -> float:
+    return min(fn() for _ in range(repeats))
+
+
+def _time_raw(cfg: RecipeConfig, phase: str, actions: np.ndarray, seed: int) -> float:
+    from pegrl.sim.tasks import make_composer_env
+
+    env = make_composer_env(cfg, phase, seed)
+    env.reset()
+    acts = actions[:, 0].astype(np.float64)
+    t0 = time.perf_counter()
+    for a in acts:
+        if env.step(a).last():
+            env.reset()
+    dt = time.perf_counter() - t0
+    env.close()
+    return dt
+
+
+def _time_torchrl(env: Any, actions: np.ndarray) -> float:
+    """The collector's inner loop: set the action, `step_and_maybe_reset`."""
+    acts = torch.from_numpy(actions)
+    if env.batch_size == torch.Size([]):
+        acts = acts[:, 0]
+    td = env.reset()
+    t0 = time.perf_counter()
+    for a in acts:
+        td.set("action", a)
+        _, td = env.step_and_maybe_reset(td)
+    return time.perf_counter() - t0
+
+
+def bench_env(
+    phase: str = "insert",
+    steps: int = 2000,
+    recipe: RecipeConfig | None = None,
+    repeats: int = 3,
+    seed: int = 0,
+) -> dict[str, Any]:
+    """Steps/s of the four env variants and the wrapper cost (ms/step)."""
+    from pegrl.envs.factory import make_base_env, make_batched_env, make_env
+
+    check_phase(phase)
+    cfg = recipe or load_recipe()
+    actions = _actions(phase, steps, 1, seed)
+    base = make_base_env(cfg, phase, seed)
+    full = make_env(phase, cfg, seed=seed)
+
+    def raw() -> float:
+        return _time_raw(cfg, phase, actions, seed)
+
+    def torchrl_env() -> float:
+        base.set_seed(seed)
+        return _time_torchrl(base, actions)
+
+    def transformed() -> float:
+        full.set_seed(seed)
+        return _time_torchrl(full, actions)
+
+    times = {"raw": _best(raw, repeats)}
+    times["torchrl"] = _best(torchrl_env, repeats)
+    times["torchrl_transforms"] = _best(transformed, repeats)
+    base.close()
+    full.close()
+
+    workers = 2
+    par = make_batched_env(phase, workers, cfg, parallel=True, seed=seed)
+    par_actions = _actions(phase, steps, workers, seed)
+    par.reset()  # starts the workers outside the timed runs
+
+    def parallel() -> float:
+        par.set_seed(seed)
+        return _time_torchrl(par, par_actions)
+
+    times["parallel_2"] = _best(parallel, repeats)
+    par.close()
+
+    per_step_ms = {k: 1e3 * v / steps for k, v in times.items()}
+    result = {
+        "phase": phase,
+        "steps": steps,
+        "repeats": repeats,
+        "torch_threads": torch.get_num_threads(),
+        "steps_per_s": {
+            "raw_composer": steps / times["raw"],
+            "torchrl_env": steps / times["torchrl"],
+            "torchrl_env_default_transforms": steps / times["torchrl_transforms"],
+            "parallel_env_2_workers": workers * steps / times["parallel_2"],
+        },
+        "ms_per_step": per_step_ms,
+        "wrapper_ms_per_step": per_step_ms["torchrl"] - per_step_ms["raw"],
+        "transforms_ms_per_step": per_step_ms["torchrl_transforms"] - per_step_ms["torchrl"],
+        "wrapper_budget_ms": WRAPPER_BUDGET_MS,
+    }
+    result["wrapper_within_budget"] = result["wrapper_ms_per_step"] <= WRAPPER_BUDGET_MS
+    return result
+
+
+def _print_env(r: dict[str, Any]) -> None:
+    print(f"pegrl bench env: phase {r['phase']}, {r['steps']} steps, best of {r['repeats']}")
+    for name, v in r["steps_per_s"].items():
+        print(f"  {name:34s} {v:9.0f} steps/s")
+    ok = "ok" if r["wrapper_within_budget"] else "OVER BUDGET"
+    print(
+        f"  wrapper cost over raw: {r['wrapper_ms_per_step']:.3f} ms/step "
+        f"(budget {r['wrapper_budget_ms']} ms: {ok}); "
+        f"default transforms: {r['transforms_ms_per_step']:.3f} ms/step"
+    )
+
+
+def bench_physics(args: Any) -> int:
+    """`pegrl bench physics` (the sim developer's part)."""
+    from pegrl.errors import PegrlError
+
+    raise PegrlError("bench physics is not written yet")
+
+
+def run_bench_command(args: Any) -> int:
+    """Entry point of `pegrl bench {physics,env}`."""
+    if args.what == "env":
+        result = bench_env(args.phase, args.steps)
+        if args.json:
+            print(json.dumps(result))
+        else:
+            _print_env(result)
+        return 0
+    return bench_physics(args)

@@ -1,0 +1,69 @@
+"""The guide controller (SPEC §5) as a TorchRL policy module.
+
+`GuidePolicy` reads the same observation key as the actor (`observation`, after the
+recipe's transforms) and writes `action`, so evaluation, guided collection and actor
+pretraining (SPEC §6) all use one guide. It calls the pure laws of `pegrl.sim.guide`,
+which work on physical-unit observations: when the recipe's chain scales the observation
+(`scale` in `env.transforms`, SPEC §3), the module divides by the phase's
+`observation_scale` first. Deadband and sensor noise are not undone: the guide sees what
+the agent sees.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import torch
+from tensordict import TensorDictBase
+from tensordict.nn import TensorDictModuleBase
+
+from pegrl.config import RecipeConfig, check_phase
+from pegrl.sim.guide import guide_action
+
+
+class GuidePolicy(TensorDictModuleBase):
+    """`observation` -> guide `action` in [-1, 1] (SPEC §5, eqs. 5 and 10).
+
+    Args:
+        phase: "search" or "insert".
+        recipe: the recipe the env was built from (gains, control speeds, observation
+            scale and whether the chain scales); a `RecipeConfig`, a YAML path or None.
+        scaled: override whether the observation arrives scaled (default: `"scale" in
+            recipe.env.transforms`).
+    """
+
+    def __init__(
+        self,
+        phase: str,
+        recipe: RecipeConfig | str | Path | None = None,
+        *,
+        scaled: bool | None = None,
+        in_key: str = "observation",
+        out_key: str = "action",
+    ) -> None:
+        from pegrl.envs.factory import _resolve_recipe
+
+        super().__init__()
+        self.phase = check_phase(phase)
+        self.cfg = _resolve_recipe(recipe)
+        self.in_keys = [in_key]
+        self.out_keys = [out_key]
+        self.scaled = ("scale" in self.cfg.env.transforms) if scaled is None else bool(scaled)
+        scale = np.asarray(self.cfg.phase_config(phase).observation_scale, dtype=np.float64)
+        self._inv_scale = 1.0 / scale if self.scaled else np.ones_like(scale)
+
+    def physical_observation(self, observation: torch.Tensor) -> np.ndarray:
+        """The observation in SI units (float64), un-scaled if the chain scales it."""
+        return observation.detach().cpu().double().numpy() * self._inv_scale
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        obs = tensordict.get(self.in_keys[0])
+        action = guide_action(self.phase, self.physical_observation(obs), self.cfg)
+        tensordict.set(
+            self.out_keys[0], torch.as_tensor(action, dtype=torch.float32, device=obs.device)
+        )
+        return tensordict
+
+    def __repr__(self) -> str:
+        return f"GuidePolicy(phase={self.phase!r}, scaled={self.scaled})"
