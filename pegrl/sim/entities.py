@@ -1,0 +1,236 @@
+"""dm_control composer entities of the scene: the UR5 arm, the peg and the hole block.
+
+Each entity builds its MJCF in `_build` from the recipe (SPEC §1) and exposes the handles
+the task needs. Geometry is in SI units; the hole is built from convex boxes because MuJoCo
+collides convex shapes only (SPEC §1: bore ring, tilted chamfer ring, top ring, bottom).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+from dm_control import composer, mjcf
+
+from pegrl.config import ArmConfig, ContactConfig, GeometryConfig
+
+ASSETS = Path(__file__).resolve().parents[2] / "assets"
+UR5_XML = ASSETS / "ur5.xml"
+
+# Rough joint-space inertia seen by each servo in the working pose (kg m^2, armature
+# included); used only to pick a critically damped kv = 2 sqrt(kp I) per joint.
+_UR5_JOINT_INERTIA = (2.5, 2.5, 0.6, 0.12, 0.12, 0.1)
+
+# Collision filtering: the peg collides with the hole and nothing else collides at all.
+PEG_CONTYPE, PEG_CONAFFINITY = 1, 0
+HOLE_CONTYPE, HOLE_CONAFFINITY = 0, 1
+
+
+class UR5Arm(composer.Entity):
+    """The UR5 of assets/ur5.xml with recipe servo gains."""
+
+    def _build(self, arm: ArmConfig, xml_path: Path = UR5_XML) -> None:
+        if not Path(xml_path).is_file():
+            from pegrl.errors import PegrlError
+
+            raise PegrlError(f"UR5 model not found: {xml_path}")
+        self._mjcf_root = mjcf.from_path(str(xml_path))
+        self._joints = self._mjcf_root.find_all("joint")
+        self._actuators = self._mjcf_root.find_all("actuator")
+        for actuator, inertia in zip(self._actuators, _UR5_JOINT_INERTIA, strict=True):
+            actuator.kp = arm.servo_kp
+            actuator.kv = 2.0 * arm.servo_damping_ratio * math.sqrt(arm.servo_kp * inertia)
+        self._flange = self._mjcf_root.find("site", "flange")
+
+    @property
+    def mjcf_model(self) -> mjcf.RootElement:
+        return self._mjcf_root
+
+    @property
+    def joints(self) -> list:
+        return self._joints
+
+    @property
+    def actuators(self) -> list:
+        return self._actuators
+
+    @property
+    def flange(self):
+        """Attachment site of the tool (z out of the flange)."""
+        return self._flange
+
+
+class Peg(composer.Entity):
+    """A cylinder peg rigidly held by the flange, behind a 6-axis force/torque sensor.
+
+    Peg-body frame: origin at the flange face, z along the peg towards its tip. The
+    `tcp` site sits at the tip centre with z pointing back up the peg, so that at zero tilt
+    and yaw it is aligned with the task frame (z up the hole axis).
+    """
+
+    def _build(self, geometry: GeometryConfig, contact: ContactConfig, mass: float = 0.1):
+        self._mjcf_root = mjcf.RootElement(model="peg")
+        body = self._mjcf_root.worldbody.add("body", name="peg")
+        # The F/T sensor site is the peg's attachment point on the flange (SPEC §1).
+        self._ft_site = body.add("site", name="ft_site", size=[0.004], group=4)
+        radius, half = geometry.peg_diameter / 2, geometry.peg_length / 2
+        self._geom = body.add(
+            "geom",
+            name="peg",
+            type="cylinder",
+            size=[radius, half],
+            pos=[0, 0, half],
+            mass=mass,
+            contype=PEG_CONTYPE,
+            conaffinity=PEG_CONAFFINITY,
+            condim=4,
+            friction=[contact.friction, contact.torsional_friction, 0.0001],
+            solref=contact.solref,
+            solimp=contact.solimp,
+            margin=contact.margin,
+            rgba=[0.85, 0.55, 0.2, 1],
+        )
+        self._tcp = body.add(
+            "site", name="tcp", pos=[0, 0, geometry.peg_length], quat=[0, 1, 0, 0], size=[0.002]
+        )
+        self._force = self._mjcf_root.sensor.add("force", name="ft_force", site=self._ft_site)
+        self._torque = self._mjcf_root.sensor.add("torque", name="ft_torque", site=self._ft_site)
+
+    @property
+    def mjcf_model(self) -> mjcf.RootElement:
+        return self._mjcf_root
+
+    @property
+    def geom(self):
+        return self._geom
+
+    @property
+    def tcp(self):
+        """Tool centre point: the peg tip centre, z up the peg axis."""
+        return self._tcp
+
+    @property
+    def ft_site(self):
+        return self._ft_site
+
+    @property
+    def force_sensor(self):
+        return self._force
+
+    @property
+    def torque_sensor(self):
+        return self._torque
+
+
+def hole_boxes(geometry: GeometryConfig) -> list[dict]:
+    """Convex boxes whose union is a block with a chamfered blind hole (SPEC §1).
+
+    Coordinates are in the task frame: z up the hole axis, origin at the insertion goal
+    (`goal_depth` below the top face). Returns dicts with name, size (half extents), pos,
+    quat (w, x, y, z). Each ring box has its inner face tangent to a circle, so the free
+    region is the inscribed polygon and the radial clearance at a face centre is exactly
+    `hole_diameter / 2 - peg_diameter / 2`.
+    """
+    g = geometry
+    n = g.bore_segments
+    half_angle = math.pi / n
+    top = g.goal_depth  # z of the top face
+    bore_top = top - g.chamfer_depth  # where the straight bore starts
+    bottom = top - g.hole_depth  # hole bottom
+    r_bore = g.hole_diameter / 2
+    r_chamfer = g.chamfer_top_diameter / 2
+    r_out = max(g.plate_half_width, r_chamfer + g.wall_thickness)
+    boxes: list[dict] = []
+
+    def ring_box(name: str, i: int, r_in: float, r_outer: float, z0: float, z1: float):
+        theta = 2 * math.pi * i / n
+        half_tan = r_outer * math.tan(half_angle)  # covers the outer radius: no gaps
+        rc = 0.5 * (r_in + r_outer)
+        boxes.append(
+            dict(
+                name=f"{name}_{i}",
+                size=[0.5 * (r_outer - r_in), half_tan, 0.5 * (z1 - z0)],
+                pos=[rc * math.cos(theta), rc * math.sin(theta), 0.5 * (z0 + z1)],
+                quat=[math.cos(theta / 2), 0, 0, math.sin(theta / 2)],
+            )
+        )
+
+    chamfer_run = r_chamfer - r_bore
+    slope = math.atan2(g.chamfer_depth, chamfer_run)  # from horizontal (~15 deg, STACK.md)
+    slant = math.hypot(chamfer_run, g.chamfer_depth)
+    thickness = g.wall_thickness / 2  # normal thickness of a chamfer box
+    for i in range(n):
+        ring_box("bore", i, r_bore, r_bore + g.wall_thickness, bottom, bore_top)
+        ring_box("top", i, r_chamfer, r_out, bore_top - g.wall_thickness, top)
+        # Chamfer: a box whose upper face lies on the cone's tangent plane along the
+        # segment's centre line, from (r_bore, bore_top) to (r_chamfer, top).
+        theta = 2 * math.pi * i / n
+        radial = np.array([math.cos(theta), math.sin(theta), 0.0])
+        up = np.array([0.0, 0.0, 1.0])
+        along = math.cos(slope) * radial + math.sin(slope) * up  # outward up the slope
+        normal = -math.sin(slope) * radial + math.cos(slope) * up  # into the free space
+        face_mid = 0.5 * (r_bore + r_chamfer) * radial + 0.5 * (bore_top + top) * up
+        centre = face_mid - 0.5 * thickness * normal
+        # Box axes: x along the slope, y tangential, z along the face normal.
+        tangent = np.cross(normal, along)
+        rot = np.column_stack([along, tangent, normal])
+        quat = np.zeros(4)
+        import mujoco
+
+        mujoco.mju_mat2Quat(quat, rot.flatten())
+        boxes.append(
+            dict(
+                name=f"chamfer_{i}",
+                size=[0.5 * slant, r_chamfer * math.tan(half_angle), 0.5 * thickness],
+                pos=centre.tolist(),
+                quat=quat.tolist(),
+            )
+        )
+    boxes.append(
+        dict(
+            name="bottom",
+            size=[r_out, r_out, 0.5 * g.bottom_thickness],
+            pos=[0.0, 0.0, bottom - 0.5 * g.bottom_thickness],
+            quat=[1.0, 0, 0, 0],
+        )
+    )
+    return boxes
+
+
+class HoleBlock(composer.Entity):
+    """The block with the chamfered hole, built from `hole_boxes` (task-frame coordinates)."""
+
+    def _build(self, geometry: GeometryConfig, contact: ContactConfig) -> None:
+        self._mjcf_root = mjcf.RootElement(model="hole")
+        body = self._mjcf_root.worldbody.add("body", name="hole")
+        self._geoms = [
+            body.add(
+                "geom",
+                type="box",
+                contype=HOLE_CONTYPE,
+                conaffinity=HOLE_CONAFFINITY,
+                condim=4,
+                friction=[contact.friction, contact.torsional_friction, 0.0001],
+                solref=contact.solref,
+                solimp=contact.solimp,
+                margin=contact.margin,
+                rgba=[0.55, 0.6, 0.65, 1],
+                **box,
+            )
+            for box in hole_boxes(geometry)
+        ]
+        # The task frame itself: origin at the insertion goal, z up the hole axis.
+        self._goal = body.add("site", name="goal", size=[0.001], rgba=[0, 1, 0, 1], group=4)
+
+    @property
+    def mjcf_model(self) -> mjcf.RootElement:
+        return self._mjcf_root
+
+    @property
+    def geoms(self) -> list:
+        return self._geoms
+
+    @property
+    def goal(self):
+        return self._goal

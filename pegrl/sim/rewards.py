@@ -1,0 +1,61 @@
+"""Reward terms of SPEC §4 (paper eqs. 6, 7, 11), as pure numpy functions.
+
+They broadcast over leading dimensions so that the tasks (one state) and critic
+pretraining (a batch of drawn states, SPEC §6) share one implementation. Every value is in
+[-1, 1]; each term is returned by name so that it can be logged and tested on its own.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from pegrl.config import RewardConfig
+
+
+def linear_limiter(x, xmax: float):
+    """f(x) = -x / xmax for 0 <= x < xmax, -1 for x >= xmax (eq. 6)."""
+    x = np.asarray(x, dtype=float)
+    return np.where(x < xmax, -x / xmax, -1.0)
+
+
+def cube_root_limiter(x, xmax: float):
+    """g(x) = -(x / xmax) ** (1/3) for x < xmax, -1 above (eq. 11)."""
+    x = np.asarray(x, dtype=float)
+    return np.where(x < xmax, -np.cbrt(np.clip(x, 0.0, None) / xmax), -1.0)
+
+
+def depth_term(h, hmax: float):
+    """f1(h) = -1.2 h / hmax + 0.6 for h < hmax, -0.6 above (eq. 11), h = |pz|."""
+    h = np.asarray(h, dtype=float)
+    return np.where(h < hmax, -1.2 * h / hmax + 0.6, -0.6)
+
+
+def success_reward(steps: int, max_steps: int) -> float:
+    """r = 1 - n / nmax on the success step (eq. 7): faster is better."""
+    return 1.0 - steps / max_steps
+
+
+def search_reward_terms(
+    force: np.ndarray, position: np.ndarray, handover: np.ndarray, cfg: RewardConfig
+) -> dict[str, np.ndarray]:
+    """Search step terms (SPEC §4): force f(|F|) and position f(|p - p_handover|).
+
+    `force` (..., 3) in N, `position` (..., 3) and `handover` (3,) in m.
+    """
+    f_norm = np.linalg.norm(force, axis=-1)
+    distance = np.linalg.norm(np.asarray(position) - np.asarray(handover), axis=-1)
+    force_term = linear_limiter(f_norm, cfg.force_max)
+    position_term = linear_limiter(distance, cfg.position_max)
+    total = cfg.k * force_term + (1.0 - cfg.k) * position_term
+    return {"force": force_term, "position": position_term, "total": total}
+
+
+def insert_reward_terms(
+    force: np.ndarray, torque: np.ndarray, pz, cfg: RewardConfig
+) -> dict[str, np.ndarray]:
+    """Insert step terms (SPEC §4): r = K (f(|F|) + g(|T|)) / 2 + (1 - K) f1(|pz|)."""
+    force_term = linear_limiter(np.linalg.norm(force, axis=-1), cfg.force_max)
+    torque_term = cube_root_limiter(np.linalg.norm(torque, axis=-1), cfg.torque_max)
+    depth = depth_term(np.abs(pz), cfg.depth_max)
+    total = cfg.k * 0.5 * (force_term + torque_term) + (1.0 - cfg.k) * depth
+    return {"force": force_term, "torque": torque_term, "depth": depth, "total": total}

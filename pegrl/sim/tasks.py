@@ -1,0 +1,455 @@
+"""Hole-search and hole-insert composer tasks (SPEC §2, §4).
+
+The two phases share one scene and one step logic (`PegTask`); they differ only in the
+observation, the action, the start distribution, the allowed region and the reward, which
+each subclass supplies. `physics` and `random_state` are always passed in (composer style).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import enum
+import math
+
+import numpy as np
+from dm_control import composer
+from dm_control.composer.observation import observable
+
+from pegrl.config import RecipeConfig, check_phase, deg
+from pegrl.sim import guide, rewards
+from pegrl.sim.controller import CartesianVelocityController
+from pegrl.sim.entities import HoleBlock, Peg, UR5Arm
+
+# A comfortable tool-down UR5 posture above the hole (used as the IK seed).
+_IK_SEED = np.array([0.0, -1.2, 1.8, -2.17, -1.5708, 0.0])
+
+
+class AbortReason(enum.IntEnum):
+    """Why an episode was aborted (reward -1, terminated). Table in docs/architecture.md."""
+
+    NONE = 0
+    FORCE = 1
+    LATERAL = 2
+    HEIGHT = 3
+    TILT = 4
+    UNSTABLE = 5
+
+
+@dataclasses.dataclass
+class PegState:
+    """The peg's true state in the task frame (SI units)."""
+
+    position: np.ndarray  # tip centre p = (px, py, pz)
+    rotation: np.ndarray  # 3x3, TCP frame in the task frame
+    orientation: np.ndarray  # (alpha, beta, gamma) = roll, pitch, yaw
+    force: np.ndarray  # F the environment exerts on the peg, at the wrist sensor
+    torque: np.ndarray  # T likewise
+
+
+def rpy_from_matrix(rot: np.ndarray) -> np.ndarray:
+    """Roll, pitch, yaw of R = Rz(yaw) Ry(pitch) Rx(roll)."""
+    return np.array(
+        [
+            math.atan2(rot[2, 1], rot[2, 2]),
+            -math.asin(max(-1.0, min(1.0, rot[2, 0]))),
+            math.atan2(rot[1, 0], rot[0, 0]),
+        ]
+    )
+
+
+def matrix_from_rpy(roll: float, pitch: float, yaw: float = 0.0) -> np.ndarray:
+    cr, sr, cp, sp, cy, sy = (
+        math.cos(roll),
+        math.sin(roll),
+        math.cos(pitch),
+        math.sin(pitch),
+        math.cos(yaw),
+        math.sin(yaw),
+    )
+    rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
+    ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
+    rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
+    return rz @ ry @ rx
+
+
+class PegTask(composer.Task):
+    """Shared scene, control and episode bookkeeping of both phases."""
+
+    phase: str = ""
+    action_dim: int = 0
+
+    def __init__(self, cfg: RecipeConfig) -> None:
+        self._cfg = cfg
+        self._pc = cfg.phase_config(self.phase)
+        sim = cfg.sim
+        self._geometry = sim.geometry
+
+        self._arena = composer.Arena()
+        self._arm = UR5Arm(sim.arm)
+        self._peg = Peg(sim.geometry, sim.contact)
+        self._hole = HoleBlock(sim.geometry, sim.contact)
+        self._arm.attach(self._peg, self._arm.flange)
+        self._arena.attach(self._arm)
+        hole_top = np.asarray(sim.arm.hole_position, dtype=float)
+        # Task-frame origin: on the axis at the insertion goal (SPEC §1).
+        self._origin = hole_top - np.array([0.0, 0.0, sim.geometry.goal_depth])
+        self._arena.attach(self._hole).pos = self._origin
+
+        root = self._arena.mjcf_model
+        opt = root.option
+        opt.timestep = sim.physics.timestep
+        opt.gravity = [0, 0, 0]  # SPEC §1: the paper sets G = 0 (gravity compensation)
+        opt.impratio = sim.physics.impratio
+        opt.cone = sim.physics.cone
+        opt.integrator = sim.physics.integrator
+        opt.iterations = sim.physics.iterations
+        opt.noslip_iterations = 0
+        opt.flag.multiccd = "enable"
+        root.visual.__getattr__("global").offwidth = 640
+        root.visual.__getattr__("global").offheight = 480
+        root.worldbody.add("light", pos=[0.5, 0.0, 1.5], dir=[0, 0, -1], diffuse=[0.7, 0.7, 0.7])
+        root.worldbody.add(
+            "camera",
+            name="hole_closeup",
+            pos=(self._origin + np.array([0.0, -0.16, 0.09])).tolist(),
+            xyaxes=[1, 0, 0, 0, 0.45, 0.89],
+        )
+
+        self.set_timesteps(
+            control_timestep=self._pc.control_period, physics_timestep=sim.physics.timestep
+        )
+        self._handover = np.array([0.0, 0.0, cfg.search.success_z])
+        self._controller: CartesianVelocityController | None = None
+        self._state_cache: tuple[float, PegState] | None = None
+        self._reset_bookkeeping()
+
+        self._task_observables = {
+            "observation": observable.Generic(lambda p: self.observation_vector(self.state(p))),
+            "position": observable.Generic(lambda p: self.state(p).position),
+            "orientation": observable.Generic(lambda p: self.state(p).orientation),
+            "force": observable.Generic(lambda p: self.state(p).force),
+            "torque": observable.Generic(lambda p: self.state(p).torque),
+        }
+        for obs in self._task_observables.values():
+            obs.enabled = True
+
+    # ---- composer plumbing --------------------------------------------------------------
+
+    @property
+    def root_entity(self) -> composer.Arena:
+        return self._arena
+
+    @property
+    def task_observables(self) -> dict:
+        return self._task_observables
+
+    @property
+    def arm(self) -> UR5Arm:
+        return self._arm
+
+    @property
+    def peg(self) -> Peg:
+        return self._peg
+
+    @property
+    def hole(self) -> HoleBlock:
+        return self._hole
+
+    @property
+    def origin(self) -> np.ndarray:
+        """World position of the task frame origin (the insertion goal)."""
+        return self._origin
+
+    def action_spec(self, physics):
+        from dm_env import specs
+
+        return specs.BoundedArray(
+            (self.action_dim,), np.float64, -1.0, 1.0, name="\t".join(self.action_names)
+        )
+
+    def after_compile(self, physics, random_state) -> None:
+        bound = physics.bind(self._arm.joints)
+        model = physics.model
+        self._qpos_ids = np.array(bound.qposadr)
+        self._dof_ids = np.array(bound.dofadr)
+        self._tcp_id = int(physics.bind(self._peg.tcp).element_id)
+        self._ft_site_id = int(physics.bind(self._peg.ft_site).element_id)
+        self._force_adr = int(physics.bind(self._peg.force_sensor).adr)
+        self._torque_adr = int(physics.bind(self._peg.torque_sensor).adr)
+        self._act_ids = np.array(physics.bind(self._arm.actuators).element_id)
+        self._act_adr = np.array([model.actuator_actadr[i] for i in self._act_ids])
+        self._controller = CartesianVelocityController(
+            physics,
+            tcp_site_id=self._tcp_id,
+            dof_ids=self._dof_ids,
+            actuator_ids=self._act_ids,
+            joint_qpos_ids=self._qpos_ids,
+            joint_range=np.array(bound.range),
+            damping=self._cfg.sim.arm.dls_damping,
+        )
+        self._ik_seed = _IK_SEED.copy()
+
+    # ---- state -------------------------------------------------------------------------
+
+    def state(self, physics) -> PegState:
+        """The peg state at the current physics time (cached per time stamp)."""
+        t = float(physics.data.time)
+        if self._state_cache is not None and self._state_cache[0] == t:
+            return self._state_cache[1]
+        data = physics.data
+        position = data.site_xpos[self._tcp_id] - self._origin
+        rotation = data.site_xmat[self._tcp_id].reshape(3, 3).copy()
+        if self._ft_count:
+            wrench = self._ft_sum / self._ft_count
+        else:
+            wrench = self.wrench(physics)
+        state = PegState(
+            position.copy(), rotation, rpy_from_matrix(rotation), wrench[:3], wrench[3:]
+        )
+        self._state_cache = (t, state)
+        return state
+
+    def wrench(self, physics) -> np.ndarray:
+        """Instantaneous [F, T] the environment exerts on the peg, in the tool (TCP) frame.
+
+        MuJoCo's force/torque sensors give the force the parent (flange) exerts on the child
+        (peg) in the sensor-site frame; quasi-statically the environment exerts the
+        opposite, hence the sign (a test checks that pressing down reads Fz > 0). Like a
+        UR's TCP force, the torque is moved from the wrist sensor to the TCP (the peg tip):
+        T_tcp = T_sensor + (p_sensor - p_tcp) x F, and both are expressed in the tool frame
+        (SPEC §1), which equals the task frame at zero tilt.
+        """
+        data = physics.data
+        ft_rot = data.site_xmat[self._ft_site_id].reshape(3, 3)
+        force = -ft_rot @ data.sensordata[self._force_adr : self._force_adr + 3]
+        torque = -ft_rot @ data.sensordata[self._torque_adr : self._torque_adr + 3]
+        lever = data.site_xpos[self._ft_site_id] - data.site_xpos[self._tcp_id]
+        torque = torque + np.cross(lever, force)
+        tool = data.site_xmat[self._tcp_id].reshape(3, 3)
+        return np.concatenate([tool.T @ force, tool.T @ torque])
+
+    def observation_vector(self, state: PegState) -> np.ndarray:
+        raise NotImplementedError
+
+    # ---- episode -----------------------------------------------------------------------
+
+    def _reset_bookkeeping(self) -> None:
+        self.steps = 0
+        self.success = False
+        self.abort_reason = AbortReason.NONE
+        self.reward_terms: dict[str, float] = {}
+        self.reward = 0.0
+        self.max_penetration = 0.0
+        self.peak_force = 0.0  # max instantaneous |F| within the episode, N
+        self._ft_sum = np.zeros(6)
+        self._ft_count = 0
+
+    def sample_start(self, random_state) -> tuple[np.ndarray, float, float]:
+        """Start tip position (task frame) and roll, pitch (rad)."""
+        raise NotImplementedError
+
+    def place_peg(self, physics, position: np.ndarray, roll: float, pitch: float) -> None:
+        """Put the arm at rest with the tip at `position` and the given tilt (IK)."""
+        target = self._origin + np.asarray(position, dtype=float)
+        q = self._controller.solve_ik(
+            physics, target, matrix_from_rpy(roll, pitch), self._ik_seed, iterations=200
+        )
+        physics.data.qvel[self._dof_ids] = 0.0
+        physics.data.act[self._act_adr] = q  # servo targets = current pose: at rest
+        self._controller.stop(physics)
+        physics.forward()
+        self._state_cache = None
+
+    def initialize_episode(self, physics, random_state) -> None:
+        self._reset_bookkeeping()
+        position, roll, pitch = self.sample_start(random_state)
+        self.place_peg(physics, position, roll, pitch)
+
+    def tool_twist(self, physics, action: np.ndarray) -> np.ndarray:
+        """World-frame TCP twist [v, w] commanded by a normalised action."""
+        raise NotImplementedError
+
+    def before_step(self, physics, action, random_state) -> None:
+        action = np.clip(np.asarray(action, dtype=float), -1.0, 1.0)
+        self._controller.apply(physics, self.tool_twist(physics, action))
+        self._ft_sum[:] = 0.0
+        self._ft_count = 0
+
+    def after_substep(self, physics, random_state) -> None:
+        # The F/T reading of an agent step is the mean over its physics substeps: the
+        # sensor's anti-aliasing at the control rate. It keeps the impulse of an impact
+        # (a rigid peg on a stiff arm) but not its sub-millisecond spike.
+        wrench = self.wrench(physics)
+        self._ft_sum += wrench
+        self._ft_count += 1
+        f_inst = float(np.linalg.norm(wrench[:3]))
+        if f_inst > self.peak_force:
+            self.peak_force = f_inst
+        ncon = physics.data.ncon
+        if ncon:
+            deepest = -float(physics.data.contact.dist[:ncon].min())
+            if deepest > self.max_penetration:
+                self.max_penetration = deepest
+
+    def after_step(self, physics, random_state) -> None:
+        self.steps += 1
+        data = physics.data
+        if not (np.isfinite(data.qpos).all() and np.isfinite(data.qvel).all()):
+            self.abort_reason = AbortReason.UNSTABLE
+            self.reward, self.reward_terms = -1.0, {}
+            return
+        state = self.state(physics)
+        self.reward_terms = {k: float(v) for k, v in self.step_reward_terms(state).items()}
+        # Safety first: a step that both completes and breaks a limit counts as an abort.
+        self.abort_reason = self.check_abort(state)
+        self.success = self.abort_reason == AbortReason.NONE and self.check_success(state)
+        if self.abort_reason != AbortReason.NONE:
+            self.reward = -1.0
+        elif self.success:
+            self.reward = rewards.success_reward(self.steps, self._pc.max_steps)
+        else:
+            self.reward = self.reward_terms["total"]
+
+    def step_reward_terms(self, state: PegState) -> dict[str, np.ndarray]:
+        raise NotImplementedError
+
+    def check_abort(self, state: PegState) -> AbortReason:
+        raise NotImplementedError
+
+    def check_success(self, state: PegState) -> bool:
+        raise NotImplementedError
+
+    @property
+    def terminated(self) -> bool:
+        return self.success or self.abort_reason != AbortReason.NONE
+
+    def get_reward(self, physics) -> float:
+        return float(self.reward)
+
+    def get_discount(self, physics) -> float:
+        # Terminal states (success, abort) have discount 0; the step limit is a
+        # truncation and keeps discount 1 so that the critic bootstraps (SPEC §4).
+        return 0.0 if self.terminated else 1.0
+
+    def should_terminate_episode(self, physics) -> bool:
+        return self.terminated or self.steps >= self._pc.max_steps
+
+
+class HoleSearch(PegTask):
+    """Hole search: bring the tip from above the block into the chamfer (SPEC §2)."""
+
+    phase = "search"
+    action_dim = 3
+    action_names = ("vx", "vy", "vz")
+    observation_names = ("px", "py", "pz", "Fx", "Fy", "Fz")
+
+    def observation_vector(self, state: PegState) -> np.ndarray:
+        return np.concatenate([state.position, state.force])
+
+    def sample_start(self, random_state):
+        pc = self._pc
+        xy = random_state.uniform(-pc.start_xy, pc.start_xy, size=2)
+        z = random_state.uniform(pc.start_z[0], pc.start_z[1])
+        tilt = random_state.uniform(-deg(pc.start_tilt_deg), deg(pc.start_tilt_deg), size=2)
+        return np.array([xy[0], xy[1], z]), float(tilt[0]), float(tilt[1])
+
+    def tool_twist(self, physics, action):
+        state = self.state(physics)
+        control = self._cfg.sim.control
+        v = action * control.max_linear_speed
+        # Inner orientation loop (eq. 4 / the rotational part of eq. 5); yaw held by the
+        # same gain since the agent does not command it.
+        w_xy = guide.search_orientation_hold(state.orientation, state.torque, self._pc.guide)
+        wz = self._pc.guide.kx3 * state.orientation[2]
+        return np.concatenate([v, w_xy, [wz]])
+
+    def step_reward_terms(self, state):
+        return rewards.search_reward_terms(
+            state.force, state.position, self._handover, self._pc.reward
+        )
+
+    def check_abort(self, state):
+        pc, p = self._pc, state.position
+        if abs(state.force[2]) > pc.force_abort:
+            return AbortReason.FORCE
+        if abs(p[0]) >= pc.limit_xy or abs(p[1]) >= pc.limit_xy:
+            return AbortReason.LATERAL
+        if not pc.limit_z[0] < p[2] < pc.limit_z[1]:
+            return AbortReason.HEIGHT
+        return AbortReason.NONE
+
+    def check_success(self, state):
+        # Hand-over: at or below the chamfer top, with the peg's rim inside the chamfer.
+        g = self._geometry
+        offset = math.hypot(state.position[0], state.position[1])
+        inside = offset <= 0.5 * (g.chamfer_top_diameter - g.peg_diameter)
+        return bool(state.position[2] <= self._pc.success_z and inside)
+
+
+class HoleInsert(PegTask):
+    """Hole insert: push the peg from the chamfer to 28.5 mm deep (SPEC §2)."""
+
+    phase = "insert"
+    action_dim = 5
+    action_names = ("vx", "vy", "vz", "wx", "wy")
+    observation_names = ("pz", "Fx", "Fy", "Fz", "Tx", "Ty")
+
+    def observation_vector(self, state: PegState) -> np.ndarray:
+        return np.concatenate([state.position[2:3], state.force, state.torque[:2]])
+
+    def sample_start(self, random_state):
+        pc = self._pc
+        xy = random_state.uniform(-pc.start_lateral, pc.start_lateral, size=2)
+        tilt = random_state.uniform(-deg(pc.start_tilt_deg), deg(pc.start_tilt_deg), size=2)
+        return np.array([xy[0], xy[1], pc.start_z]), float(tilt[0]), float(tilt[1])
+
+    def tool_twist(self, physics, action):
+        control = self._cfg.sim.control
+        v = action[:3] * control.max_linear_speed
+        w_xy = action[3:5] * control.max_angular_speed
+        # Yaw is irrelevant for a round peg; hold it so the arm does not drift.
+        wz = self._cfg.search.guide.kx3 * self.state(physics).orientation[2]
+        return np.concatenate([v, w_xy, [wz]])
+
+    def step_reward_terms(self, state):
+        return rewards.insert_reward_terms(
+            state.force, state.torque, state.position[2], self._pc.reward
+        )
+
+    def check_abort(self, state):
+        pc, p = self._pc, state.position
+        if abs(state.force[2]) > pc.force_abort:
+            return AbortReason.FORCE
+        if abs(p[0]) > pc.limit_lateral or abs(p[1]) > pc.limit_lateral:
+            return AbortReason.LATERAL
+        if p[2] > pc.limit_z:
+            return AbortReason.HEIGHT
+        tilt = deg(pc.limit_tilt_deg)
+        if abs(state.orientation[0]) > tilt or abs(state.orientation[1]) > tilt:
+            return AbortReason.TILT
+        return AbortReason.NONE
+
+    def check_success(self, state):
+        return bool(state.position[2] <= self._pc.success_z)
+
+
+TASKS: dict[str, type[PegTask]] = {"search": HoleSearch, "insert": HoleInsert}
+
+
+def make_task(cfg: RecipeConfig, phase: str | None = None) -> PegTask:
+    """The composer task of `phase` (default: the recipe's phase)."""
+    return TASKS[check_phase(phase or cfg.phase)](cfg)
+
+
+def make_composer_env(
+    cfg: RecipeConfig, phase: str | None = None, seed: int | None = None
+) -> composer.Environment:
+    """A composer.Environment for one phase, seeded (default: the recipe's seed)."""
+    task = make_task(cfg, phase)
+    return composer.Environment(
+        task,
+        random_state=np.random.RandomState(cfg.seed if seed is None else seed),
+        strip_singleton_obs_buffer_dim=True,
+        raise_exception_on_physics_error=False,
+        time_limit=float("inf"),
+    )
