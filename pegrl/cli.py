@@ -41,13 +41,39 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--steps", type=_positive_int, default=2000)
     p.add_argument("--json", action="store_true")
 
+    p = sub.add_parser(
+        "train",
+        help="train a TD3 agent (pegrl.train)",
+        description="Train from a recipe with key=value (or --key=value, as a wandb sweep "
+        "agent passes them) overrides, or resume a run folder.",
+        allow_abbrev=False,
+    )
+    p.add_argument("recipe", nargs="?", default=None, help="recipe YAML (recipes/*.yaml)")
+    p.add_argument("overrides", nargs="*", help="recipe overrides key=value")
+    p.add_argument("--resume", metavar="RUN_DIR", default=None, help="continue runs/<name>")
+    p.add_argument("--runs-dir", default="runs", help="parent folder of run folders")
+    p.add_argument("--overwrite", action="store_true", help="replace an existing run folder")
+
+    p = sub.add_parser("eval", help="evaluate a trained run (pegrl.evaluate)", allow_abbrev=False)
+    p.add_argument("run_dir", help="runs/<name>")
+    p.add_argument("--episodes", type=_positive_int, default=None, help="default: recipe's")
+    p.add_argument("--seed", type=int, default=None, help="default: train.eval.seed")
+    p.add_argument("--guide", action="store_true", help="evaluate the guide on the same seeds")
+    p.add_argument("--per-episode", action="store_true", help="include per-episode figures")
+    p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
     os.environ.setdefault("MUJOCO_GL", "egl")  # headless rendering (STACK.md); before dm_control
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args, extra = parser.parse_known_args(argv)
+    if extra:
+        if args.command != "train":
+            parser.error(f"unrecognized arguments: {' '.join(extra)}")
+        # `--key=value` (wandb sweep agent style) lands here: recipe overrides.
+        args.overrides = [*args.overrides, *extra]
     try:
         if args.command == "guide":
             from pegrl.sim.guide_run import run_guide_command
@@ -57,6 +83,14 @@ def main(argv: list[str] | None = None) -> int:
             from pegrl.bench import run_bench_command
 
             return run_bench_command(args)
+        if args.command == "train":
+            from pegrl.train import run_train_command
+
+            return run_train_command(args)
+        if args.command == "eval":
+            from pegrl.evaluate import run_eval_command
+
+            return run_eval_command(args)
     except PegrlError as exc:
         print(f"pegrl: error: {exc}", file=sys.stderr)
         return 2

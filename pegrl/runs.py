@@ -1,0 +1,223 @@
+"""Run directories, crash-safe checkpoints and the metrics file.
+
+A run lives in `runs/<name>/`:
+
+- `config.yaml`: the resolved recipe (atomic write; `--resume` reads it back unchanged);
+- `metrics.csv`: one row per scalar, appended and flushed (`step,updates,episodes,wall_time,
+  key,value`); keys are namespaced `train/`, `eval/`, `time/`; `step` is the number of
+  environment (training) steps collected, the x-axis of the paper's curves (SPEC §7);
+- `checkpoint.pt`: the latest checkpoint, written through `pegrl.io.atomic_write_bytes`
+  (temp file, fsync, rename), so a SIGKILL at any moment leaves either the previous or the
+  new checkpoint, never a torn one;
+- `final_eval.json`: the final evaluation (pegrl.evaluate metrics);
+- `wandb/` or `csv/`: the logger backend's own files.
+"""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import io
+import math
+import random
+import threading
+import time
+from pathlib import Path
+from typing import Any
+
+from pegrl.errors import PegrlError
+
+CONFIG_FILE = "config.yaml"
+METRICS_FILE = "metrics.csv"
+CHECKPOINT_FILE = "checkpoint.pt"
+FINAL_EVAL_FILE = "final_eval.json"
+METRICS_HEADER = ["step", "updates", "episodes", "wall_time", "key", "value"]
+CHECKPOINT_VERSION = 1
+
+
+def derive_seed(seed: int, tag: str) -> int:
+    """A stable 31-bit seed for one consumer (`tag`) of the run seed, so that every random
+    draw of a run follows from `cfg.seed` (SPEC §6) and consumers do not share streams."""
+    digest = hashlib.sha256(f"{seed}:{tag}".encode()).digest()
+    return int.from_bytes(digest[:4], "little") & 0x7FFFFFFF
+
+
+def seed_everything(seed: int) -> None:
+    """Seed Python, NumPy and torch's global generators (torch's drives TorchRL's samplers)."""
+    import numpy as np
+    import torch
+
+    random.seed(seed)
+    np.random.seed(seed % 2**32)
+    torch.manual_seed(seed)
+
+
+def rng_state() -> dict[str, Any]:
+    """Global RNG states (Python, NumPy, torch) for a checkpoint."""
+    import numpy as np
+    import torch
+
+    return {
+        "python": random.getstate(),
+        "numpy": np.random.get_state(),
+        "torch": torch.get_rng_state(),
+    }
+
+
+def set_rng_state(state: dict[str, Any]) -> None:
+    """Restore the states saved by `rng_state`."""
+    import numpy as np
+    import torch
+
+    random.setstate(state["python"])
+    np.random.set_state(state["numpy"])
+    torch.set_rng_state(state["torch"])
+
+
+def run_dir_of(runs_dir: str | Path, name: str) -> Path:
+    """`runs_dir/name`, rejecting names that would escape the runs folder."""
+    if not name or "/" in name or "\\" in name or name in (".", ".."):
+        raise PegrlError(f"run name {name!r} must be a plain folder name")
+    return Path(runs_dir) / name
+
+
+def require_run_dir(path: str | Path) -> Path:
+    """An existing run folder (with its config and checkpoint), or a one-line PegrlError."""
+    path = Path(path)
+    if not (path / CONFIG_FILE).is_file():
+        raise PegrlError(f"{path}: not a pegrl run folder (no {CONFIG_FILE})")
+    if not (path / CHECKPOINT_FILE).is_file():
+        raise PegrlError(f"{path}: no {CHECKPOINT_FILE} to resume or evaluate from")
+    return path
+
+
+def save_checkpoint(path: Path, state: dict[str, Any]) -> int:
+    """Serialise `state` with torch.save and write it atomically (SIGKILL-safe); returns
+    the number of bytes written."""
+    import torch
+
+    from pegrl.io import atomic_write_bytes
+
+    buf = io.BytesIO()
+    torch.save({"version": CHECKPOINT_VERSION, **state}, buf)
+    data = buf.getvalue()
+    atomic_write_bytes(path, data)
+    return len(data)
+
+
+def load_checkpoint(path: Path) -> dict[str, Any]:
+    """Load a checkpoint written by `save_checkpoint` (our own file, so not weights-only:
+    it holds RNG states and replay data)."""
+    import torch
+
+    try:
+        state = torch.load(path, map_location="cpu", weights_only=False)
+    except FileNotFoundError:
+        raise PegrlError(f"checkpoint not found: {path}") from None
+    except Exception as exc:  # a foreign or damaged file
+        raise PegrlError(f"{path}: unreadable checkpoint ({type(exc).__name__})") from None
+    if not isinstance(state, dict) or state.get("version") != CHECKPOINT_VERSION:
+        raise PegrlError(f"{path}: not a pegrl checkpoint of version {CHECKPOINT_VERSION}")
+    return state
+
+
+# --------------------------------------------------------------------------------------
+# Replay buffer contents (resume restores them: SPEC §6 replay is part of the run state)
+# --------------------------------------------------------------------------------------
+
+
+def replay_state(rb: Any) -> dict[str, Any]:
+    """The filled part of a TorchRL tensordict replay buffer plus its writer cursor and
+    sampler state (the prioritised sum/min trees).
+
+    Only the rows written so far are saved (not the whole 1e6-row lazily allocated
+    storage), so the checkpoint grows with the data, about 100 bytes per transition.
+    """
+    n = len(rb)
+    data = rb.storage[:n].clone() if n else None
+    return {
+        "len": n,
+        "data": data,
+        "writer": rb._writer.state_dict(),
+        "sampler": rb._sampler.state_dict(),
+        "rng": rb._rng.get_state() if getattr(rb, "_rng", None) is not None else None,
+    }
+
+
+def load_replay_state(rb: Any, state: dict[str, Any]) -> None:
+    """Refill `rb` from `replay_state` output: the rows go back to the same storage
+    indices, then the writer cursor and the sampler priorities are restored."""
+    if state.get("rng") is not None:
+        rb._rng.set_state(state["rng"])
+    if not state["len"]:
+        return
+    rb.extend(state["data"])
+    rb._writer.load_state_dict(state["writer"])
+    rb._sampler.load_state_dict(state["sampler"])
+
+
+# --------------------------------------------------------------------------------------
+# Metrics
+# --------------------------------------------------------------------------------------
+
+
+def _repair_tail(path: Path) -> None:
+    """Drop a partial last line (a SIGKILL during an append) so that the file stays CSV."""
+    if not path.is_file() or path.stat().st_size == 0:
+        return
+    data = path.read_bytes()
+    if data.endswith(b"\n"):
+        return
+    cut = data.rfind(b"\n") + 1
+    with path.open("r+b") as fh:
+        fh.truncate(cut)
+
+
+class MetricsSink:
+    """Writes every scalar to `metrics.csv` (appended, flushed per call) and to an optional
+    TorchRL logger (wandb or csv backend). Thread-safe: the collector and learner threads
+    both log (SPEC §6 concurrency)."""
+
+    def __init__(self, path: Path, logger: Any | None = None) -> None:
+        _repair_tail(path)
+        new = not path.is_file() or path.stat().st_size == 0
+        self._fh = path.open("a", newline="")
+        self._csv = csv.writer(self._fh)
+        if new:
+            self._csv.writerow(METRICS_HEADER)
+            self._fh.flush()
+        self.logger = logger
+        self._lock = threading.Lock()
+        self._t0 = time.time()
+        self.wall_offset = 0.0
+        """Wall time of earlier sessions of this run (resume), added to `wall_time`."""
+
+    def log(self, metrics: dict[str, float], *, step: int, updates: int, episodes: int) -> None:
+        """Log `metrics` (namespaced keys) at `step` environment steps."""
+        wall = self.wall_offset + time.time() - self._t0
+        with self._lock:
+            for key, value in metrics.items():
+                value = float(value)
+                self._csv.writerow([step, updates, episodes, f"{wall:.3f}", key, repr(value)])
+                if self.logger is not None and math.isfinite(value):
+                    self.logger.log_scalar(key, value, step=step)
+            self._fh.flush()
+
+    @property
+    def wall_time(self) -> float:
+        return self.wall_offset + time.time() - self._t0
+
+    def close(self) -> None:
+        with self._lock:
+            self._fh.close()
+
+
+def read_metrics(path: str | Path) -> list[dict[str, Any]]:
+    """Rows of a metrics.csv as dicts (value as float), for tests and plots."""
+    with Path(path).open(newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    for row in rows:
+        row["value"] = float(row["value"])
+        for k in ("step", "updates", "episodes"):
+            row[k] = int(row[k])
+    return rows

@@ -1,0 +1,38 @@
+# Hole-insert agent, the paper's main experiment (SPEC §6, §7). Every value not set here is
+# the SPEC default in pegrl/config.py. Train: `pegrl train recipes/insert.yaml [key=value ...]`.
+name: insert
+phase: insert
+seed: 0
+train:
+  network:
+    actor_hidden: [256, 256]
+    critic_hidden: [256, 256]
+  loss:
+    gamma: 0.99
+    normalized_return: true   # eq. 13; false = the plain-TD3 ablation
+  replay:
+    capacity: 1000000         # SPEC §6 FIFO
+    batch_size: 1024
+    prioritized: true
+  collector:
+    total_frames: 60000       # ~130 episodes of 450 steps at most
+    frames_per_batch: 450     # one full-length episode
+    init_random_frames: 2000
+    updates_per_batch: 0      # 0 = UTD 1
+    exploration_std: 0.1
+    sync: false               # collection thread concurrent with learning
+  guidance:                   # Algorithm 3
+    epsilon: 0.5
+    threshold: 5
+    test_every_episodes: 100
+    test_episodes: 10
+    passes_to_halve: 3
+  pretrain:
+    actor: true
+    critic: true
+  logger:
+    backend: wandb            # offline unless WANDB_MODE=online; files in runs/<name>/wandb
+  eval:
+    episodes: 100
+    seed: 10000
+  checkpoint_every: 20
