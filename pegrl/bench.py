@@ -48,17 +48,43 @@ def _time_raw(cfg: RecipeConfig, phase: str, actions: np.ndarray, seed: int) -> 
     return dt
 
 
-def _time_torchrl(env: Any, actions: np.ndarray) -> float:
-    """The collector's inner loop: set the action, `step_and_maybe_reset`."""
+class _Timed:
+    """Wraps a callable and adds up the seconds spent in it."""
+
+    def __init__(self, fn: Any) -> None:
+        self.fn = fn
+        self.seconds = 0.0
+
+    def __call__(self, *args: Any) -> Any:
+        t0 = time.perf_counter()
+        out = self.fn(*args)
+        self.seconds += time.perf_counter() - t0
+        return out
+
+
+def _time_torchrl(env: Any, actions: np.ndarray) -> tuple[float, float]:
+    """The collector's inner loop (set the action, `step_and_maybe_reset`): total seconds,
+    and seconds outside the composer env's own `step`/`reset` (single envs only; the
+    difference of the two loops on a busy machine is noisier than this split)."""
     acts = torch.from_numpy(actions)
+    inner = None
     if env.batch_size == torch.Size([]):
         acts = acts[:, 0]
+        composer_env = env.composer_env
+        inner = [_Timed(composer_env.step), _Timed(composer_env.reset)]
+        composer_env.step, composer_env.reset = inner
     td = env.reset()
+    if inner is not None:
+        inner[1].seconds = 0.0
     t0 = time.perf_counter()
     for a in acts:
         td.set("action", a)
         _, td = env.step_and_maybe_reset(td)
-    return time.perf_counter() - t0
+    total = time.perf_counter() - t0
+    if inner is None:
+        return total, float("nan")
+    del composer_env.step, composer_env.reset  # back to the bound methods
+    return total, total - inner[0].seconds - inner[1].seconds
 
 
 def bench_env(

@@ -37,6 +37,7 @@ from torchrl.envs import EnvBase
 
 from pegrl.errors import PegrlError
 
+_NO_BATCH = torch.Size([])
 ACTION_DIMS = {"search": 3, "insert": 5}  # SPEC §2
 
 # (key, size): the float observation entries, in the order they are packed.
@@ -100,10 +101,12 @@ class ComposerEnv(EnvBase):
         self.action_dim = ACTION_DIMS[phase]
         dm_obs_spec = env.observation_spec()
         self._obs_keys = [_observable_index(dm_obs_spec, k) for k, _ in FLOAT_OBSERVATIONS]
+        self._ravel = False
         for (_, size), dm_key in zip(FLOAT_OBSERVATIONS, self._obs_keys, strict=True):
-            shape = dm_obs_spec[dm_key].shape
+            shape = tuple(dm_obs_spec[dm_key].shape)
             if int(np.prod(shape)) != size:
                 raise PegrlError(f"observable {dm_key!r} has shape {shape}, expected {size} values")
+            self._ravel |= shape != (size,)
         dm_act = env.action_spec()
         if tuple(dm_act.shape) != (self.action_dim,):
             raise PegrlError(
@@ -113,7 +116,10 @@ class ComposerEnv(EnvBase):
         if reward_terms is None:
             reward_terms = self._task_reward_terms()
         self.reward_term_names = tuple(reward_terms)
-        self._n_float = sum(n for _, n in FLOAT_OBSERVATIONS)
+        self._float_keys = [k for k, _ in FLOAT_OBSERVATIONS]
+        n_terms = len(self.reward_term_names)
+        self._sizes = [n for _, n in FLOAT_OBSERVATIONS] + [1] * (1 + n_terms)  # + reward
+        self._zero_tail = np.zeros(1 + n_terms)
         self._make_specs(dm_act)
 
     # ----------------------------------------------------------------------------------
@@ -175,50 +181,52 @@ class ComposerEnv(EnvBase):
 
     # ----------------------------------------------------------------------------------
     def _pack(self, timestep: Any, first: bool) -> TensorDictBase:
-        """One tensordict from a dm_env TimeStep and the task status."""
-        task = self._env.task
-        n_terms = len(self.reward_term_names)
-        # All floats in one float32 buffer -> one tensor, entries are views (cheap).
-        buf = np.empty(self._n_float + 1 + n_terms, dtype=np.float32)
-        i = 0
-        for (_, n), dm_key in zip(FLOAT_OBSERVATIONS, self._obs_keys, strict=True):
-            buf[i : i + n] = np.ravel(timestep.observation[dm_key])[-n:]
-            i += n
+        """One tensordict from a dm_env TimeStep and the task status (hot path: one
+        float32 buffer and one bool buffer, split into views)."""
+        obs = timestep.observation
+        parts = [obs[k] for k in self._obs_keys]
+        if self._ravel:
+            parts = [np.ravel(p)[-n:] for p, (_, n) in zip(parts, FLOAT_OBSERVATIONS, strict=True)]
         if first:
-            buf[i:] = 0.0
-            flags = np.zeros(4, dtype=bool)
+            parts.append(self._zero_tail)
+            flags = np.zeros(4, dtype=bool)  # fresh: reset outputs must not share memory
             abort = 0
         else:
-            buf[i] = timestep.reward
+            task = self._env.task
             terms = task.reward_terms
-            for j, name in enumerate(self.reward_term_names):
-                buf[i + 1 + j] = terms.get(name, 0.0)
+            parts.append(
+                np.array([timestep.reward, *(terms.get(k, 0.0) for k in self.reward_term_names)])
+            )
             success = bool(task.success)
             abort = int(task.abort_reason)
             last = timestep.last()
             # terminated: success or abort (discount 0); truncated: step limit (discount 1).
-            terminated = bool(last and (success or abort != 0 or timestep.discount == 0.0))
-            truncated = bool(last and not terminated)
-            flags = np.array([last, terminated, truncated, success], dtype=bool)
-        t = torch.from_numpy(buf)
-        f = torch.from_numpy(flags)
-        out: dict[str, Any] = {}
-        i = 0
-        for key, n in FLOAT_OBSERVATIONS:
-            out[key] = t[i : i + n]
-            i += n
+            terminated = last and (success or abort != 0 or timestep.discount == 0.0)
+            flags = np.array([last, terminated, last and not terminated, success], dtype=bool)
+        floats = torch.from_numpy(np.concatenate(parts, dtype=np.float32)).split(self._sizes)
+        done, terminated_, truncated, success_ = torch.from_numpy(flags).split(1)
+        n_obs = len(FLOAT_OBSERVATIONS)
+        out: dict[str, Any] = dict(zip(self._float_keys, floats[:n_obs], strict=True))
         if not first:
-            out["reward"] = t[i : i + 1]
+            out["reward"] = floats[n_obs]
         out["reward_terms"] = TensorDict._new_unsafe(
-            {name: t[i + 1 + j : i + 2 + j] for j, name in enumerate(self.reward_term_names)},
-            batch_size=torch.Size([]),
+            dict(zip(self.reward_term_names, floats[n_obs + 1 :], strict=True)),
+            batch_size=_NO_BATCH,
+            device=self.device,
         )
-        out["done"] = f[0:1]
-        out["terminated"] = f[1:2]
-        out["truncated"] = f[2:3]
-        out["success"] = f[3:4]
-        out["abort_reason"] = torch.tensor([abort], dtype=torch.int64)
-        return TensorDict._new_unsafe(out, batch_size=torch.Size([]))
+        out["done"] = done
+        out["terminated"] = terminated_
+        out["truncated"] = truncated
+        out["success"] = success_
+        out["abort_reason"] = torch.from_numpy(np.array([abort], dtype=np.int64))
+        # device set: else TorchRL moves the whole tensordict to the env device each step
+        return TensorDict._new_unsafe(out, batch_size=_NO_BATCH, device=self.device)
+
+    @classmethod
+    def _complete_done(cls, done_spec: Composite, data: TensorDictBase) -> TensorDictBase:
+        # `_pack` always writes done, terminated and truncated with shape (1,): nothing to
+        # complete (TorchRL's generic version costs tens of microseconds per step).
+        return data
 
     def _reset(self, tensordict: TensorDictBase | None = None, **kwargs: Any) -> TensorDictBase:
         return self._pack(self._env.reset(), first=True)
