@@ -182,6 +182,8 @@ class InsertGuideConfig:
     kx5: float = 0.0005
     ky5: float = 0.0005
     b2: float = -0.01
+    kz5: float = 0.0
+    """Force-limiting term of vz = b2 + kz5 Fz (m/s/N); 0 is the paper's eq. 10 exactly."""
     kx6: float = 0.05
     ky6: float = 0.05
 

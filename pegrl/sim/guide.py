@@ -52,10 +52,15 @@ def search_orientation_hold(
 def insert_guide_action(
     observation: np.ndarray, gains: InsertGuideConfig, control: ControlConfig
 ) -> np.ndarray:
-    """Eq. 10: [vx, vy, vz, wx, wy] from [pz, Fx, Fy, Fz, Tx, Ty]."""
+    """Eq. 10: [vx, vy, vz, wx, wy] from [pz, Fx, Fy, Fz, Tx, Ty].
+
+    `vz = b2 + kz5 Fz`: with kz5 = 0 this is eq. 10 as printed; kz5 > 0 slows the push as
+    the axial force rises (it settles at Fz = -b2 / kz5), see docs/results.md for why.
+    """
     obs = np.asarray(observation, dtype=float)
-    fx, fy, tx, ty = obs[..., 1], obs[..., 2], obs[..., 4], obs[..., 5]
-    lin = np.stack([gains.kx5 * fx, gains.ky5 * fy, np.full_like(fx, gains.b2)], axis=-1)
+    fx, fy, fz, tx, ty = obs[..., 1], obs[..., 2], obs[..., 3], obs[..., 4], obs[..., 5]
+    vz = gains.b2 + gains.kz5 * fz
+    lin = np.stack([gains.kx5 * fx, gains.ky5 * fy, vz], axis=-1)
     ang = np.stack([gains.kx6 * tx, gains.ky6 * ty], axis=-1)
     action = np.concatenate(
         [lin / control.max_linear_speed, ang / control.max_angular_speed], axis=-1

@@ -260,8 +260,23 @@ class PegTask(composer.Task):
         physics.forward()
         self._state_cache = None
 
+    def _divergence_warnings(self, physics) -> int:
+        """MuJoCo's count of bad qpos/qvel/qacc warnings (it resets the state on them)."""
+        import mujoco
+
+        warn = physics.data.warning
+        return sum(
+            int(warn[w].number)
+            for w in (
+                mujoco.mjtWarning.mjWARN_BADQPOS,
+                mujoco.mjtWarning.mjWARN_BADQVEL,
+                mujoco.mjtWarning.mjWARN_BADQACC,
+            )
+        )
+
     def initialize_episode(self, physics, random_state) -> None:
         self._reset_bookkeeping()
+        self._warnings_at_start = self._divergence_warnings(physics)
         position, roll, pitch = self.sample_start(random_state)
         self.place_peg(physics, position, roll, pitch)
 
@@ -294,7 +309,8 @@ class PegTask(composer.Task):
     def after_step(self, physics, random_state) -> None:
         self.steps += 1
         data = physics.data
-        if not (np.isfinite(data.qpos).all() and np.isfinite(data.qvel).all()):
+        diverged = self._divergence_warnings(physics) > self._warnings_at_start
+        if diverged or not (np.isfinite(data.qpos).all() and np.isfinite(data.qvel).all()):
             self.abort_reason = AbortReason.UNSTABLE
             self.reward, self.reward_terms = -1.0, {}
             return

@@ -1,0 +1,252 @@
+"""The composer scene: geometry, force sign, control tracking, aborts, determinism."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from pegrl.config import load_recipe
+from pegrl.sim.entities import hole_boxes
+from pegrl.sim.tasks import AbortReason, make_composer_env
+
+
+@pytest.fixture(scope="module")
+def cfg():
+    return load_recipe(None, [])
+
+
+def _env(cfg, phase, seed=0):
+    env = make_composer_env(cfg, phase, seed=seed)
+    env.reset()
+    return env
+
+
+def _bore_inner_radii(physics, task):
+    """Distance from the hole axis to the inner face of every bore box (compiled model)."""
+    radii = []
+    for geom in task.hole.geoms:
+        if not geom.name.startswith("bore_"):
+            continue
+        bound = physics.bind(geom)
+        centre = bound.xpos - task.origin
+        radial = np.array([centre[0], centre[1], 0.0])
+        radial /= np.linalg.norm(radial)
+        # The box's local x axis is radial; its inner face sits size[0] towards the axis.
+        xaxis = bound.xmat.reshape(3, 3)[:, 0]
+        assert abs(abs(xaxis @ radial) - 1) < 1e-9
+        radii.append(float(centre @ radial - bound.size[0]))
+    return np.array(radii)
+
+
+def test_compiled_clearance_equals_config(cfg):
+    env = _env(cfg, "insert")
+    radii = _bore_inner_radii(env.physics, env.task)
+    assert len(radii) == cfg.sim.geometry.bore_segments
+    peg_radius = env.physics.bind(env.task.peg.geom).size[0]
+    clearance = radii - peg_radius
+    # 0.025 mm to 1e-6 mm (1e-9 m)
+    np.testing.assert_allclose(clearance, 0.025e-3, atol=1e-9)
+
+
+def test_clearance_follows_recipe():
+    custom = load_recipe(None, ["sim.geometry.hole_diameter=0.0251"])
+    env = _env(custom, "insert")
+    radii = _bore_inner_radii(env.physics, env.task)
+    np.testing.assert_allclose(radii - 0.02495 / 2, 0.075e-3, atol=1e-9)
+
+
+def test_chamfer_and_depth_geometry(cfg):
+    g = cfg.sim.geometry
+    boxes = {b["name"]: b for b in hole_boxes(g)}
+    # Chamfer face: from (r = 12.5 mm, z = 26.5 mm) to (r = 20 mm, z = 28.5 mm).
+    import mujoco
+
+    box = boxes["chamfer_0"]
+    rot = np.zeros(9)
+    mujoco.mju_quat2Mat(rot, np.array(box["quat"]))
+    rot = rot.reshape(3, 3)
+    face_centre = np.array(box["pos"]) + box["size"][2] * rot[:, 2]
+    low = face_centre - box["size"][0] * rot[:, 0]
+    high = face_centre + box["size"][0] * rot[:, 0]
+    np.testing.assert_allclose(low, [0.0125, 0.0, 0.0265], atol=1e-12)
+    np.testing.assert_allclose(high, [0.020, 0.0, 0.0285], atol=1e-12)
+    slope = math.degrees(math.atan2(0.002, 0.0075))
+    assert slope == pytest.approx(14.93, abs=0.01)
+    # The bore runs from the chamfer down to the bottom plate 36 mm below the top face.
+    bore = boxes["bore_0"]
+    assert bore["pos"][2] + bore["size"][2] == pytest.approx(0.0265)
+    assert bore["pos"][2] - bore["size"][2] == pytest.approx(0.0285 - 0.036)
+    bottom = boxes["bottom"]
+    assert bottom["pos"][2] + bottom["size"][2] == pytest.approx(-0.0075)
+    top = boxes["top_0"]
+    assert top["pos"][2] + top["size"][2] == pytest.approx(0.0285)
+
+
+def test_centred_peg_has_no_contact_inside_bore(cfg):
+    env = _env(cfg, "insert")
+    task, physics = env.task, env.physics
+    task.place_peg(physics, np.array([0.0, 0.0, 0.005]), 0.0, 0.0)
+    assert physics.data.ncon == 0
+    # 0.03 mm off-centre is more than the 0.025 mm clearance: the peg overlaps a wall.
+    task.place_peg(physics, np.array([0.00003, 0.0, 0.005]), 0.0, 0.0)
+    assert physics.data.ncon > 0
+
+
+def test_pressing_down_reads_positive_fz(cfg):
+    """Push the peg onto the flat top face: the environment pushes up, so Fz > 0."""
+    env = _env(cfg, "search")
+    task, physics = env.task, env.physics
+    task.place_peg(physics, np.array([0.0085, 0.0, 0.0287]), 0.0, 0.0)
+    ts = None
+    for _ in range(3):
+        ts = env.step(np.array([0.0, 0.0, -0.2]))
+    force = ts.observation["force"]
+    assert force[2] > 1.0
+    assert force[2] > abs(force[0]) and force[2] > abs(force[1])
+
+
+@pytest.mark.parametrize("axis", [0, 1, 2])
+def test_free_space_linear_velocity_tracking(cfg, axis):
+    env = _env(cfg, "search", seed=3)
+    task, physics = env.task, env.physics
+    task.place_peg(physics, np.array([0.0, 0.0, 0.036]), 0.0, 0.0)
+    action = np.zeros(3)
+    action[axis] = 0.25 if axis < 2 else 0.2
+    ts = None
+    for _ in range(3):
+        ts = env.step(action)
+    p0 = ts.observation["position"].copy()
+    for _ in range(3):
+        ts = env.step(action)
+    velocity = (ts.observation["position"] - p0) / (3 * cfg.search.control_period)
+    commanded = action[axis] * cfg.sim.control.max_linear_speed
+    assert velocity[axis] == pytest.approx(commanded, rel=0.05)
+
+
+def test_free_space_angular_velocity_tracking(cfg):
+    env = _env(cfg, "insert", seed=3)
+    task, physics = env.task, env.physics
+    task.place_peg(physics, np.array([0.0, 0.0, 0.029]), 0.0, 0.0)
+    action = np.array([0.0, 0.0, 0.0, 0.0, 0.5])  # wy
+    for _ in range(20):
+        ts = env.step(action)
+    b0 = ts.observation["orientation"][1]
+    for _ in range(20):
+        ts = env.step(action)
+    rate = (ts.observation["orientation"][1] - b0) / (20 * cfg.insert.control_period)
+    assert rate == pytest.approx(0.5 * cfg.sim.control.max_angular_speed, rel=0.05)
+
+
+def _abort_after_placing(cfg, phase, position, tilt_deg=0.0, action=None, steps=1):
+    env = _env(cfg, phase)
+    task, physics = env.task, env.physics
+    task.place_peg(physics, np.asarray(position), 0.0, math.radians(tilt_deg))
+    action = np.zeros(task.action_dim) if action is None else np.asarray(action)
+    ts = None
+    for _ in range(steps):
+        ts = env.step(action)
+        if ts.last():
+            break
+    return task, ts
+
+
+@pytest.mark.parametrize(
+    ("phase", "position", "tilt", "reason"),
+    [
+        ("search", [0.0095, 0.0, 0.035], 0.0, AbortReason.LATERAL),
+        ("search", [0.0, -0.0092, 0.035], 0.0, AbortReason.LATERAL),
+        ("search", [0.0, 0.0, 0.0410], 0.0, AbortReason.HEIGHT),
+        ("insert", [0.0025, 0.0, 0.0290], 0.0, AbortReason.LATERAL),
+        ("insert", [0.0, 0.0, 0.0300], 0.0, AbortReason.HEIGHT),
+        ("insert", [0.0, 0.0, 0.0290], 4.5, AbortReason.TILT),
+    ],
+)
+def test_region_aborts(cfg, phase, position, tilt, reason):
+    task, ts = _abort_after_placing(cfg, phase, position, tilt)
+    assert ts.last()
+    assert task.abort_reason == reason
+    assert ts.reward == -1.0
+    assert ts.discount == 0.0  # terminated, not truncated
+
+
+def test_force_abort_on_the_top_face(cfg):
+    # Outside the chamfer (rim at 21 mm > 20 mm) the peg lands on the flat top face.
+    task, ts = _abort_after_placing(
+        cfg, "search", [0.0085, 0.0, 0.0287], action=[0.0, 0.0, -1.0], steps=20
+    )
+    assert task.abort_reason == AbortReason.FORCE
+    assert ts.reward == -1.0 and ts.discount == 0.0
+
+
+def test_unstable_physics_is_an_abort(cfg):
+    env = _env(cfg, "insert")
+    env.physics.data.qvel[0] = np.nan
+    ts = env.step(np.zeros(5))
+    assert ts.last() and ts.discount == 0.0
+    assert env.task.abort_reason == AbortReason.UNSTABLE
+
+
+def test_step_limit_truncates(cfg):
+    short = load_recipe(None, ["insert.max_steps=5"])
+    env = _env(short, "insert")
+    ts = None
+    for _ in range(5):
+        ts = env.step(np.zeros(5))
+    assert ts.last()
+    assert ts.discount == 1.0  # truncated: the critic bootstraps
+    assert env.task.abort_reason == AbortReason.NONE and not env.task.success
+    assert ts.reward == pytest.approx(env.task.reward_terms["total"])
+
+
+def test_start_distributions_cover_spec_ranges(cfg):
+    env = make_composer_env(cfg, "insert", seed=7)
+    starts = []
+    for _ in range(30):
+        ts = env.reset()
+        starts.append(np.concatenate([ts.observation["position"], ts.observation["orientation"]]))
+    starts = np.array(starts)
+    assert np.all(np.abs(starts[:, :2]) <= 0.001 + 1e-7)
+    np.testing.assert_allclose(starts[:, 2], 0.0285, atol=1e-7)
+    assert np.all(np.abs(starts[:, 3:5]) <= math.radians(2.0) + 1e-7)
+    assert np.ptp(starts[:, 0]) > 0.001  # spread over most of +-1 mm
+    env = make_composer_env(cfg, "search", seed=7)
+    zs = np.array([env.reset().observation["position"] for _ in range(30)])
+    assert np.all(np.abs(zs[:, :2]) < 0.009)
+    assert np.all((zs[:, 2] > 0.030 - 1e-7) & (zs[:, 2] < 0.0405 + 1e-7))
+
+
+def test_same_seed_same_trajectory(cfg):
+    def rollout(seed):
+        env = make_composer_env(cfg, "insert", seed=seed)
+        rng = np.random.default_rng(0)
+        ts = env.reset()
+        out = [ts.observation["position"]]
+        for _ in range(30):
+            ts = env.step(rng.uniform(-1, 1, 5))
+            out.append(np.concatenate([ts.observation["position"], ts.observation["force"]]))
+        return out
+
+    a, b, c = rollout(11), rollout(11), rollout(12)
+    np.testing.assert_array_equal(np.concatenate(a), np.concatenate(b))
+    assert not np.allclose(a[0], c[0])
+
+
+@pytest.mark.parametrize("phase", ["search", "insert"])
+def test_no_nan_under_random_and_saturated_actions(cfg, phase):
+    env = make_composer_env(cfg, phase, seed=5)
+    rng = np.random.default_rng(1)
+    dim = env.task.action_dim
+    policies = [lambda: rng.uniform(-1, 1, dim)]
+    for axis in range(dim):
+        for sign in (-1.0, 1.0):
+            action = np.zeros(dim)
+            action[axis] = sign
+            policies.append(lambda a=action: a)
+    for policy in policies:
+        ts = env.reset()
+        while not ts.last():
+            ts = env.step(policy())
+            assert np.all(np.isfinite(ts.observation["observation"]))
+        assert env.task.abort_reason != AbortReason.UNSTABLE
