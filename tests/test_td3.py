@@ -30,6 +30,15 @@ OBS, ACT = 6, 5
 GAMMA = 0.99
 
 
+@pytest.fixture(autouse=True)
+def _one_thread():
+    """Tiny nets: one intra-op thread is faster, and far faster on a busy 2-core box."""
+    n = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(n)
+
+
 def _cfg(*extra: str) -> RecipeConfig:
     return load_recipe(None, [*SMALL, f"train.loss.gamma={GAMMA}", *extra])
 
@@ -108,6 +117,11 @@ def test_critic_tanh_only_with_normalised_return() -> None:
         nn.init.constant_(last.bias, 50.0)
     assert squashed(big.clone())["state_action_value"].max() <= 1.0
     assert plain(big.clone())["state_action_value"].min() > 40.0  # ablation not clipped
+    # The squashed critic still goes through TD3Loss's vmapped twin critics.
+    cfg = _cfg("train.network.critic_tanh=true")
+    loss = make_loss(cfg, make_actor(cfg, OBS, _spec()), make_critic(cfg, OBS, ACT), _spec())
+    _, meta = loss.value_loss(_batch(REWARD, TERMINATED, TRUNCATED))
+    assert meta["pred_value"].shape == (2, 3) and meta["pred_value"].abs().max() < 1.0
 
 
 def test_normalised_estimator_is_the_one_the_loss_uses() -> None:
