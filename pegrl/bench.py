@@ -5,7 +5,8 @@
   `ParallelEnv`; plus the wrapper cost in ms/step over the raw env (target <= 0.25 ms).
   Every variant replays the same seeded action sequence from the same env seed, so all
   do the same physics; each figure is the best of `repeats` timed runs.
-- `physics` (pegrl.sim): written by the sim developer.
+- `physics` (pegrl.sim): raw `mj_step` rate of the scene against the composer env with the
+  same substeps, and their ratio.
 """
 
 from __future__ import annotations
@@ -165,20 +166,85 @@ def _print_env(r: dict[str, Any]) -> None:
     )
 
 
-def bench_physics(args: Any) -> int:
-    """`pegrl bench physics` (the sim developer's part)."""
-    from pegrl.errors import PegrlError
+def bench_physics(
+    phase: str = "insert",
+    steps: int = 2000,
+    recipe: RecipeConfig | None = None,
+    repeats: int = 3,
+    seed: int = 0,
+) -> dict[str, Any]:
+    """Raw `mj_step` rate of the scene against the composer env with the same substeps.
 
-    raise PegrlError("bench physics is not written yet")
+    Both replay the same seeded actions from the same start: the raw loop applies the
+    controller's joint command once per agent step and calls `mujoco.mj_step` for the
+    substeps; the composer loop is `env.step` (hooks, observables, rewards). The ratio is
+    the composer overhead (issue 2 asks for <= 1.3).
+    """
+    import mujoco
+
+    from pegrl.sim.tasks import make_composer_env
+
+    check_phase(phase)
+    cfg = recipe or load_recipe()
+    actions = _actions(phase, steps, 1, seed)[:, 0].astype(np.float64)
+    env = make_composer_env(cfg, phase, seed)
+    env.reset()
+    task = env.task
+    substeps = env._n_sub_steps  # composer's own count: control period / timestep
+    start = env.physics.get_state().copy()
+
+    def raw() -> float:
+        env.reset()
+        physics = env.physics
+        physics.set_state(start)
+        model, data = physics.model.ptr, physics.data.ptr
+        t0 = time.perf_counter()
+        for a in actions:
+            task.before_step(physics, a, env.random_state)
+            for _ in range(substeps):
+                mujoco.mj_step(model, data)
+        return time.perf_counter() - t0
+
+    def composer() -> float:
+        env.reset()
+        env.physics.set_state(start)
+        t0 = time.perf_counter()
+        for a in actions:
+            if env.step(a).last():
+                env.reset()
+        return time.perf_counter() - t0
+
+    t_raw, t_env = _best(raw, repeats), _best(composer, repeats)
+    env.close()
+    return {
+        "phase": phase,
+        "steps": steps,
+        "substeps_per_step": substeps,
+        "timestep_s": cfg.sim.physics.timestep,
+        "raw_mj_steps_per_s": steps * substeps / t_raw,
+        "raw_agent_steps_per_s": steps / t_raw,
+        "composer_agent_steps_per_s": steps / t_env,
+        "composer_over_raw": t_env / t_raw,
+    }
+
+
+def _print_physics(r: dict[str, Any]) -> None:
+    print(
+        f"pegrl bench physics: phase {r['phase']}, {r['steps']} agent steps x "
+        f"{r['substeps_per_step']} substeps of {r['timestep_s'] * 1e3:g} ms"
+    )
+    print(f"  raw mj_step                 {r['raw_mj_steps_per_s']:9.0f} physics steps/s")
+    print(f"  raw (same substeps)         {r['raw_agent_steps_per_s']:9.0f} agent steps/s")
+    print(f"  composer env                {r['composer_agent_steps_per_s']:9.0f} agent steps/s")
+    print(f"  composer / raw time         {r['composer_over_raw']:9.3f}")
 
 
 def run_bench_command(args: Any) -> int:
     """Entry point of `pegrl bench {physics,env}`."""
-    if args.what == "env":
-        result = bench_env(args.phase, args.steps)
-        if args.json:
-            print(json.dumps(result))
-        else:
-            _print_env(result)
-        return 0
-    return bench_physics(args)
+    bench, show = (bench_env, _print_env) if args.what == "env" else (bench_physics, _print_physics)
+    result = bench(args.phase, args.steps)
+    if args.json:
+        print(json.dumps(result))
+    else:
+        show(result)
+    return 0

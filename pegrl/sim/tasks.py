@@ -120,6 +120,8 @@ class PegTask(composer.Task):
         )
         self._handover = np.array([0.0, 0.0, cfg.search.success_z])
         self._controller: CartesianVelocityController | None = None
+        self.track_penetration = False
+        """Record the deepest contact at every substep (costs time; `pegrl guide` sets it)."""
         self._state_cache: tuple[float, PegState] | None = None
         self._reset_bookkeeping()
 
@@ -178,6 +180,9 @@ class PegTask(composer.Task):
         self._torque_adr = int(physics.bind(self._peg.torque_sensor).adr)
         self._act_ids = np.array(physics.bind(self._arm.actuators).element_id)
         self._act_adr = np.array([model.actuator_actadr[i] for i in self._act_ids])
+        assert self._torque_adr == self._force_adr + 3  # sensors declared back to back
+        self._ft_slice = slice(self._force_adr, self._force_adr + 6)
+        self._raw_data = physics.data.ptr  # the raw MjData: cheapest access per substep
         self._controller = CartesianVelocityController(
             physics,
             tcp_site_id=self._tcp_id,
@@ -200,7 +205,7 @@ class PegTask(composer.Task):
         position = data.site_xpos[self._tcp_id] - self._origin
         rotation = data.site_xmat[self._tcp_id].reshape(3, 3).copy()
         if self._ft_count:
-            wrench = self._ft_sum / self._ft_count
+            wrench = self.wrench(physics, self._ft_sum / self._ft_count)
         else:
             wrench = self.wrench(physics)
         state = PegState(
@@ -209,24 +214,32 @@ class PegTask(composer.Task):
         self._state_cache = (t, state)
         return state
 
-    def wrench(self, physics) -> np.ndarray:
-        """Instantaneous [F, T] the environment exerts on the peg, in the tool (TCP) frame.
+    def wrench(self, physics, sensor: np.ndarray | None = None) -> np.ndarray:
+        """[F, T] the environment exerts on the peg, in the tool (TCP) frame.
 
-        MuJoCo's force/torque sensors give the force the parent (flange) exerts on the child
-        (peg) in the sensor-site frame; quasi-statically the environment exerts the
-        opposite, hence the sign (a test checks that pressing down reads Fz > 0). Like a
-        UR's TCP force, the torque is moved from the wrist sensor to the TCP (the peg tip):
-        T_tcp = T_sensor + (p_sensor - p_tcp) x F, and both are expressed in the tool frame
-        (SPEC §1), which equals the task frame at zero tilt.
+        `sensor` is a raw [force, torque] reading in the sensor-site frame (default: the
+        current one). MuJoCo's force/torque sensors give what the parent (flange) exerts on
+        the child (peg); quasi-statically the environment exerts the opposite, hence the
+        sign (a test checks that pressing down reads Fz > 0). Like a UR's TCP force, the
+        torque is moved from the wrist sensor to the TCP (the peg tip): with the tip at
+        (0, 0, L) in the sensor frame, T_tcp = T_sensor - (0, 0, L) x F. Both are expressed
+        in the tool frame (SPEC §1), which equals the task frame at zero tilt. The map is
+        linear, so it commutes with averaging the readings over a step.
         """
-        data = physics.data
-        ft_rot = data.site_xmat[self._ft_site_id].reshape(3, 3)
-        force = -ft_rot @ data.sensordata[self._force_adr : self._force_adr + 3]
-        torque = -ft_rot @ data.sensordata[self._torque_adr : self._torque_adr + 3]
-        lever = data.site_xpos[self._ft_site_id] - data.site_xpos[self._tcp_id]
-        torque = torque + np.cross(lever, force)
-        tool = data.site_xmat[self._tcp_id].reshape(3, 3)
-        return np.concatenate([tool.T @ force, tool.T @ torque])
+        if sensor is None:
+            sensor = self._raw_ft(physics)
+        f, t = -sensor[:3], -sensor[3:]
+        length = self._geometry.peg_length
+        t_tcp = np.array([t[0] + length * f[1], t[1] - length * f[0], t[2]])
+        # Sensor frame -> tool frame: the TCP site is the sensor frame turned 180 deg about x.
+        flip = np.array([1.0, -1.0, -1.0])
+        return np.concatenate([flip * f, flip * t_tcp])
+
+    def _raw_ft(self, physics) -> np.ndarray:
+        sd = physics.data.sensordata
+        return np.concatenate(
+            [sd[self._force_adr : self._force_adr + 3], sd[self._torque_adr : self._torque_adr + 3]]
+        )
 
     def observation_vector(self, state: PegState) -> np.ndarray:
         raise NotImplementedError
@@ -240,7 +253,7 @@ class PegTask(composer.Task):
         self.reward_terms: dict[str, float] = {}
         self.reward = 0.0
         self.max_penetration = 0.0
-        self.peak_force = 0.0  # max instantaneous |F| within the episode, N
+        self._peak_f2 = 0.0  # max instantaneous |F|^2 within the episode
         self._ft_sum = np.zeros(6)
         self._ft_count = 0
 
@@ -293,18 +306,24 @@ class PegTask(composer.Task):
     def after_substep(self, physics, random_state) -> None:
         # The F/T reading of an agent step is the mean over its physics substeps: the
         # sensor's anti-aliasing at the control rate. It keeps the impulse of an impact
-        # (a rigid peg on a stiff arm) but not its sub-millisecond spike.
-        wrench = self.wrench(physics)
-        self._ft_sum += wrench
+        # (a rigid peg on a stiff arm) but not its sub-millisecond spike. Only raw sums
+        # here: this runs at the physics rate and must stay cheap (bench physics).
+        data = self._raw_data
+        reading = data.sensordata[self._ft_slice]
+        self._ft_sum += reading
         self._ft_count += 1
-        f_inst = float(np.linalg.norm(wrench[:3]))
-        if f_inst > self.peak_force:
-            self.peak_force = f_inst
-        ncon = physics.data.ncon
-        if ncon:
-            deepest = -float(physics.data.contact.dist[:ncon].min())
+        f2 = reading[0] * reading[0] + reading[1] * reading[1] + reading[2] * reading[2]
+        if f2 > self._peak_f2:
+            self._peak_f2 = f2
+        if self.track_penetration and data.ncon:
+            deepest = -float(data.contact.dist[: data.ncon].min())
             if deepest > self.max_penetration:
                 self.max_penetration = deepest
+
+    @property
+    def peak_force(self) -> float:
+        """Max instantaneous |F| over every physics substep of the episode, N."""
+        return math.sqrt(self._peak_f2)
 
     def after_step(self, physics, random_state) -> None:
         self.steps += 1
@@ -466,6 +485,7 @@ def make_composer_env(
         task,
         random_state=np.random.RandomState(cfg.seed if seed is None else seed),
         strip_singleton_obs_buffer_dim=True,
+        recompile_mjcf_every_episode=False,  # the MJCF never changes between episodes
         raise_exception_on_physics_error=False,
         time_limit=float("inf"),
     )
