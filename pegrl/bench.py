@@ -1,10 +1,14 @@
 """`pegrl bench physics|env`: speed figures (printed, never asserted by timed tests).
 
 - `env` (pegrl.envs): agent steps/s of the raw composer env, the TorchRL `ComposerEnv`,
-  the TorchRL env with the recipe's default transforms (`make_env`), and a 2-worker
-  `ParallelEnv`; plus the wrapper cost in ms/step over the raw env (target <= 0.25 ms).
-  Every variant replays the same seeded action sequence from the same env seed, so all
-  do the same physics; each figure is the best of `repeats` timed runs.
+  the TorchRL env with the recipe's default transforms (`make_env`; the default recipe
+  has no noise, so its chain is deadband + scale for search, scale for insert), the same
+  with every transform active (all noise on), and a 2-worker `ParallelEnv` (total steps/s
+  of both workers); plus the wrapper cost in ms/step over the raw env (target <= 0.25
+  ms), measured two ways: the difference of the raw and TorchRL loops, and, inside the
+  TorchRL loop, the time spent outside the composer env's own step/reset (steadier on a
+  busy machine). Every variant replays the same seeded action sequence from the same env
+  seed, so all do the same physics; each figure is the best of `repeats` timed runs.
 - `physics` (pegrl.sim): raw `mj_step` rate of the scene against the composer env with the
   same substeps, and their ratio.
 """
@@ -32,6 +36,16 @@ def _actions(phase: str, steps: int, num: int = 1, seed: int = 0) -> np.ndarray:
 
 def _best(fn, repeats: int) -> float:
     return min(fn() for _ in range(repeats))
+
+
+NOISY = {
+    "env.transforms": ["action_noise", "deadband", "sensor_noise", "scale"],
+    "env.position_noise.gaussian_std": 1e-4,
+    "env.ft_noise.gaussian_std": 0.5,
+    "env.ft_noise.uniform_half_width": 0.5,
+    "env.action_noise.gaussian_std": 0.05,
+}
+"""Recipe overrides that make every transform of the chain active (bench only)."""
 
 
 def _time_raw(cfg: RecipeConfig, phase: str, actions: np.ndarray, seed: int) -> float:
@@ -103,6 +117,7 @@ def bench_env(
     actions = _actions(phase, steps, 1, seed)
     base = make_base_env(cfg, phase, seed)
     full = make_env(phase, cfg, seed=seed)
+    noisy = make_env(phase, cfg, seed=seed, **NOISY)
 
     def raw() -> float:
         return _time_raw(cfg, phase, actions, seed)
@@ -115,11 +130,21 @@ def bench_env(
         full.set_seed(seed)
         return _time_torchrl(full, actions)
 
+    def all_transforms() -> tuple[float, float]:
+        noisy.set_seed(seed)
+        return _time_torchrl(noisy, actions)
+
     times = {"raw": _best(raw, repeats)}
-    times["torchrl"] = _best(torchrl_env, repeats)
-    times["torchrl_transforms"] = _best(transformed, repeats)
-    base.close()
-    full.close()
+    runs = {
+        "torchrl": [torchrl_env() for _ in range(repeats)],
+        "torchrl_transforms": [transformed() for _ in range(repeats)],
+        "torchrl_all_transforms": [all_transforms() for _ in range(repeats)],
+    }
+    for name, r in runs.items():
+        times[name] = min(total for total, _ in r)
+    outside = {name: min(o for _, o in r) for name, r in runs.items()}
+    for env in (base, full, noisy):
+        env.close()
 
     workers = 2
     par = make_batched_env(phase, workers, cfg, parallel=True, seed=seed)
@@ -130,7 +155,7 @@ def bench_env(
         par.set_seed(seed)
         return _time_torchrl(par, par_actions)
 
-    times["parallel_2"] = _best(parallel, repeats)
+    times["parallel_2"] = min(parallel()[0] for _ in range(repeats))
     par.close()
 
     per_step_ms = {k: 1e3 * v / steps for k, v in times.items()}
@@ -143,14 +168,24 @@ def bench_env(
             "raw_composer": steps / times["raw"],
             "torchrl_env": steps / times["torchrl"],
             "torchrl_env_default_transforms": steps / times["torchrl_transforms"],
+            "torchrl_env_all_transforms_noisy": steps / times["torchrl_all_transforms"],
             "parallel_env_2_workers": workers * steps / times["parallel_2"],
         },
         "ms_per_step": per_step_ms,
         "wrapper_ms_per_step": per_step_ms["torchrl"] - per_step_ms["raw"],
-        "transforms_ms_per_step": per_step_ms["torchrl_transforms"] - per_step_ms["torchrl"],
+        "wrapper_ms_per_step_in_loop": 1e3 * outside["torchrl"] / steps,
+        "default_transforms_ms_per_step": 1e3
+        * (outside["torchrl_transforms"] - outside["torchrl"])
+        / steps,
+        "all_transforms_ms_per_step": 1e3
+        * (outside["torchrl_all_transforms"] - outside["torchrl"])
+        / steps,
         "wrapper_budget_ms": WRAPPER_BUDGET_MS,
     }
-    result["wrapper_within_budget"] = result["wrapper_ms_per_step"] <= WRAPPER_BUDGET_MS
+    result["wrapper_within_budget"] = (
+        min(result["wrapper_ms_per_step"], result["wrapper_ms_per_step_in_loop"])
+        <= WRAPPER_BUDGET_MS
+    )
     return result
 
 
@@ -160,9 +195,13 @@ def _print_env(r: dict[str, Any]) -> None:
         print(f"  {name:34s} {v:9.0f} steps/s")
     ok = "ok" if r["wrapper_within_budget"] else "OVER BUDGET"
     print(
-        f"  wrapper cost over raw: {r['wrapper_ms_per_step']:.3f} ms/step "
-        f"(budget {r['wrapper_budget_ms']} ms: {ok}); "
-        f"default transforms: {r['transforms_ms_per_step']:.3f} ms/step"
+        f"  wrapper cost over raw: {r['wrapper_ms_per_step']:.3f} ms/step (loop difference), "
+        f"{r['wrapper_ms_per_step_in_loop']:.3f} ms/step (in-loop); "
+        f"budget {r['wrapper_budget_ms']} ms: {ok}"
+    )
+    print(
+        f"  transforms on top: default {r['default_transforms_ms_per_step']:.3f} ms/step, "
+        f"all active {r['all_transforms_ms_per_step']:.3f} ms/step"
     )
 
 

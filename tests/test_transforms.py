@@ -190,18 +190,20 @@ def test_observation_scale_is_fixed_per_channel():
 
 
 def test_default_chain_per_phase():
-    cfg = RecipeConfig()
+    cfg = RecipeConfig()  # no noise: the noise transforms are identities and left out
     search = build_transforms(cfg, "search")
     insert = build_transforms(cfg, "insert")
-    assert [type(t).__name__ for t in search] == [
-        "ActionNoise",
-        "Deadband",
-        "SensorNoise",
-        "ObservationScale",
-    ]
-    assert [type(t).__name__ for t in insert] == ["ActionNoise", "SensorNoise", "ObservationScale"]
-    assert search[1].a == 0.0005 and search[1].channels == ("px", "py")
+    assert [type(t).__name__ for t in search] == ["Deadband", "ObservationScale"]
+    assert [type(t).__name__ for t in insert] == ["ObservationScale"]  # no px, py in insert
+    assert search[0].a == 0.0005 and search[0].channels == ("px", "py")
     assert insert[-1].scales.tolist() == pytest.approx(cfg.insert.observation_scale)
+    cfg.env.action_noise.gaussian_std = 0.1
+    cfg.env.ft_noise.uniform_half_width = 0.5
+    names = [type(t).__name__ for t in build_transforms(cfg, "search")]
+    assert names == ["ActionNoise", "Deadband", "SensorNoise", "ObservationScale"]
+    cfg.env.transforms = ["scale", "deadband"]  # the recipe sets the order
+    names = [type(t).__name__ for t in build_transforms(cfg, "search")]
+    assert names == ["ObservationScale", "Deadband"]
 
 
 def test_recipe_noise_groups_reach_the_right_channels():

@@ -29,6 +29,10 @@ into transforms. With the default recipe the chain per phase is:
    with `env.position_noise`, force/torque channels with `env.ft_noise` (raw units).
 4. `scale`: `ObservationScale(search.observation_scale / insert.observation_scale)`.
 
+A noise transform whose values are all zero changes nothing and is left out (each
+transform costs tens of microseconds per step), so the default recipe, which has no
+noise, runs search as Deadband -> ObservationScale and insert as ObservationScale.
+
 Noise transforms draw from their own `torch.Generator`; `PegrlEnv.set_seed` (factory.py)
 seeds each one from the env seed, so a seeded env gives the same noise sequence.
 """
@@ -122,9 +126,12 @@ def derive_seed(seed: int, index: int) -> int:
 class _ObservationChannels(Transform):
     """Base of the transforms that change some channels of the observation vector.
 
-    Subclasses implement `_apply_channels(x)` on the selected channels (last dim) and,
-    for Bounded specs, `_transform_bounds(low, high)`. Reset observations go through the
-    same code (`_reset` calls `_call`; TorchRL's default `_reset` would leave them raw).
+    Parameters are held as full-length per-channel vectors (identity values on the
+    channels not selected), so each step is a few whole-vector tensor ops (no indexing;
+    this runs at every env step). Subclasses implement `_apply_full(obs)` and, for
+    Bounded specs, `_transform_bounds(low, high)`. Reset observations go through the
+    same code (`_reset` calls `_call`; TorchRL's default `_reset` would leave them raw,
+    STACK.md).
     """
 
     def __init__(
@@ -137,10 +144,15 @@ class _ObservationChannels(Transform):
         self.layout = _layout(layout)
         self.channels = tuple(channels)
         self.indices = _channel_indices(self.channels, self.layout)
-        self._index = torch.as_tensor(self.indices, dtype=torch.long)
+
+    def _full(self, values: torch.Tensor, fill: float) -> torch.Tensor:
+        """A layout-length vector: `values` on the selected channels, `fill` elsewhere."""
+        out = torch.full((len(self.layout),), float(fill), dtype=torch.float32)
+        out[self.indices] = values
+        return out
 
     # the transform itself ------------------------------------------------------------
-    def _apply_channels(self, x: torch.Tensor) -> torch.Tensor:
+    def _apply_full(self, obs: torch.Tensor) -> torch.Tensor:
         raise NotImplementedError
 
     def _apply_transform(self, obs: torch.Tensor) -> torch.Tensor:
@@ -149,9 +161,7 @@ class _ObservationChannels(Transform):
                 f"{type(self).__name__}: observation has {obs.shape[-1]} channels, "
                 f"the layout {self.layout} has {len(self.layout)}"
             )
-        out = obs.clone()
-        out[..., self._index] = self._apply_channels(obs[..., self._index]).to(obs.dtype)
-        return out
+        return self._apply_full(obs)
 
     def _reset(
         self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase
@@ -162,20 +172,22 @@ class _ObservationChannels(Transform):
     def _transform_bounds(
         self, low: torch.Tensor, high: torch.Tensor
     ) -> tuple[torch.Tensor, torch.Tensor] | None:
-        """New (low, high) of the selected channels, or None for an unbounded result."""
+        """New (low, high) of the whole vector, or None for an unbounded result."""
         return low, high
 
     def _transform_leaf_spec(self, spec: TensorSpec) -> TensorSpec:
         if not isinstance(spec, Bounded):
             return spec
-        low = spec.space.low.clone()
-        high = spec.space.high.clone()
-        new = self._transform_bounds(low[..., self._index], high[..., self._index])
+        new = self._transform_bounds(spec.space.low.clone(), spec.space.high.clone())
         if new is None:
             return Unbounded(shape=spec.shape, dtype=spec.dtype, device=spec.device)
-        low[..., self._index] = new[0].to(low.dtype)
-        high[..., self._index] = new[1].to(high.dtype)
-        return Bounded(low=low, high=high, shape=spec.shape, dtype=spec.dtype, device=spec.device)
+        return Bounded(
+            low=new[0].to(spec.dtype),
+            high=new[1].to(spec.dtype),
+            shape=spec.shape,
+            dtype=spec.dtype,
+            device=spec.device,
+        )
 
     def transform_observation_spec(self, observation_spec: TensorSpec) -> TensorSpec:
         key = self.in_keys[0]
@@ -201,20 +213,31 @@ class _Seeded:
         self.__dict__["_seed"] = int(seed)
         self._generator.manual_seed(int(seed) & 0xFFFFFFFFFFFFFFFF)
 
-    def _draw_noise(
-        self,
-        shape: torch.Size,
-        std: torch.Tensor,
-        half_width: torch.Tensor,
-        bias: torch.Tensor,
-    ) -> torch.Tensor:
-        """bias + std * N(0, 1) + half_width * U(-1, 1), per channel (last dim)."""
-        noise = bias.expand(shape).clone()
-        if bool((std > 0).any()):
-            noise += std * torch.randn(shape, generator=self._generator)
-        if bool((half_width > 0).any()):
-            noise += half_width * (2.0 * torch.rand(shape, generator=self._generator) - 1.0)
-        return noise
+    def _set_noise(self, std: torch.Tensor, half_width: torch.Tensor, bias: torch.Tensor) -> None:
+        self.__dict__["_noise"] = (std, half_width, bias)
+        self.__dict__["_noise_on"] = (
+            bool((std > 0).any()),
+            bool((half_width > 0).any()),
+            bool((bias != 0).any()),
+        )
+
+    @property
+    def is_identity(self) -> bool:
+        """True when every noise value is zero (the transform changes nothing)."""
+        return not any(self._noise_on)
+
+    def _add_noise(self, x: torch.Tensor) -> torch.Tensor:
+        """x + bias + std * N(0, 1) + half_width * U(-1, 1), per channel (last dim)."""
+        std, half_width, bias = self._noise
+        has_std, has_hw, has_bias = self._noise_on
+        if has_std:
+            x = x + std.to(x.dtype) * torch.randn(x.shape, generator=self._generator).to(x.dtype)
+        if has_hw:
+            u = torch.rand(x.shape, generator=self._generator).to(x.dtype)
+            x = x + half_width.to(x.dtype) * (2.0 * u - 1.0)
+        if has_bias:
+            x = x + bias.to(x.dtype)
+        return x
 
 
 # --------------------------------------------------------------------------------------
@@ -245,13 +268,16 @@ class Deadband(_ObservationChannels):
             raise PegrlError(f"deadband a must be >= 0, got {a}")
         super().__init__(channels, layout, in_key)
         self.a = a
+        self._width = self._full(torch.full((len(self.indices),), a), 0.0)
 
-    def _apply_channels(self, x: torch.Tensor) -> torch.Tensor:
-        # sign(x) * max(|x| - a, 0): exactly 0 at |x| == a, continuous, shifted by a outside.
-        return torch.sign(x) * torch.clamp(x.abs() - self.a, min=0.0) + 0.0  # no -0.0
+    def _apply_full(self, obs: torch.Tensor) -> torch.Tensor:
+        # x - clip(x, -a, a): 0 for |x| <= a (exactly +0, x - x), x - a above, x + a
+        # below; a width of 0 leaves the other channels exactly as they are.
+        w = self._width.to(obs.dtype)
+        return obs - torch.clamp(obs, -w, w)
 
     def _transform_bounds(self, low, high):
-        return self._apply_channels(low), self._apply_channels(high)  # monotone
+        return self._apply_full(low), self._apply_full(high)  # monotone
 
     def __repr__(self) -> str:
         return f"Deadband(a={self.a}, channels={list(self.channels)})"
@@ -290,16 +316,17 @@ class SensorNoise(_ObservationChannels, _Seeded):
         self.gaussian_std = std
         self.uniform_half_width = hw
         self.bias = _per_channel(bias, n, "sensor noise bias")
+        self._set_noise(self._full(std, 0.0), self._full(hw, 0.0), self._full(self.bias, 0.0))
         self._init_generator(seed)
 
-    def _apply_channels(self, x: torch.Tensor) -> torch.Tensor:
-        noise = self._draw_noise(x.shape, self.gaussian_std, self.uniform_half_width, self.bias)
-        return x + noise.to(x.dtype)
+    def _apply_full(self, obs: torch.Tensor) -> torch.Tensor:
+        return self._add_noise(obs)
 
     def _transform_bounds(self, low, high):
-        if bool((self.gaussian_std > 0).any()):
+        std, hw, bias = self._noise
+        if bool((std > 0).any()):
             return None
-        return low + self.bias - self.uniform_half_width, high + self.bias + self.uniform_half_width
+        return low + bias - hw, high + bias + hw
 
     def __repr__(self) -> str:
         return (
@@ -327,8 +354,8 @@ class ObservationScale(_ObservationChannels):
         super().__init__(names, names, in_key)
         self.scales = scale
 
-    def _apply_channels(self, x: torch.Tensor) -> torch.Tensor:
-        return x * self.scales.to(x.dtype)
+    def _apply_full(self, obs: torch.Tensor) -> torch.Tensor:
+        return obs * self.scales.to(obs.dtype)
 
     def unscale(self, x: torch.Tensor) -> torch.Tensor:
         """Back to raw units (the inverse of the forward transform)."""
@@ -392,7 +419,15 @@ class ActionNoise(Transform, _Seeded):
             lo = _per_channel(low, n, "action low")
             hi = _per_channel(high, n, "action high")
         self._params = (std, hw, bias, lo, hi)
+        self._set_noise(std, hw, bias)
         return self._params
+
+    @property
+    def is_identity(self) -> bool:
+        """True when every noise value is zero (the transform changes nothing)."""
+        return not any(
+            bool(np.any(np.asarray(v, dtype=np.float64) != 0)) for v in self._raw.values()
+        )
 
     @property
     def gaussian_std(self) -> torch.Tensor:
@@ -408,9 +443,8 @@ class ActionNoise(Transform, _Seeded):
 
     def _inv_apply_transform(self, action: torch.Tensor) -> torch.Tensor:
         params = self._params or self._build(action.shape[-1])
-        std, hw, bias, lo, hi = params
-        noise = self._draw_noise(action.shape, std, hw, bias).to(action.dtype)
-        return torch.clamp(action + noise, lo.to(action.dtype), hi.to(action.dtype))
+        lo, hi = params[3], params[4]
+        return torch.clamp(self._add_noise(action), lo.to(action.dtype), hi.to(action.dtype))
 
     def transform_action_spec(self, action_spec: TensorSpec) -> TensorSpec:
         # The policy's action keeps its bounds: noise is clipped into them.
@@ -459,19 +493,21 @@ def build_transforms(cfg: RecipeConfig, phase: str) -> list[Transform]:
             if xy:  # insert observes no px, py (SPEC §2): nothing to deadband
                 out.append(Deadband(cfg.env.deadband, channels=xy, layout=layout))
         elif name == "sensor_noise":
-            out.append(SensorNoise(layout, layout=layout, **_noise_values(layout, cfg)))
+            sensor = SensorNoise(layout, layout=layout, **_noise_values(layout, cfg))
+            if not sensor.is_identity:
+                out.append(sensor)
         elif name == "action_noise":
             n = cfg.env.action_noise
-            out.append(
-                ActionNoise(
-                    gaussian_std=n.gaussian_std,
-                    uniform_half_width=n.uniform_half_width,
-                    bias=n.bias,
-                    action_dim=action_dim,
-                    low=-1.0,
-                    high=1.0,
-                )
+            act = ActionNoise(
+                gaussian_std=n.gaussian_std,
+                uniform_half_width=n.uniform_half_width,
+                bias=n.bias,
+                action_dim=action_dim,
+                low=-1.0,
+                high=1.0,
             )
+            if not act.is_identity:
+                out.append(act)
         elif name == "scale":
             out.append(ObservationScale(cfg.phase_config(phase).observation_scale, layout=layout))
     return out
