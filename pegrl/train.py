@@ -271,7 +271,7 @@ class Trainer:
         self.test_env = make_env(cfg, "test")
         self.actor, self.critic = make_agent(cfg, self.test_env)
         self.action_spec = self.test_env.action_spec
-        self.annealer = EpsilonAnnealer(cfg.train.guidance)
+        self.annealer = EpsilonAnnealer(cfg)
         self.rb = make_replay_buffer(cfg)
         self.generator = torch.Generator().manual_seed(derive_seed(cfg.seed, "explore"))
         self.updater: Any = None  # built after pretraining (make_updater)

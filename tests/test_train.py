@@ -1,0 +1,268 @@
+"""pegrl.train end to end on the smoke recipe (real env, TorchRL collector/loss/buffer).
+
+- the smoke recipe trains, logs the annealing curves, checkpoints and evaluates;
+- `pegrl eval` reads the run (actor and guide on the same seeds);
+- SIGINT writes a checkpoint and `resume` finishes the run with the replay buffer restored;
+- SIGKILL of a training subprocess at a random moment leaves a loadable checkpoint and
+  `--resume` continues from it with the same config;
+- `train.collector.sync: true` is reproducible: two runs log identical losses;
+- config errors exit with status 2 and one line, no traceback.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import random
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+from pegrl.config import load_recipe
+from pegrl.runs import CHECKPOINT_FILE, load_checkpoint, read_metrics
+from pegrl.train import resume, train
+
+SMOKE = "recipes/smoke.yaml"
+EVAL_KEYS = {
+    "success_rate", "wilson_low", "mean_steps", "p95_steps", "peak_force_n",
+    "mean_abs_force_n", "mean_reward_per_step", "episodes",
+}  # fmt: skip
+
+
+def _keys(rows):
+    return {r["key"] for r in rows}
+
+
+def _cli(*args, env=None, timeout=300):
+    return subprocess.run(
+        [sys.executable, "-m", "pegrl.cli", *args],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        env={**os.environ, **(env or {})},
+    )
+
+
+@pytest.fixture(scope="module")
+def smoke_run(tmp_path_factory):
+    """One complete smoke run (concurrent collector thread, the recipe's default)."""
+    runs = tmp_path_factory.mktemp("runs")
+    cfg = load_recipe(SMOKE)
+    assert cfg.train.collector.sync is False
+    t0 = time.perf_counter()
+    result = train(cfg, runs, progress=False)
+    result.timings["test_wall_s"] = time.perf_counter() - t0
+    return result
+
+
+def test_smoke_run_writes_a_complete_run_folder(smoke_run):
+    cfg = load_recipe(SMOKE)
+    run = smoke_run.run_dir
+    assert smoke_run.status == "complete"
+    assert smoke_run.timings["test_wall_s"] < 120  # "trains in < 2 min on this CPU"
+    c = smoke_run.counters
+    tc = cfg.train.collector
+    assert c.frames == tc.total_frames
+    # updates_per_batch per batch once init_random_frames are stored
+    batches = tc.total_frames // tc.frames_per_batch
+    first = -(-tc.init_random_frames // tc.frames_per_batch)
+    assert c.updates == (batches - first + 1) * tc.updates_per_batch
+    assert load_recipe(run / "config.yaml") == cfg
+
+    rows = read_metrics(run / "metrics.csv")
+    keys = _keys(rows)
+    for key in (
+        "train/loss_qvalue", "train/loss_actor", "train/episode_reward", "train/epsilon",
+        "train/threshold", "train/passes", "eval/completion_rate", "eval/mean_reward_per_step",
+        "eval/steps_to_complete", "time/fps", "time/updates_per_s",
+        "train/pretrain_actor_loss_last", "eval/final_success_rate",
+    ):  # fmt: skip
+        assert key in keys, key
+    assert all(k.split("/")[0] in ("train", "eval", "time") for k in keys)
+    # one annealing test per test_every_episodes training episodes (SPEC §6)
+    tests = [r for r in rows if r["key"] == "eval/completion_rate"]
+    assert len(tests) == c.tests >= 1
+    assert c.tests <= c.episodes // cfg.train.guidance.test_every_episodes
+    assert all(0.0 <= r["value"] <= 1.0 for r in tests)
+    steps = [r["step"] for r in rows]
+    assert max(steps) == tc.total_frames
+
+    final = json.loads((run / "final_eval.json").read_text())
+    assert set(final) >= EVAL_KEYS and final["episodes"] == cfg.train.eval.episodes
+    state = load_checkpoint(run / CHECKPOINT_FILE)
+    assert state["counters"]["frames"] == tc.total_frames
+    assert state["replay"]["len"] == tc.total_frames  # capacity 20000 > frames
+    assert {"actor", "updater", "annealer", "rng", "replay"} <= set(state)
+    assert (run / "csv").is_dir()  # the recipe's csv logger backend
+
+
+def test_eval_cli_actor_and_guide_on_same_seeds(smoke_run, capsys):
+    from pegrl.cli import main
+
+    run = str(smoke_run.run_dir)
+    out = []
+    for extra in ([], [], ["--guide"]):
+        assert main(["eval", run, "--episodes", "2", "--seed", "3", "--json", *extra]) == 0
+        out.append(json.loads(capsys.readouterr().out))
+    actor, again, guide = out
+    assert set(actor) >= EVAL_KEYS and actor["episodes"] == 2 and actor["seed"] == 3
+    assert actor == again  # deterministic actor, seeded episodes
+    assert guide["policy"] == "guide" and actor["policy"] == "actor"
+    assert set(guide) >= EVAL_KEYS
+
+
+def _send_sigint_when(path: Path, min_step: int, done: threading.Event) -> None:
+    deadline = time.time() + 120
+    while time.time() < deadline and not done.is_set():
+        if path.is_file():
+            rows = path.read_text().splitlines()[1:]
+            if any(int(r.split(",")[0]) >= min_step for r in rows if r.count(",") >= 5):
+                os.kill(os.getpid(), signal.SIGINT)
+                return
+        time.sleep(0.05)
+
+
+def test_sigint_checkpoints_and_resume_finishes(tmp_path):
+    cfg = load_recipe(SMOKE, ["name=intr", "train.logger.backend=none"])
+    run = tmp_path / "intr"
+    done = threading.Event()
+    killer = threading.Thread(
+        target=_send_sigint_when, args=(run / "metrics.csv", 300, done), daemon=True
+    )
+    killer.start()
+    try:
+        first = train(cfg, tmp_path, progress=False)
+    finally:
+        done.set()
+    assert first.status == "interrupted"
+    state = load_checkpoint(run / CHECKPOINT_FILE)
+    frames = state["counters"]["frames"]
+    assert 300 <= frames < cfg.train.collector.total_frames
+    assert state["replay"]["len"] == frames
+    config_before = (run / "config.yaml").read_bytes()
+
+    second = resume(run, progress=False)
+    assert second.status == "complete"
+    assert second.counters.frames == cfg.train.collector.total_frames
+    assert second.counters.resumes == 1
+    assert (run / "config.yaml").read_bytes() == config_before
+    # the replay buffer came back: it holds the frames of both sessions
+    assert load_checkpoint(run / CHECKPOINT_FILE)["replay"]["len"] == second.counters.frames
+    rows = read_metrics(run / "metrics.csv")
+    resumed = [r for r in rows if r["key"] == "time/resumed_at_frames"]
+    assert [r["value"] for r in resumed] == [frames]
+    assert (run / "final_eval.json").is_file()
+
+
+def test_sigkill_at_random_moment_then_resume(tmp_path):
+    """A SIGKILL never leaves a corrupt checkpoint (atomic writes); --resume continues from
+    the last one with the same config. Also: `--key=value` overrides (wandb sweep style)
+    and no wandb import with the csv backend."""
+    rng = random.Random()
+    delay = rng.uniform(0.0, 4.0)
+    print(f"SIGKILL delay after the first checkpoint: {delay:.2f} s")
+    run = tmp_path / "kill"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "pegrl.cli", "train", SMOKE, "--runs-dir", str(tmp_path),
+         "--name=kill", "train.collector.total_frames=1800", "--train.logger.backend=csv"],
+        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+    )  # fmt: skip
+    try:
+        deadline = time.time() + 150
+        while not (run / CHECKPOINT_FILE).is_file():
+            assert proc.poll() is None, proc.stderr.read().decode()[-2000:]
+            assert time.time() < deadline
+            time.sleep(0.05)
+        time.sleep(delay)
+    finally:
+        proc.kill()
+        proc.wait()
+    config_before = (run / "config.yaml").read_bytes()
+    state = load_checkpoint(run / CHECKPOINT_FILE)  # loads: not torn
+    frames = state["counters"]["frames"]
+    assert frames < 1800
+
+    code = (
+        "import sys; from pegrl.cli import main; rc = main(sys.argv[1:]); "
+        "assert 'wandb' not in sys.modules, 'wandb imported'; sys.exit(rc)"
+    )
+    proc = subprocess.run(
+        [sys.executable, "-c", code, "train", "--resume", str(run)],
+        capture_output=True, text=True, timeout=300,
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert (run / "config.yaml").read_bytes() == config_before
+    assert load_recipe(run / "config.yaml").train.collector.total_frames == 1800
+    after = load_checkpoint(run / CHECKPOINT_FILE)
+    assert after["counters"]["frames"] == 1800 and after["counters"]["resumes"] == 1
+    assert after["counters"]["updates"] >= state["counters"]["updates"]
+    rows = read_metrics(run / "metrics.csv")  # still valid CSV after the kill
+    resumed = [r["value"] for r in rows if r["key"] == "time/resumed_at_frames"]
+    assert resumed == [frames]
+    assert not list(run.glob(".checkpoint.pt.*.tmp"))
+    assert (run / "final_eval.json").is_file()
+
+
+def test_sync_mode_same_seed_gives_identical_losses(tmp_path):
+    overrides = ["train.collector.sync=true", "train.collector.total_frames=600",
+                 "train.logger.backend=none", "train.eval.episodes=1"]  # fmt: skip
+    logs = []
+    for name in ("a", "b"):
+        cfg = load_recipe(SMOKE, [*overrides, f"name={name}"])
+        assert train(cfg, tmp_path, progress=False).status == "complete"
+        rows = read_metrics(tmp_path / name / "metrics.csv")
+        logs.append(
+            [(r["step"], r["updates"], r["key"], repr(r["value"])) for r in rows
+             if not r["key"].startswith("time/")]
+        )  # fmt: skip
+    a, b = logs
+    losses = [r for r in a if r[2] in ("train/loss_qvalue", "train/loss_actor")]
+    assert len(losses) >= 10
+    assert a == b
+
+
+def test_different_seed_changes_the_run(tmp_path):
+    """The seed drives the run (guards against a test above passing by ignoring it)."""
+    overrides = ["train.collector.sync=true", "train.collector.total_frames=240",
+                 "train.logger.backend=none", "train.eval.episodes=1"]  # fmt: skip
+    vals = []
+    for seed in (0, 1):
+        cfg = load_recipe(SMOKE, [*overrides, f"name=s{seed}", f"seed={seed}"])
+        train(cfg, tmp_path, progress=False)
+        rows = read_metrics(tmp_path / f"s{seed}" / "metrics.csv")
+        vals.append([r["value"] for r in rows if r["key"] == "train/loss_qvalue"])
+    assert vals[0] and vals[0] != vals[1]
+
+
+@pytest.mark.parametrize(
+    ("args", "needle"),
+    [
+        ([SMOKE, "train.bogus=1"], "train.bogus"),
+        ([SMOKE, "--train.bogus=1"], "train.bogus"),
+        ([SMOKE, "train.replay.batch_size=abc"], "train.replay.batch_size"),
+        (["recipes/does_not_exist.yaml"], "does_not_exist.yaml"),
+        ([SMOKE, "train.logger.backend=tensorboard"], "train.logger.backend"),
+        ([SMOKE, "train.collector.total_frames=0"], "train.collector.total_frames"),
+        (["--resume", "/nonexistent/run"], "/nonexistent/run"),
+    ],
+)
+def test_config_errors_exit_with_one_line(args, needle, tmp_path):
+    proc = _cli("train", *args, "--runs-dir", str(tmp_path), timeout=120)
+    assert proc.returncode == 2, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("pegrl: error:"), proc.stderr
+    assert needle in lines[0]
+    assert "Traceback" not in proc.stderr
+    assert not list(tmp_path.iterdir())  # nothing written
+
+
+def test_existing_run_folder_is_not_overwritten(smoke_run, tmp_path):
+    runs = smoke_run.run_dir.parent
+    proc = _cli("train", SMOKE, "--runs-dir", str(runs), timeout=120)
+    assert proc.returncode == 2 and "--resume" in proc.stderr
+    assert "Traceback" not in proc.stderr
