@@ -244,23 +244,33 @@ def test_guide_module_unscales_before_the_law(cfg):
     assert not np.allclose(raw["action"].numpy(), td["action"].numpy())
     batch = GuidePolicy("insert", cfg)(TensorDict(observation=scaled.expand(4, 6), batch_size=[4]))
     assert batch["action"].shape == (4, 5)
+    unscaled_env = make_env("insert", cfg, **{"env.transforms": []})
+    assert not GuidePolicy.from_env(unscaled_env).scaled
+    assert GuidePolicy.from_env(make_env("insert", cfg)).scaled
 
 
 def test_guide_module_reproduces_pegrl_guide_insert(cfg):
     from pegrl.sim.guide_run import run_guide_episodes, summarise
+    from pegrl.sim.tasks import make_composer_env
 
     episodes, seed = 3, 0
-    records, _ = run_guide_episodes(cfg, "insert", episodes, seed)
+    records, _ = run_guide_episodes(cfg, "insert", episodes, seed)  # what `pegrl guide` runs
     env = make_env("insert", cfg, seed=seed)
-    policy = GuidePolicy("insert", cfg)
-    ours = []
-    for _ in range(episodes):
-        data = env.rollout(cfg.insert.max_steps, policy)
-        ours.append((bool(data["next", "success"][-1]), data.shape[0]))
-    assert [s for s, _ in ours] == [r.success for r in records]
-    assert sum(s for s, _ in ours) / episodes == summarise(records, 1.0)["success_rate"]
-    for (_, n), r in zip(ours, records, strict=True):
-        assert abs(n - r.steps) <= 2  # float32 observations: at most a step or two apart
+    policy = GuidePolicy.from_env(env)
+    runs = [env.rollout(cfg.insert.max_steps, policy) for _ in range(episodes)]
+    # the same episodes: identical starts from the same seed ...
+    composer = make_composer_env(cfg, "insert", seed)
+    for data in runs:
+        start = composer.reset().observation["position"]
+        np.testing.assert_array_equal(data["position"][0].numpy(), start.astype(np.float32))
+    # ... the same outcome, and (float32 observations round the law's input, contact is
+    # chaotic) nearly the same episode length
+    ours = [bool(d["next", "success"][-1]) for d in runs]
+    assert ours == [r.success for r in records]
+    assert sum(ours) / episodes == summarise(records, 1.0)["success_rate"]
+    for data, r in zip(runs, records, strict=True):
+        assert int(data["next", "abort_reason"][-1]) == int(r.abort_reason)
+        assert abs(data.shape[0] - r.steps) <= max(2, 0.1 * r.steps)
 
 
 # ---------------------------------------------------------------- bad input

@@ -53,6 +53,19 @@ class GuidePolicy(TensorDictModuleBase):
         scale = np.asarray(self.cfg.phase_config(phase).observation_scale, dtype=np.float64)
         self._inv_scale = 1.0 / scale if self.scaled else np.ones_like(scale)
 
+    @classmethod
+    def from_env(cls, env: object) -> GuidePolicy:
+        """The guide of an env built by `pegrl.make_env`: its phase and recipe, and
+        whether its chain really holds an `ObservationScale`."""
+        from torchrl.envs.transforms import Compose
+
+        from pegrl.envs.transforms import ObservationScale
+
+        chain = env.transform  # type: ignore[attr-defined]
+        items = list(chain.transforms) if isinstance(chain, Compose) else [chain]
+        scaled = any(isinstance(t, ObservationScale) for t in items)
+        return cls(env.base_env.phase, env.recipe, scaled=scaled)  # type: ignore[attr-defined]
+
     def physical_observation(self, observation: torch.Tensor) -> np.ndarray:
         """The observation in SI units (float64), un-scaled if the chain scales it."""
         return observation.detach().cpu().double().numpy() * self._inv_scale
