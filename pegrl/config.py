@@ -46,6 +46,11 @@ class GeometryConfig:
     """Radial thickness of each bore wall box (thick, so no allowed force pushes through)."""
     bottom_thickness: float = 0.010
     """Thickness of the plate closing the bottom of the hole."""
+    land_width: float = 0.0002
+    """Radial width at which the chamfer cone stops short of the bore; the bore boxes rise to
+    meet it, so the bore's top edge is a square box corner. A tilted peg's side sliding on
+    that edge then gets a horizontal contact normal; on the thin end of a tilted chamfer box
+    MuJoCo's convex collider picks the chamfer face normal and pushes the peg up instead."""
     bore_segments: int = 32
     """Number of boxes tangent to the bore (and tilted boxes in the chamfer ring)."""
     plate_half_width: float = 0.045
@@ -86,6 +91,13 @@ class PhysicsConfig:
     """MuJoCo integrator."""
     iterations: int = 50
     """Constraint solver iterations."""
+    ccd_tolerance: float = 1e-9
+    """Convex-collision (GJK/EPA) tolerance, m. MuJoCo's default 1e-6 is coarser than the
+    sub-micron penetrations of a 25 um clearance: EPA then stops early and reports
+    phantom contacts with flipped normals on neighbouring bore faces (hundreds of N of
+    internal force). 1 nm removes them."""
+    ccd_iterations: int = 100
+    """Convex-collision iteration cap."""
 
 
 @dataclass

@@ -60,7 +60,8 @@ def test_clearance_follows_recipe():
 def test_chamfer_and_depth_geometry(cfg):
     g = cfg.sim.geometry
     boxes = {b["name"]: b for b in hole_boxes(g)}
-    # Chamfer face: from (r = 12.5 mm, z = 26.5 mm) to (r = 20 mm, z = 28.5 mm).
+    # Chamfer face: on the cone from (r = 12.5 mm, z = 26.5 mm) to (r = 20 mm, z = 28.5 mm),
+    # stopping short of the bore by the land width (0.2 mm radially, 0.0533 mm up).
     import mujoco
 
     box = boxes["chamfer_0"]
@@ -70,13 +71,13 @@ def test_chamfer_and_depth_geometry(cfg):
     face_centre = np.array(box["pos"]) + box["size"][2] * rot[:, 2]
     low = face_centre - box["size"][0] * rot[:, 0]
     high = face_centre + box["size"][0] * rot[:, 0]
-    np.testing.assert_allclose(low, [0.0125, 0.0, 0.0265], atol=1e-12)
+    np.testing.assert_allclose(low, [0.0127, 0.0, 0.0265 + 0.0002 * 2 / 7.5], atol=1e-12)
     np.testing.assert_allclose(high, [0.020, 0.0, 0.0285], atol=1e-12)
     slope = math.degrees(math.atan2(0.002, 0.0075))
     assert slope == pytest.approx(14.93, abs=0.01)
     # The bore runs from the chamfer down to the bottom plate 36 mm below the top face.
     bore = boxes["bore_0"]
-    assert bore["pos"][2] + bore["size"][2] == pytest.approx(0.0265)
+    assert bore["pos"][2] + bore["size"][2] == pytest.approx(0.0265 + 0.0002 * 2 / 7.5)
     assert bore["pos"][2] - bore["size"][2] == pytest.approx(0.0285 - 0.036)
     bottom = boxes["bottom"]
     assert bottom["pos"][2] + bottom["size"][2] == pytest.approx(-0.0075)

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 from dm_control import composer, mjcf
+from mujoco import mju_mat2Quat
 
 from pegrl.config import ArmConfig, ContactConfig, GeometryConfig
 
@@ -156,29 +157,30 @@ def hole_boxes(geometry: GeometryConfig) -> list[dict]:
             )
         )
 
-    chamfer_run = r_chamfer - r_bore
-    slope = math.atan2(g.chamfer_depth, chamfer_run)  # from horizontal (~15 deg, STACK.md)
-    slant = math.hypot(chamfer_run, g.chamfer_depth)
+    slope = math.atan2(g.chamfer_depth, r_chamfer - r_bore)  # from horizontal (~15 deg)
+    # The cone from (r_bore, bore_top) to (r_chamfer, top), cut at r_bore + land_width.
+    r_low = r_bore + g.land_width
+    z_low = bore_top + g.land_width * math.tan(slope)
+    slant = math.hypot(r_chamfer - r_low, top - z_low)
     thickness = g.wall_thickness / 2  # normal thickness of a chamfer box
     for i in range(n):
-        ring_box("bore", i, r_bore, r_bore + g.wall_thickness, bottom, bore_top)
+        ring_box("bore", i, r_bore, r_bore + g.wall_thickness, bottom, z_low)
         ring_box("top", i, r_chamfer, r_out, bore_top - g.wall_thickness, top)
         # Chamfer: a box whose upper face lies on the cone's tangent plane along the
-        # segment's centre line, from (r_bore, bore_top) to (r_chamfer, top).
+        # segment's centre line, from (r_low, z_low) to (r_chamfer, top).
         theta = 2 * math.pi * i / n
         radial = np.array([math.cos(theta), math.sin(theta), 0.0])
         up = np.array([0.0, 0.0, 1.0])
         along = math.cos(slope) * radial + math.sin(slope) * up  # outward up the slope
         normal = -math.sin(slope) * radial + math.cos(slope) * up  # into the free space
-        face_mid = 0.5 * (r_bore + r_chamfer) * radial + 0.5 * (bore_top + top) * up
+        face_mid = 0.5 * (r_low + r_chamfer) * radial + 0.5 * (z_low + top) * up
         centre = face_mid - 0.5 * thickness * normal
         # Box axes: x along the slope, y tangential, z along the face normal.
         tangent = np.cross(normal, along)
         rot = np.column_stack([along, tangent, normal])
         quat = np.zeros(4)
-        import mujoco
 
-        mujoco.mju_mat2Quat(quat, rot.flatten())
+        mju_mat2Quat(quat, rot.flatten())
         boxes.append(
             dict(
                 name=f"chamfer_{i}",

@@ -36,6 +36,7 @@ def run_guide_episodes(
     """Run `episodes` guide episodes from `seed`; returns the records and env steps/s."""
     env = make_composer_env(cfg, phase, seed=seed)
     task = env.task
+    task.track_penetration = True  # the accuracy figure of issue 2
     records: list[EpisodeRecord] = []
     steps_total, t0 = 0, time.perf_counter()
     iterator = range(episodes)

@@ -103,6 +103,8 @@ class PegTask(composer.Task):
         opt.cone = sim.physics.cone
         opt.integrator = sim.physics.integrator
         opt.iterations = sim.physics.iterations
+        opt.ccd_tolerance = sim.physics.ccd_tolerance
+        opt.ccd_iterations = sim.physics.ccd_iterations
         opt.noslip_iterations = 0
         opt.flag.multiccd = "enable"
         root.visual.__getattr__("global").offwidth = 640
