@@ -175,7 +175,7 @@ def test_region_aborts(cfg, phase, position, tilt, reason):
 def test_force_abort_on_the_top_face(cfg):
     # Outside the chamfer (rim at 21 mm > 20 mm) the peg lands on the flat top face.
     task, ts = _abort_after_placing(
-        cfg, "search", [0.0085, 0.0, 0.0287], action=[0.0, 0.0, -1.0], steps=20
+        cfg, "search", [0.006, 0.006, 0.0287], action=[0.0, 0.0, -0.3], steps=20
     )
     assert task.abort_reason == AbortReason.FORCE
     assert ts.reward == -1.0 and ts.discount == 0.0
