@@ -213,6 +213,9 @@ def format_summary(summary: dict[str, Any]) -> str:
 
 def run_eval_command(args: argparse.Namespace) -> int:
     """`pegrl eval RUN_DIR --episodes N --seed S [--json] [--guide]`."""
+    from pegrl.runs import require_run_dir
+
+    require_run_dir(args.run_dir)  # fail fast, before the heavy imports
     import torch
 
     cfg, actor = load_run_actor(args.run_dir)

@@ -583,9 +583,10 @@ class Trainer:
                 if self.collector_error is not None:
                     break
                 self._maybe_checkpoint()
+        except BaseException:
+            self.stop.set()  # a learner error or a second Ctrl-C: stop the action thread
+            raise
         finally:
-            if self.stop.is_set() or self.collector_error is not None:
-                self.stop.set()
             thread.join()
         if self.collector_error is not None:
             raise self.collector_error

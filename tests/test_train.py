@@ -261,6 +261,23 @@ def test_config_errors_exit_with_one_line(args, needle, tmp_path):
     assert not list(tmp_path.iterdir())  # nothing written
 
 
+def test_wandb_backend_offline_with_uniform_replay(tmp_path):
+    """The wandb backend writes an offline run inside the run folder (no network), and
+    the uniform replay option checkpoints and evaluates too."""
+    proc = _cli(
+        "train", SMOKE, "--runs-dir", str(tmp_path), "name=wb", "train.logger.backend=wandb",
+        "train.replay.prioritized=false", "train.collector.total_frames=240",
+        "train.eval.episodes=1",
+        env={"WANDB_MODE": "offline", "WANDB_SILENT": "true"},
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    run = tmp_path / "wb"
+    assert list((run / "wandb").glob("offline-run-*")), list(run.iterdir())
+    state = load_checkpoint(run / CHECKPOINT_FILE)
+    assert state["replay"]["len"] == 240
+    assert (run / "final_eval.json").is_file()
+
+
 def test_existing_run_folder_is_not_overwritten(smoke_run, tmp_path):
     runs = smoke_run.run_dir.parent
     proc = _cli("train", SMOKE, "--runs-dir", str(runs), timeout=120)
