@@ -36,3 +36,4 @@ train:
     episodes: 100
     seed: 10000
   checkpoint_every: 20
+  threads: 1                  # learner intra-op threads: with the collector thread this fills 2 cores
