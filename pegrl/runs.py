@@ -131,7 +131,7 @@ def replay_state(rb: Any) -> dict[str, Any]:
     sampler state (the prioritised sum/min trees).
 
     Only the rows written so far are saved (not the whole 1e6-row lazily allocated
-    storage), so the checkpoint grows with the data, about 100 bytes per transition.
+    storage), so the checkpoint grows with the data (a few hundred bytes per transition).
     """
     n = len(rb)
     data = rb.storage[:n].clone() if n else None
