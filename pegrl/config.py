@@ -62,6 +62,29 @@ class GeometryConfig:
 
 
 @dataclass
+class HolderConfig:
+    """How the peg is held below the F/T sensor.
+
+    The peg never slips (SPEC §1), but a real holder (gripper fingers, sensor, tool plate)
+    is not infinitely stiff; in the simulation that compliance is what lets a rigid steel
+    peg on a stiff position-servoed arm survive a two-point contact in a 25 um clearance
+    (docs/results.md measures the guide with and without it). Modelled as a spring-damper
+    whose compliance centre is the peg tip (lateral slides and roll/pitch hinges there).
+    """
+
+    compliant: bool = True
+    """False: peg welded to the sensor (infinitely stiff holder)."""
+    lateral_stiffness: float = 20_000.0
+    """Lateral stiffness at the tip, N/m."""
+    angular_stiffness: float = 20.0
+    """Roll/pitch stiffness about the tip, N m/rad."""
+    damping_ratio: float = 1.0
+    """Damping of each holder axis as a fraction of critical."""
+    peg_mass: float = 0.2
+    """Peg mass, kg (a 25 x 60 mm steel peg is about 0.23 kg)."""
+
+
+@dataclass
 class ContactConfig:
     """Contact model between peg and hole (STACK.md: a stiff, low-penetration setting)."""
 
@@ -133,6 +156,7 @@ class SimConfig:
     """The physical scene: geometry, contacts, solver, arm and controller."""
 
     geometry: GeometryConfig = field(default_factory=GeometryConfig)
+    holder: HolderConfig = field(default_factory=HolderConfig)
     contact: ContactConfig = field(default_factory=ContactConfig)
     physics: PhysicsConfig = field(default_factory=PhysicsConfig)
     arm: ArmConfig = field(default_factory=ArmConfig)

@@ -14,7 +14,7 @@ import numpy as np
 from dm_control import composer, mjcf
 from mujoco import mju_mat2Quat
 
-from pegrl.config import ArmConfig, ContactConfig, GeometryConfig
+from pegrl.config import ArmConfig, ContactConfig, GeometryConfig, HolderConfig
 
 ASSETS = Path(__file__).resolve().parents[2] / "assets"
 UR5_XML = ASSETS / "ur5.xml"
@@ -63,19 +63,46 @@ class UR5Arm(composer.Entity):
 
 
 class Peg(composer.Entity):
-    """A cylinder peg rigidly held by the flange, behind a 6-axis force/torque sensor.
+    """A cylinder peg in a holder on the flange, behind a 6-axis force/torque sensor.
 
-    Peg-body frame: origin at the flange face, z along the peg towards its tip. The
-    `tcp` site sits at the tip centre with z pointing back up the peg, so that at zero tilt
-    and yaw it is aligned with the task frame (z up the hole axis).
+    Holder frame: origin at the flange face, z along the peg towards its tip. The F/T
+    sensor site is the holder's attachment point (SPEC §1). The peg hangs from the holder
+    either welded or through the holder compliance (`HolderConfig`), whose centre is the
+    tip. Two tool sites sit at the tip centre with z pointing back up the peg (aligned with
+    the task frame at zero tilt and yaw): `tool` on the holder (what the controller moves)
+    and `tcp` on the peg (the true tip, what the task observes).
     """
 
-    def _build(self, geometry: GeometryConfig, contact: ContactConfig, mass: float = 0.1):
+    def _build(self, geometry: GeometryConfig, contact: ContactConfig, holder: HolderConfig):
         self._mjcf_root = mjcf.RootElement(model="peg")
-        body = self._mjcf_root.worldbody.add("body", name="peg")
-        # The F/T sensor site is the peg's attachment point on the flange (SPEC §1).
-        self._ft_site = body.add("site", name="ft_site", size=[0.004], group=4)
-        radius, half = geometry.peg_diameter / 2, geometry.peg_length / 2
+        length = geometry.peg_length
+        radius, half = geometry.peg_diameter / 2, length / 2
+        holder_body = self._mjcf_root.worldbody.add("body", name="holder")
+        self._ft_site = holder_body.add("site", name="ft_site", size=[0.004], group=4)
+        tip_frame = dict(pos=[0, 0, length], quat=[0, 1, 0, 0], size=[0.002])
+        self._tool = holder_body.add("site", name="tool", group=4, **tip_frame)
+        body = holder_body.add("body", name="peg")
+        mass = holder.peg_mass
+        if holder.compliant:
+            # Spring-dampers at the tip: critically damped for the peg's mass / inertia
+            # about the tip (cylinder: m (3 r^2 + h^2) / 12 + m (h / 2)^2).
+            inertia = mass * (3 * radius**2 + length**2) / 12 + mass * half**2
+            zeta = holder.damping_ratio
+            lateral = dict(
+                type="slide",
+                stiffness=holder.lateral_stiffness,
+                damping=2 * zeta * math.sqrt(holder.lateral_stiffness * mass),
+            )
+            angular = dict(
+                type="hinge",
+                pos=[0, 0, length],
+                stiffness=holder.angular_stiffness,
+                damping=2 * zeta * math.sqrt(holder.angular_stiffness * inertia),
+            )
+            body.add("joint", name="holder_x", axis=[1, 0, 0], **lateral)
+            body.add("joint", name="holder_y", axis=[0, 1, 0], **lateral)
+            body.add("joint", name="holder_roll", axis=[1, 0, 0], **angular)
+            body.add("joint", name="holder_pitch", axis=[0, 1, 0], **angular)
         self._geom = body.add(
             "geom",
             name="peg",
@@ -92,11 +119,19 @@ class Peg(composer.Entity):
             margin=contact.margin,
             rgba=[0.85, 0.55, 0.2, 1],
         )
-        self._tcp = body.add(
-            "site", name="tcp", pos=[0, 0, geometry.peg_length], quat=[0, 1, 0, 0], size=[0.002]
-        )
+        self._tcp = body.add("site", name="tcp", **tip_frame)
         self._force = self._mjcf_root.sensor.add("force", name="ft_force", site=self._ft_site)
         self._torque = self._mjcf_root.sensor.add("torque", name="ft_torque", site=self._ft_site)
+        self._holder_joints = body.find_all("joint")
+
+    @property
+    def tool(self):
+        """The commanded tool point: the tip centre of an undeflected holder."""
+        return self._tool
+
+    @property
+    def holder_joints(self) -> list:
+        return self._holder_joints
 
     @property
     def mjcf_model(self) -> mjcf.RootElement:

@@ -86,7 +86,7 @@ class PegTask(composer.Task):
 
         self._arena = composer.Arena()
         self._arm = UR5Arm(sim.arm)
-        self._peg = Peg(sim.geometry, sim.contact)
+        self._peg = Peg(sim.geometry, sim.contact, sim.holder)
         self._hole = HoleBlock(sim.geometry, sim.contact)
         self._arm.attach(self._peg, self._arm.flange)
         self._arena.attach(self._arm)
@@ -177,6 +177,10 @@ class PegTask(composer.Task):
         self._qpos_ids = np.array(bound.qposadr)
         self._dof_ids = np.array(bound.dofadr)
         self._tcp_id = int(physics.bind(self._peg.tcp).element_id)
+        self._tool_id = int(physics.bind(self._peg.tool).element_id)
+        holder = physics.bind(self._peg.holder_joints) if self._peg.holder_joints else None
+        self._holder_qpos = np.array(holder.qposadr) if holder is not None else np.zeros(0, int)
+        self._holder_dof = np.array(holder.dofadr) if holder is not None else np.zeros(0, int)
         self._ft_site_id = int(physics.bind(self._peg.ft_site).element_id)
         self._force_adr = int(physics.bind(self._peg.force_sensor).adr)
         self._torque_adr = int(physics.bind(self._peg.torque_sensor).adr)
@@ -187,7 +191,7 @@ class PegTask(composer.Task):
         self._raw_data = physics.data.ptr  # the raw MjData: cheapest access per substep
         self._controller = CartesianVelocityController(
             physics,
-            tcp_site_id=self._tcp_id,
+            tcp_site_id=self._tool_id,
             dof_ids=self._dof_ids,
             actuator_ids=self._act_ids,
             joint_qpos_ids=self._qpos_ids,
@@ -269,7 +273,9 @@ class PegTask(composer.Task):
         q = self._controller.solve_ik(
             physics, target, matrix_from_rpy(roll, pitch), self._ik_seed, iterations=200
         )
+        physics.data.qpos[self._holder_qpos] = 0.0  # holder at rest, undeflected
         physics.data.qvel[self._dof_ids] = 0.0
+        physics.data.qvel[self._holder_dof] = 0.0
         physics.data.act[self._act_adr] = q  # servo targets = current pose: at rest
         self._controller.stop(physics)
         physics.forward()
