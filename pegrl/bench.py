@@ -5,9 +5,10 @@
   has no noise, so its chain is deadband + scale for search, scale for insert), the same
   with every transform active (all noise on), and a 2-worker `ParallelEnv` (total steps/s
   of both workers); plus the wrapper cost in ms/step over the raw env (target <= 0.25
-  ms), measured two ways: the difference of the raw and TorchRL loops, and, inside the
-  TorchRL loop, the time spent outside the composer env's own step/reset (steadier on a
-  busy machine). Every variant replays the same seeded action sequence from the same env
+  ms), measured inside the TorchRL loop as the thread CPU time spent outside the
+  composer env's own step/reset (the figure checked against the budget: steady on a
+  shared machine), and in wall-clock time both that way and as the difference of the
+  raw and TorchRL loops. Every variant replays the same seeded action sequence from the same env
   seed, so all do the same physics; each figure is the best of `repeats` timed runs.
 - `physics` (pegrl.sim): raw `mj_step` rate of the scene against the composer env with the
   same substeps, and their ratio.
@@ -64,23 +65,28 @@ def _time_raw(cfg: RecipeConfig, phase: str, actions: np.ndarray, seed: int) -> 
 
 
 class _Timed:
-    """Wraps a callable and adds up the seconds spent in it."""
+    """Wraps a callable and adds up the wall-clock and thread CPU seconds spent in it."""
 
     def __init__(self, fn: Any) -> None:
         self.fn = fn
         self.seconds = 0.0
+        self.cpu_seconds = 0.0
 
     def __call__(self, *args: Any) -> Any:
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.thread_time()
         out = self.fn(*args)
         self.seconds += time.perf_counter() - t0
+        self.cpu_seconds += time.thread_time() - c0
         return out
 
 
-def _time_torchrl(env: Any, actions: np.ndarray) -> tuple[float, float]:
-    """The collector's inner loop (set the action, `step_and_maybe_reset`): total seconds,
-    and seconds outside the composer env's own `step`/`reset` (single envs only; the
-    difference of the two loops on a busy machine is noisier than this split)."""
+def _time_torchrl(env: Any, actions: np.ndarray) -> tuple[float, float, float]:
+    """The collector's inner loop (set the action, `step_and_maybe_reset`).
+
+    Returns total wall seconds, and the wall and thread-CPU seconds spent outside the
+    composer env's own `step`/`reset` (single envs only, else NaN). The CPU split is the
+    steadiest figure on a shared machine: time descheduled counts in no bucket.
+    """
     acts = torch.from_numpy(actions)
     inner = None
     if env.batch_size == torch.Size([]):
@@ -90,16 +96,18 @@ def _time_torchrl(env: Any, actions: np.ndarray) -> tuple[float, float]:
         composer_env.step, composer_env.reset = inner
     td = env.reset()
     if inner is not None:
-        inner[1].seconds = 0.0
-    t0 = time.perf_counter()
+        inner[1].seconds = inner[1].cpu_seconds = 0.0
+    t0, c0 = time.perf_counter(), time.thread_time()
     for a in acts:
         td.set("action", a)
         _, td = env.step_and_maybe_reset(td)
-    total = time.perf_counter() - t0
+    total, cpu = time.perf_counter() - t0, time.thread_time() - c0
     if inner is None:
-        return total, float("nan")
+        return total, float("nan"), float("nan")
     del composer_env.step, composer_env.reset  # back to the bound methods
-    return total, total - inner[0].seconds - inner[1].seconds
+    wall_out = total - inner[0].seconds - inner[1].seconds
+    cpu_out = cpu - inner[0].cpu_seconds - inner[1].cpu_seconds
+    return total, wall_out, cpu_out
 
 
 def bench_env(
@@ -130,7 +138,7 @@ def bench_env(
         full.set_seed(seed)
         return _time_torchrl(full, actions)
 
-    def all_transforms() -> tuple[float, float]:
+    def all_transforms() -> tuple[float, float, float]:
         noisy.set_seed(seed)
         return _time_torchrl(noisy, actions)
 
@@ -141,8 +149,9 @@ def bench_env(
         "torchrl_all_transforms": [all_transforms() for _ in range(repeats)],
     }
     for name, r in runs.items():
-        times[name] = min(total for total, _ in r)
-    outside = {name: min(o for _, o in r) for name, r in runs.items()}
+        times[name] = min(x[0] for x in r)
+    outside = {name: min(x[1] for x in r) for name, r in runs.items()}
+    outside_cpu = {name: min(x[2] for x in r) for name, r in runs.items()}
     for env in (base, full, noisy):
         env.close()
 
@@ -174,18 +183,16 @@ def bench_env(
         "ms_per_step": per_step_ms,
         "wrapper_ms_per_step": per_step_ms["torchrl"] - per_step_ms["raw"],
         "wrapper_ms_per_step_in_loop": 1e3 * outside["torchrl"] / steps,
-        "default_transforms_ms_per_step": 1e3
-        * (outside["torchrl_transforms"] - outside["torchrl"])
+        "wrapper_cpu_ms_per_step_in_loop": 1e3 * outside_cpu["torchrl"] / steps,
+        "default_transforms_cpu_ms_per_step": 1e3
+        * (outside_cpu["torchrl_transforms"] - outside_cpu["torchrl"])
         / steps,
-        "all_transforms_ms_per_step": 1e3
-        * (outside["torchrl_all_transforms"] - outside["torchrl"])
+        "all_transforms_cpu_ms_per_step": 1e3
+        * (outside_cpu["torchrl_all_transforms"] - outside_cpu["torchrl"])
         / steps,
         "wrapper_budget_ms": WRAPPER_BUDGET_MS,
     }
-    result["wrapper_within_budget"] = (
-        min(result["wrapper_ms_per_step"], result["wrapper_ms_per_step_in_loop"])
-        <= WRAPPER_BUDGET_MS
-    )
+    result["wrapper_within_budget"] = result["wrapper_cpu_ms_per_step_in_loop"] <= WRAPPER_BUDGET_MS
     return result
 
 
@@ -195,13 +202,14 @@ def _print_env(r: dict[str, Any]) -> None:
         print(f"  {name:34s} {v:9.0f} steps/s")
     ok = "ok" if r["wrapper_within_budget"] else "OVER BUDGET"
     print(
-        f"  wrapper cost over raw: {r['wrapper_ms_per_step']:.3f} ms/step (loop difference), "
-        f"{r['wrapper_ms_per_step_in_loop']:.3f} ms/step (in-loop); "
-        f"budget {r['wrapper_budget_ms']} ms: {ok}"
+        f"  wrapper cost over raw: {r['wrapper_cpu_ms_per_step_in_loop']:.3f} ms/step CPU "
+        f"in-loop (budget {r['wrapper_budget_ms']} ms: {ok}); wall clock "
+        f"{r['wrapper_ms_per_step_in_loop']:.3f} in-loop, "
+        f"{r['wrapper_ms_per_step']:.3f} loop difference"
     )
     print(
-        f"  transforms on top: default {r['default_transforms_ms_per_step']:.3f} ms/step, "
-        f"all active {r['all_transforms_ms_per_step']:.3f} ms/step"
+        f"  transforms on top (CPU): default {r['default_transforms_cpu_ms_per_step']:.3f} "
+        f"ms/step, all active {r['all_transforms_cpu_ms_per_step']:.3f} ms/step"
     )
 
 

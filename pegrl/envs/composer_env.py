@@ -222,6 +222,13 @@ class ComposerEnv(EnvBase):
         # device set: else TorchRL moves the whole tensordict to the env device each step
         return TensorDict._new_unsafe(out, batch_size=_NO_BATCH, device=self.device)
 
+    def _step_proc_data(self, next_tensordict_out: TensorDictBase) -> TensorDictBase:
+        # `_pack` writes the reward as (1,) and every done key: TorchRL's generic reshape
+        # and completion pass is only needed for its optional type checks.
+        if self.run_type_checks:
+            return super()._step_proc_data(next_tensordict_out)
+        return next_tensordict_out
+
     @classmethod
     def _complete_done(cls, done_spec: Composite, data: TensorDictBase) -> TensorDictBase:
         # `_pack` always writes done, terminated and truncated with shape (1,): nothing to

@@ -21,6 +21,7 @@ import functools
 from pathlib import Path
 from typing import Any
 
+from tensordict import TensorDictBase
 from torchrl.envs import EnvBase, ParallelEnv, SerialEnv, TransformedEnv
 from torchrl.envs.transforms import Compose, Transform
 
@@ -44,11 +45,40 @@ class PegrlEnv(TransformedEnv):
                 t.seed(derive_seed(seed, i))
         return out
 
+    def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
+        # TorchRL's TransformedEnv._step first clones the input for the inverse
+        # transforms; when the chain has none (no action noise), the input is not
+        # modified and that copy (tens of microseconds a step) can be skipped. Partial
+        # steps and preset "next" entries keep TorchRL's general path.
+        keys = tensordict.keys()  # (a TensorDict has no `in`)
+        if self._has_inverse() or "_step" in keys or "next" in keys:  # noqa: SIM118
+            return super()._step(tensordict)
+        next_tensordict = self.base_env._step(tensordict)
+        self.base_env._complete_done(self.base_env.full_done_spec, next_tensordict)
+        return self.transform._step(tensordict, next_tensordict)
+
+    def _has_inverse(self) -> bool:
+        cached = self.__dict__.get("_pegrl_has_inverse")
+        if cached is None:
+            cached = any(t.in_keys_inv for t in self._chain())
+            self.__dict__["_pegrl_has_inverse"] = cached
+        return cached
+
+    def _chain(self) -> list[Transform]:
+        chain = self.transform
+        return list(chain.transforms) if isinstance(chain, Compose) else [chain]
+
+    def append_transform(self, transform: Transform) -> PegrlEnv:
+        self.__dict__.pop("_pegrl_has_inverse", None)
+        return super().append_transform(transform)
+
+    def insert_transform(self, index: int, transform: Transform) -> PegrlEnv:
+        self.__dict__.pop("_pegrl_has_inverse", None)
+        return super().insert_transform(index, transform)
+
     def noise_transforms(self) -> list[Transform]:
         """The seeded transforms of the chain, in order."""
-        chain = self.transform
-        items = list(chain.transforms) if isinstance(chain, Compose) else [chain]
-        return [t for t in items if isinstance(t, _Seeded)]
+        return [t for t in self._chain() if isinstance(t, _Seeded)]
 
 
 def _resolve_recipe(recipe: RecipeConfig | str | Path | None) -> RecipeConfig:
