@@ -46,11 +46,11 @@ class GeometryConfig:
     """Radial thickness of each bore wall box (thick, so no allowed force pushes through)."""
     bottom_thickness: float = 0.010
     """Thickness of the plate closing the bottom of the hole."""
-    land_width: float = 0.0002
-    """Radial width at which the chamfer cone stops short of the bore; the bore boxes rise to
-    meet it, so the bore's top edge is a square box corner. A tilted peg's side sliding on
-    that edge then gets a horizontal contact normal; on the thin end of a tilted chamfer box
-    MuJoCo's convex collider picks the chamfer face normal and pushes the peg up instead."""
+    edge_fillet: float = 0.0003
+    """Radius of the rounded edge between chamfer and bore, m. A machined edge is broken;
+    in the simulation a ring of capsules tangent to both faces gives the peg's rim and side
+    a well-defined contact normal there (box corners do not, so the rim can rest on the
+    corner with a vertical normal and neither slide nor sense a lateral force)."""
     bore_segments: int = 32
     """Number of boxes tangent to the bore (and tilted boxes in the chamfer ring)."""
     plate_half_width: float = 0.045

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from pegrl.config import load_recipe
-from pegrl.sim.entities import hole_boxes
+from pegrl.sim.entities import edge_capsules, hole_boxes
 from pegrl.sim.tasks import AbortReason, make_composer_env
 
 
@@ -61,7 +61,7 @@ def test_chamfer_and_depth_geometry(cfg):
     g = cfg.sim.geometry
     boxes = {b["name"]: b for b in hole_boxes(g)}
     # Chamfer face: on the cone from (r = 12.5 mm, z = 26.5 mm) to (r = 20 mm, z = 28.5 mm),
-    # stopping short of the bore by the land width (0.2 mm radially, 0.0533 mm up).
+    # meeting the 0.3 mm edge fillet at r = 12.5 + 0.3 (1 - sin phi).
     import mujoco
 
     box = boxes["chamfer_0"]
@@ -71,13 +71,24 @@ def test_chamfer_and_depth_geometry(cfg):
     face_centre = np.array(box["pos"]) + box["size"][2] * rot[:, 2]
     low = face_centre - box["size"][0] * rot[:, 0]
     high = face_centre + box["size"][0] * rot[:, 0]
-    np.testing.assert_allclose(low, [0.0127, 0.0, 0.0265 + 0.0002 * 2 / 7.5], atol=1e-12)
+    phi = math.atan2(2.0, 7.5)
+    r_low = 0.0003 * (1 - math.sin(phi))
+    np.testing.assert_allclose(low, [0.0125 + r_low, 0.0, 0.0265 + r_low * 2 / 7.5], atol=1e-12)
     np.testing.assert_allclose(high, [0.020, 0.0, 0.0285], atol=1e-12)
     slope = math.degrees(math.atan2(0.002, 0.0075))
     assert slope == pytest.approx(14.93, abs=0.01)
     # The bore runs from the chamfer down to the bottom plate 36 mm below the top face.
     bore = boxes["bore_0"]
-    assert bore["pos"][2] + bore["size"][2] == pytest.approx(0.0265 + 0.0002 * 2 / 7.5)
+    z_fillet = 0.0265 - 0.0003 * (1 - math.sin(phi)) / math.cos(phi)
+    assert bore["pos"][2] + bore["size"][2] == pytest.approx(z_fillet)
+    # The fillet capsules touch the bore wall at z_fillet and the cone at (r_low, z_low).
+    edge = edge_capsules(cfg.sim.geometry)[0]
+    assert edge["size"][0] == pytest.approx(0.0003)
+    np.testing.assert_allclose(edge["pos"], [0.0125 + 0.0003, 0.0, z_fillet], atol=1e-12)
+    centre = np.array([edge["pos"][0], edge["pos"][2]])
+    normal = np.array([-math.sin(phi), math.cos(phi)])
+    tangent_point = centre + 0.0003 * normal
+    np.testing.assert_allclose(tangent_point, [0.0125 + r_low, 0.0265 + r_low * 2 / 7.5], atol=1e-12)
     assert bore["pos"][2] - bore["size"][2] == pytest.approx(0.0285 - 0.036)
     bottom = boxes["bottom"]
     assert bottom["pos"][2] + bottom["size"][2] == pytest.approx(-0.0075)

@@ -193,13 +193,17 @@ def hole_boxes(geometry: GeometryConfig) -> list[dict]:
         )
 
     slope = math.atan2(g.chamfer_depth, r_chamfer - r_bore)  # from horizontal (~15 deg)
-    # The cone from (r_bore, bore_top) to (r_chamfer, top), cut at r_bore + land_width.
-    r_low = r_bore + g.land_width
-    z_low = bore_top + g.land_width * math.tan(slope)
+    # Edge fillet of radius rho tangent to the bore wall (r = r_bore) and to the chamfer
+    # cone through (r_bore, bore_top): centre (r_bore + rho, z_fillet), touching the wall at
+    # z_fillet and the cone at (r_low, z_low).
+    rho = g.edge_fillet
+    z_fillet = bore_top - rho * (1 - math.sin(slope)) / math.cos(slope)
+    r_low = r_bore + rho * (1 - math.sin(slope))
+    z_low = z_fillet + rho * math.cos(slope)
     slant = math.hypot(r_chamfer - r_low, top - z_low)
     thickness = g.wall_thickness / 2  # normal thickness of a chamfer box
     for i in range(n):
-        ring_box("bore", i, r_bore, r_bore + g.wall_thickness, bottom, z_low)
+        ring_box("bore", i, r_bore, r_bore + g.wall_thickness, bottom, z_fillet if rho else bore_top)
         ring_box("top", i, r_chamfer, r_out, bore_top - g.wall_thickness, top)
         # Chamfer: a box whose upper face lies on the cone's tangent plane along the
         # segment's centre line, from (r_low, z_low) to (r_chamfer, top).
@@ -214,7 +218,6 @@ def hole_boxes(geometry: GeometryConfig) -> list[dict]:
         tangent = np.cross(normal, along)
         rot = np.column_stack([along, tangent, normal])
         quat = np.zeros(4)
-
         mju_mat2Quat(quat, rot.flatten())
         boxes.append(
             dict(
@@ -235,27 +238,61 @@ def hole_boxes(geometry: GeometryConfig) -> list[dict]:
     return boxes
 
 
+def edge_capsules(geometry: GeometryConfig) -> list[dict]:
+    """Capsules (one per bore segment) rounding the chamfer-to-bore edge (`edge_fillet`).
+
+    Each lies tangentially at radius r_bore + rho, so it is tangent to the bore wall and
+    the chamfer cone; neighbours overlap at their caps. Returns dicts with name, size
+    (radius, half length), pos, quat.
+    """
+    g = geometry
+    rho = g.edge_fillet
+    if rho <= 0:
+        return []
+    n = g.bore_segments
+    r_bore = g.hole_diameter / 2
+    slope = math.atan2(g.chamfer_depth, g.chamfer_top_diameter / 2 - r_bore)
+    z_fillet = g.goal_depth - g.chamfer_depth - rho * (1 - math.sin(slope)) / math.cos(slope)
+    rc = r_bore + rho
+    capsules = []
+    for i in range(n):
+        theta = 2 * math.pi * i / n
+        # Capsule axis (local z) along the tangent: rotate z onto (-sin, cos, 0).
+        quat = np.zeros(4)
+        tangent = np.array([-math.sin(theta), math.cos(theta), 0.0])
+        radial = np.array([math.cos(theta), math.sin(theta), 0.0])
+        rot = np.column_stack([radial, np.array([0.0, 0.0, -1.0]), tangent])
+        mju_mat2Quat(quat, rot.flatten())
+        capsules.append(
+            dict(
+                name=f"edge_{i}",
+                size=[rho, rc * math.tan(math.pi / n)],
+                pos=[rc * math.cos(theta), rc * math.sin(theta), z_fillet],
+                quat=quat.tolist(),
+            )
+        )
+    return capsules
+
+
 class HoleBlock(composer.Entity):
-    """The block with the chamfered hole, built from `hole_boxes` (task-frame coordinates)."""
+    """The block with the chamfered hole: `hole_boxes` and `edge_capsules`, task frame."""
 
     def _build(self, geometry: GeometryConfig, contact: ContactConfig) -> None:
         self._mjcf_root = mjcf.RootElement(model="hole")
         body = self._mjcf_root.worldbody.add("body", name="hole")
-        self._geoms = [
-            body.add(
-                "geom",
-                type="box",
-                contype=HOLE_CONTYPE,
-                conaffinity=HOLE_CONAFFINITY,
-                condim=4,
-                friction=[contact.friction, contact.torsional_friction, 0.0001],
-                solref=contact.solref,
-                solimp=contact.solimp,
-                margin=contact.margin,
-                rgba=[0.55, 0.6, 0.65, 1],
-                **box,
-            )
-            for box in hole_boxes(geometry)
+        surface = dict(
+            contype=HOLE_CONTYPE,
+            conaffinity=HOLE_CONAFFINITY,
+            condim=4,
+            friction=[contact.friction, contact.torsional_friction, 0.0001],
+            solref=contact.solref,
+            solimp=contact.solimp,
+            margin=contact.margin,
+            rgba=[0.55, 0.6, 0.65, 1],
+        )
+        self._geoms = [body.add("geom", type="box", **surface, **b) for b in hole_boxes(geometry)]
+        self._geoms += [
+            body.add("geom", type="capsule", **surface, **c) for c in edge_capsules(geometry)
         ]
         # The task frame itself: origin at the insertion goal, z up the hole axis.
         self._goal = body.add("site", name="goal", size=[0.001], rgba=[0, 1, 0, 1], group=4)
