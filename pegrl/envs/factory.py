@@ -161,11 +161,17 @@ def make_batched_env(
     *,
     parallel: bool = True,
     seed: int | None = None,
+    mp_start_method: str = "fork",
     **overrides: Any,
 ) -> EnvBase:
     """`num_workers` copies of `make_env(phase, ...)` in a `ParallelEnv` (processes) or a
     `SerialEnv`; seeded with `seed` (default: the recipe's), worker i with TorchRL's
-    i-th seed derived from it."""
+    i-th seed derived from it.
+
+    `mp_start_method`: "fork" starts workers in well under a second; use "spawn" (TorchRL's
+    own default, each worker re-imports torch and MuJoCo) when the calling process runs
+    other threads at the time of the first reset.
+    """
     check_phase(phase)
     if num_workers < 1:
         raise PegrlError(f"num_workers must be >= 1, got {num_workers}")
@@ -174,7 +180,7 @@ def make_batched_env(
     build_transforms(cfg, phase)  # fail here, not in a worker
     fn = functools.partial(make_env, phase, dataclasses.replace(cfg), seed=seed)
     cls = ParallelEnv if parallel else SerialEnv
-    kwargs: dict[str, Any] = {"mp_start_method": "fork"} if parallel else {}
+    kwargs: dict[str, Any] = {"mp_start_method": mp_start_method} if parallel else {}
     env = cls(num_workers, fn, **kwargs)
     env.set_seed(seed)
     return env
