@@ -1,4 +1,4 @@
-"""`pegrl` command line: guide, bench, train, eval.
+"""`pegrl` command line: guide, bench, train, eval, ablations, report.
 
 Each sub-command lives in its own module; this file only parses arguments. A
 `PegrlError` (bad input) prints one line on stderr and exits with status 2.
@@ -61,6 +61,47 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--guide", action="store_true", help="evaluate the guide on the same seeds")
     p.add_argument("--per-episode", action="store_true", help="include per-episode figures")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    # Robustness evaluation (pegrl.robustness): RUN may also be a recipe file with --guide.
+    p.add_argument(
+        "--noise", nargs="+", action="extend", metavar="KIND:TARGET:LEVEL",
+        help="noise settings (KIND gaussian|uniform|bias, TARGET control|ft; join with +)",
+    )  # fmt: skip
+    p.add_argument(
+        "--noise-sweep", nargs="+", action="extend", metavar="KIND:TARGET:L1,L2",
+        help="one setting per level, e.g. gaussian:ft:0,1,2,5",
+    )  # fmt: skip
+    p.add_argument(
+        "--set",
+        nargs="+",
+        action="extend",
+        metavar="KEY=VALUE",
+        help="recipe overrides for the evaluation, e.g. insert.max_steps=40",
+    )
+    p.add_argument("--out", default=None, help="folder for robustness/ (default: the run)")
+
+    p = sub.add_parser("ablations", help="SPEC §7 ablation runs, resumable (pegrl.ablations)")
+    p.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
+    p.add_argument("--variants", nargs="+", default=None, help="default: all")
+    p.add_argument("--runs-dir", default="runs")
+    p.add_argument("--recipes-dir", default="recipes/ablations")
+    p.add_argument(
+        "--set",
+        nargs="+",
+        action="extend",
+        metavar="KEY=VALUE",
+        help="extra overrides for fresh runs",
+    )
+    p.add_argument("--dry-run", action="store_true", help="print what would run, run nothing")
+
+    p = sub.add_parser("report", help="docs/report.md and figures from runs (pegrl.report)")
+    p.add_argument("--runs-dir", default="runs")
+    p.add_argument("--out", default="docs/report.md")
+    p.add_argument("--figures", default=None, help="default: figures/ beside --out")
+    p.add_argument(
+        "--guide-json",
+        default=None,
+        help="guide evaluation JSON (default: runs/guide-insert/robustness/guide.json)",
+    )
 
     return parser
 
@@ -91,6 +132,14 @@ def main(argv: list[str] | None = None) -> int:
             from pegrl.evaluate import run_eval_command
 
             return run_eval_command(args)
+        if args.command == "ablations":
+            from pegrl.ablations import run_ablations_command
+
+            return run_ablations_command(args)
+        if args.command == "report":
+            from pegrl.report import run_report_command
+
+            return run_report_command(args)
     except PegrlError as exc:
         print(f"pegrl: error: {exc}", file=sys.stderr)
         return 2

@@ -63,15 +63,25 @@ class EpisodeStats:
     abort_reason: int
 
 
-def run_episode(env: EnvBase, policy: Any, seed: int, max_steps: int) -> EpisodeStats:
-    """One episode of `policy` on `env` from `env.set_seed(seed)`, with TorchRL's
-    deterministic exploration type (the actor's mean action, no exploration noise)."""
+def rollout_episode(env: EnvBase, policy: Any, seed: int, max_steps: int) -> Any:
+    """The rollout tensordict (shape [steps]) of one episode of `policy` on `env` from
+    `env.set_seed(seed)`, with TorchRL's deterministic exploration type (the actor's mean
+    action, no exploration noise)."""
     import torch
     from torchrl.envs.utils import ExplorationType, set_exploration_type
 
     env.set_seed(seed)
     with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
-        td = env.rollout(max_steps, policy, break_when_any_done=True, auto_reset=True)
+        return env.rollout(max_steps, policy, break_when_any_done=True, auto_reset=True)
+
+
+def run_episode(env: EnvBase, policy: Any, seed: int, max_steps: int) -> EpisodeStats:
+    """One episode of `policy` on `env` from `env.set_seed(seed)` (see `rollout_episode`)."""
+    return episode_stats(rollout_episode(env, policy, seed, max_steps), seed)
+
+
+def episode_stats(td: Any, seed: int) -> EpisodeStats:
+    """The `EpisodeStats` of a rollout tensordict from `rollout_episode`."""
     nxt = td["next"]
     force = nxt["force"].reshape(-1, 3).double().norm(dim=-1)
     success = bool(nxt["success"][-1].any())
@@ -212,8 +222,15 @@ def format_summary(summary: dict[str, Any]) -> str:
 
 
 def run_eval_command(args: argparse.Namespace) -> int:
-    """`pegrl eval RUN_DIR --episodes N --seed S [--json] [--guide]`."""
+    """`pegrl eval RUN_DIR --episodes N --seed S [--json] [--guide]`; with noise settings,
+    overrides, --out or a recipe file, the robustness evaluation (pegrl.robustness)."""
     from pegrl.runs import require_run_dir
+
+    robust = ("noise", "noise_sweep", "set", "out")
+    if any(getattr(args, k, None) for k in robust) or Path(args.run_dir).is_file():
+        from pegrl.robustness import run_robustness_command
+
+        return run_robustness_command(args)
 
     require_run_dir(args.run_dir)  # fail fast, before the heavy imports
     import torch

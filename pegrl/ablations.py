@@ -1,0 +1,223 @@
+"""`pegrl ablations`: the SPEC §7 ablation study, several seeds per variant, resumable.
+
+Each variant is a recipe in `recipes/ablations/<variant>.yaml` (all with
+`base: ../insert.yaml`); run `(variant, seed)` is trained as `runs/abl-<variant>-s<seed>`
+with `seed=<seed> name=abl-<variant>-s<seed>` overrides. The driver is long-running and
+can be stopped and restarted at any time; for every run it decides from the run folder:
+
+| folder state                                   | action                               |
+|------------------------------------------------|--------------------------------------|
+| `final_eval.json` present                      | skip (finished)                      |
+| `config.yaml` and `checkpoint.pt` present      | `pegrl train --resume runs/<name>`   |
+| folder exists, but no checkpoint (killed early)| train afresh with `--overwrite`      |
+| no folder                                      | train afresh                         |
+
+Runs go one after the other, each in its own `pegrl train` process (a crash in one run
+does not take the others down). Ctrl-C in a run (exit 130: the run has checkpointed) stops
+the driver; a failed run is reported and the driver goes on with the next one. Every
+launched command is appended, with the machine it ran on, to `runs/ablations.log`
+(JSON lines), which `pegrl report` quotes.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import subprocess
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from pegrl.errors import PegrlError
+
+VARIANTS: dict[str, str] = {
+    "full": "full method (normalised return, guidance, pretraining, prioritised replay)",
+    "no-normret": "without the normalised return (train.loss.normalized_return=false)",
+    "no-guidance": "without guidance (train.guidance.epsilon=0)",
+    "no-pretrain": "without pretraining (train.pretrain.actor=false, critic=false)",
+    "uniform-replay": "uniform replay (train.replay.prioritized=false)",
+}
+"""Variant name -> description; the recipe is `recipes/ablations/<name>.yaml`."""
+
+DEFAULT_SEEDS = (0, 1, 2)
+RECIPES_DIR = Path("recipes/ablations")
+LOG_FILE = "ablations.log"
+
+
+def run_name(variant: str, seed: int) -> str:
+    """`abl-<variant>-s<seed>`."""
+    return f"abl-{variant}-s{seed}"
+
+
+def check_variants(variants: list[str] | None) -> list[str]:
+    """The variants to run (all by default), rejecting unknown names."""
+    if not variants:
+        return list(VARIANTS)
+    for v in variants:
+        if v not in VARIANTS:
+            raise PegrlError(
+                f"unknown ablation variant {v!r}: expected one of {', '.join(VARIANTS)}"
+            )
+    return list(dict.fromkeys(variants))
+
+
+@dataclass
+class PlannedRun:
+    """What the driver will do for one (variant, seed)."""
+
+    variant: str
+    seed: int
+    name: str
+    run_dir: Path
+    action: str
+    """skip | resume | restart | train."""
+    command: list[str] = field(default_factory=list)
+    """The `pegrl ...` argument list (empty for skip)."""
+
+    def describe(self) -> str:
+        """One line: action, run name and the command."""
+        if self.action == "skip":
+            return f"skip     {self.name} (finished: {self.run_dir}/final_eval.json)"
+        return f"{self.action:<8} {self.name}: pegrl {' '.join(self.command)}"
+
+
+def _check_existing(run_dir: Path, name: str, seed: int) -> None:
+    """A folder being resumed must be the run we mean (same name and seed)."""
+    import yaml
+
+    from pegrl.runs import CONFIG_FILE
+
+    try:
+        saved = yaml.safe_load((run_dir / CONFIG_FILE).read_text()) or {}
+    except (OSError, yaml.YAMLError):
+        raise PegrlError(f"{run_dir}/{CONFIG_FILE}: unreadable, cannot resume") from None
+    if saved.get("name") != name or saved.get("seed") != seed:
+        raise PegrlError(
+            f"{run_dir}: holds run {saved.get('name')!r} seed {saved.get('seed')!r}, "
+            f"expected {name!r} seed {seed}"
+        )
+
+
+def plan(
+    variants: list[str] | None = None,
+    seeds: list[int] | tuple[int, ...] = DEFAULT_SEEDS,
+    runs_dir: str | Path = "runs",
+    recipes_dir: str | Path = RECIPES_DIR,
+    overrides: list[str] | None = None,
+) -> list[PlannedRun]:
+    """The action for each (variant, seed), variant-major, decided from the run folders."""
+    from pegrl.runs import CHECKPOINT_FILE, CONFIG_FILE, FINAL_EVAL_FILE
+
+    runs_dir, recipes_dir = Path(runs_dir), Path(recipes_dir)
+    if not seeds:
+        raise PegrlError("ablations: no seeds given")
+    out: list[PlannedRun] = []
+    for variant in check_variants(variants):
+        recipe = recipes_dir / f"{variant}.yaml"
+        if not recipe.is_file():
+            raise PegrlError(f"ablation recipe not found: {recipe}")
+        for seed in seeds:
+            name = run_name(variant, seed)
+            run_dir = runs_dir / name
+            base = [str(recipe), f"seed={seed}", f"name={name}", *(overrides or [])]
+            fresh = ["train", *base, "--runs-dir", str(runs_dir)]
+            if (run_dir / FINAL_EVAL_FILE).is_file():
+                out.append(PlannedRun(variant, seed, name, run_dir, "skip"))
+            elif (run_dir / CONFIG_FILE).is_file() and (run_dir / CHECKPOINT_FILE).is_file():
+                _check_existing(run_dir, name, seed)
+                cmd = ["train", "--resume", str(run_dir)]
+                out.append(PlannedRun(variant, seed, name, run_dir, "resume", cmd))
+            elif run_dir.exists() and any(run_dir.iterdir()):
+                cmd = [*fresh, "--overwrite"]
+                out.append(PlannedRun(variant, seed, name, run_dir, "restart", cmd))
+            else:
+                out.append(PlannedRun(variant, seed, name, run_dir, "train", fresh))
+    return out
+
+
+def machine_info() -> dict[str, Any]:
+    """Host, OS, CPU model and count, Python/torch versions (for the report)."""
+    cpu = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    info: dict[str, Any] = {
+        "host": platform.node(),
+        "os": platform.platform(),
+        "cpu": cpu,
+        "cpus": os.cpu_count(),
+        "python": platform.python_version(),
+    }
+    try:
+        import torch
+
+        info["torch"] = torch.__version__
+        info["cuda"] = torch.cuda.get_device_name(0) if torch.cuda.is_available() else None
+    except Exception:  # torch missing or no driver: the rest is still useful
+        pass
+    return info
+
+
+def _log(runs_dir: Path, record: dict[str, Any]) -> None:
+    runs_dir.mkdir(parents=True, exist_ok=True)
+    with (runs_dir / LOG_FILE).open("a") as fh:
+        fh.write(json.dumps(record, sort_keys=True) + "\n")
+
+
+def execute(runs: list[PlannedRun], runs_dir: str | Path = "runs") -> int:
+    """Run the planned commands one by one (`python -m pegrl.cli ...`); 0 if all finished,
+    130 if a run was interrupted (the driver stops there), 1 if any failed."""
+    runs_dir = Path(runs_dir)
+    machine = machine_info()
+    failed: list[str] = []
+    for run in runs:
+        print(f"pegrl ablations: {run.describe()}", flush=True)
+        if run.action == "skip":
+            continue
+        t0 = time.time()
+        rc = subprocess.call([sys.executable, "-m", "pegrl.cli", *run.command])
+        _log(
+            runs_dir,
+            {
+                "run": run.name,
+                "action": run.action,
+                "command": "pegrl " + " ".join(run.command),
+                "returncode": rc,
+                "started": time.strftime("%Y-%m-%dT%H:%M:%S", time.localtime(t0)),
+                "wall_s": round(time.time() - t0, 1),
+                "machine": machine,
+            },
+        )
+        if rc == 130:
+            print(f"pegrl ablations: {run.name} interrupted; rerun to resume", flush=True)
+            return 130
+        if rc != 0:
+            failed.append(run.name)
+            print(f"pegrl ablations: {run.name} failed (exit {rc})", flush=True)
+    if failed:
+        print(f"pegrl ablations: failed runs: {', '.join(failed)}", flush=True)
+        return 1
+    return 0
+
+
+def run_ablations_command(args: Any) -> int:
+    """`pegrl ablations [--seeds ...] [--variants ...] [--dry-run] [--set key=value ...]`."""
+    from pegrl.config import normalise_override
+
+    overrides = [normalise_override(o) for o in (args.set or [])]
+    for o in overrides:
+        if o.split("=", 1)[0] in ("name", "seed"):
+            raise PegrlError(f"ablations: override {o!r} is set by the driver per run")
+    runs = plan(args.variants, args.seeds, args.runs_dir, args.recipes_dir, overrides)
+    if args.dry_run:
+        for run in runs:
+            print(run.describe())
+        return 0
+    return execute(runs, args.runs_dir)

@@ -1,0 +1,6 @@
+# Ablation (pegrl's own, no paper figure): uniform instead of prioritised replay (SPEC §6).
+base: ../insert.yaml
+name: abl-uniform-replay
+train:
+  replay:
+    prioritized: false
