@@ -301,6 +301,15 @@ class PegTask(composer.Task):
         position, roll, pitch = self.sample_start(random_state)
         self.place_peg(physics, position, roll, pitch)
 
+    def continue_episode(self, physics) -> None:
+        """Start this task's episode bookkeeping from the current physics state: steps,
+        success, abort, reward terms and peak force restart, while the arm, the peg, their
+        velocities and the servo targets are left exactly as they are (no placement, no
+        reset). The hierarchical assembly (pegrl.assembly) calls it at the search ->
+        insert hand-over."""
+        self._reset_bookkeeping()
+        self._warnings_at_start = self._divergence_warnings(physics)
+
     def tool_twist(self, physics, action: np.ndarray) -> np.ndarray:
         """World-frame TCP twist [v, w] commanded by a normalised action."""
         raise NotImplementedError

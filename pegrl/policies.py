@@ -1,0 +1,402 @@
+"""Policy sources: a run folder, a shipped policy folder (`models/<phase>/`) or the guide.
+
+One function, `load_policy(src, phase)`, turns any of them into a `LoadedPolicy`: the
+recipe the policy was trained with, the actor (a TorchRL `TensorDictModule`,
+`observation -> action`) or the guide (`GuidePolicy`), and `make_env` /
+`transforms` that build the same observation transform chain (SPEC §3) the policy saw in
+training. `SRC` may be:
+
+- a run folder `runs/<name>/` (its `config.yaml` and the actor of its `checkpoint.pt`);
+- a shipped policy folder, written by `pegrl export RUN --out models/<phase>`;
+- a shipped policy name: `pretrained` resolves to `models/<phase>/` (the repository's
+  `models/` folder, or `$PEGRL_MODELS_DIR`);
+- `guide`: the SPEC §5 guide controller (recipe: the one given, else the defaults).
+
+A shipped policy folder holds only two small files:
+
+- `actor.pt`: the actor's `state_dict` (tensors only, loaded with `weights_only=True`);
+- `policy.yaml`: `format`, `phase`, `seed`, `commit` (of the code at export), `run`
+  (the source run's name), `frames`/`updates` (training progress), `evaluation` (the run's
+  final evaluation figures, if any), `actor_sha256` (of `actor.pt`) and `recipe` (the
+  resolved recipe, so that the network and the transform chain are rebuilt exactly).
+
+A missing or damaged file is a one-line `PegrlError`.
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import io
+import os
+import subprocess
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from pegrl.config import RecipeConfig, check_phase, load_recipe, to_dict, validate
+from pegrl.errors import PegrlError
+
+MODEL_FILE = "actor.pt"
+META_FILE = "policy.yaml"
+MODEL_FORMAT = 1
+SHIPPED_NAMES = ("pretrained",)
+"""Names that resolve to `models/<phase>/`."""
+GUIDE = "guide"
+EVAL_KEYS = (
+    "episodes",
+    "seed",
+    "success_rate",
+    "wilson_low",
+    "mean_steps",
+    "p95_steps",
+    "peak_force_n",
+    "mean_abs_force_n",
+    "mean_reward_per_step",
+)
+"""The evaluation figures copied from a run's final_eval.json into policy.yaml."""
+OBS_DIM = 6  # SPEC §2: both phases observe six channels
+ACTION_DIMS = {"search": 3, "insert": 5}
+
+
+def models_dir() -> Path:
+    """The shipped policies' folder: `$PEGRL_MODELS_DIR`, else `<repository>/models`."""
+    env = os.environ.get("PEGRL_MODELS_DIR")
+    if env:
+        return Path(env)
+    return Path(__file__).resolve().parent.parent / "models"
+
+
+@dataclass
+class LoadedPolicy:
+    """A policy ready to act in one phase, with the recipe that defines its inputs."""
+
+    phase: str
+    cfg: RecipeConfig
+    """The recipe the policy was trained with (guide: the recipe it was given)."""
+    module: Any
+    """`observation -> action` TensorDictModule (actor in eval mode, or GuidePolicy)."""
+    kind: str
+    """"run", "model" or "guide"."""
+    source: str
+    """What the user named (path or name)."""
+    meta: dict[str, Any] = field(default_factory=dict)
+    """policy.yaml contents (model), or the run's counters (run); empty for the guide."""
+
+    @property
+    def recipe(self) -> RecipeConfig:
+        """The recipe with `phase` set to this policy's phase."""
+        cfg = copy.deepcopy(self.cfg)
+        cfg.phase = self.phase
+        return cfg
+
+    def transforms(self) -> list[Any]:
+        """The policy's observation/action transform chain (SPEC §3), fresh modules."""
+        from pegrl.envs.transforms import build_transforms
+
+        return build_transforms(self.cfg, self.phase)
+
+    def make_env(self, seed: int | None = None) -> Any:
+        """A TorchRL env of this phase with the policy's recipe and transform chain."""
+        from pegrl import make_env
+
+        return make_env(self.phase, self.recipe, seed=seed)
+
+    def describe(self) -> dict[str, Any]:
+        """Where the policy came from (for JSON reports)."""
+        out: dict[str, Any] = {"source": self.source, "kind": self.kind, "phase": self.phase}
+        for key in ("run", "commit", "seed", "frames", "updates"):
+            if key in self.meta:
+                out[key] = self.meta[key]
+        return out
+
+
+# --------------------------------------------------------------------------------------
+# Actor construction
+# --------------------------------------------------------------------------------------
+
+
+def build_actor(cfg: RecipeConfig, phase: str) -> Any:
+    """A freshly initialised actor of `phase` shaped by `cfg` (pegrl.agents.td3.make_actor),
+    without building an environment: the SPEC §2 sizes and [-1, 1] action bounds."""
+    import torch
+    from torchrl.data import Bounded
+
+    from pegrl.agents.td3 import make_actor
+
+    dim = ACTION_DIMS[check_phase(phase)]
+    spec = Bounded(low=-torch.ones(dim), high=torch.ones(dim), shape=(dim,), dtype=torch.float32)
+    return make_actor(cfg, OBS_DIM, spec)
+
+
+def _actor_from_state(cfg: RecipeConfig, phase: str, state: Any, where: str) -> Any:
+    actor = build_actor(cfg, phase)
+    if not isinstance(state, dict):
+        raise PegrlError(f"{where}: actor weights are not a state dict")
+    try:
+        actor.load_state_dict(state)
+    except (RuntimeError, KeyError, TypeError) as exc:
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise PegrlError(
+            f"{where}: actor weights do not match the recipe's network ({first})"
+        ) from None
+    actor.eval()
+    return actor
+
+
+def recipe_from_dict(data: Any, source: str) -> RecipeConfig:
+    """A validated `RecipeConfig` from a plain dict (e.g. policy.yaml's `recipe`)."""
+    from omegaconf import OmegaConf
+    from omegaconf.errors import OmegaConfBaseException
+
+    if not isinstance(data, dict):
+        raise PegrlError(f"{source}: no recipe mapping")
+    try:
+        merged = OmegaConf.merge(OmegaConf.structured(RecipeConfig), OmegaConf.create(data))
+        cfg: RecipeConfig = OmegaConf.to_object(merged)  # type: ignore[assignment]
+    except OmegaConfBaseException as exc:
+        key = getattr(exc, "full_key", None) or "?"
+        raise PegrlError(f"{source}: bad recipe key or value {key!r}") from None
+    return validate(cfg)
+
+
+# --------------------------------------------------------------------------------------
+# Loading
+# --------------------------------------------------------------------------------------
+
+
+def is_run_dir(path: Path) -> bool:
+    from pegrl.runs import CONFIG_FILE
+
+    return (path / CONFIG_FILE).is_file()
+
+
+def is_model_dir(path: Path) -> bool:
+    return (path / META_FILE).is_file() or (path / MODEL_FILE).is_file()
+
+
+def resolve_source(src: str | Path, phase: str) -> tuple[str, Path | None]:
+    """("guide" | "model" | "run", folder) for a policy source `src` of `phase`."""
+    check_phase(phase)
+    text = str(src)
+    if text == GUIDE:
+        return "guide", None
+    if text in SHIPPED_NAMES:
+        folder = models_dir() / phase
+        if not folder.is_dir():
+            raise PegrlError(
+                f"no shipped {phase} policy: {folder} does not exist "
+                f"(write one with `pegrl export RUN --out {folder}`)"
+            )
+        return "model", folder
+    path = Path(text)
+    if not path.is_dir():
+        names = ", ".join((GUIDE, *SHIPPED_NAMES))
+        raise PegrlError(f"policy source {text!r} is neither a folder nor one of: {names}")
+    if is_run_dir(path):
+        return "run", path
+    if is_model_dir(path):
+        return "model", path
+    raise PegrlError(f"{path}: neither a run folder (config.yaml) nor a policy folder ({META_FILE})")
+
+
+def read_model_meta(folder: str | Path) -> dict[str, Any]:
+    """policy.yaml of a shipped policy folder, checked for the keys the loader needs."""
+    import yaml
+
+    path = Path(folder) / META_FILE
+    if not path.is_file():
+        raise PegrlError(f"{path}: missing (not a pegrl policy folder)")
+    try:
+        meta = yaml.safe_load(path.read_text())
+    except (yaml.YAMLError, UnicodeDecodeError) as exc:
+        raise PegrlError(f"{path}: corrupt ({type(exc).__name__})") from None
+    if not isinstance(meta, dict):
+        raise PegrlError(f"{path}: corrupt (not a mapping)")
+    if meta.get("format") != MODEL_FORMAT:
+        raise PegrlError(f"{path}: unsupported policy format {meta.get('format')!r}")
+    for key in ("phase", "recipe"):
+        if key not in meta:
+            raise PegrlError(f"{path}: corrupt (no {key!r})")
+    return meta
+
+
+def _sha256(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
+
+
+def load_model_dir(folder: str | Path, phase: str, source: str | None = None) -> LoadedPolicy:
+    """The actor of a shipped policy folder (`actor.pt` + `policy.yaml`)."""
+    import torch
+
+    folder = Path(folder)
+    meta = read_model_meta(folder)
+    if meta["phase"] != phase:
+        raise PegrlError(f"{folder}: a {meta['phase']} policy, not a {phase} policy")
+    cfg = recipe_from_dict(meta["recipe"], str(folder / META_FILE))
+    model = folder / MODEL_FILE
+    if not model.is_file():
+        raise PegrlError(f"{model}: missing model file")
+    data = model.read_bytes()
+    expected = meta.get("actor_sha256")
+    if expected and _sha256(data) != expected:
+        raise PegrlError(f"{model}: corrupt (checksum does not match {META_FILE})")
+    try:
+        state = torch.load(io.BytesIO(data), map_location="cpu", weights_only=True)
+    except Exception as exc:  # a truncated or foreign file
+        raise PegrlError(f"{model}: corrupt model file ({type(exc).__name__})") from None
+    actor = _actor_from_state(cfg, phase, state, str(model))
+    return LoadedPolicy(phase, cfg, actor, "model", source or str(folder), meta)
+
+
+def load_run_dir(run_dir: str | Path, phase: str, source: str | None = None) -> LoadedPolicy:
+    """The latest actor of a training run folder."""
+    from pegrl.runs import CHECKPOINT_FILE, CONFIG_FILE, load_checkpoint, require_run_dir
+
+    path = require_run_dir(run_dir)
+    cfg = load_recipe(path / CONFIG_FILE)
+    if cfg.phase != phase:
+        raise PegrlError(f"{path}: a {cfg.phase} run, not a {phase} policy")
+    state = load_checkpoint(path / CHECKPOINT_FILE)
+    if "actor" not in state:
+        raise PegrlError(f"{path / CHECKPOINT_FILE}: no actor in the checkpoint")
+    actor = _actor_from_state(cfg, phase, state["actor"], str(path / CHECKPOINT_FILE))
+    counters = state.get("counters") or {}
+    meta = {
+        "run": path.name,
+        "seed": cfg.seed,
+        "frames": counters.get("frames"),
+        "updates": counters.get("updates"),
+    }
+    return LoadedPolicy(phase, cfg, actor, "run", source or str(path), meta)
+
+
+def load_guide(phase: str, recipe: RecipeConfig | str | Path | None = None) -> LoadedPolicy:
+    """The SPEC §5 guide of `phase` under `recipe` (default: the built-in defaults)."""
+    from pegrl.envs.factory import _resolve_recipe
+    from pegrl.envs.guide_policy import GuidePolicy
+
+    cfg = _resolve_recipe(recipe)
+    return LoadedPolicy(phase, cfg, GuidePolicy(phase, cfg), "guide", GUIDE)
+
+
+def load_policy(
+    src: str | Path, phase: str, recipe: RecipeConfig | str | Path | None = None
+) -> LoadedPolicy:
+    """Load a policy of `phase` from a run folder, a policy folder, `pretrained` or `guide`.
+
+    `recipe` is used by the guide only (a run or a shipped policy carries its own).
+    """
+    kind, folder = resolve_source(src, phase)
+    if kind == "guide":
+        return load_guide(phase, recipe)
+    assert folder is not None
+    if kind == "model":
+        return load_model_dir(folder, phase, source=str(src))
+    return load_run_dir(folder, phase, source=str(src))
+
+
+# --------------------------------------------------------------------------------------
+# Export
+# --------------------------------------------------------------------------------------
+
+
+def git_commit(repo: Path | None = None) -> str | None:
+    """The HEAD commit of the code (with `-dirty` if the tracked files differ), or None."""
+    repo = repo or Path(__file__).resolve().parent.parent
+    try:
+        head = subprocess.run(
+            ["git", "rev-parse", "HEAD"], cwd=repo, capture_output=True, text=True, timeout=10
+        )
+        if head.returncode != 0:
+            return None
+        dirty = subprocess.run(
+            ["git", "diff", "--quiet", "HEAD", "--"], cwd=repo, capture_output=True, timeout=10
+        )
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return head.stdout.strip() + ("-dirty" if dirty.returncode == 1 else "")
+
+
+def write_model_dir(
+    out: str | Path,
+    cfg: RecipeConfig,
+    phase: str,
+    actor_state: dict[str, Any],
+    *,
+    run: str | None = None,
+    evaluation: dict[str, Any] | None = None,
+    frames: int | None = None,
+    updates: int | None = None,
+) -> Path:
+    """Write `actor.pt` (the state dict only) and `policy.yaml` into `out` (atomically)."""
+    import torch
+    import yaml
+
+    from pegrl.io import atomic_write_bytes, atomic_write_text
+
+    check_phase(phase)
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise PegrlError(f"{out}: exists and is not a folder")
+    if out.is_dir() and is_run_dir(out):
+        raise PegrlError(f"{out}: is a run folder; export into a separate folder")
+    buf = io.BytesIO()
+    torch.save({k: v.detach().cpu().clone() for k, v in actor_state.items()}, buf)
+    data = buf.getvalue()
+    recipe = to_dict(cfg)
+    recipe["phase"] = phase
+    meta = {
+        "format": MODEL_FORMAT,
+        "phase": phase,
+        "seed": cfg.seed,
+        "commit": git_commit(),
+        "run": run,
+        "frames": frames,
+        "updates": updates,
+        "evaluation": evaluation,
+        "actor_sha256": _sha256(data),
+        "recipe": recipe,
+    }
+    out.mkdir(parents=True, exist_ok=True)
+    atomic_write_bytes(out / MODEL_FILE, data)
+    atomic_write_text(out / META_FILE, yaml.safe_dump(meta, sort_keys=False))
+    return out
+
+
+def export_run(run_dir: str | Path, out: str | Path) -> Path:
+    """`pegrl export RUN --out models/<phase>`: the run's actor and a small policy.yaml."""
+    import json
+
+    from pegrl.runs import FINAL_EVAL_FILE
+
+    loaded = load_run_dir(run_dir, load_recipe(Path(run_dir) / "config.yaml").phase)
+    evaluation = None
+    eval_path = Path(run_dir) / FINAL_EVAL_FILE
+    if eval_path.is_file():
+        try:
+            full = json.loads(eval_path.read_text())
+            evaluation = {k: full[k] for k in EVAL_KEYS if k in full}
+        except (json.JSONDecodeError, TypeError):
+            evaluation = None
+    return write_model_dir(
+        out,
+        loaded.cfg,
+        loaded.phase,
+        loaded.module.state_dict(),
+        run=loaded.meta.get("run"),
+        evaluation=evaluation,
+        frames=loaded.meta.get("frames"),
+        updates=loaded.meta.get("updates"),
+    )
+
+
+def run_export_command(args: Any) -> int:
+    """`pegrl export RUN --out DIR`."""
+    from pegrl.runs import require_run_dir
+
+    require_run_dir(args.run_dir)
+    out = export_run(args.run_dir, args.out)
+    meta = read_model_meta(out)
+    print(f"pegrl: exported {meta['phase']} actor of {args.run_dir} to {out}")
+    return 0
