@@ -40,7 +40,7 @@ def _best(fn, repeats: int) -> float:
 
 
 NOISY = {
-    "env.transforms": ["action_noise", "deadband", "sensor_noise", "scale"],
+    "env.transforms": ["action_noise", "sensor_noise", "deadband", "scale"],
     "env.position_noise.gaussian_std": 1e-4,
     "env.ft_noise.gaussian_std": 0.5,
     "env.ft_noise.uniform_half_width": 0.5,

@@ -74,7 +74,7 @@ class HolderConfig:
 
     compliant: bool = True
     """False: peg welded to the sensor (infinitely stiff holder)."""
-    lateral_stiffness: float = 20_000.0
+    lateral_stiffness: float = 10_000.0
     """Lateral stiffness at the tip, N/m."""
     angular_stiffness: float = 20.0
     """Roll/pitch stiffness about the tip, N m/rad."""
@@ -88,12 +88,15 @@ class HolderConfig:
 class ContactConfig:
     """Contact model between peg and hole (STACK.md: a stiff, low-penetration setting)."""
 
-    friction: float = 0.15
-    """Sliding friction coefficient; the 15 deg chamfer self-locks above ~0.27 (STACK.md)."""
+    friction: float = 0.05
+    """Sliding friction coefficient (lubricated steel). The 15 deg chamfer self-locks above
+    ~0.27 (STACK.md); docs/results.md measures the guide at 0.05, 0.1 and 0.15."""
     torsional_friction: float = 0.0001
     """Torsional friction (MuJoCo condim 4/6 second coefficient)."""
-    solref: list[float] = field(default_factory=lambda: [0.001, 1.0])
-    """MuJoCo contact solref (time constant, damping ratio)."""
+    solref: list[float] = field(default_factory=lambda: [0.0005, 1.0])
+    """MuJoCo contact solref (time constant, damping ratio). An impact at speed v
+    penetrates about v * timeconst, so 0.5 ms keeps a 35 mm/s impact under half the
+    clearance; MuJoCo needs timeconst >= 2 timesteps."""
     solimp: list[float] = field(default_factory=lambda: [0.99, 0.999, 0.0001, 0.5, 2.0])
     """MuJoCo contact solimp (dmin, dmax, width, midpoint, power)."""
     margin: float = 0.0
@@ -104,8 +107,8 @@ class ContactConfig:
 class PhysicsConfig:
     """MuJoCo solver options."""
 
-    timestep: float = 0.0005
-    """Physics timestep; 0.5 ms keeps penetration below half the clearance (STACK.md)."""
+    timestep: float = 0.00025
+    """Physics timestep, s; 0.25 ms allows the 0.5 ms contact time constant (solref)."""
     impratio: float = 10.0
     """Frictional-to-normal impedance ratio (elliptic cones), reduces slip."""
     cone: str = "elliptic"
@@ -143,7 +146,7 @@ class ArmConfig:
 class ControlConfig:
     """Cartesian velocity command (SPEC §1: action in [-1, 1] per axis -> tool speed)."""
 
-    max_linear_speed: float = 0.02
+    max_linear_speed: float = 0.05
     """Tool speed for |action| = 1 on a translational axis, m/s."""
     max_angular_speed: float = 0.2
     """Tool speed for |action| = 1 on a rotational axis, rad/s."""
@@ -215,13 +218,13 @@ class SearchGuideConfig:
 class InsertGuideConfig:
     """Hole-insert guide gains, eq. 10 (same units as the search guide)."""
 
-    kx5: float = 0.0005
-    ky5: float = 0.0005
-    b2: float = -0.01
-    kz5: float = 0.0
+    kx5: float = 0.004
+    ky5: float = 0.004
+    b2: float = -0.035
+    kz5: float = 0.001
     """Force-limiting term of vz = b2 + kz5 Fz (m/s/N); 0 is the paper's eq. 10 exactly."""
-    kx6: float = 0.05
-    ky6: float = 0.05
+    kx6: float = 0.3
+    ky6: float = 0.3
 
 
 @dataclass
@@ -294,7 +297,7 @@ class EnvConfig:
     """Observation/action processing chain (SPEC §3)."""
 
     transforms: list[str] = field(
-        default_factory=lambda: ["action_noise", "deadband", "sensor_noise", "scale"]
+        default_factory=lambda: ["action_noise", "sensor_noise", "deadband", "scale"]
     )
     """Transforms applied, in this order, after the raw env. Names: deadband, sensor_noise,
     action_noise, scale (see pegrl.envs.transforms.TRANSFORMS)."""

@@ -262,3 +262,25 @@ def test_no_nan_under_random_and_saturated_actions(cfg, phase):
             ts = env.step(policy())
             assert np.all(np.isfinite(ts.observation["observation"]))
         assert env.task.abort_reason != AbortReason.UNSTABLE
+
+
+def test_short_guide_run_inserts():
+    """Issue 2: the guide alone, 10 insert episodes from the SPEC start distribution."""
+    from pegrl.sim.guide_run import run_guide_episodes, summarise
+
+    cfg = load_recipe(None, [])
+    records, _ = run_guide_episodes(cfg, "insert", 10, seed=0)
+    summary = summarise(records, 1.0)
+    assert sum(r.success for r in records) >= 8
+    assert summary["peak_abs_fz_success_n"] <= cfg.insert.force_abort
+    # Accuracy bar (SPEC §1): penetration below half the radial clearance.
+    assert summary["max_penetration_mm"] < 0.5 * cfg.sim.geometry.radial_clearance * 1e3
+
+
+def test_short_guide_run_searches():
+    from pegrl.sim.guide_run import run_guide_episodes
+
+    cfg = load_recipe(None, [])
+    records, _ = run_guide_episodes(cfg, "search", 10, seed=0)
+    assert sum(r.success for r in records) >= 9
+    assert max(r.steps for r in records) <= cfg.search.max_steps

@@ -149,7 +149,7 @@ def test_search_guide_success_terminates_with_success_reward():
 def test_reset_and_step_observations_go_through_the_chain(cfg):
     # default search chain (recipe order): deadband(px, py), a 1 mm sensor bias on p and
     # 2 N on F, then scale (SPEC §3); computed here from the raw, true keys.
-    assert cfg.env.transforms == ["action_noise", "deadband", "sensor_noise", "scale"]
+    assert cfg.env.transforms == ["action_noise", "sensor_noise", "deadband", "scale"]
     env = make_env("search", cfg, **{"env.position_noise.bias": 0.001, "env.ft_noise.bias": 2.0})
     a = cfg.env.deadband
     scale = np.array(cfg.search.observation_scale)
