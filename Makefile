@@ -41,3 +41,43 @@ bench: $(STAMP)
 
 clean:
 	rm -rf $(VENV) .pytest_cache .ruff_cache
+
+# ---- SPEC §7 experiments (pegrl.ablations, pegrl.robustness, pegrl.report) -----------
+# `make ablations` trains every variant x seed (hours; resumable: rerun to continue),
+# `make report` only reads runs/ and writes docs/report.md + docs/figures/*.png.
+SEEDS        ?= 0 1 2
+VARIANTS     ?=
+EVAL_EPISODES ?= 20
+ROBUST_NOISE ?= gaussian:control:0.1 uniform:control:0.1 gaussian:ft:0.5 uniform:ft:0.5
+
+.PHONY: ablations ablations-dry guide-eval robustness report reproduce
+
+ablations: $(STAMP)
+	$(BIN)/pegrl ablations --seeds $(SEEDS) $(if $(VARIANTS),--variants $(VARIANTS))
+
+ablations-dry: $(STAMP)
+	$(BIN)/pegrl ablations --seeds $(SEEDS) $(if $(VARIANTS),--variants $(VARIANTS)) --dry-run
+
+# The guide alone on the insert recipe: the reference line of the steps-to-complete plots
+# (skipped when its JSON exists; delete runs/guide-insert to redo it).
+guide-eval: runs/guide-insert/robustness/guide.json
+
+runs/guide-insert/robustness/guide.json: $(STAMP)
+	$(BIN)/pegrl eval recipes/insert.yaml --guide --episodes 100 --out runs/guide-insert \
+		--noise $(ROBUST_NOISE)
+
+# Noise robustness of each finished full-method run (Figs. 9-10); runs that already have
+# robustness/actor.json are skipped unless FORCE=1.
+robustness: $(STAMP)
+	@for d in runs/abl-full-s*; do \
+		if [ -f $$d/robustness/actor.json ] && [ -z "$(FORCE)" ]; then \
+			echo "robustness: skip $$d (has robustness/actor.json; FORCE=1 redoes it)"; \
+		elif [ -f $$d/final_eval.json ]; then \
+			$(BIN)/pegrl eval $$d --episodes $(EVAL_EPISODES) --noise $(ROBUST_NOISE) || exit $$?; \
+		else echo "robustness: skip $$d (unfinished)"; fi; \
+	done
+
+report: $(STAMP)
+	$(BIN)/pegrl report
+
+reproduce: ablations guide-eval robustness report
