@@ -197,7 +197,9 @@ def resolve_source(src: str | Path, phase: str) -> tuple[str, Path | None]:
         return "run", path
     if is_model_dir(path):
         return "model", path
-    raise PegrlError(f"{path}: neither a run folder (config.yaml) nor a policy folder ({META_FILE})")
+    raise PegrlError(
+        f"{path}: neither a run folder (config.yaml) nor a policy folder ({META_FILE})"
+    )
 
 
 def read_model_meta(folder: str | Path) -> dict[str, Any]:
