@@ -190,7 +190,8 @@ def fmt_mean_sd(values: Sequence[float], fmt: str = ".3g", unit: str = "") -> st
 
 def load_guide_steps(path: Path) -> float | None:
     """The guide's mean steps to complete from a guide evaluation JSON (robustness format:
-    the `none` setting; else a top-level `mean_steps`)."""
+    the `none` setting; else a top-level `mean_steps`): None without the file (or without
+    a noise-free result), NaN when the guide completed no episode."""
     if not path.is_file():
         return None
     try:
@@ -200,9 +201,12 @@ def load_guide_steps(path: Path) -> float | None:
     if isinstance(data, dict) and "settings" in data:
         for s in data["settings"]:
             if s.get("setting") == "none":
-                return s.get("mean_steps")
+                steps = s.get("mean_steps")
+                return math.nan if steps is None else float(steps)
         return None
-    return data.get("mean_steps") if isinstance(data, dict) else None
+    if not isinstance(data, dict) or "mean_steps" not in data:
+        return None
+    return math.nan if data["mean_steps"] is None else float(data["mean_steps"])
 
 
 # --------------------------------------------------------------------------------------
@@ -270,12 +274,15 @@ def plot_curves(runs: list[Run], title: str, path: Path, guide_steps: float | No
     """Completion rate, mean reward per step and steps to complete against training steps
     (mean ± s.d. over seeds, each seed thin) as one PNG."""
     plt = _pyplot()
-    fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.2), sharex=True)
     for ax, (name, (key, label)) in zip(axes, CURVES.items(), strict=True):
         scale = 100.0 if name == "completion" else 1.0
         curves = [r.curves[key] for r in runs]
         for r, (x, y) in zip(runs, curves, strict=True):
-            ax.plot(x, y * scale, lw=0.7, alpha=0.45, marker=".", ms=3, label=f"seed {r.seed}")
+            ax.plot(
+                x, y * scale, lw=0.7, alpha=0.5, marker=".", ms=3, drawstyle="steps-post",
+                label=f"seed {r.seed}",
+            )  # fmt: skip
         grid, held = held_on_grid(curves)
         if grid.size:
             with np.errstate(all="ignore"), warnings.catch_warnings():
@@ -284,10 +291,12 @@ def plot_curves(runs: list[Run], title: str, path: Path, guide_steps: float | No
                 sd = (np.nanstd(held, axis=0, ddof=1) if len(runs) > 1 else 0 * mean) * scale
             ax.step(grid, mean, where="post", color="k", lw=1.6, label=f"mean (n={len(runs)})")
             ax.fill_between(grid, mean - sd, mean + sd, step="post", color="k", alpha=0.15)
-        if name == "steps" and guide_steps is not None:
+        if name == "steps" and guide_steps is not None and math.isfinite(guide_steps):
             ax.axhline(guide_steps, color="tab:red", ls="--", lw=1.2, label="guide alone")
         if name == "completion":
             ax.set_ylim(-5, 105)
+        if not any(np.isfinite(c[1]).any() for c in curves):
+            ax.text(0.5, 0.5, "no completed test episode", transform=ax.transAxes, ha="center")
         ax.set_xlabel(X_LABEL)
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
@@ -408,10 +417,14 @@ def claim_rows(
         fig.get("full", NOT_RUN),
     ))  # fmt: skip
     g_ratios = []
-    if guide_steps:
+    if guide_steps is None:
+        guide_txt = "; guide eval not run"
+    elif not math.isfinite(guide_steps):
+        guide_txt = "; the guide completed no episode"
+    else:
+        guide_txt = f"; guide {guide_steps:.1f} steps"
         g_ratios = [s / guide_steps for s in _final(full_done, "mean_steps")]
     m, _, n = mean_sd(g_ratios)
-    guide_txt = f"; guide {guide_steps:.1f} steps" if guide_steps else "; guide eval not run"
     rows.append(ClaimRow(
         "full method", "steps to complete a quarter of the guide alone's", "x0.25 (Fig. 4c)",
         (fmt_mean_sd(g_ratios, ".2f") + " final / guide" if n else NOT_RUN) + guide_txt,
@@ -621,6 +634,7 @@ def build_report(
             if s.get("trace") and trace.is_file():
                 p = fig_dir / f"forces-{s['setting']}.png"
                 what = "no noise" if s["setting"] == "none" else s["setting"]
+                what += ", completed" if s.get("trace_success") else ", not completed"
                 plot_forces(trace, f"full method, seed {trace_seed}: {what}", p)
                 figures.append(p)
                 fig_ref[f"forces-{s['setting']}"] = f"[{p.name}]({rel(p)})"
@@ -689,7 +703,12 @@ def build_report(
         md.append(
             f"- guide alone, no noise: [forces-guide.png]({rel(fig_dir / 'forces-guide.png')})"
         )
-    gtxt = f"{guide_steps:.1f}" if guide_steps else NOT_RUN
+    if guide_steps is None:
+        gtxt = NOT_RUN
+    elif math.isfinite(guide_steps):
+        gtxt = f"{guide_steps:.1f}"
+    else:
+        gtxt = "none (the guide completed no episode)"
     md += ["", f"Guide reference (dashed line): mean steps to complete {gtxt} "
            f"(from `{guide_path}`).", ""]  # fmt: skip
     md += ["## Commands", "", "```", *_commands(runs_dir), "```", ""]

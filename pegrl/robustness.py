@@ -339,7 +339,6 @@ def run_robustness(
         trace = folder / f"{policy}-{setting.label}.csv"
         write_trace(trace, rows)
         summary["trace"] = trace.name
-        previous.pop(setting.label, None)
         previous[setting.label] = summary
         if progress:
             print(format_setting(summary), file=sys.stderr, flush=True)

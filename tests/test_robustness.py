@@ -1,0 +1,133 @@
+"""pegrl.robustness: noise-spec parsing, settings, and a short guide robustness eval."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from pegrl.cli import main
+from pegrl.config import load_recipe
+from pegrl.errors import PegrlError
+from pegrl.robustness import (
+    TRACE_HEADER,
+    build_settings,
+    parse_noise_setting,
+    parse_noise_spec,
+    parse_noise_sweep,
+    read_trace,
+    setting_recipe,
+)
+
+SMOKE = "recipes/smoke.yaml"
+
+
+@pytest.mark.parametrize(
+    ("text", "key", "level"),
+    [
+        ("gaussian:ft:1", "env.ft_noise.gaussian_std", 1.0),
+        ("uniform:control:0.1", "env.action_noise.uniform_half_width", 0.1),
+        ("bias:ft:-0.5", "env.ft_noise.bias", -0.5),  # a bias may be negative
+        ("bias:control:2e-2", "env.action_noise.bias", 0.02),
+        (" gaussian : control : 0 ", "env.action_noise.gaussian_std", 0.0),
+    ],
+)
+def test_parse_good_specs(text, key, level):
+    spec = parse_noise_spec(text)
+    assert spec.key == key
+    assert spec.level == pytest.approx(level)
+
+
+@pytest.mark.parametrize(
+    ("text", "fragment"),
+    [
+        ("gaussian", "must look like KIND:TARGET:LEVEL"),
+        ("gaussian:ft", "must look like KIND:TARGET:LEVEL"),
+        ("gaussian:ft:1:2", "must look like KIND:TARGET:LEVEL"),
+        ("gauss:ft:1", "unknown kind 'gauss'"),
+        ("gaussian:torque:1", "unknown target 'torque'"),
+        ("gaussian:ft:abc", "level 'abc' is not a number"),
+        ("gaussian:ft:nan", "must be finite"),
+        ("uniform:control:-0.1", "uniform level must be >= 0"),
+    ],
+)
+def test_parse_bad_specs_name_the_spec(text, fragment):
+    with pytest.raises(PegrlError) as info:
+        parse_noise_spec(text)
+    msg = str(info.value)
+    assert fragment in msg and repr(text) in msg and "\n" not in msg
+
+
+def test_settings_sweep_and_dedup():
+    assert [s.level for s in parse_noise_sweep("gaussian:ft:0,1,2,5")[0].specs] == [0.0]
+    assert [s.specs[0].level for s in parse_noise_sweep("gaussian:ft:0,1,2,5")] == [0, 1, 2, 5]
+    with pytest.raises(PegrlError, match="not a number"):
+        parse_noise_sweep("gaussian:ft:1,,2")
+    combo = parse_noise_setting("gaussian:ft:1+bias:control:0.1")
+    assert combo.label == "gaussian-ft-1+bias-control-0.1"
+    assert combo.overrides() == {"env.ft_noise.gaussian_std": 1.0, "env.action_noise.bias": 0.1}
+    with pytest.raises(PegrlError, match="same kind and target twice"):
+        parse_noise_setting("gaussian:ft:1+gaussian:ft:2")
+    labels = [
+        s.label for s in build_settings(["gaussian:ft:1"], ["gaussian:ft:0,1,2", "bias:ft:0.5"])
+    ]
+    # none first, the sweep's 0 is none and its 1 the --noise setting: both dropped
+    assert labels == ["none", "gaussian-ft-1", "gaussian-ft-2", "bias-ft-0.5"]
+
+
+def test_setting_recipe_zeroes_then_sets():
+    cfg = load_recipe(SMOKE, ["env.ft_noise.bias=3.0", "env.action_noise.gaussian_std=0.2"])
+    out = setting_recipe(cfg, parse_noise_setting("uniform:ft:0.5"))
+    assert out.env.ft_noise.uniform_half_width == 0.5
+    assert out.env.ft_noise.bias == 0.0 and out.env.action_noise.gaussian_std == 0.0
+    assert cfg.env.ft_noise.bias == 3.0  # the input is not modified
+    no_action = load_recipe(SMOKE, ["env.transforms=[scale]"])
+    with pytest.raises(PegrlError, match="needs 'action_noise' in env.transforms"):
+        setting_recipe(no_action, parse_noise_setting("gaussian:control:0.1"))
+
+
+def test_cli_bad_spec_is_one_line(capsys):
+    assert main(["eval", SMOKE, "--guide", "--noise", "gaussian:torque:1"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "gaussian:torque:1" in err and "unknown target" in err
+    assert main(["eval", SMOKE, "--noise", "gaussian:ft:1"]) == 2  # a recipe needs --guide
+    assert "needs --guide" in capsys.readouterr().err
+
+
+def test_guide_robustness_eval_writes_traces(tmp_path, capsys):
+    out = tmp_path / "guide"
+    argv = [
+        "eval", SMOKE, "--guide", "--episodes", "2", "--set", "insert.max_steps=15",
+        "--noise", "gaussian:ft:2", "--noise-sweep", "uniform:control:0,0.2",
+        "--out", str(out), "--json",
+    ]  # fmt: skip
+    assert main(argv) == 0
+    result = json.loads(capsys.readouterr().out)
+    folder = out / "robustness"
+    assert result["policy"] == "guide" and (folder / "guide.json").is_file()
+    labels = [s["setting"] for s in result["settings"]]
+    assert labels == ["none", "gaussian-ft-2", "uniform-control-0.2"]
+    traces = {}
+    for s in result["settings"]:
+        assert s["episodes"] == 2 and s["max_steps"] == 15
+        for key in ("success_rate", "mean_steps", "peak_force_n", "rms_force_n"):
+            assert key in s
+        assert s["peak_force_n"] >= s["rms_force_n"] >= 0
+        path = folder / s["trace"]
+        assert path.read_text().splitlines()[0] == ",".join(TRACE_HEADER)
+        t = read_trace(path)
+        assert 1 <= len(t["step"]) <= 15
+        assert t["time_s"][0] == pytest.approx(0.005)  # insert control period
+        traces[s["setting"]] = t
+    assert result["settings"][1]["noise"][0]["key"] == "env.ft_noise.gaussian_std"
+    # F/T noise changes what the guide sees, hence the true contact forces
+    assert list(traces["none"]["fz_n"]) != list(traces["gaussian-ft-2"]["fz_n"])
+    # a second call merges by setting into the same JSON
+    argv2 = [
+        "eval", SMOKE, "--guide", "--episodes", "1", "--set", "insert.max_steps=5",
+        "--noise", "bias:ft:1", "--out", str(out), "--json",
+    ]  # fmt: skip
+    assert main(argv2) == 0
+    merged = json.loads((folder / "guide.json").read_text())
+    assert [s["setting"] for s in merged["settings"]] == [*labels, "bias-ft-1"]
+    assert merged["settings"][0]["episodes"] == 1  # none: replaced by the newer result
