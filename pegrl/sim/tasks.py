@@ -113,8 +113,11 @@ class PegTask(composer.Task):
         root.worldbody.add(
             "camera",
             name="hole_closeup",
-            pos=(self._origin + np.array([0.0, -0.16, 0.09])).tolist(),
-            xyaxes=[1, 0, 0, 0, 0.45, 0.89],
+            # 12 cm from the bore's middle (14 mm above the goal), 20 deg above horizontal:
+            # the whole 28.5 mm stroke is in view (pegrl render hides the near half of the
+            # hole block, so the peg is seen inside the bore).
+            pos=(self._origin + np.array([0.0, -0.1128, 0.0550])).tolist(),
+            xyaxes=[1, 0, 0, 0, 0.342, 0.940],
         )
 
         self.set_timesteps(
