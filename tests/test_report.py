@@ -1,0 +1,215 @@
+"""pegrl.report on synthetic run folders, and the ablation driver's skip/resume plan."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from pegrl.ablations import plan, run_name
+from pegrl.cli import main
+from pegrl.errors import PegrlError
+from pegrl.report import NOT_RUN, _dedup_series, build_report, held_on_grid
+from pegrl.robustness import TRACE_HEADER
+from pegrl.runs import METRICS_HEADER
+
+PNG = b"\x89PNG\r\n\x1a\n"
+
+
+def _write_run(runs: Path, name: str, tests: list[tuple], final: dict | None = None) -> Path:
+    """A run folder: metrics.csv with one block of eval rows per test
+    (step, completion_rate, completions, reward_per_step, steps_to_complete) and an
+    optional final_eval.json."""
+    d = runs / name
+    d.mkdir(parents=True)
+    with (d / "metrics.csv").open("w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(METRICS_HEADER)
+        for step, rate, completions, reward, steps in tests:
+            w.writerow([step, step, step // 450, 1.0, "train/epsilon", 0.5])  # ignored key
+            for key, value in (
+                ("eval/completion_rate", rate),
+                ("eval/completions", completions),
+                ("eval/mean_reward_per_step", reward),
+                ("eval/steps_to_complete", steps),
+            ):
+                w.writerow([step, step, step // 450, 1.0, key, repr(float(value))])
+    if final is not None:
+        (d / "final_eval.json").write_text(json.dumps(final))
+    return d
+
+
+def _write_robustness(run: Path, settings: list[dict]) -> None:
+    folder = run / "robustness"
+    folder.mkdir()
+    for s in settings:
+        s["trace"] = f"actor-{s['setting']}.csv"
+        with (folder / s["trace"]).open("w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(TRACE_HEADER)
+            for k in range(1, 6):
+                w.writerow([k, 0.005 * k, 0.1 * k, -0.1 * k, 2.0 * k, 28.5 - k])
+    (folder / "actor.json").write_text(json.dumps({"policy": "actor", "settings": settings}))
+
+
+@pytest.fixture
+def runs(tmp_path: Path) -> Path:
+    r = tmp_path / "runs"
+    nan = math.nan
+    # full method, two seeds: first completing tests at 200 and 300 steps
+    _write_run(
+        r, "abl-full-s0",
+        [(900, 0.0, 0, -0.5, nan), (1800, 0.3, 3, -0.3, 200.0), (2700, 1.0, 10, -0.1, 150.0)],
+        {"success_rate": 1.0, "mean_steps": 100.0},
+    )  # fmt: skip
+    s1 = _write_run(
+        r, "abl-full-s1",
+        [(900, 0.2, 2, -0.4, 300.0), (1800, 0.6, 6, -0.2, 250.0), (2700, 0.9, 9, -0.1, 200.0)],
+        {"success_rate": 0.9, "mean_steps": 120.0},
+    )  # fmt: skip
+    # a resumed session re-logs step 1800 with another value: the later one counts
+    with (s1 / "metrics.csv").open("a", newline="") as fh:
+        csv.writer(fh).writerow([1800, 1800, 4, 2.0, "eval/completion_rate", "0.5"])
+    # without pretraining: no completion up to 20,000 steps, unfinished
+    _write_run(r, "abl-no-pretrain-s0", [(s, 0.0, 0, -0.6, nan) for s in (5000, 10000, 20000)])
+    _write_robustness(
+        r / "abl-full-s0",
+        [
+            {"setting": "none", "success_rate": 1.0, "peak_force_n": 40.0,
+             "force_fluctuation_n": 2.0, "trace_success": True},
+            {"setting": "gaussian-ft-1", "success_rate": 1.0, "peak_force_n": 42.0,
+             "force_fluctuation_n": 3.0, "trace_success": True},
+        ],
+    )  # fmt: skip
+    guide = r / "guide-insert" / "robustness"
+    guide.mkdir(parents=True)
+    (guide / "guide.json").write_text(
+        json.dumps({"settings": [{"setting": "none", "mean_steps": 500.0}]})
+    )
+    return r
+
+
+def test_dedup_and_hold():
+    x, y = _dedup_series([(1000, 1.0), (2000, 2.0), (1500, 3.0), (2500, 4.0)])
+    assert x.tolist() == [1000, 1500, 2500] and y.tolist() == [1.0, 3.0, 4.0]
+    grid, held = held_on_grid([(np.array([1.0, 3.0]), np.array([10.0, 30.0])),
+                               (np.array([2.0]), np.array([20.0]))])  # fmt: skip
+    assert grid.tolist() == [1, 2, 3]
+    assert held[0].tolist() == [10, 10, 30]
+    assert held[1, 0] != held[1, 0] and held[1, 1] == 20 and held[1, 2] != held[1, 2]
+
+
+def test_report_from_synthetic_runs(runs: Path, tmp_path: Path):
+    out = tmp_path / "docs" / "report.md"
+    result = build_report(runs, out)
+    names = sorted(p.name for p in result.figures)
+    assert names == [
+        "forces-gaussian-ft-1.png", "forces-none.png", "full-curves.png",
+        "no-pretrain-curves.png",
+    ]  # fmt: skip
+    for p in result.figures:
+        assert p.parent == out.parent / "figures" and p.read_bytes()[:8] == PNG
+    text = out.read_text()
+    rows = {(r.experiment, r.claim[:20]): r for r in result.rows}
+
+    # full: final success 100% and 90% -> 95.0 ± 7.1 %
+    r = rows[("full method", "completion rate rise")]
+    assert r.measured.startswith("95.0 ± 7.1 % (n=2)") and r.holds == "holds"
+    # steps: final / first completing test = 100/200, 120/300 -> 0.45 ± 0.07
+    r = rows[("full method", "steps to complete fa")]
+    assert r.measured.startswith("0.45 ± 0.07 (n=2)") and r.holds == "holds"
+    # vs the guide's 500 steps: 0.2, 0.24 -> 0.22 ± 0.03
+    r = rows[("full method", "steps to complete a ")]
+    assert "0.22 ± 0.03 (n=2)" in r.measured and "guide 500.0 steps" in r.measured
+    assert r.holds == "holds"
+    # no run of these: "not run", no number
+    for exp in ("without normalised return", "without guidance", "uniform replay"):
+        for row in result.rows:
+            if row.experiment == exp:
+                assert row.measured == NOT_RUN and row.holds == NOT_RUN
+    r = rows[("without pretraining", "no completion within")]
+    assert r.measured.startswith("0.0 (n=1)") and r.holds == "holds"
+    r = rows[("noise gaussian-ft-1", "forces fluctuate mor")]
+    assert "fluctuation x1.50 (n=1)" in r.measured and "peak x1.05 (n=1)" in r.measured
+    assert r.holds == "holds"
+    for row in result.rows:
+        assert row.markdown() in text
+    # runs table and figure links
+    assert "| full method | `abl-full-s1` | 2700 | 90.0% | 120.0 |" in text
+    assert "| without pretraining | `abl-no-pretrain-s0` | 20000 | unfinished | - |" in text
+    assert "(figures/full-curves.png)" in text and "## Machine" in text
+    # the resumed row replaced the first value logged at step 1800
+    s1 = next(r for r in result.runs["full"] if r.seed == 1)
+    assert s1.curves["eval/completion_rate"][1].tolist() == [0.2, 0.5]
+
+
+def test_report_without_runs_says_not_run(tmp_path: Path):
+    result = build_report(tmp_path / "none", tmp_path / "r.md")
+    assert result.figures == []
+    assert all(r.holds == NOT_RUN for r in result.rows)
+    assert NOT_RUN in (tmp_path / "r.md").read_text()
+
+
+def _cfg(run: Path, name: str, seed: int) -> None:
+    run.mkdir(parents=True, exist_ok=True)
+    (run / "config.yaml").write_text(yaml.safe_dump({"name": name, "seed": seed}))
+
+
+def test_ablation_plan_skip_resume_restart(tmp_path: Path, capsys):
+    r = tmp_path / "runs"
+    done = r / run_name("full", 0)
+    _cfg(done, "abl-full-s0", 0)
+    (done / "final_eval.json").write_text("{}")
+    part = r / run_name("full", 1)
+    _cfg(part, "abl-full-s1", 1)
+    (part / "checkpoint.pt").write_bytes(b"x")
+    _cfg(r / run_name("full", 2), "abl-full-s2", 2)  # killed before its first checkpoint
+    argv = [
+        "ablations", "--variants", "full", "no-pretrain", "--seeds", "0", "1", "2",
+        "--runs-dir", str(r), "--dry-run", "--set", "train.collector.total_frames=900",
+    ]  # fmt: skip
+    assert main(argv) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert len(lines) == 6
+    assert lines[0].startswith("skip     abl-full-s0")
+    assert lines[1] == f"resume   abl-full-s1: pegrl train --resume {part}"
+    assert lines[2].startswith("restart  abl-full-s2: pegrl train recipes/ablations/full.yaml")
+    assert lines[2].endswith("--overwrite")
+    assert lines[3] == (
+        "train    abl-no-pretrain-s0: pegrl train recipes/ablations/no-pretrain.yaml seed=0 "
+        f"name=abl-no-pretrain-s0 train.collector.total_frames=900 --runs-dir {r}"
+    )
+    assert not (r / "abl-no-pretrain-s0").exists()  # a dry run creates nothing
+
+
+def test_ablation_plan_errors(tmp_path: Path, capsys):
+    with pytest.raises(PegrlError, match="unknown ablation variant 'nope'"):
+        plan(["nope"], runs_dir=tmp_path)
+    wrong = tmp_path / "abl-full-s0"
+    _cfg(wrong, "abl-full-s0", 7)
+    (wrong / "checkpoint.pt").write_bytes(b"x")
+    with pytest.raises(PegrlError, match="seed 7, expected 'abl-full-s0' seed 0"):
+        plan(["full"], seeds=[0], runs_dir=tmp_path)
+    assert main(["ablations", "--seeds", "0", "--set", "seed=3", "--dry-run"]) == 2
+    assert "set by the driver" in capsys.readouterr().err
+
+
+def test_ablation_recipes_set_their_switch():
+    from pegrl.config import load_recipe
+
+    def cfg(v):
+        return load_recipe(f"recipes/ablations/{v}.yaml")
+
+    assert cfg("full").train.loss.normalized_return is True
+    assert cfg("no-normret").train.loss.normalized_return is False
+    assert cfg("no-guidance").train.guidance.epsilon == 0.0
+    assert not cfg("no-pretrain").train.pretrain.actor
+    assert not cfg("no-pretrain").train.pretrain.critic
+    assert cfg("uniform-replay").train.replay.prioritized is False
+    base = load_recipe("recipes/insert.yaml")
+    assert cfg("full").train == base.train and cfg("full").insert == base.insert
