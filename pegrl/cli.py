@@ -103,7 +103,40 @@ def build_parser() -> argparse.ArgumentParser:
         help="guide evaluation JSON (default: runs/guide-insert/robustness/guide.json)",
     )
 
+    _add_issue6_parsers(sub)
     return parser
+
+
+_SRC_HELP = (
+    "a run folder, a policy folder (pegrl export), 'pretrained' (models/<phase>/) or 'guide'"
+)
+
+
+def _add_issue6_parsers(sub: argparse._SubParsersAction) -> None:
+    """assemble, export, render (pegrl.assembly, pegrl.policies, pegrl.render)."""
+    p = sub.add_parser("assemble", help="search then insert in one physics (pegrl.assembly)")
+    p.add_argument("--search", required=True, metavar="SRC", help=_SRC_HELP)
+    p.add_argument("--insert", required=True, metavar="SRC", help=_SRC_HELP)
+    p.add_argument("--episodes", type=_positive_int, default=10)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--recipe", default=None, help="recipe YAML for a guide (default: the other's)")
+    p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+
+    p = sub.add_parser("export", help="write a shipped policy folder from a run (pegrl.policies)")
+    p.add_argument("run_dir", help="runs/<name>")
+    p.add_argument("--out", required=True, help="e.g. models/insert")
+
+    p = sub.add_parser("render", help="headless mp4 of one episode with a force inset")
+    p.add_argument("src", metavar="SRC", help=_SRC_HELP + " (assemble: the insert policy)")
+    p.add_argument("--phase", choices=["search", "insert", "assemble"], default="insert")
+    p.add_argument("--out", required=True, help="output .mp4")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--search", default=None, metavar="SRC", help="assemble: search policy")
+    p.add_argument("--recipe", default=None, help="recipe YAML for a guide")
+    p.add_argument("--width", type=_positive_int, default=640)
+    p.add_argument("--height", type=_positive_int, default=480)
+    p.add_argument("--fps", type=_positive_int, default=30)
+    p.add_argument("--json", action="store_true", help="print the episode's figures as JSON")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -115,6 +148,11 @@ def main(argv: list[str] | None = None) -> int:
             parser.error(f"unrecognized arguments: {' '.join(extra)}")
         # `--key=value` (wandb sweep agent style) lands here: recipe overrides.
         args.overrides = [*args.overrides, *extra]
+    if args.command == "train" and not args.resume:
+        from pegrl.sweeps import sweep_run_overrides
+
+        # Under a wandb sweep agent each trial gets its own run folder (first: `name=` wins).
+        args.overrides = [*sweep_run_overrides(), *args.overrides]
     try:
         if args.command == "guide":
             from pegrl.sim.guide_run import run_guide_command
@@ -132,6 +170,18 @@ def main(argv: list[str] | None = None) -> int:
             from pegrl.evaluate import run_eval_command
 
             return run_eval_command(args)
+        if args.command == "assemble":
+            from pegrl.assembly import run_assemble_command
+
+            return run_assemble_command(args)
+        if args.command == "export":
+            from pegrl.policies import run_export_command
+
+            return run_export_command(args)
+        if args.command == "render":
+            from pegrl.render import run_render_command
+
+            return run_render_command(args)
         if args.command == "ablations":
             from pegrl.ablations import run_ablations_command
 
