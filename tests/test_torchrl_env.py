@@ -15,7 +15,7 @@ from torchrl.envs.utils import check_env_specs
 from torchrl.objectives.value import TD0Estimator
 
 from pegrl import make_env
-from pegrl.config import RecipeConfig
+from pegrl.config import RecipeConfig, load_recipe
 from pegrl.envs.composer_env import ABORT_REASONS, ComposerEnv
 from pegrl.envs.factory import PegrlEnv, make_base_env, make_batched_env
 from pegrl.envs.guide_policy import GuidePolicy
@@ -175,14 +175,17 @@ def test_reset_and_step_observations_go_through_the_chain(cfg):
 
 
 def test_action_noise_reaches_the_env_and_the_data_keeps_the_policy_action():
-    # a +0.25 bias on every axis: a zero command moves the peg at a quarter of 20 mm/s,
-    # about 1 mm per axis over 4 x 50 ms (seed 0 starts at pz = 36 mm: stays in bounds)
+    # a +0.25 bias on every axis: a zero command moves the peg at a quarter of the maximum
+    # tool speed, 0.25 * 50 mm/s * 4 x 50 ms = 2.5 mm per axis (seed 0 starts at
+    # pz = 36 mm: stays in bounds)
     env = make_env("search", seed=0, **{"env.action_noise.bias": 0.25})
+    cfg = load_recipe()
+    expected = 0.25 * cfg.sim.control.max_linear_speed * 4 * cfg.search.control_period
     data = env.rollout(4, ConstantPolicy([0.0, 0.0, 0.0]))
     assert data.shape == (4,)
     assert data["action"].abs().max().item() == 0.0  # the policy's action is recorded
     moved = (data["next", "position"][-1] - data["position"][0]).numpy()
-    assert np.all(moved > 0.7e-3) and np.all(moved < 1.2e-3)
+    assert np.all(moved > 0.8 * expected) and np.all(moved < 1.05 * expected)
     quiet = make_env("search", seed=0)
     still = quiet.rollout(4, ConstantPolicy([0.0, 0.0, 0.0]))
     assert np.abs((still["next", "position"][-1] - still["position"][0]).numpy()).max() < 1e-4

@@ -200,7 +200,7 @@ def test_default_chain_per_phase():
     cfg.env.action_noise.gaussian_std = 0.1
     cfg.env.ft_noise.uniform_half_width = 0.5
     names = [type(t).__name__ for t in build_transforms(cfg, "search")]
-    assert names == ["ActionNoise", "Deadband", "SensorNoise", "ObservationScale"]
+    assert names == ["ActionNoise", "SensorNoise", "Deadband", "ObservationScale"]
     cfg.env.transforms = ["scale", "deadband"]  # the recipe sets the order
     names = [type(t).__name__ for t in build_transforms(cfg, "search")]
     assert names == ["ObservationScale", "Deadband"]

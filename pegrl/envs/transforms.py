@@ -23,10 +23,11 @@ order after the raw env); `build_transforms(cfg, phase)` is the one place that t
 into transforms. With the default recipe the chain per phase is:
 
 1. `action_noise`: `ActionNoise(env.action_noise)` on the 3 (search) or 5 (insert) axes.
-2. `deadband`: search `Deadband(env.deadband)` on px, py; insert: left out (its
-   observation has no px, py, SPEC §2).
-3. `sensor_noise`: one `SensorNoise` on all six channels, position channels (px, py, pz)
+2. `sensor_noise`: one `SensorNoise` on all six channels, position channels (px, py, pz)
    with `env.position_noise`, force/torque channels with `env.ft_noise` (raw units).
+3. `deadband`: search `Deadband(env.deadband)` on px, py; insert: left out (its
+   observation has no px, py, SPEC §2). After the noise, so that it removes small
+   (vision) position errors, which is its purpose (SPEC §3, paper Fig. 1).
 4. `scale`: `ObservationScale(search.observation_scale / insert.observation_scale)`.
 
 A noise transform whose values are all zero changes nothing and is left out (each
