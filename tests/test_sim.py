@@ -88,7 +88,9 @@ def test_chamfer_and_depth_geometry(cfg):
     centre = np.array([edge["pos"][0], edge["pos"][2]])
     normal = np.array([-math.sin(phi), math.cos(phi)])
     tangent_point = centre + 0.0003 * normal
-    np.testing.assert_allclose(tangent_point, [0.0125 + r_low, 0.0265 + r_low * 2 / 7.5], atol=1e-12)
+    np.testing.assert_allclose(
+        tangent_point, [0.0125 + r_low, 0.0265 + r_low * 2 / 7.5], atol=1e-12
+    )
     assert bore["pos"][2] - bore["size"][2] == pytest.approx(0.0285 - 0.036)
     bottom = boxes["bottom"]
     assert bottom["pos"][2] + bottom["size"][2] == pytest.approx(-0.0075)

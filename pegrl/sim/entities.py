@@ -203,7 +203,9 @@ def hole_boxes(geometry: GeometryConfig) -> list[dict]:
     slant = math.hypot(r_chamfer - r_low, top - z_low)
     thickness = g.wall_thickness / 2  # normal thickness of a chamfer box
     for i in range(n):
-        ring_box("bore", i, r_bore, r_bore + g.wall_thickness, bottom, z_fillet if rho else bore_top)
+        ring_box(
+            "bore", i, r_bore, r_bore + g.wall_thickness, bottom, z_fillet if rho else bore_top
+        )
         ring_box("top", i, r_chamfer, r_out, bore_top - g.wall_thickness, top)
         # Chamfer: a box whose upper face lies on the cone's tangent plane along the
         # segment's centre line, from (r_low, z_low) to (r_chamfer, top).

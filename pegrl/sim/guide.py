@@ -44,7 +44,10 @@ def search_orientation_hold(
     """Eq. 5, rotational part: [wx, wy] = [kx3 alpha + kx4 Tx, ky3 beta + ky4 Ty] (rad/s)."""
     alpha, beta = orientation[..., 0], orientation[..., 1]
     return np.stack(
-        [gains.kx3 * alpha + gains.kx4 * torque[..., 0], gains.ky3 * beta + gains.ky4 * torque[..., 1]],
+        [
+            gains.kx3 * alpha + gains.kx4 * torque[..., 0],
+            gains.ky3 * beta + gains.ky4 * torque[..., 1],
+        ],
         axis=-1,
     )
 
