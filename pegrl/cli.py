@@ -61,6 +61,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--guide", action="store_true", help="evaluate the guide on the same seeds")
     p.add_argument("--per-episode", action="store_true", help="include per-episode figures")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    p.add_argument(
+        "--video",
+        action="store_true",
+        help="also render episode --seed to RUN/videos/*.mp4, logged to wandb if the run uses it",
+    )
     # Robustness evaluation (pegrl.robustness): RUN may also be a recipe file with --guide.
     p.add_argument(
         "--noise", nargs="+", action="extend", metavar="KIND:TARGET:LEVEL",

@@ -243,6 +243,10 @@ def run_eval_command(args: argparse.Namespace) -> int:
     summary = evaluate_policy(cfg, policy, episodes, seed, with_episodes=args.per_episode)
     summary["policy"] = "guide" if args.guide else "actor"
     summary["run"] = str(args.run_dir)
+    if getattr(args, "video", False):  # pegrl.render: mp4 of episode `seed`, wandb if used
+        from pegrl.render import eval_video
+
+        summary["video"] = eval_video(args.run_dir, seed, guide=args.guide)["video"]
     if args.json:
         sys.stdout.write(json.dumps(summary, sort_keys=True) + "\n")
     else:

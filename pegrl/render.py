@@ -324,3 +324,39 @@ def run_render_command(args: argparse.Namespace) -> int:
         ok = "success" if result.get("success") else f"failure ({result.get('failure', '-')})"
         print(f"pegrl: wrote {result['video']} ({result['frames']} frames, {ok})")
     return 0
+
+
+def eval_video(run_dir: str | Path, seed: int, guide: bool = False) -> dict[str, Any]:
+    """`pegrl eval RUN --video`: render evaluation episode `seed` of the run's actor (or
+    the guide) to `RUN/videos/eval-<policy>-seed<seed>.mp4` and, when the run logs to wandb
+    (`train.logger.backend: wandb`), log it to the run's wandb run as `eval/video`
+    (offline unless WANDB_MODE=online). Returns where it went."""
+    from pegrl.config import load_recipe
+    from pegrl.runs import CHECKPOINT_FILE, CONFIG_FILE, load_checkpoint
+
+    run_dir = Path(run_dir)
+    cfg = load_recipe(run_dir / CONFIG_FILE)
+    who = "guide" if guide else "actor"
+    out = run_dir / "videos" / f"eval-{who}-seed{seed}.mp4"
+    src = "guide" if guide else str(run_dir)
+    result = render_video(src, cfg.phase, out, seed=seed, width=480, height=360,
+                          recipe=str(run_dir / CONFIG_FILE) if guide else None)  # fmt: skip
+    result["wandb"] = False
+    if cfg.train.logger.backend == "wandb":
+        import wandb
+
+        counters = load_checkpoint(run_dir / CHECKPOINT_FILE).get("counters") or {}
+        run = wandb.init(
+            project=cfg.train.logger.project,
+            id=counters.get("run_id") or None,
+            resume="allow",
+            dir=str(run_dir),
+            mode="online" if os.environ.get("WANDB_MODE") == "online" else "offline",
+            name=cfg.name,
+        )
+        try:
+            run.log({"eval/video": wandb.Video(str(out), format="mp4"), "eval/video_seed": seed})
+        finally:
+            run.finish()
+        result["wandb"] = True
+    return result
