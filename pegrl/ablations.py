@@ -171,6 +171,21 @@ def _log(runs_dir: Path, record: dict[str, Any]) -> None:
         fh.write(json.dumps(record, sort_keys=True) + "\n")
 
 
+def _run_child(cmd: list[str]) -> tuple[int, bool]:
+    """Run `cmd` to its end; (exit status, whether Ctrl-C was pressed meanwhile).
+
+    Ctrl-C reaches the child too (same process group): `pegrl train` then checkpoints and
+    exits 130, so the driver waits for it instead of killing it (`subprocess.call` would).
+    """
+    proc = subprocess.Popen(cmd)
+    interrupted = False
+    while True:
+        try:
+            return proc.wait(), interrupted
+        except KeyboardInterrupt:
+            interrupted = True
+
+
 def execute(runs: list[PlannedRun], runs_dir: str | Path = "runs") -> int:
     """Run the planned commands one by one (`python -m pegrl.cli ...`); 0 if all finished,
     130 if a run was interrupted (the driver stops there), 1 if any failed."""
@@ -182,7 +197,7 @@ def execute(runs: list[PlannedRun], runs_dir: str | Path = "runs") -> int:
         if run.action == "skip":
             continue
         t0 = time.time()
-        rc = subprocess.call([sys.executable, "-m", "pegrl.cli", *run.command])
+        rc, interrupted = _run_child([sys.executable, "-m", "pegrl.cli", *run.command])
         _log(
             runs_dir,
             {
@@ -195,7 +210,7 @@ def execute(runs: list[PlannedRun], runs_dir: str | Path = "runs") -> int:
                 "machine": machine,
             },
         )
-        if rc == 130:
+        if rc == 130 or interrupted:
             print(f"pegrl ablations: {run.name} interrupted; rerun to resume", flush=True)
             return 130
         if rc != 0:
