@@ -59,8 +59,8 @@ PHASE_ORDER = ("search", "insert")
 def _make_task_classes() -> tuple[type, type]:
     """Build the composer classes lazily (dm_control is imported on first use only)."""
     import dm_env
-    from dm_control import composer
 
+    from pegrl.sim.environment import PegEnvironment
     from pegrl.sim.tasks import TASKS, PegTask
 
     class AssemblyTask(PegTask):
@@ -136,7 +136,7 @@ def _make_task_classes() -> tuple[type, type]:
             self.continue_episode(physics)
             self.handed_over = True
 
-    class AssemblyEnvironment(composer.Environment):
+    class AssemblyEnvironment(PegEnvironment):
         """A composer environment whose task may change its control period mid-episode."""
 
         def _sync_phase(self) -> None:

@@ -222,10 +222,13 @@ def bench_physics(
 ) -> dict[str, Any]:
     """Raw `mj_step` rate of the scene against the composer env with the same substeps.
 
-    Both replay the same seeded actions from the same start: the raw loop applies the
-    controller's joint command once per agent step and calls `mujoco.mj_step` for the
-    substeps; the composer loop is `env.step` (hooks, observables, rewards). The ratio is
-    the composer overhead (issue 2 asks for <= 1.3).
+    The composer env plays seeded random actions (resetting at episode ends); for every
+    agent step it records the full integration state (qpos, qvel, act, ctrl, warm start)
+    right after the controller has set the servo commands. The raw loop then restores each
+    recorded state and calls `mujoco.mj_step` for the same substeps, so both loops
+    integrate exactly the same contacts. Only the
+    step calls are timed (resets, with their IK, are left out of both). The ratio is the
+    composer overhead: hooks, controller, observables, rewards (issue 2 asks <= 1.3).
     """
     import mujoco
 
@@ -235,33 +238,49 @@ def bench_physics(
     cfg = recipe or load_recipe()
     actions = _actions(phase, steps, 1, seed)[:, 0].astype(np.float64)
     env = make_composer_env(cfg, phase, seed)
-    env.reset()
-    task = env.task
+    env.reset()  # compiles the model
     substeps = env._n_sub_steps  # composer's own count: control period / timestep
-    start = env.physics.get_state().copy()
+    before: list[np.ndarray] = []
+    original = env.task.before_step
 
-    def raw() -> float:
-        env.reset()
-        physics = env.physics
-        physics.set_state(start)
-        model, data = physics.model.ptr, physics.data.ptr
-        t0 = time.perf_counter()
-        for a in actions:
-            task.before_step(physics, a, env.random_state)
-            for _ in range(substeps):
-                mujoco.mj_step(model, data)
-        return time.perf_counter() - t0
+    spec = mujoco.mjtState.mjSTATE_INTEGRATION  # qpos, qvel, act, ctrl, warm start, ...
+
+    def recording_before_step(physics_, action, random_state):
+        original(physics_, action, random_state)
+        m, d = physics_.model.ptr, physics_.data.ptr
+        state = np.empty(mujoco.mj_stateSize(m, spec))
+        mujoco.mj_getState(m, d, state, spec)
+        before.append(state)
 
     def composer() -> float:
+        before.clear()
+        env.random_state.seed(seed)  # every repeat plays the same episodes
         env.reset()
-        env.physics.set_state(start)
-        t0 = time.perf_counter()
+        elapsed = 0.0
         for a in actions:
-            if env.step(a).last():
+            t0 = time.perf_counter()
+            ts = env.step(a)
+            elapsed += time.perf_counter() - t0
+            if ts.last():
                 env.reset()
-        return time.perf_counter() - t0
+        return elapsed
 
-    t_raw, t_env = _best(raw, repeats), _best(composer, repeats)
+    def raw() -> float:
+        physics = env.physics
+        model, data = physics.model.ptr, physics.data.ptr
+        elapsed = 0.0
+        for state in before:
+            mujoco.mj_setState(model, data, state, spec)
+            t0 = time.perf_counter()
+            for _ in range(substeps):
+                mujoco.mj_step(model, data)
+            elapsed += time.perf_counter() - t0
+        return elapsed
+
+    env.task.before_step = recording_before_step
+    t_env = _best(composer, repeats)
+    env.task.before_step = original
+    t_raw = _best(raw, repeats)
     env.close()
     return {
         "phase": phase,

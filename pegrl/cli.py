@@ -7,7 +7,6 @@ Each sub-command lives in its own module; this file only parses arguments. A
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 
 from pegrl.errors import PegrlError
@@ -152,7 +151,6 @@ def _add_issue6_parsers(sub: argparse._SubParsersAction) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    os.environ.setdefault("MUJOCO_GL", "egl")  # headless rendering (STACK.md); before dm_control
     parser = build_parser()
     args, extra = parser.parse_known_args(argv)
     if extra:

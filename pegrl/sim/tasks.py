@@ -192,6 +192,12 @@ class PegTask(composer.Task):
         assert self._torque_adr == self._force_adr + 3  # sensors declared back to back
         self._ft_slice = slice(self._force_adr, self._force_adr + 6)
         self._raw_data = physics.data.ptr  # the raw MjData: cheapest access per substep
+        self._raw_model = physics.model.ptr
+        max_substeps = max(
+            round(self._cfg.phase_config(p).control_period / self._cfg.sim.physics.timestep)
+            for p in ("search", "insert")
+        )
+        self._ft_buffer = np.zeros((max_substeps, 6))
         self._controller = CartesianVelocityController(
             physics,
             tcp_site_id=self._tool_id,
@@ -323,22 +329,35 @@ class PegTask(composer.Task):
         self._ft_sum[:] = 0.0
         self._ft_count = 0
 
-    def after_substep(self, physics, random_state) -> None:
-        # The F/T reading of an agent step is the mean over its physics substeps: the
-        # sensor's anti-aliasing at the control rate. It keeps the impulse of an impact
-        # (a rigid peg on a stiff arm) but not its sub-millisecond spike. Only raw sums
-        # here: this runs at the physics rate and must stay cheap (bench physics).
-        data = self._raw_data
-        reading = data.sensordata[self._ft_slice]
-        self._ft_sum += reading
-        self._ft_count += 1
-        f2 = reading[0] * reading[0] + reading[1] * reading[1] + reading[2] * reading[2]
+    def integrate(self, physics, substeps: int) -> None:
+        """Advance the physics `substeps` steps, summing the F/T readings (PegEnvironment).
+
+        The F/T reading of an agent step is the mean over its physics substeps: the
+        sensor's anti-aliasing at the control rate. It keeps the impulse of an impact (a
+        rigid peg on a stiff arm) but not its sub-millisecond spike. This is the physics
+        rate, so only raw MuJoCo calls and array sums here (bench physics measures it);
+        the calls are dm_control's legacy step (mj_step2, then mj_step1), so positions and
+        sensors are up to date after each substep, as with `physics.step()`.
+        """
+        import mujoco
+
+        model, data = self._raw_model, self._raw_data
+        readings = self._ft_buffer[:substeps]
+        sensordata, ft = data.sensordata, self._ft_slice
+        track = self.track_penetration
+        for i in range(substeps):
+            mujoco.mj_step2(model, data)
+            mujoco.mj_step1(model, data)
+            readings[i] = sensordata[ft]
+            if track and data.ncon:
+                deepest = -float(data.contact.dist[: data.ncon].min())
+                if deepest > self.max_penetration:
+                    self.max_penetration = deepest
+        self._ft_sum += readings.sum(axis=0)
+        self._ft_count += substeps
+        f2 = float(np.max(np.einsum("ij,ij->i", readings[:, :3], readings[:, :3])))
         if f2 > self._peak_f2:
             self._peak_f2 = f2
-        if self.track_penetration and data.ncon:
-            deepest = -float(data.contact.dist[: data.ncon].min())
-            if deepest > self.max_penetration:
-                self.max_penetration = deepest
 
     @property
     def peak_force(self) -> float:
@@ -500,8 +519,10 @@ def make_composer_env(
     cfg: RecipeConfig, phase: str | None = None, seed: int | None = None
 ) -> composer.Environment:
     """A composer.Environment for one phase, seeded (default: the recipe's seed)."""
+    from pegrl.sim.environment import PegEnvironment
+
     task = make_task(cfg, phase)
-    return composer.Environment(
+    return PegEnvironment(
         task,
         random_state=np.random.RandomState(cfg.seed if seed is None else seed),
         strip_singleton_obs_buffer_dim=True,
