@@ -342,6 +342,11 @@ class LossConfig:
     """Soft target update rate (eq. 16)."""
     policy_delay: int = 2
     """Actor (and target) update every this many critic updates."""
+    actor_warmup_updates: int = 2000
+    """Critic-only updates before the first actor step. The pretrained critic regresses
+    immediate rewards (SPEC §6), which do not depend on the action, so its action gradient
+    is noise until it has fitted real transitions; an actor step before that undoes the
+    actor's pretraining (measured: a pretrained actor completing 10/10 fell to 0/10)."""
     actor_lr: float = 3e-4
     """Adam learning rate of the actor."""
     critic_lr: float = 3e-4

@@ -192,7 +192,9 @@ def test_updater_writes_abs_td_error_by_hand() -> None:
 
 
 def test_updater_delayed_actor_and_soft_update() -> None:
-    cfg = _cfg("train.loss.policy_delay=2", "train.loss.tau=0.25")
+    cfg = _cfg(
+        "train.loss.policy_delay=2", "train.loss.tau=0.25", "train.loss.actor_warmup_updates=0"
+    )
     actor, loss = _build(cfg)
     updater = TD3Updater(cfg, loss)
     obs = TensorDict({"observation": torch.randn(3, OBS)}, [3])
@@ -222,6 +224,24 @@ def test_updater_delayed_actor_and_soft_update() -> None:
         torch.testing.assert_close(loss.target_qvalue_network_params.get(key), want)
 
 
+def test_actor_waits_for_the_warmup_updates() -> None:
+    """No actor step during the first `actor_warmup_updates` critic updates, then one on
+    every `policy_delay`-th; the critic targets keep their soft updates throughout."""
+    cfg = _cfg("train.loss.policy_delay=2", "train.loss.actor_warmup_updates=4")
+    _, loss = _build(cfg)
+    updater = TD3Updater(cfg, loss)
+    actor0 = loss.actor_network_params.clone()
+    target_critic0 = loss.target_qvalue_network_params.clone()
+    batch = _batch(REWARD, TERMINATED, TRUNCATED)
+    flags = [updater.update(batch.clone())["actor_updated"] for _ in range(4)]
+    assert flags == [0.0, 0.0, 0.0, 0.0]
+    assert (loss.actor_network_params == actor0).all()
+    assert not (loss.target_qvalue_network_params == target_critic0).all()
+    flags = [updater.update(batch.clone())["actor_updated"] for _ in range(4)]
+    assert flags == [0.0, 1.0, 0.0, 1.0]  # updates 6 and 8
+    assert not (loss.actor_network_params == actor0).all()
+
+
 def test_critic_converges_to_terminal_reward() -> None:
     cfg = _cfg("train.loss.critic_lr=0.01")
     _, loss = _build(cfg)
@@ -234,7 +254,7 @@ def test_critic_converges_to_terminal_reward() -> None:
 
 
 def test_updater_state_dict_round_trip() -> None:
-    cfg = _cfg()
+    cfg = _cfg("train.loss.actor_warmup_updates=0")
     _, loss_a = _build(cfg)
     ua = TD3Updater(cfg, loss_a)
     for _ in range(3):

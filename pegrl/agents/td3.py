@@ -260,6 +260,7 @@ class TD3Updater:
             raise ValueError(f"train.loss.policy_delay must be >= 1, got {lc.policy_delay}")
         self.loss = loss
         self.policy_delay = int(lc.policy_delay)
+        self.actor_warmup_updates = int(lc.actor_warmup_updates)
         self.actor_params = list(loss.actor_network_params.values(True, True))
         self.critic_params = list(loss.qvalue_network_params.values(True, True))
         self.actor_optim = torch.optim.Adam(self.actor_params, lr=lc.actor_lr)
@@ -290,13 +291,14 @@ class TD3Updater:
             "actor_updated": 0.0,
         }
         if self.num_updates % self.policy_delay == 0:
-            loss_a, _ = loss.actor_loss(batch)
-            self.actor_optim.zero_grad(set_to_none=True)
-            loss_a.backward()
-            self.actor_optim.step()
+            if self.num_updates > self.actor_warmup_updates:
+                loss_a, _ = loss.actor_loss(batch)
+                self.actor_optim.zero_grad(set_to_none=True)
+                loss_a.backward()
+                self.actor_optim.step()
+                out["loss_actor"] = float(loss_a.detach())
+                out["actor_updated"] = 1.0
             self.target_updater.step()
-            out["loss_actor"] = float(loss_a.detach())
-            out["actor_updated"] = 1.0
         return out
 
     def state_dict(self) -> dict[str, Any]:
