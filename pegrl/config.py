@@ -334,6 +334,12 @@ class LossConfig:
     """Discount."""
     normalized_return: bool = True
     """Use the normalised target y = (r + g Q') / (1 + g) (eq. 13); false = plain TD3."""
+    normalized_gamma: float = 99.0
+    """g of eq. 13. The normalised target is y = (1 - b) r + b Q' with b = g / (1 + g), its
+    effective discount; Q stays in (-1, 1) for any g >= 0. With g = gamma = 0.99, b is
+    about 0.5: a horizon of two 5 ms steps, too short to see an abort coming (measured:
+    the actor then drifts to a withdrawing action within ~1,000 updates). g = 99 gives
+    b = 0.99, the plain target's horizon."""
     policy_noise: float = 0.2
     """Target policy smoothing std sigma (eq. 19)."""
     noise_clip: float = 0.5

@@ -40,7 +40,10 @@ def _one_thread():
 
 
 def _cfg(*extra: str) -> RecipeConfig:
-    return load_recipe(None, [*SMALL, f"train.loss.gamma={GAMMA}", *extra])
+    return load_recipe(
+        None,
+        [*SMALL, f"train.loss.gamma={GAMMA}", f"train.loss.normalized_gamma={GAMMA}", *extra],
+    )
 
 
 def _spec() -> Bounded:
@@ -174,6 +177,28 @@ def test_normalised_estimator_alone_on_hand_batch() -> None:
     )
     y = est.value_estimate(td).view(-1).tolist()
     assert y == pytest.approx([(0.5 - 0.54) / 1.9, 0.5, (-0.2 + 0.72) / 1.9], abs=1e-7)
+
+
+def test_default_normalised_target_has_the_plain_horizon() -> None:
+    """With the default g = 99 of eq. 13, y = (r + 99 Q') / 100 = 0.01 r + 0.99 Q' for a
+    non-terminal step (effective discount 0.99) and y = r at a terminal one."""
+    cfg = load_recipe(None, [])
+    assert cfg.train.loss.normalized_gamma == 99.0
+    est = NormalizedTD0Estimator(gamma=cfg.train.loss.normalized_gamma, value_network=None)
+    est.set_keys(value="state_action_value")
+    td = TensorDict(
+        {
+            "next": {
+                "reward": torch.tensor([[-0.3], [-1.0], [0.9]]),
+                "done": torch.tensor([[False], [True], [True]]),
+                "terminated": torch.tensor([[False], [True], [False]]),  # last: truncated
+                "state_action_value": torch.tensor([[0.5], [0.2], [-0.4]]),
+            }
+        },
+        [3],
+    )
+    y = est.value_estimate(td).view(-1).tolist()
+    assert y == pytest.approx([0.01 * -0.3 + 0.99 * 0.5, -1.0, 0.01 * 0.9 - 0.99 * 0.4], abs=1e-6)
 
 
 def test_updater_writes_abs_td_error_by_hand() -> None:

@@ -221,7 +221,7 @@ def make_loss(
         delay_qvalue=True,
     )
     if lc.normalized_return:
-        estimator = NormalizedTD0Estimator(gamma=lc.gamma, value_network=None)
+        estimator = NormalizedTD0Estimator(gamma=lc.normalized_gamma, value_network=None)
         # The instance path of make_value_estimator does not forward the loss's keys.
         keys = loss.tensor_keys
         estimator.set_keys(
