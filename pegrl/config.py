@@ -353,6 +353,15 @@ class LossConfig:
     immediate rewards (SPEC §6), which do not depend on the action, so its action gradient
     is noise until it has fitted real transitions; an actor step before that undoes the
     actor's pretraining (measured: a pretrained actor completing 10/10 fell to 0/10)."""
+    guide_bc: bool = True
+    """TD3+BC actor loss (Fujimoto & Gu 2021) with the guide as the behaviour anchor:
+    -alpha Q(s, pi(s)) / mean|Q| + |pi(s) - guide(s)|^2. At a 5 ms step one action changes
+    the next state by a fraction of a millimetre, so the critic's action gradient is
+    mostly approximation noise, and Adam follows noise at full step size: with the pure
+    TD3 actor loss a pretrained actor completing 10/10 drifted to a saturated withdrawing
+    action within ~1,000 actor steps (docs/results.md). False = the paper's actor loss."""
+    guide_bc_alpha: float = 2.5
+    """alpha of the TD3+BC actor loss (their default): the weight of the normalised Q term."""
     actor_lr: float = 3e-4
     """Adam learning rate of the actor."""
     critic_lr: float = 3e-4

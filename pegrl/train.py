@@ -113,8 +113,11 @@ def make_updater(cfg: RecipeConfig, actor: Any, critic: Any, action_spec: Any) -
     Built after pretraining so that the target networks start from the pretrained ones."""
     from pegrl.agents.td3 import TD3Updater, make_loss
 
+    from pegrl.envs.guide_policy import GuidePolicy
+
     loss = make_loss(cfg, actor, list(critic), action_spec)
-    return TD3Updater(cfg, loss)
+    guide = GuidePolicy(cfg.phase, cfg) if cfg.train.loss.guide_bc else None
+    return TD3Updater(cfg, loss, guide)
 
 
 def make_exploration_policy(cfg: RecipeConfig, actor: Any, generator: Any) -> Any:

@@ -42,7 +42,13 @@ def _one_thread():
 def _cfg(*extra: str) -> RecipeConfig:
     return load_recipe(
         None,
-        [*SMALL, f"train.loss.gamma={GAMMA}", f"train.loss.normalized_gamma={GAMMA}", *extra],
+        [
+            *SMALL,
+            f"train.loss.gamma={GAMMA}",
+            f"train.loss.normalized_gamma={GAMMA}",
+            "train.loss.guide_bc=false",
+            *extra,
+        ],
     )
 
 
@@ -177,6 +183,35 @@ def test_normalised_estimator_alone_on_hand_batch() -> None:
     )
     y = est.value_estimate(td).view(-1).tolist()
     assert y == pytest.approx([(0.5 - 0.54) / 1.9, 0.5, (-0.2 + 0.72) / 1.9], abs=1e-7)
+
+
+def test_guide_bc_pulls_the_actor_onto_the_guide() -> None:
+    """TD3+BC anchor: with alpha = 0 the actor loss is |pi(s) - guide(s)|^2 alone, so the
+    actor fits the real insert guide's actions on the batch's observations."""
+    from pegrl.envs.guide_policy import GuidePolicy
+
+    cfg = _cfg(
+        "train.loss.guide_bc=true",
+        "train.loss.guide_bc_alpha=0.0",
+        "train.loss.actor_warmup_updates=0",
+        "train.loss.policy_delay=1",
+        "train.loss.actor_lr=0.003",
+    )
+    _, loss = _build(cfg)
+    guide = GuidePolicy("insert", cfg)
+    updater = TD3Updater(cfg, loss, guide)
+    batch = _batch(REWARD, TERMINATED, TRUNCATED)
+    torch.manual_seed(1)
+    batch["observation"] = torch.randn(3, OBS) * 0.5
+    first = updater.update(batch.clone())["loss_actor_bc"]
+    for _ in range(400):
+        last = updater.update(batch.clone())["loss_actor_bc"]
+    want = guide(batch.select("observation").clone())["action"]
+    got = loss.actor_network(batch.select("observation").clone())["action"]
+    assert last < 0.01 * first
+    torch.testing.assert_close(got, want, atol=0.03, rtol=0)
+    with pytest.raises(ValueError, match="guide"):
+        TD3Updater(cfg, loss)
 
 
 def test_default_normalised_target_has_the_plain_horizon() -> None:

@@ -254,8 +254,14 @@ class TD3Updater:
     `replay.update_tensordict_priority(batch)`.
     """
 
-    def __init__(self, cfg: RecipeConfig, loss: TD3Loss) -> None:
+    def __init__(self, cfg: RecipeConfig, loss: TD3Loss, guide: Any | None = None) -> None:
+        """`guide`: a module writing the guide's `action` from `observation`; required when
+        `train.loss.guide_bc` (the TD3+BC anchor), unused otherwise."""
         lc = cfg.train.loss
+        if lc.guide_bc and guide is None:
+            raise ValueError("train.loss.guide_bc needs the guide module")
+        self.guide = guide if lc.guide_bc else None
+        self.bc_alpha = float(lc.guide_bc_alpha)
         if lc.policy_delay < 1:
             raise ValueError(f"train.loss.policy_delay must be >= 1, got {lc.policy_delay}")
         self.loss = loss
@@ -292,7 +298,10 @@ class TD3Updater:
         }
         if self.num_updates % self.policy_delay == 0:
             if self.num_updates > self.actor_warmup_updates:
-                loss_a, _ = loss.actor_loss(batch)
+                loss_a, meta_a = loss.actor_loss(batch)
+                if self.guide is not None:
+                    loss_a, bc = self._guide_bc_loss(batch, loss_a, meta_a)
+                    out["loss_actor_bc"] = float(bc)
                 self.actor_optim.zero_grad(set_to_none=True)
                 loss_a.backward()
                 self.actor_optim.step()
@@ -300,6 +309,19 @@ class TD3Updater:
                 out["actor_updated"] = 1.0
             self.target_updater.step()
         return out
+
+    def _guide_bc_loss(
+        self, batch: TensorDictBase, loss_q: torch.Tensor, meta: dict
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        """TD3+BC: lambda * (-Q) + |pi(s) - guide(s)|^2, lambda = alpha / mean|Q(s, pi(s))|."""
+        q = meta["state_action_value_actor"][0]
+        lam = self.bc_alpha / q.abs().mean().clamp_min(1e-6)
+        obs = batch.select(*self.loss.actor_network.in_keys).clone()
+        pi = self.loss.actor_network(obs)["action"]
+        with torch.no_grad():
+            target = self.guide(batch.select(*self.loss.actor_network.in_keys).clone())["action"]
+        bc = ((pi - target) ** 2).sum(-1).mean()
+        return lam * loss_q + bc, bc.detach()
 
     def state_dict(self) -> dict[str, Any]:
         """Networks and target networks (the loss's state), both optimisers, the counter."""
