@@ -112,7 +112,6 @@ def make_updater(cfg: RecipeConfig, actor: Any, critic: Any, action_spec: Any) -
     """TorchRL TD3Loss (with the normalised-return estimator, SPEC §6) and its updater.
     Built after pretraining so that the target networks start from the pretrained ones."""
     from pegrl.agents.td3 import TD3Updater, make_loss
-
     from pegrl.envs.guide_policy import GuidePolicy
 
     loss = make_loss(cfg, actor, list(critic), action_spec)
