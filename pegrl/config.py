@@ -618,9 +618,7 @@ def normalise_override(arg: str) -> str:
     return arg
 
 
-def load_recipe(
-    path: str | Path | None = None, overrides: list[str] | None = None
-) -> RecipeConfig:
+def load_recipe(path: str | Path | None = None, overrides: list[str] | None = None) -> RecipeConfig:
     """Load a recipe YAML (or the defaults when `path` is None), apply `key=value` overrides
     and validate. Errors name the key and the file."""
     from omegaconf import OmegaConf
