@@ -534,13 +534,7 @@ def evaluate_assembly(
 
 def format_assembly(summary: dict[str, Any]) -> str:
     """Human-readable lines of `evaluate_assembly` output."""
-
-    def fmt(v: Any) -> str:
-        if v is None:
-            return "-"
-        if isinstance(v, float):
-            return f"{v:.4g}"
-        return str(v)
+    from pegrl.evaluate import format_value as fmt
 
     pol = summary["policies"]
     lines = [

@@ -203,15 +203,18 @@ def make_guide(cfg: RecipeConfig) -> Any:
     return GuidePolicy(cfg.phase, cfg)
 
 
+def format_value(v: Any) -> str:
+    """One figure for a human-readable table: `-` for None, 4 significant digits."""
+    if v is None:
+        return "-"
+    if isinstance(v, float):
+        return f"{v:.4g}"
+    return str(v)
+
+
 def format_summary(summary: dict[str, Any]) -> str:
     """Human-readable lines of `summarize` output."""
-
-    def fmt(v: Any) -> str:
-        if v is None:
-            return "-"
-        if isinstance(v, float):
-            return f"{v:.4g}"
-        return str(v)
+    fmt = format_value
 
     keys = [
         "policy", "phase", "episodes", "seed", "success_rate", "wilson_low", "mean_steps",

@@ -6,4 +6,17 @@ os.environ.setdefault("WANDB_MODE", "offline")
 
 # pegrl's __init__ selects headless EGL rendering and imports triton before dm_control can
 # load EGL (the other order segfaults); importing it here covers every test module.
+import pytest  # noqa: E402
+
 import pegrl  # noqa: E402,F401
+
+
+@pytest.fixture
+def one_torch_thread():
+    """Tiny networks: one intra-op thread is faster, and far faster on a busy 2-core box."""
+    import torch
+
+    n = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(n)

@@ -17,12 +17,7 @@ from pegrl.envs.guide_policy import GuidePolicy
 N_ENVS, STEPS = 10, 1000  # 10,000 env steps
 
 
-@pytest.fixture(autouse=True)
-def _one_thread():
-    n = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(n)
+pytestmark = pytest.mark.usefixtures("one_torch_thread")
 
 
 def _policy(epsilon: float, std: float = 0.1, seed: int = 0) -> GuidedExplorationPolicy:

@@ -23,20 +23,15 @@ from pegrl.agents.td3 import (
 )
 from pegrl.config import RecipeConfig, load_recipe
 
-pytestmark = pytest.mark.filterwarnings("ignore:No target network updater")
-
 SMALL = ["train.network.actor_hidden=[16,16]", "train.network.critic_hidden=[16,16]"]
 OBS, ACT = 6, 5
 GAMMA = 0.99
 
 
-@pytest.fixture(autouse=True)
-def _one_thread():
-    """Tiny nets: one intra-op thread is faster, and far faster on a busy 2-core box."""
-    n = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(n)
+pytestmark = [
+    pytest.mark.filterwarnings("ignore:No target network updater"),
+    pytest.mark.usefixtures("one_torch_thread"),
+]
 
 
 def _cfg(*extra: str) -> RecipeConfig:
