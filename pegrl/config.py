@@ -360,9 +360,10 @@ class LossConfig:
     mostly approximation noise, and Adam follows noise at full step size: with the pure
     TD3 actor loss a pretrained actor completing 10/10 drifted to a saturated withdrawing
     action within ~1,000 actor steps (docs/results.md). False = the paper's actor loss."""
-    guide_bc_alpha: float = 2.5
-    """alpha of the TD3+BC actor loss (their default): the weight of the normalised Q term."""
-    actor_lr: float = 3e-4
+    guide_bc_alpha: float = 1.0
+    """alpha of the TD3+BC actor loss, the weight of the normalised Q term (their default
+    2.5 let the actor collapse once, after ~15k updates at batch 1024; docs/results.md)."""
+    actor_lr: float = 1e-4
     """Adam learning rate of the actor."""
     critic_lr: float = 3e-4
     """Adam learning rate of the twin critics."""
