@@ -39,6 +39,7 @@ VARIANTS: dict[str, str] = {
     "no-guidance": "without guidance (train.guidance.epsilon=0)",
     "no-pretrain": "without pretraining (train.pretrain.actor=false, critic=false)",
     "uniform-replay": "uniform replay (train.replay.prioritized=false)",
+    "paper-actor-loss": "the paper's pure TD3 actor loss (train.loss.guide_bc=false)",
 }
 """Variant name -> description; the recipe is `recipes/ablations/<name>.yaml`."""
 

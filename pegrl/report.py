@@ -50,6 +50,7 @@ EXPERIMENTS: list[tuple[str, str, str]] = [
     ("no-guidance", "without guidance", "Fig. 6"),
     ("no-pretrain", "without pretraining", "Fig. 7"),
     ("uniform-replay", "uniform replay (pegrl's own ablation)", "none"),
+    ("paper-actor-loss", "the paper's actor loss, no guide anchor (pegrl's own)", "none"),
 ]
 """(variant, title, the paper's figure)."""
 
@@ -502,6 +503,16 @@ def claim_rows(
         (f"final {fmt_mean_sd([100 * s for s in succ], '.1f', '%')}, steps "
          f"{fmt_mean_sd(_final(ur, 'mean_steps'), '.1f')}") if succ else NOT_RUN,
         "-", "n/a" if succ else NOT_RUN, fig.get("uniform-replay", NOT_RUN),
+    ))  # fmt: skip
+
+    # The paper's pure TD3 actor loss, without pegrl's TD3+BC guide anchor (no paper claim).
+    pa = [r for r in runs["paper-actor-loss"] if r.final]
+    succ = _final(pa, "success_rate")
+    rows.append(ClaimRow(
+        "paper's actor loss", "(no paper claim: pegrl's TD3+BC guide anchor removed)", "-",
+        (f"final {fmt_mean_sd([100 * s for s in succ], '.1f', '%')}, steps "
+         f"{fmt_mean_sd(_final(pa, 'mean_steps'), '.1f')}") if succ else NOT_RUN,
+        "-", "n/a" if succ else NOT_RUN, fig.get("paper-actor-loss", NOT_RUN),
     ))  # fmt: skip
 
     # Noise (Figs. 9, 10).
