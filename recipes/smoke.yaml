@@ -5,6 +5,8 @@ name: smoke
 insert:
   max_steps: 60
 train:
+  loss:
+    actor_warmup_updates: 100   # the run has ~300 updates in all
   network:
     actor_hidden: [64, 64]
     critic_hidden: [64, 64]
