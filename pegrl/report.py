@@ -495,25 +495,20 @@ def claim_rows(
         _verdict(None if not counts else max(counts) == 0), fig.get("no-pretrain", NOT_RUN),
     ))  # fmt: skip
 
-    # Uniform replay (no paper claim).
-    ur = [r for r in runs["uniform-replay"] if r.final]
-    succ = _final(ur, "success_rate")
-    rows.append(ClaimRow(
-        "uniform replay", "(no paper claim: pegrl's own ablation)", "-",
-        (f"final {fmt_mean_sd([100 * s for s in succ], '.1f', '%')}, steps "
-         f"{fmt_mean_sd(_final(ur, 'mean_steps'), '.1f')}") if succ else NOT_RUN,
-        "-", "n/a" if succ else NOT_RUN, fig.get("uniform-replay", NOT_RUN),
-    ))  # fmt: skip
-
-    # The paper's pure TD3 actor loss, without pegrl's TD3+BC guide anchor (no paper claim).
-    pa = [r for r in runs["paper-actor-loss"] if r.final]
-    succ = _final(pa, "success_rate")
-    rows.append(ClaimRow(
-        "paper's actor loss", "(no paper claim: pegrl's TD3+BC guide anchor removed)", "-",
-        (f"final {fmt_mean_sd([100 * s for s in succ], '.1f', '%')}, steps "
-         f"{fmt_mean_sd(_final(pa, 'mean_steps'), '.1f')}") if succ else NOT_RUN,
-        "-", "n/a" if succ else NOT_RUN, fig.get("paper-actor-loss", NOT_RUN),
-    ))  # fmt: skip
+    # pegrl's own ablations (no paper claim): final success and steps only.
+    for variant, name, claim in (
+        ("uniform-replay", "uniform replay", "(no paper claim: pegrl's own ablation)"),
+        ("paper-actor-loss", "paper's actor loss",
+         "(no paper claim: pegrl's TD3+BC guide anchor removed)"),
+    ):  # fmt: skip
+        done = [r for r in runs[variant] if r.final]
+        succ = _final(done, "success_rate")
+        rows.append(ClaimRow(
+            name, claim, "-",
+            (f"final {fmt_mean_sd([100 * s for s in succ], '.1f', '%')}, steps "
+             f"{fmt_mean_sd(_final(done, 'mean_steps'), '.1f')}") if succ else NOT_RUN,
+            "-", "n/a" if succ else NOT_RUN, fig.get(variant, NOT_RUN),
+        ))  # fmt: skip
 
     # Noise (Figs. 9, 10).
     labels: list[str] = []
