@@ -138,20 +138,19 @@ class ArmConfig:
     """World position of the hole axis on the top face of the hole block (base at origin)."""
     dls_damping: float = 0.01
     """Damped-least-squares regularisation lambda of the Jacobian inverse."""
-    track_position_gain: float = 20.0
-    """Cartesian feedback gain (1/s) that pulls the tool back onto its integrated target."""
 
 
 @dataclass
 class ControlConfig:
-    """Cartesian velocity command (SPEC §1: action in [-1, 1] per axis -> tool speed)."""
+    """Cartesian velocity command (SPEC §1: action in [-1, 1] per axis -> tool speed).
+
+    The search phase's inner orientation loop (eq. 4) uses the rotational gains of eq. 5,
+    `search.guide.kx3 / kx4 / ky3 / ky4`, for the agent's actions as for the guide's."""
 
     max_linear_speed: float = 0.05
     """Tool speed for |action| = 1 on a translational axis, m/s."""
     max_angular_speed: float = 0.2
     """Tool speed for |action| = 1 on a rotational axis, rad/s."""
-    orientation_gain: float = 5.0
-    """Inner P-loop gain (1/s) holding roll/pitch during search (SPEC §2, eq. 4)."""
 
 
 @dataclass

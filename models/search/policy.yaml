@@ -69,11 +69,9 @@ recipe:
       - 0.11
       - 0.1
       dls_damping: 0.01
-      track_position_gain: 20.0
     control:
       max_linear_speed: 0.05
       max_angular_speed: 0.2
-      orientation_gain: 5.0
   search:
     control_period: 0.05
     max_steps: 20
