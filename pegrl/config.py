@@ -219,7 +219,7 @@ class InsertGuideConfig:
 
     kx5: float = 0.004
     ky5: float = 0.004
-    b2: float = -0.035
+    b2: float = -0.03
     kz5: float = 0.001
     """Force-limiting term of vz = b2 + kz5 Fz (m/s/N); 0 is the paper's eq. 10 exactly."""
     kx6: float = 0.3
