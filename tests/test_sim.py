@@ -258,11 +258,23 @@ def test_no_nan_under_random_and_saturated_actions(cfg, phase):
             action = np.zeros(dim)
             action[axis] = sign
             policies.append(lambda a=action: a)
+    g = cfg.sim.geometry
+    bore_top = g.goal_depth - g.chamfer_depth
+    bottom = g.goal_depth - g.hole_depth
+    # Inside the bore the tip centre can be off the axis by the clearance, plus what a tilt
+    # up to the 4 deg abort limit allows (r (1 - cos 4 deg) = 0.03 mm), plus the
+    # penetration bar: anything beyond means the peg went through a wall.
+    max_offset = g.radial_clearance + 0.5 * g.peg_diameter * (1 - math.cos(math.radians(4)))
+    max_offset += 0.5 * g.radial_clearance
     for policy in policies:
         ts = env.reset()
         while not ts.last():
             ts = env.step(policy())
             assert np.all(np.isfinite(ts.observation["observation"]))
+            p = ts.observation["position"]
+            assert p[2] > bottom - 0.5 * g.radial_clearance  # never through the bottom
+            if p[2] < bore_top - 0.001:
+                assert math.hypot(p[0], p[1]) <= max_offset
         assert env.task.abort_reason != AbortReason.UNSTABLE
 
 
