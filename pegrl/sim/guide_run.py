@@ -27,7 +27,6 @@ class EpisodeRecord:
     peak_force_instant: float  # max instantaneous |F| over all physics substeps, N
     abs_fz: list[float] = field(default_factory=list)
     max_penetration: float = 0.0  # m
-    unstable: bool = False
 
 
 def run_guide_episodes(
@@ -62,7 +61,6 @@ def run_guide_episodes(
                 peak_force_instant=task.peak_force,
                 abs_fz=abs_fz,
                 max_penetration=task.max_penetration,
-                unstable=task.abort_reason == AbortReason.UNSTABLE,
             )
         )
     elapsed = time.perf_counter() - t0

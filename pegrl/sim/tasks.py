@@ -176,7 +176,6 @@ class PegTask(composer.Task):
 
     def after_compile(self, physics, random_state) -> None:
         bound = physics.bind(self._arm.joints)
-        model = physics.model
         self._qpos_ids = np.array(bound.qposadr)
         self._dof_ids = np.array(bound.dofadr)
         self._tcp_id = int(physics.bind(self._peg.tcp).element_id)
@@ -188,7 +187,6 @@ class PegTask(composer.Task):
         self._force_adr = int(physics.bind(self._peg.force_sensor).adr)
         self._torque_adr = int(physics.bind(self._peg.torque_sensor).adr)
         self._act_ids = np.array(physics.bind(self._arm.actuators).element_id)
-        self._act_adr = np.array([model.actuator_actadr[i] for i in self._act_ids])
         assert self._torque_adr == self._force_adr + 3  # sensors declared back to back
         self._ft_slice = slice(self._force_adr, self._force_adr + 6)
         self._raw_data = physics.data.ptr  # the raw MjData: cheapest access per substep
@@ -251,10 +249,7 @@ class PegTask(composer.Task):
         return np.concatenate([flip * f, flip * t_tcp])
 
     def _raw_ft(self, physics) -> np.ndarray:
-        sd = physics.data.sensordata
-        return np.concatenate(
-            [sd[self._force_adr : self._force_adr + 3], sd[self._torque_adr : self._torque_adr + 3]]
-        )
+        return physics.data.sensordata[self._ft_slice].copy()
 
     def observation_vector(self, state: PegState) -> np.ndarray:
         raise NotImplementedError
@@ -285,7 +280,7 @@ class PegTask(composer.Task):
         physics.data.qpos[self._holder_qpos] = 0.0  # holder at rest, undeflected
         physics.data.qvel[self._dof_ids] = 0.0
         physics.data.qvel[self._holder_dof] = 0.0
-        physics.data.act[self._act_adr] = q  # servo targets = current pose: at rest
+        physics.data.act[self._controller.act_adr] = q  # servo targets = current pose: at rest
         self._controller.stop(physics)
         physics.forward()
         self._state_cache = None
