@@ -518,16 +518,21 @@ class Trainer:
 
     # ---------------------------------------------------------------- loops
 
-    def _run_sync(self, collector: Any) -> None:
-        """One thread, fixed order: collect, test, learn, checkpoint (reproducible)."""
+    def _timed_batches(self, collector: Any) -> Any:
+        """The collector's batches with the seconds each took, until it ends or `stop`."""
         it = iter(collector)
         while not self.stop.is_set():
             t0 = time.perf_counter()
             try:
                 batch = next(it)
             except StopIteration:
-                break
-            self._on_batch(batch, time.perf_counter() - t0)
+                return
+            yield batch, time.perf_counter() - t0
+
+    def _run_sync(self, collector: Any) -> None:
+        """One thread, fixed order: collect, test, learn, checkpoint (reproducible)."""
+        for batch, seconds in self._timed_batches(collector):
+            self._on_batch(batch, seconds)
             self._maybe_test()
             owed = self.counters.updates_target - self.counters.updates
             if owed > 0:
@@ -539,14 +544,8 @@ class Trainer:
     def _collector_thread(self, collector: Any) -> None:
         """The action thread: collect, store, test; at most one batch ahead of learning."""
         try:
-            it = iter(collector)
-            while not self.stop.is_set():
-                t0 = time.perf_counter()
-                try:
-                    batch = next(it)
-                except StopIteration:
-                    break
-                self._on_batch(batch, time.perf_counter() - t0)
+            for batch, seconds in self._timed_batches(collector):
+                self._on_batch(batch, seconds)
                 with self.lock:
                     self._sync_collector_weights()
                 self._maybe_test()
