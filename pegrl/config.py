@@ -202,11 +202,13 @@ class NoiseConfig:
 class SearchGuideConfig:
     """Hole-search guide gains, eq. 5 (SI: v in m/s, w in rad/s, p in m, F in N, T in N m)."""
 
-    kx1: float = -6.0
+    kx1: float = -10.0
     kx2: float = 0.0
-    ky1: float = -6.0
+    ky1: float = -10.0
     ky2: float = 0.0
-    b1: float = -0.02
+    b1: float = -0.015
+    """Constant descent, m/s: slow enough that a +-9 mm offset is centred to within
+    handover_lateral before the tip sinks below limit_z from the lowest start."""
     kx3: float = -5.0
     kx4: float = 0.0
     ky3: float = -5.0
@@ -244,7 +246,12 @@ class SearchConfig:
     limit_z: list[float] = field(default_factory=lambda: [0.027, 0.0405])
     """Allowed pz range (exclusive)."""
     success_z: float = 0.0285
-    """Hand-over height: success when pz <= this with the tip inside the chamfer."""
+    """Hand-over height: success when pz <= this with |px|, |py| <= handover_lateral."""
+    handover_lateral: float = 0.001
+    """Hand-over tolerance on |px|, |py|, m. SPEC §2 says only 'inside the chamfer'; the
+    insert agent starts within +-insert.start_lateral and aborts past insert.limit_lateral,
+    so a hand-over further out than its start region fails in the assembly (docs/results.md).
+    Must lie inside the chamfer: <= (chamfer_top_diameter - peg_diameter) / 2."""
     force_abort: float = 50.0
     """Abort when |Fz| exceeds this, N."""
     reward: RewardConfig = field(default_factory=RewardConfig)
@@ -359,6 +366,12 @@ class LossConfig:
     mostly approximation noise, and Adam follows noise at full step size: with the pure
     TD3 actor loss a pretrained actor completing 10/10 drifted to a saturated withdrawing
     action within ~1,000 actor steps (docs/results.md). False = the paper's actor loss."""
+    guide_bc_weights: list[float] | None = None
+    """Per-axis weights of the TD3+BC anchor |pi(s) - guide(s)|^2, one per action (insert:
+    vx, vy, vz, wx, wy); None = all 1. A small weight on an axis lets the critic move the
+    actor away from the guide there: the anchor's pull is 2 w (pi - guide) against the Q
+    term's alpha dQ/da / mean|Q|, and at a 5 ms step dQ/dvz is about 0.01 per unit action
+    (docs/results.md), so with w = 1 the actor stays within ~0.02 of the guide."""
     guide_bc_alpha: float = 1.0
     """alpha of the TD3+BC actor loss, the weight of the normalised Q term (their default
     2.5 let the actor collapse once, after ~15k updates at batch 1024; docs/results.md)."""
@@ -491,6 +504,7 @@ class RecipeConfig:
 
 
 PHASES = ("search", "insert")
+ACTION_DIMS = {"search": 3, "insert": 5}  # SPEC §2: [vx, vy, vz] and [vx, vy, vz, wx, wy]
 
 
 def check_phase(phase: str) -> str:
@@ -545,6 +559,12 @@ def validate(cfg: RecipeConfig) -> RecipeConfig:
     if g.peg_length <= g.goal_depth:
         raise PegrlError(
             f"sim.geometry.peg_length ({g.peg_length}) cannot reach goal_depth ({g.goal_depth})"
+        )
+    chamfer_width = 0.5 * (g.chamfer_top_diameter - g.peg_diameter)
+    if not 0 < cfg.search.handover_lateral <= chamfer_width:
+        raise PegrlError(
+            f"search.handover_lateral ({cfg.search.handover_lateral}) must be in "
+            f"(0, {chamfer_width:.6g}]: the hand-over lies inside the chamfer"
         )
     if g.bore_segments < 8:
         raise PegrlError(f"sim.geometry.bore_segments must be >= 8, got {g.bore_segments}")

@@ -34,7 +34,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from pegrl.config import RecipeConfig, check_phase, load_recipe, to_dict, validate
+from pegrl.config import ACTION_DIMS, RecipeConfig, check_phase, load_recipe, to_dict, validate
 from pegrl.errors import PegrlError
 
 MODEL_FILE = "actor.pt"
@@ -56,7 +56,6 @@ EVAL_KEYS = (
 )
 """The evaluation figures copied from a run's final_eval.json into policy.yaml."""
 OBS_DIM = 6  # SPEC §2: both phases observe six channels
-ACTION_DIMS = {"search": 3, "insert": 5}
 
 
 def models_dir() -> Path:

@@ -25,6 +25,8 @@ def _pegrl(*args: str) -> subprocess.CompletedProcess:
         (["guide", "--phase", "insert", "sim.geometry.hole_depth=-0.036"], "hole_depth"),
         (["guide", "--phase", "insert", "sim.geometry.chamfer_depth=0"], "chamfer_depth"),
         (["guide", "--phase", "insert", "sim.geometry.hole_size=1"], "sim.geometry.hole_size"),
+        # the hand-over box must lie inside the chamfer ((40 - 24.95) / 2 = 7.525 mm)
+        (["guide", "--phase", "search", "search.handover_lateral=0.008"], "handover_lateral"),
         (["guide", "--phase", "insert", "--recipe", "no/such.yaml"], "no/such.yaml"),
     ],
 )

@@ -77,17 +77,20 @@ def test_network_observation_scales_like_the_env() -> None:
 
 def test_observation_reward_and_done_by_hand() -> None:
     cfg = load_recipe()  # K = 0.5, force_max 50 N, position_max 15 mm, hmax 28.5 mm
+    # Hand-over (search.handover_lateral = 1 mm): pz <= 28.5 mm and |px|, |py| <= 1 mm.
     search = np.array(
         [
-            [0.003, 0.004, 0.0285, 0.0, 0.0, 25.0],  # 5 mm off axis at 28.5 mm: done
-            [0.007, 0.0, 0.028, 0.0, 0.0, 0.0],  # inside the chamfer, below 28.5 mm
-            [0.008, 0.0, 0.028, 0.0, 0.0, 0.0],  # rim outside the chamfer (7.525 mm)
-            [0.0, 0.0, 0.029, 0.0, 0.0, 0.0],  # above the hand-over height
+            [0.003, 0.004, 0.0285, 0.0, 0.0, 25.0],  # 5 mm off axis at 28.5 mm
+            [0.001, -0.001, 0.0285, 0.0, 0.0, 0.0],  # on the corner of the 1 mm box: done
+            [0.0011, 0.0, 0.028, 0.0, 0.0, 0.0],  # 1.1 mm off in x, below 28.5 mm
+            [0.0, 0.0, 0.029, 0.0, 0.0, 0.0],  # centred, above the hand-over height
         ]
     )
     r = observation_reward(cfg, "search", search)
     assert r[0] == pytest.approx(0.5 * (-25 / 50) + 0.5 * (-5 / 15))
-    assert observation_done(cfg, "search", search).tolist() == [True, True, False, False]
+    assert observation_done(cfg, "search", search).tolist() == [False, True, False, False]
+    wide = load_recipe(None, ["search.handover_lateral=0.006"])
+    assert observation_done(wide, "search", search).tolist() == [True, True, True, False]
     insert = np.array(
         [
             [0.01425, 30.0, 40.0, 0.0, 0.0, 0.0],  # |F| = 50 N: f = -1; h = hmax / 2: f1 = 0

@@ -185,6 +185,22 @@ def test_region_aborts(cfg, phase, position, tilt, reason):
     assert ts.discount == 0.0  # terminated, not truncated
 
 
+@pytest.mark.parametrize(
+    ("position", "handed_over"),
+    [
+        ([0.0005, -0.0005, 0.0282], True),  # inside the 1 mm hand-over box, below 28.5 mm
+        ([0.0015, 0.0, 0.0282], False),  # inside the chamfer, but off the insert start region
+        ([0.0, 0.0, 0.0290], False),  # centred, above the chamfer top
+    ],
+)
+def test_search_hands_over_only_inside_the_insert_start_region(cfg, position, handed_over):
+    # search.handover_lateral = insert.start_lateral = 1 mm (pegrl.config.SearchConfig).
+    task, ts = _abort_after_placing(cfg, "search", position)
+    assert task.success == handed_over
+    assert task.abort_reason == AbortReason.NONE
+    assert ts.last() == handed_over
+
+
 def test_force_abort_on_the_top_face(cfg):
     # Outside the chamfer (rim at 21 mm > 20 mm) the peg lands on the flat top face.
     task, ts = _abort_after_placing(

@@ -1,7 +1,7 @@
 format: 1
 phase: search
 seed: 0
-commit: 870c4444e40c3a916f1856214e6ec5e1a1b2384b
+commit: de31709bf92c36f4f06b068976c2577ac454579d-dirty
 run: search
 frames: 8000
 updates: 7200
@@ -10,12 +10,12 @@ evaluation:
   seed: 10000
   success_rate: 1.0
   wilson_low: 0.9630065017930143
-  mean_steps: 6.82
-  p95_steps: 11.0
-  peak_force_n: 3.2519901793317407
-  mean_abs_force_n: 0.05052285058187243
-  mean_reward_per_step: -0.05729329450837066
-actor_sha256: 1988366062a4a7143a959572120e9253744d3908e62a07cbb42959891ad83a64
+  mean_steps: 6.32
+  p95_steps: 9.0
+  peak_force_n: 0.3336833069245797
+  mean_abs_force_n: 0.07795624808462209
+  mean_reward_per_step: -0.02248442292514057
+actor_sha256: 8e5a330e78a60af2f9d9379f5813aa2248612b6deb41faf72152517cd4bc0cb4
 recipe:
   name: search
   phase: search
@@ -85,6 +85,7 @@ recipe:
     - 0.027
     - 0.0405
     success_z: 0.0285
+    handover_lateral: 0.001
     force_abort: 50.0
     reward:
       k: 0.5
@@ -93,11 +94,11 @@ recipe:
       position_max: 0.015
       depth_max: 0.0285
     guide:
-      kx1: -6.0
+      kx1: -10.0
       kx2: 0.0
-      ky1: -6.0
+      ky1: -10.0
       ky2: 0.0
-      b1: -0.02
+      b1: -0.015
       kx3: -5.0
       kx4: 0.0
       ky3: -5.0
@@ -129,7 +130,7 @@ recipe:
     guide:
       kx5: 0.004
       ky5: 0.004
-      b2: -0.035
+      b2: -0.03
       kz5: 0.001
       kx6: 0.3
       ky6: 0.3

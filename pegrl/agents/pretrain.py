@@ -111,14 +111,15 @@ def observation_reward(cfg: RecipeConfig, phase: str, states: np.ndarray) -> np.
 
 def observation_done(cfg: RecipeConfig, phase: str, states: np.ndarray) -> np.ndarray:
     """Which states count as done for critic pretraining (n,) bool: the success test of
-    `pegrl.sim.tasks` on observations (search: pz <= success_z with the peg rim inside the
-    chamfer; insert: pz <= success_z). Abort states are not drawn (`state_ranges` lies
+    `pegrl.sim.tasks` on observations (search: pz <= success_z with |px|, |py| <=
+    handover_lateral; insert: pz <= success_z). Abort states are not drawn (`state_ranges` lies
     inside the allowed region), and must not get the done reward of 0.7 anyway."""
+    from pegrl.sim import rewards
+
     s = np.asarray(states, dtype=np.float64)
     if check_phase(phase) == "search":
-        g = cfg.sim.geometry
-        inside = np.hypot(s[:, 0], s[:, 1]) <= 0.5 * (g.chamfer_top_diameter - g.peg_diameter)
-        return (s[:, 2] <= cfg.search.success_z) & inside
+        pc = cfg.search
+        return rewards.handover_reached(s[:, 0:3], pc.success_z, pc.handover_lateral)
     return s[:, 0] <= cfg.insert.success_z
 
 

@@ -31,7 +31,7 @@ from torchrl.modules import MLP
 from torchrl.objectives import SoftUpdate, TD3Loss, ValueEstimators
 from torchrl.objectives.value import TD0Estimator
 
-from pegrl.config import RecipeConfig
+from pegrl.config import ACTION_DIMS, RecipeConfig
 
 __all__ = [
     "NormalizedTD0Estimator",
@@ -262,6 +262,13 @@ class TD3Updater:
             raise ValueError("train.loss.guide_bc needs the guide module")
         self.guide = guide if lc.guide_bc else None
         self.bc_alpha = float(lc.guide_bc_alpha)
+        action_dim = ACTION_DIMS[cfg.phase]
+        weights = lc.guide_bc_weights or [1.0] * action_dim
+        if len(weights) != action_dim or min(weights) < 0:
+            raise ValueError(
+                f"train.loss.guide_bc_weights needs {action_dim} weights >= 0, got {weights}"
+            )
+        self.bc_weights = torch.tensor(weights, dtype=torch.float32)
         if lc.policy_delay < 1:
             raise ValueError(f"train.loss.policy_delay must be >= 1, got {lc.policy_delay}")
         self.loss = loss
@@ -313,14 +320,15 @@ class TD3Updater:
     def _guide_bc_loss(
         self, batch: TensorDictBase, loss_q: torch.Tensor, meta: dict
     ) -> tuple[torch.Tensor, torch.Tensor]:
-        """TD3+BC: lambda * (-Q) + |pi(s) - guide(s)|^2, lambda = alpha / mean|Q(s, pi(s))|."""
+        """TD3+BC: lambda * (-Q) + sum_i w_i (pi_i(s) - guide_i(s))^2, with
+        lambda = alpha / mean|Q(s, pi(s))| and w = `guide_bc_weights`."""
         q = meta["state_action_value_actor"][0]
         lam = self.bc_alpha / q.abs().mean().clamp_min(1e-6)
         obs = batch.select(*self.loss.actor_network.in_keys).clone()
         pi = self.loss.actor_network(obs)["action"]
         with torch.no_grad():
             target = self.guide(batch.select(*self.loss.actor_network.in_keys).clone())["action"]
-        bc = ((pi - target) ** 2).sum(-1).mean()
+        bc = (self.bc_weights * (pi - target) ** 2).sum(-1).mean()
         return lam * loss_q + bc, bc.detach()
 
     def state_dict(self) -> dict[str, Any]:

@@ -35,10 +35,10 @@ from tensordict import TensorDict, TensorDictBase
 from torchrl.data import Bounded, Categorical, Composite, Unbounded
 from torchrl.envs import EnvBase
 
+from pegrl.config import ACTION_DIMS
 from pegrl.errors import PegrlError
 
 _NO_BATCH = torch.Size([])
-ACTION_DIMS = {"search": 3, "insert": 5}  # SPEC §2
 
 # (key, size): the float observation entries, in the order they are packed.
 FLOAT_OBSERVATIONS: tuple[tuple[str, int], ...] = (

@@ -35,6 +35,15 @@ def success_reward(steps: int, max_steps: int) -> float:
     return 1.0 - steps / max_steps
 
 
+def handover_reached(position: np.ndarray, success_z: float, lateral: float) -> np.ndarray:
+    """Search success (SPEC §2 hand-over): pz <= success_z and |px|, |py| <= lateral.
+
+    `position` (..., 3) in m; bool (...). Shared by the task and critic pretraining."""
+    p = np.asarray(position, dtype=float)
+    centred = (np.abs(p[..., 0]) <= lateral) & (np.abs(p[..., 1]) <= lateral)
+    return (p[..., 2] <= success_z) & centred
+
+
 def search_reward_terms(
     force: np.ndarray, position: np.ndarray, handover: np.ndarray, cfg: RewardConfig
 ) -> dict[str, np.ndarray]:

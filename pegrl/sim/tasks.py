@@ -448,11 +448,9 @@ class HoleSearch(PegTask):
         return AbortReason.NONE
 
     def check_success(self, state):
-        # Hand-over: at or below the chamfer top, with the peg's rim inside the chamfer.
-        g = self._geometry
-        offset = math.hypot(state.position[0], state.position[1])
-        inside = offset <= 0.5 * (g.chamfer_top_diameter - g.peg_diameter)
-        return bool(state.position[2] <= self._pc.success_z and inside)
+        # Hand-over into the insert phase's start region (search.handover_lateral).
+        pc = self._pc
+        return bool(rewards.handover_reached(state.position, pc.success_z, pc.handover_lateral))
 
 
 class HoleInsert(PegTask):
