@@ -366,12 +366,13 @@ class LossConfig:
     mostly approximation noise, and Adam follows noise at full step size: with the pure
     TD3 actor loss a pretrained actor completing 10/10 drifted to a saturated withdrawing
     action within ~1,000 actor steps (docs/results.md). False = the paper's actor loss."""
-    guide_bc_weights: list[float] | None = None
-    """Per-axis weights of the TD3+BC anchor |pi(s) - guide(s)|^2, one per action (insert:
-    vx, vy, vz, wx, wy); None = all 1. A small weight on an axis lets the critic move the
-    actor away from the guide there: the anchor's pull is 2 w (pi - guide) against the Q
-    term's alpha dQ/da / mean|Q|, and at a 5 ms step dQ/dvz is about 0.01 per unit action
-    (docs/results.md), so with w = 1 the actor stays within ~0.02 of the guide."""
+    guide_bc_descent_weight: float = 1.0
+    """Weight of the descent axis vz (action 2 in both phases) in the TD3+BC anchor
+    sum_i w_i (pi_i(s) - guide_i(s))^2; the other axes weigh 1. The anchor pulls with
+    2 w (pi - guide) against the Q term's alpha dQ/da / mean|Q|, and at a 5 ms step dQ/dvz
+    is about 0.01 per unit action (docs/results.md): with w = 1 the actor stays within
+    ~0.02 of the guide's descent, with w = 0.02 the critic can speed it up while the
+    guide's compliance (vx, vy, wx, wy) stays anchored."""
     guide_bc_alpha: float = 1.0
     """alpha of the TD3+BC actor loss, the weight of the normalised Q term (their default
     2.5 let the actor collapse once, after ~15k updates at batch 1024; docs/results.md)."""
@@ -505,6 +506,7 @@ class RecipeConfig:
 
 PHASES = ("search", "insert")
 ACTION_DIMS = {"search": 3, "insert": 5}  # SPEC §2: [vx, vy, vz] and [vx, vy, vz, wx, wy]
+DESCENT_AXIS = 2  # vz in both action vectors
 
 
 def check_phase(phase: str) -> str:
@@ -591,6 +593,11 @@ def validate(cfg: RecipeConfig) -> RecipeConfig:
         for name in ("gaussian_std", "uniform_half_width"):
             if getattr(noise, name) < 0:
                 raise PegrlError(f"env.{group}.{name} must be >= 0, got {getattr(noise, name)}")
+    if cfg.train.loss.guide_bc_descent_weight < 0:
+        raise PegrlError(
+            "train.loss.guide_bc_descent_weight must be >= 0, got "
+            f"{cfg.train.loss.guide_bc_descent_weight}"
+        )
     gd = cfg.train.guidance
     if not 0 <= gd.epsilon <= 1:
         raise PegrlError(f"train.guidance.epsilon must be in [0, 1], got {gd.epsilon}")

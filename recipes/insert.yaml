@@ -10,6 +10,9 @@ train:
   loss:
     gamma: 0.99
     normalized_return: true   # eq. 13; false = the plain-TD3 ablation
+    # TD3+BC anchor on the guide, loose on vz: the critic may speed the descent up while
+    # the guide's compliance (vx, vy, wx, wy) stays anchored (docs/results.md)
+    guide_bc_descent_weight: 0.02
   replay:
     capacity: 1000000         # SPEC §6 FIFO
     batch_size: 1024

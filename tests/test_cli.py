@@ -27,6 +27,7 @@ def _pegrl(*args: str) -> subprocess.CompletedProcess:
         (["guide", "--phase", "insert", "sim.geometry.hole_size=1"], "sim.geometry.hole_size"),
         # the hand-over box must lie inside the chamfer ((40 - 24.95) / 2 = 7.525 mm)
         (["guide", "--phase", "search", "search.handover_lateral=0.008"], "handover_lateral"),
+        (["guide", "--phase", "insert", "train.loss.guide_bc_descent_weight=-1"], "descent"),
         (["guide", "--phase", "insert", "--recipe", "no/such.yaml"], "no/such.yaml"),
     ],
 )

@@ -209,6 +209,30 @@ def test_guide_bc_pulls_the_actor_onto_the_guide() -> None:
         TD3Updater(cfg, loss)
 
 
+def test_guide_bc_descent_weight_scales_the_vz_axis() -> None:
+    """The anchor is sum_i w_i (pi_i - guide_i)^2, batch mean, with w = 1 except on vz:
+    recomputed by hand from the actor's and the guide's actions before the actor step."""
+    from pegrl.envs.guide_policy import GuidePolicy
+
+    cfg = _cfg(
+        "train.loss.guide_bc=true",
+        "train.loss.guide_bc_alpha=0.0",
+        "train.loss.actor_warmup_updates=0",
+        "train.loss.policy_delay=1",
+        "train.loss.guide_bc_descent_weight=0.25",
+    )
+    _, loss = _build(cfg)
+    guide = GuidePolicy("insert", cfg)
+    batch = _batch(REWARD, TERMINATED, TRUNCATED)
+    obs = batch.select("observation").clone()
+    with torch.no_grad():
+        d2 = (loss.actor_network(obs.clone())["action"] - guide(obs.clone())["action"]) ** 2
+    weights = [1.0, 1.0, 0.25, 1.0, 1.0]  # [vx, vy, vz, wx, wy]
+    want = sum(w * d2[:, i].mean().item() for i, w in enumerate(weights))
+    got = TD3Updater(cfg, loss, guide).update(batch.clone())["loss_actor_bc"]
+    assert got == pytest.approx(want, rel=1e-5)
+
+
 def test_default_normalised_target_has_the_plain_horizon() -> None:
     """With the default g = 99 of eq. 13, y = (r + 99 Q') / 100 = 0.01 r + 0.99 Q' for a
     non-terminal step (effective discount 0.99) and y = r at a terminal one."""

@@ -31,7 +31,7 @@ from torchrl.modules import MLP
 from torchrl.objectives import SoftUpdate, TD3Loss, ValueEstimators
 from torchrl.objectives.value import TD0Estimator
 
-from pegrl.config import ACTION_DIMS, RecipeConfig
+from pegrl.config import ACTION_DIMS, DESCENT_AXIS, RecipeConfig
 
 __all__ = [
     "NormalizedTD0Estimator",
@@ -262,13 +262,8 @@ class TD3Updater:
             raise ValueError("train.loss.guide_bc needs the guide module")
         self.guide = guide if lc.guide_bc else None
         self.bc_alpha = float(lc.guide_bc_alpha)
-        action_dim = ACTION_DIMS[cfg.phase]
-        weights = lc.guide_bc_weights or [1.0] * action_dim
-        if len(weights) != action_dim or min(weights) < 0:
-            raise ValueError(
-                f"train.loss.guide_bc_weights needs {action_dim} weights >= 0, got {weights}"
-            )
-        self.bc_weights = torch.tensor(weights, dtype=torch.float32)
+        self.bc_weights = torch.ones(ACTION_DIMS[cfg.phase])
+        self.bc_weights[DESCENT_AXIS] = lc.guide_bc_descent_weight
         if lc.policy_delay < 1:
             raise ValueError(f"train.loss.policy_delay must be >= 1, got {lc.policy_delay}")
         self.loss = loss
@@ -321,7 +316,7 @@ class TD3Updater:
         self, batch: TensorDictBase, loss_q: torch.Tensor, meta: dict
     ) -> tuple[torch.Tensor, torch.Tensor]:
         """TD3+BC: lambda * (-Q) + sum_i w_i (pi_i(s) - guide_i(s))^2, with
-        lambda = alpha / mean|Q(s, pi(s))| and w = `guide_bc_weights`."""
+        lambda = alpha / mean|Q(s, pi(s))|, w_vz = `guide_bc_descent_weight`, others 1."""
         q = meta["state_action_value_actor"][0]
         lam = self.bc_alpha / q.abs().mean().clamp_min(1e-6)
         obs = batch.select(*self.loss.actor_network.in_keys).clone()
