@@ -4,6 +4,8 @@ base: insert.yaml
 name: search
 phase: search
 train:
+  loss:
+    guide_bc_descent_weight: 1.0   # runs/search and models/search were trained with 1.0
   collector:
     total_frames: 40000       # 2000 episodes of 20 steps at most
     frames_per_batch: 200     # ten full-length episodes
