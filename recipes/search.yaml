@@ -7,7 +7,7 @@ train:
   loss:
     guide_bc_descent_weight: 1.0   # runs/search and models/search were trained with 1.0
   collector:
-    total_frames: 40000       # 2000 episodes of 20 steps at most
+    total_frames: 8000        # ~1000 episodes of 6-9 steps; measured: 1.00 success in 5 min
     frames_per_batch: 200     # ten full-length episodes
     init_random_frames: 1000
   guidance:
