@@ -47,16 +47,27 @@ clean:
 # `make report` only reads runs/ and writes docs/report.md + docs/figures/*.png.
 SEEDS        ?= 0 1 2
 VARIANTS     ?=
+# Extra recipe overrides for every fresh ablation run, e.g. a shorter budget:
+# make ablations ABLATION_SET="train.collector.total_frames=16000 train.replay.batch_size=256"
+ABLATION_SET ?=
 EVAL_EPISODES ?= 20
-ROBUST_NOISE ?= gaussian:control:0.1 uniform:control:0.1 gaussian:ft:0.5 uniform:ft:0.5
+# Each kind at two levels (the paper gives none: a base level and a higher one). Control
+# noise in normalised action units; F/T noise in N and N m alike (a torque bias of 0.1 N m
+# already tilts the compliant insert guide by ~2 deg/s, so F/T bias levels stay small).
+ROBUST_NOISE ?= gaussian:control:0.1 gaussian:control:0.3 uniform:control:0.1 \
+	uniform:control:0.3 bias:control:0.05 bias:control:0.1 gaussian:ft:0.5 gaussian:ft:1 \
+	uniform:ft:0.5 uniform:ft:1 bias:ft:0.05 bias:ft:0.1
 
 .PHONY: ablations ablations-dry guide-eval robustness report reproduce
 
+ABLATION_ARGS = --seeds $(SEEDS) $(if $(VARIANTS),--variants $(VARIANTS)) \
+	$(if $(ABLATION_SET),--set $(ABLATION_SET))
+
 ablations: $(STAMP)
-	$(BIN)/pegrl ablations --seeds $(SEEDS) $(if $(VARIANTS),--variants $(VARIANTS))
+	$(BIN)/pegrl ablations $(ABLATION_ARGS)
 
 ablations-dry: $(STAMP)
-	$(BIN)/pegrl ablations --seeds $(SEEDS) $(if $(VARIANTS),--variants $(VARIANTS)) --dry-run
+	$(BIN)/pegrl ablations $(ABLATION_ARGS) --dry-run
 
 # The guide alone on the insert recipe: the reference line of the steps-to-complete plots
 # (skipped when its JSON exists; delete runs/guide-insert to redo it).
