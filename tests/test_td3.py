@@ -180,9 +180,9 @@ def test_normalised_estimator_alone_on_hand_batch() -> None:
     assert y == pytest.approx([(0.5 - 0.54) / 1.9, 0.5, (-0.2 + 0.72) / 1.9], abs=1e-7)
 
 
-def test_guide_bc_pulls_the_actor_onto_the_guide() -> None:
-    """TD3+BC anchor: with alpha = 0 the actor loss is |pi(s) - guide(s)|^2 alone, so the
-    actor fits the real insert guide's actions on the batch's observations."""
+def _bc_only(*extra: str):
+    """(cfg, loss, guide) whose actor loss is the TD3+BC anchor alone (alpha = 0), with an
+    actor step on every update from the first."""
     from pegrl.envs.guide_policy import GuidePolicy
 
     cfg = _cfg(
@@ -190,10 +190,17 @@ def test_guide_bc_pulls_the_actor_onto_the_guide() -> None:
         "train.loss.guide_bc_alpha=0.0",
         "train.loss.actor_warmup_updates=0",
         "train.loss.policy_delay=1",
-        "train.loss.actor_lr=0.003",
+        *extra,
     )
     _, loss = _build(cfg)
-    guide = GuidePolicy("insert", cfg)
+    return cfg, loss, GuidePolicy("insert", cfg)
+
+
+def test_guide_bc_pulls_the_actor_onto_the_guide() -> None:
+    """TD3+BC anchor: with alpha = 0 the actor loss is |pi(s) - guide(s)|^2 alone, so the
+    actor fits the real insert guide's actions on the batch's observations."""
+
+    cfg, loss, guide = _bc_only("train.loss.actor_lr=0.003")
     updater = TD3Updater(cfg, loss, guide)
     batch = _batch(REWARD, TERMINATED, TRUNCATED)
     torch.manual_seed(1)
@@ -212,17 +219,8 @@ def test_guide_bc_pulls_the_actor_onto_the_guide() -> None:
 def test_guide_bc_descent_weight_scales_the_vz_axis() -> None:
     """The anchor is sum_i w_i (pi_i - guide_i)^2, batch mean, with w = 1 except on vz:
     recomputed by hand from the actor's and the guide's actions before the actor step."""
-    from pegrl.envs.guide_policy import GuidePolicy
 
-    cfg = _cfg(
-        "train.loss.guide_bc=true",
-        "train.loss.guide_bc_alpha=0.0",
-        "train.loss.actor_warmup_updates=0",
-        "train.loss.policy_delay=1",
-        "train.loss.guide_bc_descent_weight=0.25",
-    )
-    _, loss = _build(cfg)
-    guide = GuidePolicy("insert", cfg)
+    cfg, loss, guide = _bc_only("train.loss.guide_bc_descent_weight=0.25")
     batch = _batch(REWARD, TERMINATED, TRUNCATED)
     obs = batch.select("observation").clone()
     with torch.no_grad():
