@@ -15,7 +15,8 @@ training. `SRC` may be:
 A shipped policy folder holds only two small files:
 
 - `actor.pt`: the actor's `state_dict` (tensors only, loaded with `weights_only=True`);
-- `policy.yaml`: `format`, `phase`, `seed`, `commit` (of the code at export), `run`
+- `policy.yaml`: `format`, `phase`, `seed`, `commit` (of the code that finished the
+  training run, from its final_eval.json; else of the code at export), `run`
   (the source run's name), `frames`/`updates` (training progress), `evaluation` (the run's
   final evaluation figures, if any), `actor_sha256` (of `actor.pt`) and `recipe` (the
   resolved recipe, so that the network and the transform chain are rebuilt exactly).
@@ -29,7 +30,6 @@ import copy
 import hashlib
 import io
 import os
-import subprocess
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -302,23 +302,6 @@ def load_policy(
 # --------------------------------------------------------------------------------------
 
 
-def git_commit(repo: Path | None = None) -> str | None:
-    """The HEAD commit of the code (with `-dirty` if the tracked files differ), or None."""
-    repo = repo or Path(__file__).resolve().parent.parent
-    try:
-        head = subprocess.run(
-            ["git", "rev-parse", "HEAD"], cwd=repo, capture_output=True, text=True, timeout=10
-        )
-        if head.returncode != 0:
-            return None
-        dirty = subprocess.run(
-            ["git", "diff", "--quiet", "HEAD", "--"], cwd=repo, capture_output=True, timeout=10
-        )
-    except (OSError, subprocess.SubprocessError):
-        return None
-    return head.stdout.strip() + ("-dirty" if dirty.returncode == 1 else "")
-
-
 def write_model_dir(
     out: str | Path,
     cfg: RecipeConfig,
@@ -329,12 +312,15 @@ def write_model_dir(
     evaluation: dict[str, Any] | None = None,
     frames: int | None = None,
     updates: int | None = None,
+    commit: str | None = None,
 ) -> Path:
-    """Write `actor.pt` (the state dict only) and `policy.yaml` into `out` (atomically)."""
+    """Write `actor.pt` (the state dict only) and `policy.yaml` into `out` (atomically).
+    `commit`: the code that trained the actor (default: the code exporting it)."""
     import torch
     import yaml
 
     from pegrl.io import atomic_write_bytes, atomic_write_text
+    from pegrl.runs import git_commit
 
     check_phase(phase)
     out = Path(out)
@@ -351,7 +337,7 @@ def write_model_dir(
         "format": MODEL_FORMAT,
         "phase": phase,
         "seed": cfg.seed,
-        "commit": git_commit(),
+        "commit": commit or git_commit(),
         "run": run,
         "frames": frames,
         "updates": updates,
@@ -372,13 +358,14 @@ def export_run(run_dir: str | Path, out: str | Path) -> Path:
     from pegrl.runs import FINAL_EVAL_FILE
 
     loaded = load_run_dir(run_dir, load_recipe(Path(run_dir) / "config.yaml").phase)
-    evaluation = None
+    evaluation, commit = None, None
     eval_path = Path(run_dir) / FINAL_EVAL_FILE
     if eval_path.is_file():
         try:
             full = json.loads(eval_path.read_text())
             evaluation = {k: full[k] for k in EVAL_KEYS if k in full}
-        except (json.JSONDecodeError, TypeError):
+            commit = full.get("commit")
+        except (json.JSONDecodeError, TypeError, AttributeError):
             evaluation = None
     return write_model_dir(
         out,
@@ -389,6 +376,7 @@ def export_run(run_dir: str | Path, out: str | Path) -> Path:
         evaluation=evaluation,
         frames=loaded.meta.get("frames"),
         updates=loaded.meta.get("updates"),
+        commit=commit,
     )
 
 

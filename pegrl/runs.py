@@ -20,6 +20,7 @@ import hashlib
 import io
 import math
 import random
+import subprocess
 import threading
 import time
 from pathlib import Path
@@ -221,3 +222,20 @@ def read_metrics(path: str | Path) -> list[dict[str, Any]]:
         for k in ("step", "updates", "episodes"):
             row[k] = int(row[k])
     return rows
+
+
+def git_commit(repo: Path | None = None) -> str | None:
+    """The HEAD commit of the code (with `-dirty` if the tracked files differ), or None."""
+    repo = repo or Path(__file__).resolve().parent.parent
+    try:
+        head = subprocess.run(
+            ["git", "rev-parse", "HEAD"], cwd=repo, capture_output=True, text=True, timeout=10
+        )
+        if head.returncode != 0:
+            return None
+        dirty = subprocess.run(
+            ["git", "diff", "--quiet", "HEAD", "--"], cwd=repo, capture_output=True, timeout=10
+        )
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return head.stdout.strip() + ("-dirty" if dirty.returncode == 1 else "")

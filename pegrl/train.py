@@ -53,6 +53,7 @@ from pegrl.runs import (
     METRICS_FILE,
     MetricsSink,
     derive_seed,
+    git_commit,
     load_checkpoint,
     load_replay_state,
     replay_state,
@@ -649,6 +650,7 @@ class Trainer:
                 )
                 final["frames"] = c.frames
                 final["updates"] = c.updates
+                final["commit"] = git_commit()  # the code that finished the run
                 atomic_write_json(self.run_dir / FINAL_EVAL_FILE, final)
                 self._log(
                     {

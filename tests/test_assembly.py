@@ -138,11 +138,13 @@ def test_export_command_from_run(tmp_path, capsys: pytest.CaptureFixture[str]) -
     save_recipe(cfg, run / "config.yaml")
     actor = build_actor(cfg, "insert")
     save_checkpoint(run / "checkpoint.pt", {"actor": actor.state_dict(), "counters": {"frames": 5}})
-    (run / "final_eval.json").write_text(json.dumps({"success_rate": 1.0, "episodes": 3}))
+    final = {"success_rate": 1.0, "episodes": 3, "commit": "abc123"}  # the training code
+    (run / "final_eval.json").write_text(json.dumps(final))
     assert main(["export", str(run), "--out", str(tmp_path / "m")]) == 0
     meta = read_model_meta(tmp_path / "m")
     assert meta["run"] == "tiny" and meta["frames"] == 5
     assert meta["evaluation"] == {"success_rate": 1.0, "episodes": 3}
+    assert meta["commit"] == "abc123"
     from_run = load_policy(run, "insert").module.state_dict()
     from_model = load_policy(tmp_path / "m", "insert").module.state_dict()
     for k, v in from_run.items():

@@ -94,6 +94,9 @@ def test_smoke_run_writes_a_complete_run_folder(smoke_run):
 
     final = json.loads((run / "final_eval.json").read_text())
     assert set(final) >= EVAL_KEYS and final["episodes"] == cfg.train.eval.episodes
+    from pegrl.runs import git_commit
+
+    assert final["commit"] == git_commit()  # the code that trained it, for `pegrl export`
     state = load_checkpoint(run / CHECKPOINT_FILE)
     assert state["counters"]["frames"] == tc.total_frames
     assert state["replay"]["len"] == tc.total_frames  # capacity 20000 > frames
