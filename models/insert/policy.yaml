@@ -1,21 +1,21 @@
 format: 1
 phase: insert
 seed: 0
-commit: 870c4444e40c3a916f1856214e6ec5e1a1b2384b
+commit: c1d48c3ada00d65c8dc682ee43ef5db3c8b933dc
 run: insert
 frames: 36000
 updates: 34200
 evaluation:
   episodes: 100
   seed: 10000
-  success_rate: 0.94
-  wilson_low: 0.8752318455410407
-  mean_steps: 183.0744680851064
-  p95_steps: 214.49999999999994
-  peak_force_n: 67.98098173149977
-  mean_abs_force_n: 7.246391579285891
-  mean_reward_per_step: -0.16935615810894022
-actor_sha256: 5130b5059e74cfacdfe0f4d02dbab9691bd1cd211938f09c48fd1a2121afa07d
+  success_rate: 0.97
+  wilson_low: 0.9154806357094722
+  mean_steps: 163.17525773195877
+  p95_steps: 232.0
+  peak_force_n: 50.317721544528794
+  mean_abs_force_n: 3.8338958625386192
+  mean_reward_per_step: -0.15341665462761314
+actor_sha256: f0afc930b38c1939499291275f6ce0fd7447fce7b9786caa2eb8139a2b869beb
 recipe:
   name: insert
   phase: insert
@@ -85,6 +85,7 @@ recipe:
     - 0.027
     - 0.0405
     success_z: 0.0285
+    handover_lateral: 0.001
     force_abort: 50.0
     reward:
       k: 0.5
@@ -93,11 +94,11 @@ recipe:
       position_max: 0.015
       depth_max: 0.0285
     guide:
-      kx1: -6.0
+      kx1: -10.0
       kx2: 0.0
-      ky1: -6.0
+      ky1: -10.0
       ky2: 0.0
-      b1: -0.02
+      b1: -0.015
       kx3: -5.0
       kx4: 0.0
       ky3: -5.0
@@ -129,7 +130,7 @@ recipe:
     guide:
       kx5: 0.004
       ky5: 0.004
-      b2: -0.035
+      b2: -0.03
       kz5: 0.001
       kx6: 0.3
       ky6: 0.3
@@ -178,6 +179,7 @@ recipe:
       policy_delay: 2
       actor_warmup_updates: 2000
       guide_bc: true
+      guide_bc_descent_weight: 0.02
       guide_bc_alpha: 1.0
       actor_lr: 0.0001
       critic_lr: 0.0003

@@ -1,7 +1,7 @@
 format: 1
 phase: search
 seed: 0
-commit: de31709bf92c36f4f06b068976c2577ac454579d-dirty
+commit: 6622ef1249a9e6d9f5a3f9e5eac73ce70e6fdace
 run: search
 frames: 8000
 updates: 7200
@@ -10,12 +10,12 @@ evaluation:
   seed: 10000
   success_rate: 1.0
   wilson_low: 0.9630065017930143
-  mean_steps: 6.32
-  p95_steps: 9.0
-  peak_force_n: 0.3336833069245797
-  mean_abs_force_n: 0.07795624808462209
-  mean_reward_per_step: -0.02248442292514057
-actor_sha256: 8e5a330e78a60af2f9d9379f5813aa2248612b6deb41faf72152517cd4bc0cb4
+  mean_steps: 6.97
+  p95_steps: 10.0
+  peak_force_n: 0.32212185601883614
+  mean_abs_force_n: 0.07076244957587911
+  mean_reward_per_step: -0.03637488408166504
+actor_sha256: 5ca9036ee56d90c1c037d32f645c482c3f7546d68060a0ba0116c07666bda1c0
 recipe:
   name: search
   phase: search
@@ -179,6 +179,7 @@ recipe:
       policy_delay: 2
       actor_warmup_updates: 2000
       guide_bc: true
+      guide_bc_descent_weight: 1.0
       guide_bc_alpha: 1.0
       actor_lr: 0.0001
       critic_lr: 0.0003
