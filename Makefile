@@ -58,7 +58,7 @@ ROBUST_NOISE ?= gaussian:control:0.1 gaussian:control:0.3 uniform:control:0.1 \
 	uniform:control:0.3 bias:control:0.05 bias:control:0.1 gaussian:ft:0.5 gaussian:ft:1 \
 	uniform:ft:0.5 uniform:ft:1 bias:ft:0.05 bias:ft:0.1
 
-.PHONY: ablations ablations-dry guide-eval robustness report reproduce
+.PHONY: ablations ablations-dry guide-eval main-robustness robustness report reproduce
 
 ABLATION_ARGS = --seeds $(SEEDS) $(if $(VARIANTS),--variants $(VARIANTS)) \
 	$(if $(ABLATION_SET),--set $(ABLATION_SET))
@@ -77,6 +77,13 @@ runs/guide-insert/robustness/guide.json: $(STAMP)
 	$(BIN)/pegrl eval recipes/insert.yaml --guide --episodes 100 --out runs/guide-insert \
 		--noise $(ROBUST_NOISE)
 
+# The `make train-insert` run against the guide, with and without noise, on the guide's 100
+# seeds (the report's learned-vs-guide table; skipped when its JSON exists).
+main-robustness: runs/insert/robustness/actor.json
+
+runs/insert/robustness/actor.json: $(STAMP)
+	$(BIN)/pegrl eval runs/insert --episodes 100 --noise $(ROBUST_NOISE)
+
 # Noise robustness of each finished full-method run (Figs. 9-10); runs that already have
 # robustness/actor.json are skipped unless FORCE=1.
 robustness: $(STAMP)
@@ -91,4 +98,4 @@ robustness: $(STAMP)
 report: $(STAMP)
 	$(BIN)/pegrl report
 
-reproduce: ablations guide-eval robustness report
+reproduce: ablations guide-eval main-robustness robustness report

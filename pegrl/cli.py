@@ -113,6 +113,11 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="guide evaluation JSON (default: runs/guide-insert/robustness/guide.json)",
     )
+    p.add_argument(
+        "--main-run",
+        default=None,
+        help="run compared with the guide on the same seeds (default: runs/insert)",
+    )
 
     _add_issue6_parsers(sub)
     return parser

@@ -384,6 +384,58 @@ def _robustness(runs_dir: Path) -> list[tuple[int, Path, dict[str, Any]]]:
     return out
 
 
+def _read_settings(path: Path) -> dict[str, dict[str, Any]]:
+    """setting label -> result of a robustness JSON (`pegrl eval ... --noise`); {} if none."""
+    if not path.is_file():
+        return {}
+    try:
+        return {s["setting"]: s for s in json.loads(path.read_text())["settings"]}
+    except (ValueError, KeyError, TypeError):
+        raise PegrlError(f"{path}: not a robustness result (pegrl eval --noise)") from None
+
+
+def comparison_lines(main_run: Path, guide_path: Path) -> list[str]:
+    """Markdown table: the main run's actor against the guide, setting by setting, on the
+    seeds both robustness JSONs share (`make main-robustness`, `make guide-eval`); a note
+    when either is missing or their seeds differ."""
+    actor = _read_settings(main_run / "robustness" / "actor.json")
+    guide = _read_settings(guide_path)
+    if "none" not in actor or "none" not in guide:
+        return [f"{NOT_RUN} (needs `{main_run}/robustness/actor.json` and `{guide_path}`)"]
+    a0, g0 = actor["none"], guide["none"]
+    if (a0["seed"], a0["episodes"]) != (g0["seed"], g0["episodes"]):
+        return [f"{NOT_RUN}: actor and guide were evaluated on different seeds"]
+    lines = [
+        f"`{main_run}` (deterministic actor) and the guide on the same {a0['episodes']} "
+        f"seeds from {a0['seed']}; steps ratio = actor / guide mean steps (paper: about "
+        "0.25, a quarter of the guide's).",
+        "",
+        "| setting | actor success | guide success | actor steps | guide steps | steps ratio "
+        "| actor peak / RMS \\|F\\| (N) | guide peak / RMS \\|F\\| (N) |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+
+    def steps(r: dict[str, Any]) -> str:
+        return "-" if r.get("mean_steps") is None else f"{r['mean_steps']:.1f}"
+
+    for label, a in actor.items():
+        g = guide.get(label)
+        if g is None:
+            continue
+        ratio = (
+            f"{a['mean_steps'] / g['mean_steps']:.2f}"
+            if a.get("mean_steps") and g.get("mean_steps")
+            else "-"
+        )
+        lines.append(
+            f"| {label} | {100 * a['success_rate']:.0f}% | {100 * g['success_rate']:.0f}% "
+            f"| {steps(a)} | {steps(g)} | {ratio} "
+            f"| {a['peak_force_n']:.1f} / {a['rms_force_n']:.2f} "
+            f"| {g['peak_force_n']:.1f} / {g['rms_force_n']:.2f} |"
+        )
+    return lines
+
+
 def claim_rows(
     runs: dict[str, list[Run]],
     guide_steps: float | None,
@@ -605,8 +657,11 @@ def build_report(
     out: str | Path = "docs/report.md",
     figures_dir: str | Path | None = None,
     guide_json: str | Path | None = None,
+    main_run: str | Path | None = None,
 ) -> ReportResult:
-    """Write the report and its figures from whatever runs exist; returns what it wrote."""
+    """Write the report and its figures from whatever runs exist; returns what it wrote.
+    `main_run` (default `runs_dir/insert`, the `make train-insert` run) is compared with the
+    guide on the same seeds, with and without noise."""
     from pegrl.ablations import machine_info
 
     runs_dir, out = Path(runs_dir), Path(out)
@@ -614,6 +669,7 @@ def build_report(
     fig_dir.mkdir(parents=True, exist_ok=True)
     out.parent.mkdir(parents=True, exist_ok=True)
     guide_path = Path(guide_json) if guide_json else runs_dir / DEFAULT_GUIDE_JSON
+    main_run = Path(main_run) if main_run else runs_dir / "insert"
     guide_steps = load_guide_steps(guide_path)
     runs = {v: find_runs(runs_dir, v) for v, _, _ in EXPERIMENTS}
     robust = _robustness(runs_dir)
@@ -717,6 +773,8 @@ def build_report(
         gtxt = "none (the guide completed no episode)"
     md += ["", f"Guide reference (dashed line): mean steps to complete {gtxt} "
            f"(from `{guide_path}`).", ""]  # fmt: skip
+    md += ["## Learned insertion policy against the guide", ""]
+    md += [*comparison_lines(Path(main_run), guide_path), ""]
     md += ["## Commands", "", "```", *_commands(runs_dir), "```", ""]
     launched, machines = _launch_log(runs_dir)
     if launched:
@@ -736,7 +794,7 @@ def build_report(
 
 def run_report_command(args: Any) -> int:
     """`pegrl report [--runs-dir runs] [--out docs/report.md] [--figures DIR]`."""
-    result = build_report(args.runs_dir, args.out, args.figures, args.guide_json)
+    result = build_report(args.runs_dir, args.out, args.figures, args.guide_json, args.main_run)
     done = sum(1 for r in result.rows if r.holds not in (NOT_RUN,))
     print(
         f"pegrl: wrote {result.path} ({len(result.rows)} claims, {done} measured) and "

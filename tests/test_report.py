@@ -148,6 +148,35 @@ def test_report_from_synthetic_runs(runs: Path, tmp_path: Path):
     assert s1.curves["eval/completion_rate"][1].tolist() == [0.2, 0.5]
 
 
+def test_report_compares_the_main_run_with_the_guide_on_the_same_seeds(tmp_path: Path):
+    runs = tmp_path / "runs"
+
+    def write(path: Path, settings: list[tuple]) -> None:
+        path.parent.mkdir(parents=True)
+        keys = ("setting", "success_rate", "mean_steps", "peak_force_n", "rms_force_n")
+        rows = [{**dict(zip(keys, v, strict=True)), "seed": 10000, "episodes": 100} for v in settings]
+        path.write_text(json.dumps({"settings": rows}))
+
+    write(
+        runs / "insert" / "robustness" / "actor.json",
+        [("none", 0.97, 160.0, 50.0, 4.0), ("gaussian-ft-1", 0.95, 170.0, 52.0, 5.0)],
+    )
+    write(runs / "guide-insert" / "robustness" / "guide.json",
+          [("none", 0.97, 200.0, 60.0, 4.5), ("gaussian-ft-1", 0.9, 250.0, 61.0, 6.0)])  # fmt: skip
+    text = build_report(runs, tmp_path / "r.md").path.read_text()
+    # steps ratio 160 / 200 = 0.80 and 170 / 250 = 0.68
+    assert "| none | 97% | 97% | 160.0 | 200.0 | 0.80 | 50.0 / 4.00 | 60.0 / 4.50 |" in text
+    assert (
+        "| gaussian-ft-1 | 95% | 90% | 170.0 | 250.0 | 0.68 | 52.0 / 5.00 | 61.0 / 6.00 |" in text
+    )
+    assert "same 100 seeds from 10000" in text
+    # guide on other seeds: no table
+    guide = runs / "guide-insert" / "robustness" / "guide.json"
+    guide.write_text(guide.read_text().replace("10000", "0"))
+    text = build_report(runs, tmp_path / "r.md").path.read_text()
+    assert "evaluated on different seeds" in text and "| none | 97%" not in text
+
+
 def test_report_without_runs_says_not_run(tmp_path: Path):
     result = build_report(tmp_path / "none", tmp_path / "r.md")
     assert result.figures == []
