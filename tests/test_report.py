@@ -154,7 +154,8 @@ def test_report_compares_the_main_run_with_the_guide_on_the_same_seeds(tmp_path:
     def write(path: Path, settings: list[tuple]) -> None:
         path.parent.mkdir(parents=True)
         keys = ("setting", "success_rate", "mean_steps", "peak_force_n", "rms_force_n")
-        rows = [{**dict(zip(keys, v, strict=True)), "seed": 10000, "episodes": 100} for v in settings]
+        same = {"seed": 10000, "episodes": 100}
+        rows = [{**dict(zip(keys, v, strict=True)), **same} for v in settings]
         path.write_text(json.dumps({"settings": rows}))
 
     write(
