@@ -774,7 +774,7 @@ def build_report(
     md += ["", f"Guide reference (dashed line): mean steps to complete {gtxt} "
            f"(from `{guide_path}`).", ""]  # fmt: skip
     md += ["## Learned insertion policy against the guide", ""]
-    md += [*comparison_lines(Path(main_run), guide_path), ""]
+    md += [*comparison_lines(main_run, guide_path), ""]
     md += ["## Commands", "", "```", *_commands(runs_dir), "```", ""]
     launched, machines = _launch_log(runs_dir)
     if launched:
