@@ -249,6 +249,16 @@ def window_completion_rate(run: Run, window: int) -> float:
     return float(y[sel].mean()) if sel.any() else math.nan
 
 
+def window_completion_rate_bound(run: Run, window: int) -> float:
+    """A lower bound on `window_completion_rate` for a run stopped before the window's end:
+    its mean test completion rate so far times reached / window, i.e. as if the tests went
+    on at the same cadence and completed nothing more. Equal to the rate once reached."""
+    x, y = run.curves[CURVES["completion"][0]]
+    if not len(x):
+        return math.nan
+    return float(y.mean()) * min(1.0, run.max_step / window)
+
+
 def window_completions(run: Run, window: int) -> float:
     """Completed test episodes at steps <= window (NaN before the run reaches it)."""
     if run.max_step < window:
@@ -520,16 +530,30 @@ def claim_rows(
     counts = _finite([window_completions(r, NO_GUIDANCE_WINDOW) for r in ng])
     m, _, n = mean_sd(rates)
     reached = max((r.max_step for r in ng), default=0)
-    measured = (
-        f"{fmt_mean_sd([100 * x for x in rates], '.1f', '%')} of test episodes, "
-        f"{fmt_mean_sd(counts, '.1f')} completions"
-        if n
-        else (f"{NOT_RUN} (runs reached {reached} steps)" if ng else NOT_RUN)
-    )
+    ok = None if n == 0 else m < FEW_COMPLETIONS_MAX
+    if n:
+        measured = (
+            f"{fmt_mean_sd([100 * x for x in rates], '.1f', '%')} of test episodes, "
+            f"{fmt_mean_sd(counts, '.1f')} completions"
+        )
+    elif ng:
+        # Shorter runs: a lower bound on the window's rate can still refute "only a few".
+        bounds = _finite([window_completion_rate_bound(r, NO_GUIDANCE_WINDOW) for r in ng])
+        measured = f"{NOT_RUN} to {NO_GUIDANCE_WINDOW:,} (runs reached {reached} steps)"
+        if bounds:
+            measured = (
+                f">= {fmt_mean_sd([100 * b for b in bounds], '.1f', '%')} of test episodes "
+                f"(lower bound: runs reached {reached} of {NO_GUIDANCE_WINDOW:,} steps, later "
+                "tests counted as failures)"
+            )
+            if mean_sd(bounds)[0] >= FEW_COMPLETIONS_MAX:
+                ok = False
+    else:
+        measured = NOT_RUN
     rows.append(ClaimRow(
         "without guidance", f"only a few completions in {NO_GUIDANCE_WINDOW:,} training steps",
         "a few (Fig. 6)", measured, f"< {100 * FEW_COMPLETIONS_MAX:.0f}% of test episodes",
-        _verdict(None if n == 0 else m < FEW_COMPLETIONS_MAX), fig.get("no-guidance", NOT_RUN),
+        _verdict(ok), fig.get("no-guidance", NOT_RUN),
     ))  # fmt: skip
 
     # Without pretraining (Fig. 7).

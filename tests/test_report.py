@@ -148,6 +148,25 @@ def test_report_from_synthetic_runs(runs: Path, tmp_path: Path):
     assert s1.curves["eval/completion_rate"][1].tolist() == [0.2, 0.5]
 
 
+def test_short_no_guidance_runs_bound_the_window_rate(tmp_path: Path):
+    """Runs stopped at 16,000 of the 25,000-step window: the rate over the window is at
+    least the mean test rate so far times 16,000 / 25,000 (later tests counted as failures)."""
+    runs = tmp_path / "runs"
+    # rates 1.0 and 0.9 -> 0.95 * 0.64 = 60.8 % >= 10 %: "only a few" is refuted already
+    _write_run(runs, "abl-no-guidance-s0", [(8000, 1.0, 10, -0.1, 150.0),
+                                            (16000, 0.9, 9, -0.1, 140.0)])  # fmt: skip
+    rows = {r.experiment: r for r in build_report(runs, tmp_path / "r.md").rows}
+    r = rows["without guidance"]
+    assert r.measured.startswith(">= 60.8 % (n=1) of test episodes") and "16000" in r.measured
+    assert r.holds == "does not hold"
+    # rates 0.0 and 0.1 -> 0.05 * 0.64 = 3.2 %: consistent with the claim, not decided
+    other = tmp_path / "other"
+    _write_run(other, "abl-no-guidance-s0", [(8000, 0.0, 0, -0.5, math.nan),
+                                             (16000, 0.1, 1, -0.4, 300.0)])  # fmt: skip
+    r = {r.experiment: r for r in build_report(other, tmp_path / "r.md").rows}["without guidance"]
+    assert r.measured.startswith(">= 3.2 % (n=1)") and r.holds == NOT_RUN
+
+
 def test_report_compares_the_main_run_with_the_guide_on_the_same_seeds(tmp_path: Path):
     runs = tmp_path / "runs"
 
