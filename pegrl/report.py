@@ -668,6 +668,44 @@ def _launch_log(runs_dir: Path) -> tuple[list[str], list[dict[str, Any]]]:
     return lines, machines
 
 
+BUDGET_KEYS = (
+    "train.collector.total_frames",
+    "train.replay.batch_size",
+    "train.collector.sync",
+    "train.guidance.test_every_episodes",
+    "train.eval.episodes",
+)
+"""The recipe values that set a run's budget, listed in the report per distinct setting."""
+
+
+def _budget_lines(runs: dict[str, list[Run]]) -> list[str]:
+    """One line per distinct budget (BUDGET_KEYS read from each run's config.yaml)."""
+    import yaml
+
+    from pegrl.runs import CONFIG_FILE
+
+    budgets: dict[tuple, list[str]] = {}
+    for variant_runs in runs.values():
+        for r in variant_runs:
+            try:
+                cfg = yaml.safe_load((r.path / CONFIG_FILE).read_text()) or {}
+            except (OSError, yaml.YAMLError):
+                continue
+            values = []
+            for key in BUDGET_KEYS:
+                node: Any = cfg
+                for part in key.split("."):
+                    node = node.get(part) if isinstance(node, dict) else None
+                values.append(node)
+            budgets.setdefault(tuple(values), []).append(r.name)
+    return [
+        "- "
+        + ", ".join(f"`{k}={v}`" for k, v in zip(BUDGET_KEYS, values, strict=True))
+        + f": {len(names)} run(s) ({', '.join(names)})"
+        for values, names in budgets.items()
+    ]
+
+
 def _machine_line(m: dict[str, Any]) -> str:
     parts = [f"{m.get('cpu')} ({m.get('cpus')} CPUs)", str(m.get("os"))]
     parts.append(f"Python {m.get('python')}, torch {m.get('torch', '?')}")
@@ -803,6 +841,10 @@ def build_report(
     launched, machines = _launch_log(runs_dir)
     if launched:
         md += ["Launched by the driver (`runs/ablations.log`):", "", "```", *launched, "```", ""]
+    budget = _budget_lines(runs)
+    if budget:
+        md += ["## Budget", "", "What the runs were trained with (their `config.yaml`):", ""]
+        md += [*budget, ""]
     md += ["## Machine", ""]
     if machines:
         md += ["Training runs:", *[f"- {_machine_line(m)}" for m in machines], ""]

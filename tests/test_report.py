@@ -143,6 +143,7 @@ def test_report_from_synthetic_runs(runs: Path, tmp_path: Path):
     assert "| full method | `abl-full-s1` | 2700 | 90.0% | 120.0 |" in text
     assert "| without pretraining | `abl-no-pretrain-s0` | 20000 | unfinished | - |" in text
     assert "(figures/full-curves.png)" in text and "## Machine" in text
+    assert "## Budget" not in text  # the synthetic runs have no config.yaml
     # the resumed row replaced the first value logged at step 1800
     s1 = next(r for r in result.runs["full"] if r.seed == 1)
     assert s1.curves["eval/completion_rate"][1].tolist() == [0.2, 0.5]
@@ -158,6 +159,14 @@ def test_short_no_guidance_runs_bound_the_window_rate(tmp_path: Path):
     rows = {r.experiment: r for r in build_report(runs, tmp_path / "r.md").rows}
     r = rows["without guidance"]
     assert r.measured.startswith(">= 60.8 % (n=1) of test episodes") and "16000" in r.measured
+    (runs / "abl-no-guidance-s0" / "config.yaml").write_text(
+        yaml.safe_dump({"train": {"collector": {"total_frames": 16000, "sync": True}}})
+    )
+    text = build_report(runs, tmp_path / "r.md").path.read_text()
+    assert (
+        "- `train.collector.total_frames=16000`, `train.replay.batch_size=None`, "
+        "`train.collector.sync=True`" in text
+    )
     assert r.holds == "does not hold"
     # rates 0.0 and 0.1 -> 0.05 * 0.64 = 3.2 %: consistent with the claim, not decided
     other = tmp_path / "other"
