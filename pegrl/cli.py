@@ -118,6 +118,11 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="run compared with the guide on the same seeds (default: runs/insert)",
     )
+    p.add_argument(
+        "--notes",
+        default="docs/report-notes.md",
+        help="markdown quoted as the report's Discussion (why pegrl disagrees where it does)",
+    )
 
     _add_issue6_parsers(sub)
     return parser

@@ -720,10 +720,12 @@ def build_report(
     figures_dir: str | Path | None = None,
     guide_json: str | Path | None = None,
     main_run: str | Path | None = None,
+    notes: str | Path | None = None,
 ) -> ReportResult:
     """Write the report and its figures from whatever runs exist; returns what it wrote.
     `main_run` (default `runs_dir/insert`, the `make train-insert` run) is compared with the
-    guide on the same seeds, with and without noise."""
+    guide on the same seeds, with and without noise. `notes` (a markdown file, e.g.
+    docs/report-notes.md) is quoted as the Discussion section."""
     from pegrl.ablations import machine_info
 
     runs_dir, out = Path(runs_dir), Path(out)
@@ -837,6 +839,9 @@ def build_report(
            f"(from `{guide_path}`).", ""]  # fmt: skip
     md += ["## Learned insertion policy against the guide", ""]
     md += [*comparison_lines(main_run, guide_path), ""]
+    if notes is not None and Path(notes).is_file():
+        # Why pegrl disagrees where it does: written by people from the measured runs.
+        md += ["## Discussion", "", f"From `{notes}`:", "", Path(notes).read_text().strip(), ""]
     md += ["## Commands", "", "```", *_commands(runs_dir), "```", ""]
     launched, machines = _launch_log(runs_dir)
     if launched:
@@ -860,7 +865,9 @@ def build_report(
 
 def run_report_command(args: Any) -> int:
     """`pegrl report [--runs-dir runs] [--out docs/report.md] [--figures DIR]`."""
-    result = build_report(args.runs_dir, args.out, args.figures, args.guide_json, args.main_run)
+    result = build_report(
+        args.runs_dir, args.out, args.figures, args.guide_json, args.main_run, args.notes
+    )
     done = sum(1 for r in result.rows if r.holds not in (NOT_RUN,))
     print(
         f"pegrl: wrote {result.path} ({len(result.rows)} claims, {done} measured) and "

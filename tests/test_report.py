@@ -144,6 +144,11 @@ def test_report_from_synthetic_runs(runs: Path, tmp_path: Path):
     assert "| without pretraining | `abl-no-pretrain-s0` | 20000 | unfinished | - |" in text
     assert "(figures/full-curves.png)" in text and "## Machine" in text
     assert "## Budget" not in text  # the synthetic runs have no config.yaml
+    assert "## Discussion" not in text
+    notes = tmp_path / "notes.md"
+    notes.write_text("seed 1 is slower because ...\n")
+    text = build_report(runs, out, notes=notes).path.read_text()
+    assert "## Discussion" in text and "seed 1 is slower because ..." in text
     # the resumed row replaced the first value logged at step 1800
     s1 = next(r for r in result.runs["full"] if r.seed == 1)
     assert s1.curves["eval/completion_rate"][1].tolist() == [0.2, 0.5]
