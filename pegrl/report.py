@@ -681,6 +681,7 @@ BUDGET_KEYS = (
 def _budget_lines(runs: dict[str, list[Run]]) -> list[str]:
     """One line per distinct budget (BUDGET_KEYS read from each run's config.yaml)."""
     import yaml
+    from omegaconf import OmegaConf
 
     from pegrl.runs import CONFIG_FILE
 
@@ -688,16 +689,11 @@ def _budget_lines(runs: dict[str, list[Run]]) -> list[str]:
     for variant_runs in runs.values():
         for r in variant_runs:
             try:
-                cfg = yaml.safe_load((r.path / CONFIG_FILE).read_text()) or {}
+                cfg = OmegaConf.create(yaml.safe_load((r.path / CONFIG_FILE).read_text()) or {})
             except (OSError, yaml.YAMLError):
                 continue
-            values = []
-            for key in BUDGET_KEYS:
-                node: Any = cfg
-                for part in key.split("."):
-                    node = node.get(part) if isinstance(node, dict) else None
-                values.append(node)
-            budgets.setdefault(tuple(values), []).append(r.name)
+            values = tuple(OmegaConf.select(cfg, key, default=None) for key in BUDGET_KEYS)
+            budgets.setdefault(values, []).append(r.name)
     return [
         "- "
         + ", ".join(f"`{k}={v}`" for k, v in zip(BUDGET_KEYS, values, strict=True))

@@ -321,8 +321,8 @@ class TD3Updater:
         lam = self.bc_alpha / q.abs().mean().clamp_min(1e-6)
         obs = batch.select(*self.loss.actor_network.in_keys).clone()
         pi = self.loss.actor_network(obs)["action"]
-        with torch.no_grad():
-            target = self.guide(batch.select(*self.loss.actor_network.in_keys).clone())["action"]
+        with torch.no_grad():  # the guide reads the same observations (and rewrites "action")
+            target = self.guide(obs)["action"]
         bc = (self.bc_weights * (pi - target) ** 2).sum(-1).mean()
         return lam * loss_q + bc, bc.detach()
 
