@@ -273,7 +273,9 @@ def load_model_dir(
 def load_run_dir(
     run_dir: str | Path, phase: str | None = None, source: str | None = None
 ) -> LoadedPolicy:
-    """The latest actor of a training run folder, of `phase` (default: the run's own)."""
+    """The actor of a training run folder, of `phase` (default: the run's own): the best
+    tested one when the run selects one (`train.selection`, pegrl.train.selection), else
+    the latest; `meta["actor"]` says which."""
     path = require_run_dir(run_dir)
     cfg = load_recipe(path / CONFIG_FILE)
     phase = cfg.phase if phase is None else phase
@@ -282,13 +284,17 @@ def load_run_dir(
     state = load_checkpoint(path / CHECKPOINT_FILE)
     if "actor" not in state:
         raise PegrlError(f"{path / CHECKPOINT_FILE}: no actor in the checkpoint")
-    actor = _actor_from_state(cfg, phase, state["actor"], str(path / CHECKPOINT_FILE))
+    selection = state.get("selection") or {}
+    selected = selection.get("best_actor") is not None
+    weights = selection["best_actor"] if selected else state["actor"]
+    actor = _actor_from_state(cfg, phase, weights, str(path / CHECKPOINT_FILE))
     counters = state.get("counters") or {}
     meta = {
         "run": path.name,
         "seed": cfg.seed,
         "frames": counters.get("frames"),
         "updates": counters.get("updates"),
+        "actor": f"best tested at {selection['best']['frames']} frames" if selected else "last",
     }
     return LoadedPolicy(phase, cfg, actor, "run", source or str(path), meta)
 

@@ -495,6 +495,27 @@ class EvalConfig:
 
 
 @dataclass
+class SelectionConfig:
+    """Which actor a run keeps: the last one, or the best tested one (docs/method.md, "Where
+    pegrl departs from the paper").
+
+    A run's tested completion rate can swing between 0.0 and 1.0 within a few batches
+    (docs/results.md, "Why seed 0 differs"), so the last actor is one draw of a bimodal
+    outcome. With `every_frames > 0` the run tests the deterministic actor on one fixed set
+    of start states every `every_frames` frames (and once more at the end) and keeps the
+    best; these tests feed nothing back into training (the annealer has its own)."""
+
+    every_frames: int = 0
+    """Frames between selection tests; 0 = off: the run keeps its last actor (the paper's
+    method)."""
+    episodes: int = 20
+    """Episodes of each selection test, the same start states every time."""
+    seed: int = 20_000
+    """First episode seed of the selection tests (episodes seed .. seed + episodes - 1;
+    distinct from train.eval.seed and from the annealing tests' derived seeds)."""
+
+
+@dataclass
 class TrainConfig:
     network: NetworkConfig = field(default_factory=NetworkConfig)
     loss: LossConfig = field(default_factory=LossConfig)
@@ -504,6 +525,7 @@ class TrainConfig:
     pretrain: PretrainConfig = field(default_factory=PretrainConfig)
     logger: LoggerConfig = field(default_factory=LoggerConfig)
     eval: EvalConfig = field(default_factory=EvalConfig)
+    selection: SelectionConfig = field(default_factory=SelectionConfig)
     checkpoint_every: int = 20
     """Checkpoint every this many collector batches."""
     threads: int = 1

@@ -173,6 +173,7 @@ def _check_train(cfg: RecipeConfig) -> None:
             "train.pretrain.steps": p.steps,
             "train.pretrain.batch_size": p.batch_size,
             "train.eval.episodes": t.eval.episodes,
+            "train.selection.episodes": t.selection.episodes,
             "train.checkpoint_every": t.checkpoint_every,
             "train.threads": t.threads,
             "train.pretrain.threads": p.threads,
@@ -195,6 +196,8 @@ def _check_train(cfg: RecipeConfig) -> None:
             "train.loss.guide_bc_alpha": lo.guide_bc_alpha,
             "train.replay.alpha": r.alpha,
             "train.pretrain.insert_z_margin": p.insert_z_margin,
+            "train.selection.every_frames": t.selection.every_frames,
+            "train.selection.seed": t.selection.seed,
         },
         0,
     )

@@ -14,7 +14,8 @@ actor and critics (fresh runs), then for each collector batch
    targets), then publish the actor's weights to the collector;
 4. checkpoint every `checkpoint_every` batches;
 
-and finally evaluate the actor. With `train.collector.sync: false` (default) a background
+and finally evaluate the actor (the last one, or with `train.selection` the best tested one,
+`pegrl.train.selection`). With `train.collector.sync: false` (default) a background
 thread collects batch k + 1 while the loop works on batch k (`pegrl.train.collector`);
 with `sync: true` everything runs in one thread in a fixed order, and the same seed gives
 the identical run (every random draw derives from `cfg.seed`).
@@ -186,6 +187,9 @@ class Trainer:
             if remaining > 0 and not self.stop.is_set():
                 self._collect_and_learn(remaining)
             status = "interrupted" if self.stop.is_set() else "complete"
+            if status == "complete":
+                # the last actor is a candidate too
+                self._log(self._maybe_select(final=True))
             # The session's timings go before its last checkpoint, which thus keeps them
             # on a resume (only the checkpoint's own timing row comes after it).
             timings = self._timings()
@@ -270,6 +274,7 @@ class Trainer:
                 # one row per key and step: the test's schedule state (train/epsilon
                 # after the test) replaces the batch's
                 figures.update(self._maybe_test())
+                figures.update(self._maybe_select())
                 if figures:
                     self._log(figures)
                 self._learn(c.updates_target - c.updates)
@@ -319,6 +324,27 @@ class Trainer:
         self.explore.set_epsilon(annealer.epsilon)
         self._test_time += time.perf_counter() - t0
         return {**metrics, "time/test_s": time.perf_counter() - t0}
+
+    def _maybe_select(self, final: bool = False) -> dict[str, float]:
+        """When due (every `train.selection.every_frames` frames, and at the end of the run
+        when the last actor was not tested yet), test the actor on the selection seeds and
+        keep it if it is the best so far (`pegrl.train.selection`); returns the test's
+        figures to log (none when no test was due)."""
+        selection, c = self.state.selection, self.counters
+        if not selection.enabled or self.stop.is_set():
+            return {}
+        if not (c.frames > selection.last_frames if final else selection.due(c.frames)):
+            return {}
+        t0 = time.perf_counter()
+        s = self.cfg.train.selection
+        with torch_threads(self.cfg.train.eval.threads):
+            records = run_episodes(
+                self.test_env, self.state.actor, s.episodes, s.seed,
+                self.cfg.phase_config().max_steps,
+            )  # fmt: skip
+        metrics = selection.consider(self.state.actor, c.frames, records)
+        self._test_time += time.perf_counter() - t0
+        return {**metrics, "time/select_s": time.perf_counter() - t0}
 
     def _learn(self, n: int) -> None:
         """`n` TD3 updates (none when nothing is owed), then publish the actor's weights;
@@ -376,11 +402,24 @@ class Trainer:
     def _final_eval(self) -> dict[str, Any]:
         """The final evaluation (`train.eval`), written to final_eval.json and logged."""
         cfg, c = self.cfg, self.counters
-        with torch_threads(cfg.train.eval.threads):
-            final = evaluate_policy(
-                cfg, self.state.actor, cfg.train.eval.episodes, cfg.train.eval.seed,
-                progress=self.progress, progress_stream=sys.stdout,
-            )  # fmt: skip
+        selection = self.state.selection
+
+        def evaluate(actor: Any) -> dict[str, Any]:
+            with torch_threads(cfg.train.eval.threads):
+                return evaluate_policy(
+                    cfg, actor, cfg.train.eval.episodes, cfg.train.eval.seed,
+                    progress=self.progress, progress_stream=sys.stdout,
+                )  # fmt: skip
+
+        last = evaluate(self.state.actor)
+        if selection.best_actor is None:
+            final = last
+        elif selection.best.frames == c.frames:  # the last actor is the best tested one
+            final = {**last, "selection": self._selection_record(), "last": dict(last)}
+        else:
+            best = copy.deepcopy(self.state.actor)
+            best.load_state_dict(selection.best_actor)
+            final = {**evaluate(best), "selection": self._selection_record(), "last": last}
         final["frames"] = c.frames
         final["updates"] = c.updates
         final["commit"] = git_commit()  # the code that finished the run
@@ -392,7 +431,21 @@ class Trainer:
                 if isinstance(v, (int, float)) or v is None
             }
         )
+        if "last" in final:
+            self._log({"eval/final_last_success_rate": final["last"]["success_rate"]})
         return final
+
+    def _selection_record(self) -> dict[str, Any]:
+        """What final_eval.json says of the selected actor: its selection test."""
+        best = self.state.selection.best
+        return {
+            "frames": best.frames,
+            "successes": best.successes,
+            "episodes": self.cfg.train.selection.episodes,
+            "aborts": best.aborts,
+            "mean_steps": best.mean_steps if math.isfinite(best.mean_steps) else None,
+            "seed": self.cfg.train.selection.seed,
+        }
 
     def _timings(self) -> dict[str, float]:
         return {

@@ -26,6 +26,7 @@ from pegrl.collection.replay import load_replay_state, make_replay_buffer, repla
 from pegrl.config import RecipeConfig, to_dict
 from pegrl.seeding import derive_seed, rng_state, set_rng_state
 from pegrl.train.factories import make_agent, make_updater
+from pegrl.train.selection import ActorSelection
 
 __all__ = ["Counters", "TrainState"]
 
@@ -72,6 +73,8 @@ class TrainState:
         self.actor, self.critic = make_agent(cfg, env)
         self.action_spec = env.action_spec
         self.annealer = EpsilonAnnealer(cfg)
+        self.selection = ActorSelection(cfg.train.selection)
+        """The best tested actor so far (`train.selection`; off by default)."""
         self.replay = make_replay_buffer(cfg)
         self.explore_generator = torch.Generator().manual_seed(derive_seed(cfg.seed, "explore"))
         """The guided exploration policy's only source of randomness."""
@@ -91,6 +94,7 @@ class TrainState:
             "critic": self.critic.state_dict(),
             "updater": self.updater.state_dict() if self.updater is not None else None,
             "annealer": self.annealer.state_dict(),
+            "selection": self.selection.state_dict(),
             "rng": {**rng_state(), "explore": self.explore_generator.get_state()},
             "replay": replay_state(self.replay),
         }
@@ -105,6 +109,7 @@ class TrainState:
         if state["updater"] is not None:
             self.build_updater().load_state_dict(state["updater"])
         self.annealer.load_state_dict(state["annealer"])
+        self.selection.load_state_dict(state.get("selection"))
         load_replay_state(self.replay, state["replay"])
         set_rng_state(state["rng"])
         self.explore_generator.set_state(state["rng"]["explore"])
