@@ -8,7 +8,7 @@ STAMP   := $(VENV)/.installed
 export MUJOCO_GL ?= egl
 export WANDB_MODE ?= offline
 
-.PHONY: install test test-fast lint train-insert train-search train-smoke bench clean
+.PHONY: install test test-fast lint train-insert train-search train-smoke seeds bench clean
 
 install: $(STAMP)
 
@@ -46,6 +46,13 @@ train-search: $(STAMP)
 
 train-smoke: $(STAMP)
 	$(BIN)/pegrl train recipes/smoke.yaml $(ARGS)
+
+# The shipped insert recipe on 5 seeds (about 15 min each here; resumable: rerun to go on),
+# each evaluated on the same 100 held-out seeds beside the guide: results/seeds/seeds.md.
+SEED_RECIPE ?= recipes/insert.yaml
+SEED_LIST   ?= 0 1 2 3 4
+seeds: $(STAMP)
+	$(BIN)/pegrl seeds $(SEED_RECIPE) --seeds $(SEED_LIST) $(ARGS)
 
 bench: $(STAMP)
 	$(BIN)/pegrl bench physics

@@ -178,22 +178,34 @@ def plan(
         if not recipe.is_file():
             raise PegrlError(f"ablation recipe not found: {recipe}")
         for seed in seeds:
-            name = run_name(variant, seed)
-            run_dir = runs_dir / name
-            base = [str(recipe), f"seed={seed}", f"name={name}", *(overrides or [])]
-            fresh = ["train", *base, "--runs-dir", str(runs_dir)]
-            if (run_dir / FINAL_EVAL_FILE).is_file():
-                out.append(PlannedRun(variant, seed, name, run_dir, "skip"))
-            elif (run_dir / CONFIG_FILE).is_file() and (run_dir / CHECKPOINT_FILE).is_file():
-                _check_existing(run_dir, name, seed)
-                cmd = ["train", "--resume", str(run_dir)]
-                out.append(PlannedRun(variant, seed, name, run_dir, "resume", cmd))
-            elif run_dir.exists() and any(run_dir.iterdir()):
-                cmd = [*fresh, "--overwrite"]
-                out.append(PlannedRun(variant, seed, name, run_dir, "restart", cmd))
-            else:
-                out.append(PlannedRun(variant, seed, name, run_dir, "train", fresh))
+            out.append(
+                plan_run(recipe, variant, seed, run_name(variant, seed), runs_dir, overrides)
+            )
     return out
+
+
+def plan_run(
+    recipe: Path,
+    label: str,
+    seed: int,
+    name: str,
+    runs_dir: Path,
+    overrides: list[str] | None = None,
+) -> PlannedRun:
+    """The action for training `recipe` with `seed` as `runs_dir/name`, decided from the
+    run folder (the table above); `label` is what the run is reported under (the variant,
+    or the recipe's name for `pegrl seeds`)."""
+    run_dir = runs_dir / name
+    base = [str(recipe), f"seed={seed}", f"name={name}", *(overrides or [])]
+    fresh = ["train", *base, "--runs-dir", str(runs_dir)]
+    if (run_dir / FINAL_EVAL_FILE).is_file():
+        return PlannedRun(label, seed, name, run_dir, "skip")
+    if (run_dir / CONFIG_FILE).is_file() and (run_dir / CHECKPOINT_FILE).is_file():
+        _check_existing(run_dir, name, seed)
+        return PlannedRun(label, seed, name, run_dir, "resume", ["train", "--resume", str(run_dir)])
+    if run_dir.exists() and any(run_dir.iterdir()):
+        return PlannedRun(label, seed, name, run_dir, "restart", [*fresh, "--overwrite"])
+    return PlannedRun(label, seed, name, run_dir, "train", fresh)
 
 
 def machine_info() -> dict[str, Any]:

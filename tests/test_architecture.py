@@ -36,6 +36,7 @@ LAYERS: list[tuple[str, ...]] = [
         "pegrl.render",
         "pegrl.report",
         "pegrl.ablations",
+        "pegrl.seeds",
         "pegrl.sweeps",
         "pegrl.bench",
         "pegrl.bench_learner",

@@ -18,6 +18,7 @@ COMMANDS: tuple[str, ...] = (
     "export",
     "bench",
     "ablations",
+    "seeds",
     "report",
     "plot",
     "runs",
