@@ -62,11 +62,17 @@ clean:
 	rm -rf $(VENV) .pytest_cache .ruff_cache
 
 # ---- The paper's experiments, docs/method.md §7 (pegrl.ablations, robustness, report) --
-# `make ablations` trains every variant x seed (hours; resumable: rerun to continue),
-# `make report` only reads runs/ and writes docs/report.md + docs/figures/*.png.
+# `make ablations` trains every variant x seed of recipes/ablations/ (all on
+# recipes/paper/insert.yaml; hours; resumable: rerun to continue) and copies each finished
+# run into results/<run>/, which is committed: runs already in results/ are skipped, so
+# the matrix completes over several sessions on different machines (`JOBS=2`: two runs at
+# a time). `make report` only reads results/ (and runs/) and writes docs/report.md +
+# docs/figures/*.png.
 SEEDS        ?= 0 1 2
 VARIANTS     ?=
-# Extra recipe overrides for every fresh ablation run, e.g. a shorter budget:
+JOBS         ?= 1
+# Extra recipe overrides for every fresh ablation run, e.g. a shorter budget (the report
+# then says "reduced budget" instead of a verdict):
 # make ablations ABLATION_SET="train.collector.total_frames=16000 train.replay.batch_size=256"
 ABLATION_SET ?=
 EVAL_EPISODES ?= 20
@@ -79,7 +85,7 @@ ROBUST_NOISE ?= gaussian:control:0.1 gaussian:control:0.3 uniform:control:0.1 \
 
 .PHONY: ablations ablations-dry guide-eval main-robustness robustness report reproduce
 
-ABLATION_ARGS = --seeds $(SEEDS) $(if $(VARIANTS),--variants $(VARIANTS)) \
+ABLATION_ARGS = --seeds $(SEEDS) --jobs $(JOBS) $(if $(VARIANTS),--variants $(VARIANTS)) \
 	$(if $(ABLATION_SET),--set $(ABLATION_SET))
 
 ablations: $(STAMP)
@@ -88,13 +94,14 @@ ablations: $(STAMP)
 ablations-dry: $(STAMP)
 	$(BIN)/pegrl ablations $(ABLATION_ARGS) --dry-run
 
-# The guide alone on the insert recipe: the reference line of the steps-to-complete plots
-# (skipped when its JSON exists; delete runs/guide-insert to redo it).
-guide-eval: runs/guide-insert/robustness/guide.json
+# The guide alone on the paper's recipe: the reference line of the steps-to-complete plots,
+# kept in results/guide-insert (skipped when its JSON is there; delete it to redo it).
+guide-eval: results/guide-insert/robustness/guide.json
 
-runs/guide-insert/robustness/guide.json: $(STAMP)
-	$(BIN)/pegrl eval recipes/insert.yaml --guide --episodes 100 --out runs/guide-insert \
+results/guide-insert/robustness/guide.json: $(STAMP)
+	$(BIN)/pegrl eval recipes/paper/insert.yaml --guide --episodes 100 --out runs/guide-insert \
 		--noise $(ROBUST_NOISE)
+	$(BIN)/pegrl results collect runs/guide-insert
 
 # The `make train-insert` run against the guide, with and without noise, on the guide's 100
 # seeds (the report's learned-vs-guide table; skipped when its JSON exists).
@@ -103,18 +110,23 @@ main-robustness: runs/insert/robustness/actor.json
 runs/insert/robustness/actor.json: $(STAMP)
 	$(BIN)/pegrl eval runs/insert --episodes 100 --noise $(ROBUST_NOISE)
 
-# Noise robustness of each finished full-method run (Figs. 9-10); runs that already have
-# robustness/actor.json are skipped unless FORCE=1.
+# Noise robustness of each finished full-method run (Figs. 9-10), then its copy in results/
+# refreshed; runs whose results/ copy has robustness/actor.json are skipped unless FORCE=1.
+# It needs the run folder (its checkpoint), i.e. the machine that trained the run.
 robustness: $(STAMP)
 	@for d in runs/abl-full-s*; do \
-		if [ -f $$d/robustness/actor.json ] && [ -z "$(FORCE)" ]; then \
-			echo "robustness: skip $$d (has robustness/actor.json; FORCE=1 redoes it)"; \
+		n=$$(basename $$d); \
+		if [ -f results/$$n/robustness/actor.json ] && [ -z "$(FORCE)" ]; then \
+			echo "robustness: skip $$n (results/$$n has robustness/actor.json; FORCE=1 redoes it)"; \
 		elif [ -f $$d/final_eval.json ]; then \
-			$(BIN)/pegrl eval $$d --episodes $(EVAL_EPISODES) --noise $(ROBUST_NOISE) || exit $$?; \
+			$(BIN)/pegrl eval $$d --episodes $(EVAL_EPISODES) --noise $(ROBUST_NOISE) \
+				&& $(BIN)/pegrl results collect $$d || exit $$?; \
 		else echo "robustness: skip $$d (unfinished)"; fi; \
 	done
 
-# `make report FORCE=1` replaces an existing docs/report.md (refused otherwise).
+# `make report FORCE=1` replaces docs/report.md even when runs of the matrix are missing or
+# below their recipe's budget (refused otherwise; a report of the whole matrix at its
+# budget replaces it without FORCE).
 report: $(STAMP)
 	$(BIN)/pegrl report $(if $(FORCE),--force)
 

@@ -25,7 +25,7 @@ LAYERS: list[tuple[str, ...]] = [
         "pegrl.threads",
         "pegrl.gl",
     ),
-    ("pegrl.config", "pegrl.runs", "pegrl.runinfo"),
+    ("pegrl.config", "pegrl.runs", "pegrl.runinfo", "pegrl.results"),
     ("pegrl.sim",),
     ("pegrl.envs", "pegrl.gym"),
     ("pegrl.agents", "pegrl.collection"),

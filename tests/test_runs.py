@@ -208,12 +208,15 @@ def test_exit_lines_say_what_to_run_next(tmp_path):
 
 def test_ablation_driver_progress_counts_runs(tmp_path, monkeypatch, capfd):
     monkeypatch.setenv("PEGRL_PROGRESS", "log")
+    finished = tmp_path / "abl-full-s1"
+    finished.mkdir()
+    (finished / "final_eval.json").write_text("{}")
     runs = [
         PlannedRun("full", 0, "abl-full-s0", tmp_path / "abl-full-s0", "skip"),
-        # a child that exits 0 at once stands in for a training run
-        PlannedRun("full", 1, "abl-full-s1", tmp_path / "abl-full-s1", "train", ["--version"]),
+        # a child that exits 0 at once stands in for the training run of a finished folder
+        PlannedRun("full", 1, "abl-full-s1", finished, "train", ["--version"]),
     ]
-    assert execute(runs, tmp_path) == 0
+    assert execute(runs, tmp_path, results_dir=tmp_path / "results") == 0
     err = capfd.readouterr().err
     lines = [line for line in err.splitlines() if line.startswith("ablations:")]
     assert len(lines) == 1 and lines[0].startswith("ablations: 2/2 run"), err

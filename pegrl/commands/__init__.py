@@ -22,6 +22,7 @@ COMMANDS: tuple[str, ...] = (
     "report",
     "plot",
     "runs",
+    "results",
 )
 """Sub-command names, in `pegrl --help` order; each is the module `pegrl.commands.<name>`
 (`eval` is `pegrl.commands.eval_`, as `eval` is a Python builtin)."""

@@ -1,20 +1,24 @@
 """`pegrl report`: docs/report.md and docs/figures/*.png from existing runs (no training).
 
-Inputs, all optional (whatever is missing is reported as "not run", never estimated):
+Inputs, all optional (whatever is missing is reported as "not run", never estimated), each
+read from `results/` (the repository's finished runs, `pegrl.results`) and else from `runs/`
+(runs in progress):
 
-- ablation runs `runs/abl-<variant>-s<seed>/` (`pegrl ablations`): `metrics.csv` (the
-  annealing tests' `eval/completion_rate`, `eval/mean_reward_per_step`,
-  `eval/steps_to_complete`, `eval/completions` rows, x-axis `step` = training environment
-  steps) and `final_eval.json`;
-- robustness results `runs/abl-full-s<seed>/robustness/actor.json` and their force traces
+- ablation runs `abl-<variant>-s<seed>/` (`pegrl ablations`): `config.yaml` (the budget:
+  frames, batch), `metrics.csv` (the annealing tests' `eval/completion_rate`,
+  `eval/mean_reward_per_step`, `eval/steps_to_complete`, `eval/completions` rows, x-axis
+  `step` = training environment steps) and `final_eval.json` (success, steps, episodes);
+- robustness results `abl-full-s<seed>/robustness/actor.json` and their force traces
   (`pegrl eval RUN --noise ...`);
-- a guide evaluation JSON (default `runs/guide-insert/robustness/guide.json`, written by
-  `pegrl eval recipes/insert.yaml --guide --out runs/guide-insert`; a `pegrl guide --json`
+- a guide evaluation JSON (default `guide-insert/robustness/guide.json`, written by
+  `pegrl eval recipes/paper/insert.yaml --guide --out runs/guide-insert`; a `pegrl guide --json`
   or `pegrl eval --json` output with a top-level `mean_steps` works too);
-- `runs/ablations.log` (the commands the driver launched and their machine).
+- `results/driver-log.jsonl` (the driver's sessions: machines, commands, wall times).
 
 The claims table has one row per method §7 claim with the paper's figure, pegrl's measured
-value (mean ± s.d. over seeds, n = seeds), the criterion applied and whether it holds.
+value (mean ± s.d. over seeds, n = seeds), the budget of the runs behind it, the criterion
+applied and whether it holds; runs below their recipe's budget decide nothing ("reduced
+budget").
 
 Modules, in import order: `data` (reading run folders), `stats` (spreads and per-run
 measures), `claims` (one object per claim), `figures` (the PNGs, like the paper's),
@@ -23,6 +27,6 @@ measures), `claims` (one object per claim), `figures` (the PNGs, like the paper'
 
 from pegrl.report.build import ReportResult, build_report
 from pegrl.report.claims import ClaimRow
-from pegrl.report.stats import NOT_RUN
+from pegrl.report.stats import NOT_RUN, REDUCED
 
-__all__ = ["NOT_RUN", "ClaimRow", "ReportResult", "build_report"]
+__all__ = ["NOT_RUN", "REDUCED", "ClaimRow", "ReportResult", "build_report"]

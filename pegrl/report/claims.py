@@ -1,8 +1,11 @@
 """The paper's method §7 claims, one object each, measured on pegrl's runs.
 
 A claim states the paper's qualitative result, the criterion pegrl applies to decide it
-(its thresholds live on the claim) and how to measure it from the runs. Every claim gives
-one row of the report's claims table; a claim without runs says "not run", never a guess.
+(its thresholds live on the claim), the variants whose runs it reads and how to measure it
+from them. Every claim gives one row of the report's claims table, with the budget of
+those runs (seeds, frames, batch, evaluation episodes); a claim without runs says "not
+run", never a guess, and one whose runs are below their recipe's budget says "reduced
+budget" instead of a verdict (`pegrl.report.stats.shortfall`).
 `claims_for` lists them in the table's order: the fixed `CLAIMS`, then one noise claim
 per noise setting found in the robustness results.
 """
@@ -11,22 +14,29 @@ from __future__ import annotations
 
 import math
 from abc import ABC, abstractmethod
-from dataclasses import dataclass
+from collections.abc import Sequence
+from dataclasses import dataclass, field
 
-from pegrl.report.data import RobustnessResult, Run
+from pegrl.report.data import MIN_EVAL_EPISODES, RecipeBudget, RobustnessResult, Run
 from pegrl.report.stats import (
     NOT_RUN,
+    REDUCED,
+    budget_text,
     early_steps,
     final_values,
     finite,
     first_completion_step,
     fmt_mean_sd,
     mean_sd,
+    shortfall,
     volatility,
     window_completion_rate,
     window_completion_rate_bound,
     window_completions,
 )
+
+HOLDS = "holds"
+DOES_NOT_HOLD = "does not hold"
 
 
 @dataclass
@@ -40,10 +50,12 @@ class ClaimRow:
     criterion: str
     holds: str
     figure: str
+    budget: str = NOT_RUN
+    """The runs behind the row: seeds, training frames, batch, evaluation episodes."""
 
     def markdown(self) -> str:
-        cells = [self.experiment, self.claim, self.paper, self.measured, self.criterion]
-        return "| " + " | ".join([*cells, self.holds, self.figure]) + " |"
+        cells = [self.experiment, self.claim, self.paper, self.measured, self.budget]
+        return "| " + " | ".join([*cells, self.criterion, self.holds, self.figure]) + " |"
 
 
 @dataclass(frozen=True)
@@ -58,6 +70,17 @@ class Evidence:
     """The full method's robustness results, by seed."""
     figures: dict[str, str]
     """Figure key (a variant, or `forces-<setting>`) -> markdown link, for those drawn."""
+    recipes: dict[str, RecipeBudget | None] = field(default_factory=dict)
+    """Variant -> the budget its recipe sets (None or absent: no recipe to check against)."""
+
+    def shortfalls(self, variants: tuple[str, ...]) -> list[str]:
+        """`run: why` for every run of `variants` below its recipe's budget."""
+        return [
+            f"{r.name}: {'; '.join(why)}"
+            for v in variants
+            for r in self.runs[v]
+            if (why := shortfall(r.budget, self.recipes.get(v)))
+        ]
 
     def finished(self, variant: str) -> list[Run]:
         """The runs of `variant` with a final evaluation."""
@@ -70,7 +93,7 @@ class Evidence:
 
 def verdict(ok: bool | None) -> str:
     """The verdict cell: None (nothing measured) is "not run"."""
-    return NOT_RUN if ok is None else ("holds" if ok else "does not hold")
+    return NOT_RUN if ok is None else (HOLDS if ok else DOES_NOT_HOLD)
 
 
 class Claim(ABC):
@@ -86,13 +109,26 @@ class Claim(ABC):
     """The criterion pegrl applies, as the table states it."""
     figure_key: str | None
     """The figure the row links (see `Evidence.figures`); None links none."""
+    variants: tuple[str, ...]
+    """The variants whose runs the claim reads (their budget decides whether it may hold)."""
+    marks: tuple[tuple[int, str], ...] = ()
+    """Training steps the paper's claim names, drawn on the figure `figure_key` as dotted
+    lines (step, label)."""
 
     @abstractmethod
     def measure(self, ev: Evidence) -> ClaimRow:
         """The claim's row, measured on `ev`."""
 
-    def row(self, ev: Evidence, measured: str, holds: str) -> ClaimRow:
-        """The row with this claim's fixed cells."""
+    def row(self, ev: Evidence, measured: str, holds: str, short: Sequence[str] = ()) -> ClaimRow:
+        """The row with this claim's fixed cells and its runs' budget. A verdict measured on
+        runs below their recipe's budget (or on `short`, the claim's own shortfalls)
+        becomes "reduced budget": it can never hold or fail to hold."""
+        if holds in (HOLDS, DOES_NOT_HOLD) and (list(short) or ev.shortfalls(self.variants)):
+            holds = REDUCED
+        budget = "; ".join(
+            f"{v}: {budget_text(ev.runs[v])}" if len(self.variants) > 1 else budget_text(ev.runs[v])
+            for v in self.variants
+        )
         return ClaimRow(
             self.experiment,
             self.claim,
@@ -101,6 +137,7 @@ class Claim(ABC):
             self.criterion,
             holds,
             ev.figure(self.figure_key),
+            budget or "-",
         )
 
 
@@ -115,6 +152,7 @@ class FullSuccess(Claim):
     paper = "100% (Fig. 4a)"
     criterion = f"mean >= {100 * min_success:.0f}%"
     figure_key = "full"
+    variants = ("full",)
 
     def measure(self, ev: Evidence) -> ClaimRow:
         succ = final_values(ev.finished("full"), "success_rate")
@@ -136,6 +174,7 @@ class FullStepsVsEarly(Claim):
     paper = "x0.5 (Fig. 4c)"
     criterion = f"ratio <= {max_ratio}"
     figure_key = "full"
+    variants = ("full",)
 
     def measure(self, ev: Evidence) -> ClaimRow:
         ratios = []
@@ -161,6 +200,7 @@ class FullStepsVsGuide(Claim):
     paper = "x0.25 (Fig. 4c)"
     criterion = f"ratio <= {max_ratio}"
     figure_key = "full"
+    variants = ("full",)
 
     def measure(self, ev: Evidence) -> ClaimRow:
         ratios = []
@@ -186,6 +226,8 @@ class NoNormretLaterFirstCompletion(Claim):
     paper = "~2,000 steps, then 100% (Fig. 5)"
     criterion = f"later than the full method, final >= {100 * FullSuccess.min_success:.0f}%"
     figure_key = "no-normret"
+    variants = ("no-normret", "full")
+    marks = ((2_000, "paper: first completion at ~2,000"),)
 
     def measure(self, ev: Evidence) -> ClaimRow:
         nn = ev.runs["no-normret"]
@@ -219,6 +261,7 @@ class NoNormretVolatile(Claim):
     paper = "more volatile (Fig. 5)"
     criterion = "larger than the full method's"
     figure_key = "no-normret"
+    variants = ("no-normret", "full")
 
     def measure(self, ev: Evidence) -> ClaimRow:
         vol_nn = finite([volatility(r) for r in ev.runs["no-normret"]])
@@ -237,20 +280,29 @@ class NoNormretVolatile(Claim):
 
 class NoGuidanceFewCompletions(Claim):
     """Fig. 6: without guidance only a few test episodes complete in the first 25,000
-    training steps. Runs stopped short of the window are decided on a lower bound of the
-    window's rate, which can refute "only a few" but never confirm it."""
+    training steps, measured on one of the two "without guidance" variants: `no-guidance`
+    (epsilon 0, pegrl's guide anchor kept: the guide still pulls the actor on every update)
+    or `no-guidance-strict` (epsilon 0 and no anchor: no online use of the guide, the
+    paper's experiment). Runs stopped short of the window are measured on a lower bound of
+    the window's rate, which can refute "only a few" but never confirm it (and, being
+    below the budget, decides nothing)."""
 
     window = 25_000
     max_rate = 0.1  # "only a few": under 10% of test episodes
-    id = "no-guidance-few"
-    experiment = "without guidance"
     claim = f"only a few completions in {window:,} training steps"
     paper = "a few (Fig. 6)"
     criterion = f"< {100 * max_rate:.0f}% of test episodes"
-    figure_key = "no-guidance"
+
+    def __init__(self, variant: str, experiment: str) -> None:
+        self.id = f"{variant}-few"
+        self.variant = variant
+        self.experiment = experiment
+        self.figure_key = variant
+        self.variants = (variant,)
+        self.marks = ((self.window, f"paper's window: {self.window:,}"),)
 
     def measure(self, ev: Evidence) -> ClaimRow:
-        ng = ev.runs["no-guidance"]
+        ng = ev.runs[self.variant]
         rates = finite([window_completion_rate(r, self.window) for r in ng])
         counts = finite([window_completions(r, self.window) for r in ng])
         m, _, n = mean_sd(rates)
@@ -288,6 +340,8 @@ class NoPretrainNoCompletion(Claim):
     paper = "none (Fig. 7)"
     criterion = "0 completions in every seed"
     figure_key = "no-pretrain"
+    variants = ("no-pretrain",)
+    marks = ((window, f"paper's window: {window:,}"),)
 
     def measure(self, ev: Evidence) -> ClaimRow:
         npt = ev.runs["no-pretrain"]
@@ -314,6 +368,7 @@ class OwnAblation(Claim):
         self.experiment = experiment
         self.claim = claim
         self.figure_key = variant
+        self.variants = (variant,)
 
     def measure(self, ev: Evidence) -> ClaimRow:
         done = ev.finished(self.variant)
@@ -351,13 +406,18 @@ class NoiseClaim(Claim):
         self.id = f"noise-{setting}"
         self.experiment = f"noise {setting}"
         self.figure_key = f"forces-{setting}"
+        self.variants = ("full",)
 
     def measure(self, ev: Evidence) -> ClaimRow:
-        fl, pk, sc = [], [], []
+        fl, pk, sc, short, counts = [], [], [], [], []
         for result in ev.robustness:
             by = {s["setting"]: s for s in result.settings}
             if self.setting in by and "none" in by:
                 base, s = by["none"], by[self.setting]
+                episodes = min(base.get("episodes") or 0, s.get("episodes") or 0)
+                counts.append(episodes)
+                if episodes < MIN_EVAL_EPISODES:
+                    short.append(f"seed {result.seed}: {episodes} < {MIN_EVAL_EPISODES} episodes")
                 if base["force_fluctuation_n"] > 0:
                     fl.append(s["force_fluctuation_n"] / base["force_fluctuation_n"])
                 if base["peak_force_n"] > 0:
@@ -374,7 +434,9 @@ class NoiseClaim(Claim):
             f"fluctuation x{fmt_mean_sd(fl, '.2f')}, peak x{fmt_mean_sd(pk, '.2f')}, "
             f"success {fmt_mean_sd([100 * x for x in sc], '.1f', '%')}"
         )
-        return self.row(ev, measured, verdict(ok))
+        if counts:
+            measured += f"; {min(counts)}-{max(counts)} episodes per setting"
+        return self.row(ev, measured, verdict(ok), short)
 
 
 class NoiseNotRun(Claim):
@@ -386,6 +448,7 @@ class NoiseNotRun(Claim):
     paper = "Figs. 9, 10"
     criterion = "-"
     figure_key = None
+    variants = ("full",)
 
     def measure(self, ev: Evidence) -> ClaimRow:
         return self.row(ev, NOT_RUN, NOT_RUN)
@@ -397,7 +460,8 @@ CLAIMS: tuple[Claim, ...] = (
     FullStepsVsGuide(),
     NoNormretLaterFirstCompletion(),
     NoNormretVolatile(),
-    NoGuidanceFewCompletions(),
+    NoGuidanceFewCompletions("no-guidance", "without guidance, anchor kept"),
+    NoGuidanceFewCompletions("no-guidance-strict", "without guidance, strict (no anchor)"),
     NoPretrainNoCompletion(),
     OwnAblation("uniform-replay", "uniform replay", "(no paper claim: pegrl's own ablation)"),
     OwnAblation(
@@ -407,6 +471,15 @@ CLAIMS: tuple[Claim, ...] = (
     ),
 )
 """The claims that do not depend on which noise settings were evaluated, in table order."""
+
+
+def claim_marks() -> dict[str, list[tuple[int, str]]]:
+    """Figure key -> the `marks` of the `CLAIMS` drawn on it."""
+    out: dict[str, list[tuple[int, str]]] = {}
+    for c in CLAIMS:
+        if c.marks and c.figure_key is not None:
+            out.setdefault(c.figure_key, []).extend(c.marks)
+    return out
 
 
 def noise_settings(robustness: list[RobustnessResult]) -> list[str]:

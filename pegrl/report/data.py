@@ -9,7 +9,7 @@ from __future__ import annotations
 import json
 import math
 import re
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -18,8 +18,9 @@ import numpy as np
 import yaml
 from omegaconf import OmegaConf
 
-from pegrl.ablations import LOG_FILE
+from pegrl.config import load_recipe
 from pegrl.errors import PegrlError
+from pegrl.results import read_log
 from pegrl.runs import CONFIG_FILE, FINAL_EVAL_FILE, METRICS_FILE, read_metrics
 
 CURVES: dict[str, tuple[str, str]] = {
@@ -44,6 +45,38 @@ BUDGET_KEYS = (
     "train.eval.episodes",
 )
 """The recipe values that set a run's budget, listed in the report per distinct setting."""
+MIN_EVAL_EPISODES = 20
+"""A final (or noise) evaluation on fewer episodes decides no claim (method §7)."""
+
+
+@dataclass(frozen=True)
+class Budget:
+    """What a run was trained and evaluated with, read from its files (None: not there)."""
+
+    frames: int | None = None
+    """Training frames reached: the final evaluation's `frames`, else the last metrics step."""
+    total_frames: int | None = None
+    """`train.collector.total_frames` of its config.yaml."""
+    batch_size: int | None = None
+    """`train.replay.batch_size` of its config.yaml."""
+    eval_episodes: int | None = None
+    """Episodes of its final evaluation (None while unfinished)."""
+
+
+@dataclass(frozen=True)
+class RecipeBudget:
+    """The budget a variant's recipe sets, against which its runs are checked."""
+
+    total_frames: int
+    batch_size: int
+
+
+def recipe_budget(recipe: Path) -> RecipeBudget | None:
+    """The total frames and batch size of a recipe file; None without the file."""
+    if not recipe.is_file():
+        return None
+    cfg = load_recipe(recipe)
+    return RecipeBudget(cfg.train.collector.total_frames, cfg.train.replay.batch_size)
 
 
 @dataclass
@@ -59,6 +92,8 @@ class Run:
     """final_eval.json, None while the run is unfinished."""
     max_step: int = 0
     """Largest `step` in metrics.csv (training steps reached)."""
+    budget: Budget = field(default_factory=Budget)
+    """What it was trained and evaluated with."""
 
     @property
     def name(self) -> str:
@@ -119,19 +154,50 @@ def load_run(variant: str, seed: int, path: Path, also: Callable[[str], bool] | 
     final = path / FINAL_EVAL_FILE
     if final.is_file():
         run.final = _read_json(final)
+    run.budget = read_budget(run)
     return run
 
 
-def find_runs(runs_dir: Path, variant: str) -> list[Run]:
-    """The runs `abl-<variant>-s<seed>` under `runs_dir`, by seed."""
+def _read_config(path: Path) -> Any:
+    """A run's config.yaml as an OmegaConf tree (None: missing or unreadable)."""
+    try:
+        return OmegaConf.create(yaml.safe_load((path / CONFIG_FILE).read_text()) or {})
+    except (OSError, yaml.YAMLError, ValueError):
+        return None
+
+
+def read_budget(run: Run) -> Budget:
+    """The run's `Budget` from its config.yaml, final_eval.json and metrics."""
+    cfg = _read_config(run.path)
+
+    def key(name: str) -> int | None:
+        value = None if cfg is None else OmegaConf.select(cfg, name, default=None)
+        return value if isinstance(value, int) else None
+
+    final = run.final or {}
+    frames = final.get("frames") if isinstance(final.get("frames"), int) else None
+    episodes = final.get("episodes") if isinstance(final.get("episodes"), int) else None
+    return Budget(
+        frames if frames is not None else (run.max_step or None),
+        key("train.collector.total_frames"),
+        key("train.replay.batch_size"),
+        episodes,
+    )
+
+
+def find_runs(dirs: Sequence[Path], variant: str) -> list[Run]:
+    """The runs `abl-<variant>-s<seed>` in `dirs`, by seed; where two folders hold the same
+    run name, the first of `dirs` wins (results/ before runs/)."""
     pattern = re.compile(rf"^abl-{re.escape(variant)}-s(\d+)$")
-    found = []
-    if runs_dir.is_dir():
-        for p in runs_dir.iterdir():
+    found: dict[str, Run] = {}
+    for folder in dirs:
+        if not folder.is_dir():
+            continue
+        for p in sorted(folder.iterdir()):
             m = pattern.match(p.name)
-            if m and p.is_dir():
-                found.append(load_run(variant, int(m.group(1)), p))
-    return sorted(found, key=lambda r: r.seed)
+            if m and p.is_dir() and p.name not in found:
+                found[p.name] = load_run(variant, int(m.group(1)), p)
+    return sorted(found.values(), key=lambda r: r.seed)
 
 
 def load_guide_steps(path: Path) -> float | None:
@@ -182,18 +248,10 @@ def read_trace(path: str | Path) -> dict[str, np.ndarray]:
     return {name: np.asarray(data[name], dtype=float) for name in data.dtype.names or ()}
 
 
-def read_launch_log(runs_dir: Path) -> list[Any]:
-    """The records `pegrl ablations` appended to `runs_dir/ablations.log` (one JSON value a
-    line; lines that are not JSON are skipped); [] without the log."""
-    path = runs_dir / LOG_FILE
-    records = []
-    if path.is_file():
-        for raw in path.read_text().splitlines():
-            try:
-                records.append(json.loads(raw))
-            except ValueError:
-                continue
-    return records
+def read_launch_log(results_dir: Path) -> list[dict[str, Any]]:
+    """The records the ablation driver appended to `results_dir/driver-log.jsonl`
+    (`pegrl.results.read_log`): sessions (machine, command line) and runs."""
+    return read_log(results_dir)
 
 
 def read_budgets(runs: dict[str, list[Run]]) -> dict[tuple[Any, ...], list[str]]:
@@ -203,9 +261,8 @@ def read_budgets(runs: dict[str, list[Run]]) -> dict[tuple[Any, ...], list[str]]
     budgets: dict[tuple[Any, ...], list[str]] = {}
     for variant_runs in runs.values():
         for r in variant_runs:
-            try:
-                cfg = OmegaConf.create(yaml.safe_load((r.path / CONFIG_FILE).read_text()) or {})
-            except (OSError, yaml.YAMLError):
+            cfg = _read_config(r.path)
+            if cfg is None:
                 continue
             values = tuple(OmegaConf.select(cfg, key, default=None) for key in BUDGET_KEYS)
             budgets.setdefault(values, []).append(r.name)

@@ -4,7 +4,11 @@
   complete of the annealing tests against training steps; the mean over seeds with a
   ±1 s.d. band and each seed as a thin line. Seeds test at different steps, so each seed's
   curve is held at its latest test (a step function) on the union of test steps, and
-  a seed counts only up to its last test. The guide's mean steps are a dashed line.
+  a seed counts only up to its last test. The guide's mean steps are a dashed line, the
+  training steps the paper's claim names (e.g. Fig. 6's 25,000) dotted ones; the x axis
+  spans the variant's recipe budget, and the title states the runs' budget.
+- `variants-completion.png`: every variant's mean completion rate (±1 s.d. band) on one
+  axis, the ablations at a glance.
 - `forces-<setting>.png` (Figs. 8a, 9, 10): Fx, Fy, Fz over one assembly of the full
   method (lowest seed with robustness results), without noise and under each setting;
   `forces-guide.png` the guide's noise-free assembly when a guide trace exists.
@@ -21,8 +25,8 @@ from typing import Any
 import numpy as np
 
 from pegrl.ablations import VARIANTS
-from pegrl.report.data import CURVES, RobustnessResult, Run, read_trace
-from pegrl.report.stats import held_on_grid
+from pegrl.report.data import CURVES, RecipeBudget, RobustnessResult, Run, read_trace
+from pegrl.report.stats import budget_text, held_on_grid
 
 X_LABEL = "training steps (environment steps collected)"
 GUIDE_TRACE = "guide-none.csv"
@@ -42,11 +46,34 @@ def _pyplot() -> Any:
     return plt
 
 
-def plot_curves(runs: list[Run], title: str, path: Path, guide_steps: float | None = None) -> None:
+Mark = tuple[float, str]
+"""A training step to draw as a dotted vertical line, and its legend label."""
+
+
+def mean_band(curves: list[tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray, ...]:
+    """(grid, mean, s.d.) of the curves held on the union of their steps
+    (`held_on_grid`); s.d. 0 for one curve, NaN where no curve has a value."""
+    grid, held = held_on_grid(curves)
+    with np.errstate(all="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", category=RuntimeWarning)
+        mean = np.nanmean(held, axis=0) if grid.size else np.zeros(0)
+        sd = np.nanstd(held, axis=0, ddof=1) if len(curves) > 1 else np.zeros_like(mean)
+    return grid, mean, sd
+
+
+def plot_curves(
+    runs: list[Run],
+    title: str,
+    path: Path,
+    guide_steps: float | None = None,
+    marks: list[Mark] | tuple[Mark, ...] = (),
+    x_max: float | None = None,
+) -> None:
     """Completion rate, mean reward per step and steps to complete against training steps
-    (mean ± s.d. over seeds, each seed thin) as one PNG."""
+    (mean ± s.d. over seeds, each seed thin) as one PNG; `marks` as dotted lines, the x
+    axis to `x_max` when given (the recipe's budget)."""
     plt = _pyplot()
-    fig, axes = plt.subplots(1, 3, figsize=(15, 4.2), sharex=True)
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.4), sharex=True)
     for ax, (name, (key, label)) in zip(axes, CURVES.items(), strict=True):
         scale = 100.0 if name == "completion" else 1.0
         curves = [r.curves[key] for r in runs]
@@ -55,16 +82,17 @@ def plot_curves(runs: list[Run], title: str, path: Path, guide_steps: float | No
                 x, y * scale, lw=0.7, alpha=0.5, marker=".", ms=3, drawstyle="steps-post",
                 label=f"seed {r.seed}",
             )  # fmt: skip
-        grid, held = held_on_grid(curves)
+        grid, mean, sd = mean_band(curves)
         if grid.size:
-            with np.errstate(all="ignore"), warnings.catch_warnings():
-                warnings.simplefilter("ignore", category=RuntimeWarning)
-                mean = np.nanmean(held, axis=0) * scale
-                sd = (np.nanstd(held, axis=0, ddof=1) if len(runs) > 1 else 0 * mean) * scale
+            mean, sd = mean * scale, sd * scale
             ax.step(grid, mean, where="post", color="k", lw=1.6, label=f"mean (n={len(runs)})")
             ax.fill_between(grid, mean - sd, mean + sd, step="post", color="k", alpha=0.15)
         if name == "steps" and guide_steps is not None and math.isfinite(guide_steps):
             ax.axhline(guide_steps, color="tab:red", ls="--", lw=1.2, label="guide alone")
+        for step, text in marks:
+            ax.axvline(step, color="tab:blue", ls=":", lw=1.2, label=text)
+        if x_max is not None:
+            ax.set_xlim(0, x_max)
         if name == "completion":
             ax.set_ylim(-5, 105)
         if not any(np.isfinite(c[1]).any() for c in curves):
@@ -73,7 +101,33 @@ def plot_curves(runs: list[Run], title: str, path: Path, guide_steps: float | No
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
     axes[-1].legend(fontsize=8, loc="best")
-    fig.suptitle(f"{title}: annealing tests of the deterministic actor")
+    fig.suptitle(f"{title}: annealing tests of the deterministic actor\n{budget_text(runs)}")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def plot_variants(runs: dict[str, list[Run]], path: Path, x_max: float | None = None) -> None:
+    """Every variant's mean completion rate (±1 s.d. over its seeds) on one axis."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(9, 4.8))
+    key = CURVES["completion"][0]
+    for variant in VARIANTS.values():
+        grid, mean, sd = mean_band([r.curves[key] for r in runs.get(variant.name, [])])
+        if not grid.size:
+            continue
+        n = len(runs[variant.name])
+        (line,) = ax.step(grid, 100 * mean, where="post", lw=1.4, label=f"{variant.title} (n={n})")
+        ax.fill_between(grid, 100 * (mean - sd), 100 * (mean + sd), step="post",
+                        color=line.get_color(), alpha=0.12)  # fmt: skip
+    ax.set_ylim(-5, 105)
+    if x_max is not None:
+        ax.set_xlim(0, x_max)
+    ax.set_xlabel(X_LABEL)
+    ax.set_ylabel(CURVES["completion"][1])
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="best")
+    ax.set_title("completion rate of the annealing tests, every variant (mean ± s.d. over seeds)")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -116,16 +170,29 @@ def draw_figures(
     guide_trace: Path,
     guide_steps: float | None,
     fig_dir: Path,
+    recipes: dict[str, RecipeBudget | None] | None = None,
+    marks: dict[str, list[Mark]] | None = None,
 ) -> DrawnFigures:
-    """The curves of every variant with runs, the forces of the lowest full-method seed
-    with robustness results and the guide's forces when `guide_trace` exists."""
+    """The curves of every variant with runs (to its recipe's budget in `recipes`, with
+    its `marks`) and all variants together, the forces of the lowest full-method seed with
+    robustness results and the guide's forces when `guide_trace` exists."""
     drawn = DrawnFigures()
+    recipes, marks = recipes or {}, marks or {}
+    budgets = [b.total_frames for b in recipes.values() if b is not None]
     for variant in VARIANTS.values():
         if runs[variant.name]:
             p = fig_dir / f"{variant.name}-curves.png"
-            plot_curves(runs[variant.name], variant.title, p, guide_steps)
+            budget = recipes.get(variant.name)
+            x_max = None if budget is None else budget.total_frames
+            plot_curves(runs[variant.name], variant.title, p, guide_steps,
+                        marks.get(variant.name, ()), x_max)  # fmt: skip
             drawn.paths.append(p)
             drawn.by_key[variant.name] = p
+    if sum(bool(r) for r in runs.values()) > 1:
+        p = fig_dir / "variants-completion.png"
+        plot_variants(runs, p, max(budgets) if budgets else None)
+        drawn.paths.append(p)
+        drawn.by_key["variants"] = p
     if robustness:
         result = robustness[0]
         drawn.trace_seed = result.seed

@@ -12,10 +12,10 @@ from pathlib import Path
 from typing import Any
 
 from pegrl.ablations import DEFAULT_SEEDS, VARIANTS, PlannedRun
-from pegrl.report.claims import ClaimRow
-from pegrl.report.data import BUDGET_KEYS, Run
+from pegrl.report.claims import ClaimRow, Evidence
+from pegrl.report.data import BUDGET_KEYS, MIN_EVAL_EPISODES, Run
 from pegrl.report.figures import DrawnFigures
-from pegrl.report.stats import NOT_RUN
+from pegrl.report.stats import NOT_RUN, REDUCED, shortfall
 
 Link = Callable[[Path], str]
 """A path as the report links it (relative to the report's folder where possible)."""
@@ -30,20 +30,35 @@ MEASURES = (
     "speed), F/T noise in N (forces) and N m (torques)."
 )
 """How the claims table's measures are defined."""
-LOG_NAME = "runs/ablations.log"
+LOG_NAME = "results/driver-log.jsonl"
 """The driver's log as the report names it."""
 
 
-def header(runs_dir: Path, built_at: str) -> list[str]:
-    """The title and where the numbers come from."""
-    return [
+def header(
+    dirs: Sequence[Path], built_at: str, reduced: Sequence[str], missing: Sequence[str]
+) -> list[str]:
+    """The title, where the numbers come from and, at the top, whether the runs are the
+    whole matrix at its budget."""
+    where = " and ".join(f"`{d}/`" for d in dirs)
+    md = [
         "# pegrl: reproduction report (method §7)",
         "",
-        f"Built by `pegrl report` on {built_at} from `{runs_dir}/` "
-        "(no training). Every number below is read from the run folders; a claim without runs "
-        'says "not run". Spread: mean ± sample s.d. over seeds, n = seeds.',
+        f"Built by `pegrl report` on {built_at} from {where} (the first wins where both "
+        "hold a run; no training). Every number below is read from the run folders; a claim "
+        'without runs says "not run". Spread: mean ± sample s.d. over seeds, n = seeds.',
         "",
     ]
+    if reduced:
+        md += [
+            f"**{REDUCED.capitalize()}: {len(reduced)} run(s) are below their recipe's budget "
+            f"(fewer frames, a smaller batch, or fewer than {MIN_EVAL_EPISODES} final "
+            "evaluation episodes; the Runs table says which).** A claim measured on them "
+            f'says "{REDUCED}": it neither holds nor fails to hold.',
+            "",
+        ]
+    if missing:
+        md += [f"Not yet run: {len(missing)} of the matrix's runs ({', '.join(missing)}).", ""]
+    return md
 
 
 def claims_section(rows: Sequence[ClaimRow]) -> list[str]:
@@ -51,9 +66,9 @@ def claims_section(rows: Sequence[ClaimRow]) -> list[str]:
     return [
         "## Claims",
         "",
-        "| experiment | claim (method §7) | paper | pegrl measured | criterion | verdict "
-        "| figure |",
-        "|---|---|---|---|---|---|---|",
+        "| experiment | claim (method §7) | paper | pegrl measured | budget (runs) | criterion "
+        "| verdict | figure |",
+        "|---|---|---|---|---|---|---|---|",
         *[r.markdown() for r in rows],
         "",
         MEASURES,
@@ -61,25 +76,33 @@ def claims_section(rows: Sequence[ClaimRow]) -> list[str]:
     ]
 
 
-def runs_section(runs: dict[str, list[Run]]) -> list[str]:
-    """Every ablation run: training steps reached and its final evaluation."""
+def runs_section(runs: dict[str, list[Run]], ev: Evidence) -> list[str]:
+    """Every ablation run: where it was read, training steps reached, batch, its final
+    evaluation and how it falls short of its recipe's budget."""
     md = [
         "## Runs",
         "",
-        "| experiment | run | training steps reached | final success | final mean steps |",
-        "|---|---|---|---|---|",
+        "| experiment | run | read from | training steps reached | batch | final success "
+        "(episodes) | final mean steps | budget |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for variant in VARIANTS.values():
         if not runs[variant.name]:
-            md.append(f"| {variant.title} | {NOT_RUN} | - | - | - |")
+            md.append(f"| {variant.title} | {NOT_RUN} | - | - | - | - | - | - |")
         for r in runs[variant.name]:
             if r.final:
                 st = r.final.get("mean_steps")
-                succ = f"{100 * r.final['success_rate']:.1f}%"
+                succ = f"{100 * r.final['success_rate']:.1f}% ({r.budget.eval_episodes})"
                 steps = "-" if st is None else f"{st:.1f}"
             else:
                 succ, steps = "unfinished", "-"
-            md.append(f"| {variant.title} | `{r.name}` | {r.max_step} | {succ} | {steps} |")
+            short = shortfall(r.budget, ev.recipes.get(variant.name))
+            budget = f"{REDUCED}: {'; '.join(short)}" if short else "the recipe's"
+            batch = "?" if r.budget.batch_size is None else r.budget.batch_size
+            md.append(
+                f"| {variant.title} | `{r.name}` | `{r.path.parent}/` | {r.max_step} | {batch} "
+                f"| {succ} | {steps} | {budget} |"
+            )
     return [*md, ""]
 
 
@@ -185,8 +208,10 @@ def commands_section(
     """The commands that reproduce the runs (`make` targets, then one `pegrl train` per
     planned run) and, when the driver logged any, the commands it launched."""
     lines = [
-        "make ablations    # pegrl ablations --seeds " + " ".join(map(str, DEFAULT_SEEDS)),
-        "make guide-eval   # pegrl eval recipes/insert.yaml --guide --out runs/guide-insert",
+        "make ablations    # pegrl ablations --seeds "
+        + " ".join(map(str, DEFAULT_SEEDS))
+        + " (runs in results/ are skipped)",
+        "make guide-eval   # pegrl eval recipes/paper/insert.yaml --guide --out runs/guide-insert",
         "make robustness   # pegrl eval runs/abl-full-s<seed> --noise ... (each finished seed)",
         "make report       # pegrl report",
         "",
@@ -201,6 +226,7 @@ def commands_section(
         f"{rec.get('started', '?')}  {rec.get('command')}  -> exit "
         f"{rec.get('returncode')} after {rec.get('wall_s')} s"
         for rec in launched
+        if rec.get("event") == "run"
     ]
     if log:
         md += [f"Launched by the driver (`{LOG_NAME}`):", "", "```", *log, "```", ""]
@@ -241,7 +267,7 @@ def machine_section(launched: Sequence[Any], here: dict[str, Any]) -> list[str]:
     report."""
     machines: list[dict[str, Any]] = []
     for rec in launched:
-        if rec.get("machine") and rec["machine"] not in machines:
+        if rec.get("event") == "session-start" and rec.get("machine") not in machines:
             machines.append(rec["machine"])
     md = ["## Machine", ""]
     if machines:

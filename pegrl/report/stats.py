@@ -8,10 +8,61 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from pegrl.report.data import COMPLETIONS_KEY, CURVES, Run
+from pegrl.report.data import (
+    COMPLETIONS_KEY,
+    CURVES,
+    MIN_EVAL_EPISODES,
+    Budget,
+    RecipeBudget,
+    Run,
+)
 
 NOT_RUN = "not run"
 """What the report says wherever a value has no runs behind it (never an estimate)."""
+REDUCED = "reduced budget"
+"""The verdict of a claim measured on a run below its recipe's budget (method §7): what it
+measured is shown, but it decides nothing."""
+
+
+def shortfall(budget: Budget, recipe: RecipeBudget | None) -> list[str]:
+    """Why a run is below the budget of its variant's recipe (empty: at the budget):
+    fewer training frames or a smaller batch than the recipe's, a final evaluation on fewer
+    than `MIN_EVAL_EPISODES` episodes, or a budget that cannot be read."""
+    out = []
+    if budget.eval_episodes is None:
+        out.append("unfinished")
+    elif budget.eval_episodes < MIN_EVAL_EPISODES:
+        out.append(f"{budget.eval_episodes} < {MIN_EVAL_EPISODES} eval episodes")
+    if recipe is None:
+        return [*out, "no recipe to check it against"]
+    if budget.frames is None or budget.frames < recipe.total_frames:
+        out.append(f"{budget.frames or 0:,} of {recipe.total_frames:,} frames")
+    if budget.batch_size is None:
+        out.append("batch size unknown (no config.yaml)")
+    elif budget.batch_size < recipe.batch_size:
+        out.append(f"batch {budget.batch_size} < {recipe.batch_size}")
+    return out
+
+
+def budget_text(runs: Sequence[Run]) -> str:
+    """One variant's runs' budget as the claims table states it: seeds, training frames,
+    batch and final-evaluation episodes (a range where the runs differ)."""
+    if not runs:
+        return NOT_RUN
+
+    def span(values: list[int | None], fmt: str = ",") -> str:
+        known = sorted({v for v in values if v is not None})
+        if not known:
+            return "?"
+        lo, hi = f"{known[0]:{fmt}}", f"{known[-1]:{fmt}}"
+        return lo if lo == hi else f"{lo}-{hi}"
+
+    b = [r.budget for r in runs]
+    episodes = span([x.eval_episodes for x in b], "d")
+    return (
+        f"{len(runs)} seed(s), {span([x.frames for x in b])} frames, batch "
+        f"{span([x.batch_size for x in b], 'd')}, {episodes} eval episodes"
+    )
 
 
 def held_on_grid(

@@ -1,6 +1,6 @@
 # pegrl's own ablation: the paper's pure TD3 actor loss, without the TD3+BC anchor on the
-# guide that pegrl adds (train.loss.guide_bc; see docs/results.md for why it was added).
-base: ../insert.yaml
+# guide that pegrl adds (train.loss.guide_bc; docs/method.md says why it was added).
+base: ../paper/insert.yaml
 name: abl-paper-actor-loss
 train:
   loss:

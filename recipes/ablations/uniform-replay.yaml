@@ -1,5 +1,5 @@
 # Ablation (pegrl's own, no paper figure): uniform instead of prioritised replay (method §6).
-base: ../insert.yaml
+base: ../paper/insert.yaml
 name: abl-uniform-replay
 train:
   replay:
