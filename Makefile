@@ -105,10 +105,12 @@ results/guide-insert/robustness/guide.json: $(STAMP)
 
 # The `make train-insert` run against the guide, with and without noise, on the guide's 100
 # seeds (the report's learned-vs-guide table; skipped when its JSON exists).
-main-robustness: runs/insert/robustness/actor.json
+# Kept in results/insert (it needs runs/insert, the run folder, for the evaluation).
+main-robustness: results/insert/robustness/actor.json
 
-runs/insert/robustness/actor.json: $(STAMP)
+results/insert/robustness/actor.json: $(STAMP)
 	$(BIN)/pegrl eval runs/insert --episodes 100 --noise $(ROBUST_NOISE)
+	$(BIN)/pegrl results collect runs/insert
 
 # Noise robustness of each finished full-method run (Figs. 9-10), then its copy in results/
 # refreshed; runs whose results/ copy has robustness/actor.json are skipped unless FORCE=1.

@@ -46,7 +46,7 @@ def asset_path(name: str) -> Path:
 
 
 def recipes_dir() -> Path:
-    """The recipes folder (`recipes/`: insert.yaml, search.yaml, smoke.yaml, ablations/,
+    """The recipes folder (`recipes/`: insert.yaml, search.yaml, smoke.yaml, paper/, ablations/,
     sweeps/)."""
     return data_root() / "recipes"
 

@@ -2,7 +2,7 @@
 layer to a higher one, function-local imports only where they are meant to be.
 
 Layers, low to high (docs/architecture.md says what each holds and may import):
-errors, io, seeding -> config, runs -> sim -> envs -> agents, collection -> policies ->
+errors, io, seeding -> config, runs, results -> sim -> envs -> agents, collection -> policies ->
 evaluation -> train, render, report, ablations, sweeps, bench -> commands -> cli.
 """
 

@@ -403,7 +403,7 @@ def test_report_refuses_to_replace_a_report_from_reduced_runs(tmp_path: Path, ca
         build_report(tmp_path / "no-runs", out, results_dir=FIXTURE)
     assert out.read_text() == "the full-budget report\n"
     assert not (out.parent / "figures").exists()  # refused before drawing anything
-    argv = ["report", "--results-dir", str(FIXTURE), "--runs-dir", str(tmp_path / "no-runs"),
+    argv = ["report", "--results-dir", str(FIXTURE), "--runs-dir", str(tmp_path),
             "--out", str(out), "--notes", str(tmp_path / "none.md")]  # fmt: skip
     assert main(argv) == 2
     err = capsys.readouterr().err.strip()

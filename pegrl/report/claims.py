@@ -17,6 +17,7 @@ from abc import ABC, abstractmethod
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
+from pegrl.ablations import VARIANTS
 from pegrl.report.data import MIN_EVAL_EPISODES, RecipeBudget, RobustnessResult, Run
 from pegrl.report.stats import (
     NOT_RUN,
@@ -293,10 +294,10 @@ class NoGuidanceFewCompletions(Claim):
     paper = "a few (Fig. 6)"
     criterion = f"< {100 * max_rate:.0f}% of test episodes"
 
-    def __init__(self, variant: str, experiment: str) -> None:
+    def __init__(self, variant: str) -> None:
         self.id = f"{variant}-few"
         self.variant = variant
-        self.experiment = experiment
+        self.experiment = VARIANTS[variant].title
         self.figure_key = variant
         self.variants = (variant,)
         self.marks = ((self.window, f"paper's window: {self.window:,}"),)
@@ -460,8 +461,8 @@ CLAIMS: tuple[Claim, ...] = (
     FullStepsVsGuide(),
     NoNormretLaterFirstCompletion(),
     NoNormretVolatile(),
-    NoGuidanceFewCompletions("no-guidance", "without guidance, anchor kept"),
-    NoGuidanceFewCompletions("no-guidance-strict", "without guidance, strict (no anchor)"),
+    NoGuidanceFewCompletions("no-guidance"),
+    NoGuidanceFewCompletions("no-guidance-strict"),
     NoPretrainNoCompletion(),
     OwnAblation("uniform-replay", "uniform replay", "(no paper claim: pegrl's own ablation)"),
     OwnAblation(
