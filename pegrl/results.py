@@ -36,13 +36,12 @@ from typing import Any
 
 from pegrl.errors import PegrlError
 from pegrl.io import atomic_write_bytes, current_umask
+from pegrl.runinfo import RUN_FILE
 from pegrl.runs import CONFIG_FILE, FINAL_EVAL_FILE, METRICS_FILE
 
 RESULTS_DIR = "results"
 """The repository's results folder, beside `runs/`."""
-RUN_RECORD_FILE = "run.yaml"
-"""What the run ran on (`pegrl.runinfo`); `pegrl.runs` names the other files."""
-RESULT_FILES = (CONFIG_FILE, RUN_RECORD_FILE, METRICS_FILE, FINAL_EVAL_FILE)
+RESULT_FILES = (CONFIG_FILE, RUN_FILE, METRICS_FILE, FINAL_EVAL_FILE)
 """A run's files that are copied when present (never `checkpoint.pt`, replay or logger
 folders)."""
 RESULT_GLOBS = ("robustness/*.json", "robustness/*.csv")

@@ -8,8 +8,10 @@ judged on five seeds, not one. The driver
    driver's resumable plan (finished runs skipped, interrupted ones resumed:
    `pegrl.ablations`);
 2. copies each finished run's small files (config.yaml, run.yaml, metrics.csv,
-   final_eval.json; no checkpoint, replay or logger folders) into `<out>/<run>/`, so that
-   the figures survive a new machine and the next session can add a seed;
+   final_eval.json; no checkpoint, replay or logger folders) into `<out>/<run>/`
+   (`pegrl.results.collect_run`, which the driver calls as each run ends; a run already
+   there is skipped), so that the figures survive a new machine and the next session can
+   add a seed;
 3. runs the guide on the same evaluation seeds as the runs' final evaluations
    (`train.eval.seed`, `train.eval.episodes`: seeds no training run or test learns from);
 4. writes `<out>/seeds.json`, `<out>/seeds.md` (one row per seed: the kept actor, the last
@@ -36,7 +38,7 @@ from pegrl.evaluation.episodes import evaluate_policy, wilson_lower_bound
 from pegrl.io import atomic_write_json, atomic_write_text
 from pegrl.report.figures import _pyplot
 from pegrl.report.stats import mean_sd
-from pegrl.runinfo import RUN_FILE
+from pegrl.results import RESULT_FILES, collect_run
 from pegrl.runs import CONFIG_FILE, FINAL_EVAL_FILE, METRICS_FILE, read_metrics
 
 __all__ = [
@@ -49,24 +51,8 @@ __all__ = [
     "write_table",
 ]
 
-RESULT_FILES = (CONFIG_FILE, RUN_FILE, METRICS_FILE, FINAL_EVAL_FILE)
-"""The small files of a finished run that are kept as results."""
 GUIDE_FILE = "guide.json"
 TABLE_JSON, TABLE_MD, TABLE_PNG = "seeds.json", "seeds.md", "seeds.png"
-
-
-def collect_run(run_dir: Path, out_dir: Path) -> Path:
-    """Copy a finished run's `RESULT_FILES` into `out_dir/<run name>/` (each file written
-    atomically); returns that folder. A run without final_eval.json is not finished."""
-    if not (run_dir / FINAL_EVAL_FILE).is_file():
-        raise PegrlError(f"{run_dir}: not finished (no {FINAL_EVAL_FILE})")
-    dest = out_dir / run_dir.name
-    dest.mkdir(parents=True, exist_ok=True)
-    for name in RESULT_FILES:
-        src = run_dir / name
-        if src.is_file():
-            atomic_write_text(dest / name, src.read_text())
-    return dest
 
 
 @dataclass

@@ -34,6 +34,7 @@ WRITTEN_OUT = (
     "train.replay.",
     "train.guidance.",
     "train.pretrain.",
+    "train.selection.",
 )
 """The recipe sections the paper recipe must set key by key (the scene, the task and the
 learning method); noise levels (0 in the paper's training) stay at their defaults."""
@@ -119,6 +120,7 @@ def test_paper_recipe_values_are_the_method_sections():
     assert cfg.train.pretrain.actor and cfg.train.pretrain.critic
     assert cfg.train.pretrain.samples == 50_000 and cfg.train.pretrain.done_reward == 0.7
     assert cfg.train.collector.total_frames == 36_000 and cfg.train.eval.episodes == 100
+    assert cfg.train.selection.every_frames == 0  # the paper's final actor is evaluated
     search = load_recipe(PAPER / "search.yaml")
     assert search.phase == "search" and (search.search.control_period, search.search.max_steps) == (
         0.05,

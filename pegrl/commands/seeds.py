@@ -42,7 +42,7 @@ def run(args: argparse.Namespace) -> int:
     from pegrl.config import load_recipe
     from pegrl.errors import PegrlError
     from pegrl.io import writable_dir
-    from pegrl.seeds import collect_run, guide_on_eval_seeds, seed_rows, write_table
+    from pegrl.seeds import guide_on_eval_seeds, seed_rows, write_table
 
     overrides = overrides_of(args)
     for o in overrides:
@@ -54,7 +54,7 @@ def run(args: argparse.Namespace) -> int:
     rc = 0
     if not args.table_only:
         planned = [
-            plan_run(recipe, cfg.name, s, f"{cfg.name}-s{s}", runs_dir, overrides)
+            plan_run(recipe, cfg.name, s, f"{cfg.name}-s{s}", runs_dir, overrides, out)
             for s in args.seeds
         ]
         if args.dry_run:
@@ -62,13 +62,11 @@ def run(args: argparse.Namespace) -> int:
                 print(p.describe())
             return 0
         writable_dir(runs_dir, "--runs-dir")
-        rc = execute(planned, runs_dir)
+        writable_dir(out, "--out")
+        # the driver copies each finished run into `out` as it ends (pegrl.results)
+        rc = execute(planned, runs_dir, results_dir=out, argv=["pegrl", *sys.argv[1:]])
         if rc == 130:
             return rc
-        out.mkdir(parents=True, exist_ok=True)
-        for p in planned:
-            if (p.run_dir / "final_eval.json").is_file():
-                collect_run(p.run_dir, out)
     if not out.is_dir():
         raise PegrlError(f"--out {out}: no such folder (nothing collected yet)")
     rows = seed_rows(out)
