@@ -14,7 +14,10 @@ and the phase's `observation_scale`, in the recipe's order, exactly as
 controller feeds the phase's observation vector in SI units, task frame (search
 `[px, py, pz, Fx, Fy, Fz]` in m and N; insert `[pz, Fx, Fy, Fz, Tx, Ty]` in m, N, N m),
 float32, shape `(batch, 6)`. The simulator's noise models (`sensor_noise`,
-`action_noise`) are not part of the policy and are left out.
+`action_noise`) are not part of the policy and are left out. So is the sensor tare
+(`env.tare`): a policy trained with it saw F/T readings zeroed at each episode start, and
+on a robot that is the cell's job (zero the sensor in free space before each insertion, as
+a UR's `zero_ftsensor()` does); controller.yaml says so under `input.tare`.
 
 **The action comes out normalised**, float32 `(batch, action_dim)` in [-1, 1] along the
 phase's action names; the commanded tool twist is the action times
@@ -148,6 +151,12 @@ def describe_controller(policy: LoadedPolicy, fmt: str, file: str) -> dict[str, 
             "inside_the_graph": names,
             "note": "feed raw SI values: the deadband and observation scale are applied "
             "inside the exported module; sensor/action noise models are not",
+            "tare": (
+                "trained on tared F/T: zero the sensor in free space before each episode "
+                "(not done inside the exported module)"
+                if cfg.env.tare
+                else "not trained with a tare"
+            ),
         },
         "output": {
             "name": OUTPUT_NAME,

@@ -119,8 +119,9 @@ def test_every_recipe_key_is_documented() -> None:
     assert len(keys) == len(set(keys))
     assert "train.replay.batch_size" in keys and "sim.geometry.goal_depth" in keys
     assert [f.key for f in fields if not f.doc] == []
-    derived = {f.key for f in fields if f.default is None}
+    derived = {f.key for f in fields if f.derived}
     assert derived == set(RecipeConfig().derived_keys)
+    assert all(f.default is None for f in fields if f.derived)
     text = format_field_docs(fields)
     assert "insert.start_z (float | None, default derived from the geometry)" in text
 

@@ -25,8 +25,10 @@ class FieldDoc:
     """Dotted key, e.g. `train.replay.batch_size`."""
     type: str
     default: Any
-    """The default value (None: derived from the geometry, see the docstring)."""
+    """The default value (None: derived from the geometry when `derived`, else none)."""
     doc: str
+    derived: bool = False
+    """True for a value the geometry derives (`RecipeConfig.derived_keys`)."""
 
 
 def _attribute_docstrings() -> dict[str, dict[str, str]]:
@@ -64,10 +66,11 @@ def field_docs() -> list[FieldDoc]:
                 walk(type(value), key + ".", value)
                 continue
             doc = docs.get(cls.__name__, {}).get(f.name, "")
-            out.append(FieldDoc(key, str(f.type), value, doc))
+            out.append(FieldDoc(key, str(f.type), value, doc, key in derived))
 
     defaults = RecipeConfig()
-    for key in defaults.derived_keys:  # show what the recipe itself sets: None = derived
+    derived = set(defaults.derived_keys)
+    for key in derived:  # show what the recipe itself sets: None = derived
         section, _, name = key.rpartition(".")
         node: Any = defaults
         for part in section.split("."):
@@ -81,7 +84,7 @@ def format_field_docs(fields: list[FieldDoc] | None = None) -> str:
     """The `--help-config` text: one block per key."""
     lines = []
     for f in fields if fields is not None else field_docs():
-        default = "derived from the geometry" if f.default is None else repr(f.default)
+        default = "derived from the geometry" if f.derived else repr(f.default)
         lines.append(f"{f.key} ({f.type}, default {default})")
         lines.extend(f"    {line}" for line in f.doc.splitlines() if f.doc)
     return "\n".join(lines)

@@ -153,6 +153,45 @@ class ControlConfig:
 
 
 @dataclass
+class RandomizeConfig:
+    """Per-episode domain randomisation of the scene (method, "Beyond the paper").
+
+    Each field is None (not randomised: the nominal scene above, the default), `[low,
+    high]` (drawn uniformly at every episode start from the task's random state) or `[v]`
+    (fixed at v, no draw). Values are written into the compiled MuJoCo model in place
+    (`pegrl.sim.randomize`), so no episode recompiles. Each episode's drawn values are in
+    the TorchRL env's output under `("randomized", name)` and in `PegTask.randomized`."""
+
+    friction: list[float] | None = None
+    """Sliding friction coefficient of the peg-hole contact (replaces
+    sim.contact.friction), >= 0."""
+    clearance: list[float] | None = None
+    """Radial clearance, hole radius - peg radius, m (nominal (hole_diameter -
+    peg_diameter) / 2 = 2.5e-5). The hole's profile (bore, edge fillet, chamfer, top ring)
+    is offset radially; the scene is compiled at the range's low end and widened per
+    episode, because MuJoCo's collision bounds are fixed at compile time."""
+    holder_stiffness_scale: list[float] | None = None
+    """Factor on sim.holder.lateral_stiffness and angular_stiffness; the damping keeps
+    sim.holder.damping_ratio. Needs sim.holder.compliant."""
+    peg_mass: list[float] | None = None
+    """Peg mass, kg (replaces sim.holder.peg_mass; the inertia scales with it)."""
+    start_tilt_deg: list[float] | None = None
+    """Insert start tilt magnitude, deg: the angle between peg and hole axes, about an
+    axis of uniform direction (replaces insert.start_tilt_deg's per-axis rule). The search
+    phase keeps its own start rule."""
+    start_lateral: list[float] | None = None
+    """Insert start lateral offset magnitude, m, in a uniform direction (replaces
+    insert.start_lateral's per-axis rule). The search phase keeps its own start rule."""
+    force_bias: list[float] | None = None
+    """Magnitude of a per-episode F/T sensor force bias, N, in a direction uniform on the
+    sphere (tool frame): added to the observation's Fx, Fy, Fz, not to the true force the
+    reward and the abort tests read."""
+    torque_bias: list[float] | None = None
+    """Magnitude of a per-episode sensor torque bias, N m, direction uniform on the sphere;
+    added to the observation's torque channels like force_bias."""
+
+
+@dataclass
 class SimConfig:
     """The physical scene: geometry, contacts, solver, arm and controller."""
 
@@ -162,6 +201,7 @@ class SimConfig:
     physics: PhysicsConfig = field(default_factory=PhysicsConfig)
     arm: ArmConfig = field(default_factory=ArmConfig)
     control: ControlConfig = field(default_factory=ControlConfig)
+    randomize: RandomizeConfig = field(default_factory=RandomizeConfig)
 
 
 # --------------------------------------------------------------------------------------
@@ -329,6 +369,11 @@ class EnvConfig:
     """Noise on the force (N) and torque (N m) channels."""
     action_noise: NoiseConfig = field(default_factory=NoiseConfig)
     """Noise on the commanded action (normalised units, kept in [-1, 1])."""
+    tare: bool = False
+    """Zero the F/T channels at every reset, as a cell zeroes its sensor in free space
+    before an insertion: the reset observation's forces and torques are subtracted from
+    every observation of the episode (`pegrl.envs.transforms.SensorTare`, after the sensor
+    noise, before the scale). The exported controller does not tare: the cell does."""
 
 
 # --------------------------------------------------------------------------------------

@@ -112,6 +112,45 @@ def _check_physics(cfg: RecipeConfig) -> None:
     _one_of("sim.physics.integrator", sim.physics.integrator, INTEGRATORS)
 
 
+def _randomize_limits(cfg: RecipeConfig) -> dict[str, tuple[float, bool, float, str]]:
+    """Per `sim.randomize` field: (lowest value, whether it is allowed, the bound every
+    value must stay below, what that bound is)."""
+    g, pc, inf = cfg.sim.geometry, cfg.insert, math.inf
+    room = 0.5 * (g.chamfer_top_diameter - g.peg_diameter)
+    return {
+        "friction": (0.0, True, inf, ""),
+        "clearance": (0.0, False, room, "the chamfer's top radius minus the peg radius"),
+        "holder_stiffness_scale": (0.0, False, inf, ""),
+        "peg_mass": (0.0, False, inf, ""),
+        "start_tilt_deg": (0.0, True, pc.limit_tilt_deg, "insert.limit_tilt_deg"),
+        "start_lateral": (0.0, True, pc.limit_lateral, "insert.limit_lateral"),
+        "force_bias": (0.0, True, inf, ""),
+        "torque_bias": (0.0, True, inf, ""),
+    }
+
+
+def _check_randomize(cfg: RecipeConfig) -> None:
+    randomize = cfg.sim.randomize
+    for name, (low, low_ok, high, high_what) in _randomize_limits(cfg).items():
+        values = getattr(randomize, name)
+        if values is None:
+            continue
+        key = f"sim.randomize.{name}"
+        if len(values) not in (1, 2) or not all(math.isfinite(v) for v in values):
+            raise PegrlError(f"{key} needs [low, high] or [value] (finite), got {values}")
+        if values[0] > values[-1]:
+            raise PegrlError(f"{key}: low {values[0]} is above high {values[-1]}")
+        if values[0] < low or (values[0] == low and not low_ok):
+            raise PegrlError(f"{key} must be {'>=' if low_ok else '>'} {low:g}, got {values}")
+        if values[-1] >= high:
+            raise PegrlError(f"{key} must stay below {high_what} ({high:g}), got {values}")
+    if randomize.holder_stiffness_scale is not None and not cfg.sim.holder.compliant:
+        raise PegrlError(
+            "sim.randomize.holder_stiffness_scale needs sim.holder.compliant: true "
+            "(a welded peg has no holder stiffness to scale)"
+        )
+
+
 def _check_phases(cfg: RecipeConfig) -> None:
     for phase in PHASES:
         pc = cfg.phase_config(phase)
@@ -229,6 +268,7 @@ def validate(cfg: RecipeConfig) -> RecipeConfig:
     _check_geometry(cfg)
     _check_physics(cfg)
     _check_phases(cfg)
+    _check_randomize(cfg)
     _check_env(cfg)
     _check_train(cfg)
     return cfg

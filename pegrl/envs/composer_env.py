@@ -18,6 +18,9 @@ Tensordict keys (docs/architecture.md), all with batch size `()`:
 - `success` bool (1,): method §2 success test of this step.
 - `abort_reason` int64 (1,): an `ABORT_REASONS` code (0 = none).
 - `("reward_terms", name)` float32 (1,): each method §4 term of this step's reward (0 at reset).
+- `("randomized", name)` float32 (1,), or (3,) for `force_bias` / `torque_bias` (tool frame):
+  the episode's value of each randomised quantity (`sim.randomize`, `pegrl.sim.randomize`),
+  the same at reset and at every step of the episode; absent when nothing is randomised.
 
 Bootstrapping: a truncated step keeps `terminated = False`, so a value target that masks
 with `terminated` bootstraps through the step limit but not through success or abort
@@ -108,8 +111,13 @@ class ComposerEnv(EnvBase):
             spec.reward_term_names if reward_terms is None else reward_terms
         )
         self._float_keys = [k for k, _ in self._float_entries]
+        task = env.task
+        self.randomized_names = tuple(getattr(task, "randomized_names", ()))
+        randomized_sizes = list(getattr(task, "randomized_sizes", ()))
         n_terms = len(self.reward_term_names)
-        self._sizes = [n for _, n in self._float_entries] + [1] * (1 + n_terms)  # + reward
+        # observation entries, the randomised values (if any), reward and its terms
+        self._sizes = [n for _, n in self._float_entries] + randomized_sizes + [1] * (1 + n_terms)
+        self._randomized_sizes = randomized_sizes
         self._zero_tail = np.zeros(1 + n_terms)
         self._make_specs(dm_act)
 
@@ -141,6 +149,14 @@ class ComposerEnv(EnvBase):
             },
             device=self.device,
         )
+        if self.randomized_names:
+            obs["randomized"] = Composite(
+                {
+                    name: Unbounded(shape=(n,), dtype=f32, device=self.device)
+                    for name, n in zip(self.randomized_names, self._randomized_sizes, strict=True)
+                },
+                device=self.device,
+            )
         self.observation_spec = Composite(obs, device=self.device)
         low = np.broadcast_to(np.asarray(dm_act.minimum, dtype=np.float32), (self.action_dim,))
         high = np.broadcast_to(np.asarray(dm_act.maximum, dtype=np.float32), (self.action_dim,))
@@ -164,6 +180,9 @@ class ComposerEnv(EnvBase):
         parts = [obs[k] for k in self._obs_keys]
         if self._ravel:
             parts = [np.ravel(p)[-n:] for p, (_, n) in zip(parts, self._float_entries, strict=True)]
+        n_random = len(self.randomized_names)
+        if n_random:
+            parts.append(self._env.task.randomized_vector)
         if first:
             parts.append(self._zero_tail)
             flags = np.zeros(4, dtype=bool)  # fresh: reset outputs must not share memory
@@ -184,6 +203,13 @@ class ComposerEnv(EnvBase):
         done, terminated_, truncated, success_ = torch.from_numpy(flags).split(1)
         n_obs = len(self._float_entries)
         out: dict[str, Any] = dict(zip(self._float_keys, floats[:n_obs], strict=True))
+        if n_random:
+            out["randomized"] = TensorDict._new_unsafe(
+                dict(zip(self.randomized_names, floats[n_obs : n_obs + n_random], strict=True)),
+                batch_size=_NO_BATCH,
+                device=self.device,
+            )
+        n_obs += n_random
         if not first:
             out["reward"] = floats[n_obs]
         out["reward_terms"] = TensorDict._new_unsafe(

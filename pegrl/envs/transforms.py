@@ -17,6 +17,8 @@ Transforms
   that reaches the env (an inverse transform: the policy's `action` in the data stays the
   policy's), clipped to the action bounds.
 - `ObservationScale(scales)`: fixed per-channel multiplication (not running statistics).
+- `SensorTare(layout)`: subtracts the reset observation's F/T channels from every
+  observation of the episode (the reset one becomes 0), as a cell zeroes its sensor.
 
 The recipe chooses the chain (`cfg.env.transforms`, names in `TRANSFORMS`, applied in list
 order after the raw env); `build_transforms(cfg, phase)` is the one place that turns names
@@ -29,6 +31,9 @@ into transforms. With the default recipe the chain per phase is:
    observation has no px, py, method §2). After the noise, so that it removes small
    (vision) position errors, which is its purpose (method §3, paper Fig. 1).
 4. `scale`: `ObservationScale(search.observation_scale / insert.observation_scale)`.
+
+With `env.tare: true` (a switch, not a name in `env.transforms`) a `SensorTare` joins the
+chain after the sensor noise and before the scale.
 
 A noise transform whose values are all zero changes nothing and is left out (each
 transform costs tens of microseconds per step), so the default recipe, which has no
@@ -57,6 +62,8 @@ if TYPE_CHECKING:
 
 OBSERVATION_KEY = "observation"
 ACTION_KEY = "action"
+TARE_KEY = "observation_tare"
+"""Where `SensorTare` keeps the episode's tare (the reset F/T reading, raw units)."""
 
 # The observation vector of each phase, channel by channel (pegrl.sim.phases).
 OBSERVATION_CHANNELS: dict[str, tuple[str, ...]] = {
@@ -449,6 +456,81 @@ class ActionNoise(Transform, _Seeded):
         )
 
 
+class SensorTare(Transform):
+    """Sensor tare: zero the F/T channels at reset, as a robot cell zeroes its wrist
+    sensor in free space before each insertion (docs/method.md, "Beyond the paper").
+
+    At reset the F/T channels of the observation are recorded under `tare_key` (a
+    layout-length vector, 0 on the other channels) and subtracted, so the reset
+    observation's forces and torques are exactly 0; every later observation of the
+    episode is `raw - tare`, so a constant sensor bias (`sim.randomize.force_bias`, a
+    noise bias) disappears. The recorded tare travels in the tensordict from step to step
+    (like TorchRL's `StepCounter`), so batched envs and partial resets need no state in
+    the transform. Place it after the sensor noise and before the observation scale
+    (`build_transforms` does); `tare_key` stays in raw units.
+
+    Args:
+        layout: a phase name or the channel names of the observation vector.
+        channels: the channels to tare (default: the layout's force/torque channels).
+        in_key: the observation key.
+        tare_key: where the episode's tare is kept.
+    """
+
+    def __init__(
+        self,
+        layout: str | Sequence[str] = "insert",
+        channels: Sequence[str] | None = None,
+        in_key: str = OBSERVATION_KEY,
+        tare_key: str = TARE_KEY,
+    ) -> None:
+        super().__init__(in_keys=[in_key], out_keys=[in_key])
+        self.layout = _layout(layout)
+        if channels is None:
+            channels = [c for c in self.layout if c in FT_CHANNELS]
+        self.channels = tuple(channels)
+        indices = _channel_indices(self.channels, self.layout)
+        mask = torch.zeros(len(self.layout), dtype=torch.bool)
+        mask[indices] = True
+        self._mask = mask
+        self.tare_key = tare_key
+
+    def _tared(self, obs: torch.Tensor, tare: torch.Tensor) -> torch.Tensor:
+        if obs.shape[-1] != len(self.layout):
+            raise PegrlError(
+                f"SensorTare: observation has {obs.shape[-1]} channels, the layout "
+                f"{self.layout} has {len(self.layout)}"
+            )
+        return obs - tare
+
+    def _reset(
+        self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase
+    ) -> TensorDictBase:
+        # TorchRL merges a partial reset's rows into the batch by its reset mask, so the
+        # rows that did not reset keep their own tare.
+        obs = tensordict_reset.get(self.in_keys[0])
+        tare = torch.where(self._mask, obs, torch.zeros((), dtype=obs.dtype))
+        tensordict_reset.set(self.tare_key, tare)
+        tensordict_reset.set(self.in_keys[0], self._tared(obs, tare))
+        return tensordict_reset
+
+    def _step(self, tensordict: TensorDictBase, next_tensordict: TensorDictBase) -> TensorDictBase:
+        tare = tensordict.get(self.tare_key)
+        key = self.in_keys[0]
+        next_tensordict.set(key, self._tared(next_tensordict.get(key), tare))
+        next_tensordict.set(self.tare_key, tare)
+        return next_tensordict
+
+    def transform_observation_spec(self, observation_spec: TensorSpec) -> TensorSpec:
+        spec = observation_spec[self.in_keys[0]]
+        unbounded = Unbounded(shape=spec.shape, dtype=spec.dtype, device=spec.device)
+        observation_spec[self.in_keys[0]] = unbounded  # a tared reading has no fixed bounds
+        observation_spec[self.tare_key] = unbounded.clone()
+        return observation_spec
+
+    def __repr__(self) -> str:
+        return f"SensorTare(channels={list(self.channels)}, tare_key={self.tare_key!r})"
+
+
 # --------------------------------------------------------------------------------------
 # Recipe -> transforms
 # --------------------------------------------------------------------------------------
@@ -511,4 +593,14 @@ def build_transforms(cfg: RecipeConfig, phase: str) -> list[Transform]:
                 out.append(act)
         elif name == "scale":
             out.append(ObservationScale(cfg.phase_config(phase).observation_scale, layout=layout))
+    if cfg.env.tare:
+        _insert_tare(out, layout)
     return out
+
+
+def _insert_tare(chain: list[Transform], layout: tuple[str, ...]) -> None:
+    """Put a `SensorTare` into `chain` after every sensor noise (so that it removes a
+    constant bias) and before the observation scale (so that the tare is in raw units)."""
+    after = max((i + 1 for i, t in enumerate(chain) if isinstance(t, SensorNoise)), default=0)
+    scale = [i for i, t in enumerate(chain) if isinstance(t, ObservationScale)]
+    chain.insert(max(after, scale[0]) if scale else len(chain), SensorTare(layout))

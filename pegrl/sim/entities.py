@@ -63,6 +63,18 @@ class UR5Arm(composer.Entity):
         return self._flange
 
 
+def tip_inertia(mass: float, radius: float, length: float) -> float:
+    """A solid cylinder's moment of inertia about a diameter of its tip face, kg m^2:
+    m (3 r^2 + h^2) / 12 about its centre, plus m (h / 2)^2 (parallel axes)."""
+    return mass * (3 * radius**2 + length**2) / 12 + mass * (length / 2) ** 2
+
+
+def holder_damping(stiffness: float, inertia: float, ratio: float) -> float:
+    """Damping of a holder axis: `ratio` times critical, 2 sqrt(k m), for stiffness k and
+    the mass (slide) or inertia (hinge) it carries."""
+    return 2 * ratio * math.sqrt(stiffness * inertia)
+
+
 class Peg(composer.Entity):
     """A cylinder peg in a holder on the flange, behind a 6-axis force/torque sensor.
 
@@ -83,22 +95,24 @@ class Peg(composer.Entity):
         tip_frame = dict(pos=[0, 0, length], quat=[0, 1, 0, 0], size=[0.002])
         self._tool = holder_body.add("site", name="tool", group=4, **tip_frame)
         body = holder_body.add("body", name="peg")
+        self._body = body
         mass = holder.peg_mass
         if holder.compliant:
-            # Spring-dampers at the tip: critically damped for the peg's mass / inertia
-            # about the tip (cylinder: m (3 r^2 + h^2) / 12 + m (h / 2)^2).
-            inertia = mass * (3 * radius**2 + length**2) / 12 + mass * half**2
+            # Spring-dampers at the tip, damped at damping_ratio for the peg's mass and its
+            # inertia about the tip.
             zeta = holder.damping_ratio
             lateral = dict(
                 type="slide",
                 stiffness=holder.lateral_stiffness,
-                damping=2 * zeta * math.sqrt(holder.lateral_stiffness * mass),
+                damping=holder_damping(holder.lateral_stiffness, mass, zeta),
             )
             angular = dict(
                 type="hinge",
                 pos=[0, 0, length],
                 stiffness=holder.angular_stiffness,
-                damping=2 * zeta * math.sqrt(holder.angular_stiffness * inertia),
+                damping=holder_damping(
+                    holder.angular_stiffness, tip_inertia(mass, radius, length), zeta
+                ),
             )
             body.add("joint", name="holder_x", axis=[1, 0, 0], **lateral)
             body.add("joint", name="holder_y", axis=[0, 1, 0], **lateral)
@@ -124,6 +138,11 @@ class Peg(composer.Entity):
         self._force = self._mjcf_root.sensor.add("force", name="ft_force", site=self._ft_site)
         self._torque = self._mjcf_root.sensor.add("torque", name="ft_torque", site=self._ft_site)
         self._holder_joints = body.find_all("joint")
+
+    @property
+    def body(self):
+        """The peg's own body (below the holder compliance)."""
+        return self._body
 
     @property
     def tool(self):
@@ -307,6 +326,12 @@ class HoleBlock(composer.Entity):
     @property
     def geoms(self) -> list:
         return self._geoms
+
+    @property
+    def ring_geoms(self) -> list:
+        """The geoms around the axis (bore, chamfer, top ring, edge fillet), each centred on
+        its own radial line: every geom but the bottom plate."""
+        return [g for g in self._geoms if g.name != "bottom"]
 
     @property
     def goal(self):

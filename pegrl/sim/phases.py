@@ -16,6 +16,7 @@ from __future__ import annotations
 import abc
 import dataclasses
 import enum
+import math
 
 import numpy as np
 from dm_env import specs
@@ -105,9 +106,17 @@ class Phase(abc.ABC):
 
     @abc.abstractmethod
     def sample_start(
-        self, cfg: RecipeConfig, random_state: np.random.RandomState
+        self,
+        cfg: RecipeConfig,
+        random_state: np.random.RandomState,
+        tilt: float | None = None,
+        lateral: float | None = None,
     ) -> tuple[np.ndarray, float, float]:
-        """Start tip position (task frame, m) and roll, pitch (rad)."""
+        """Start tip position (task frame, m) and roll, pitch (rad).
+
+        `tilt` (rad) and `lateral` (m) are an episode's randomised start magnitudes
+        (`sim.randomize.start_tilt_deg`, `start_lateral`), each replacing the phase's own
+        rule for that quantity where the phase has one; None keeps the phase's rule."""
 
     @abc.abstractmethod
     def tool_twist(self, cfg: RecipeConfig, state: PegState, action: np.ndarray) -> np.ndarray:
@@ -153,6 +162,14 @@ def _yaw_hold(cfg: RecipeConfig, state: PegState) -> float:
     return cfg.sim.control.yaw_hold_gain * float(state.orientation[2])
 
 
+def tilt_roll_pitch(tilt: float, azimuth: float) -> tuple[float, float]:
+    """Roll and pitch (R = Ry(pitch) Rx(roll)) that tilt the peg axis by `tilt` (rad) from
+    the hole axis towards `azimuth` (rad, from +x): the axis R e_z = (cos r sin p, -sin r,
+    cos r cos p) equals (sin t cos a, sin t sin a, cos t), so cos r cos p = cos t."""
+    s = math.sin(tilt)
+    return -math.asin(s * math.sin(azimuth)), math.atan2(s * math.cos(azimuth), math.cos(tilt))
+
+
 def _handover_point(cfg: RecipeConfig) -> np.ndarray:
     return np.array([0.0, 0.0, cfg.search.success_z])
 
@@ -172,7 +189,9 @@ class SearchPhase(Phase):
     def observe(self, state: PegState) -> np.ndarray:
         return np.concatenate([state.position, state.force])
 
-    def sample_start(self, cfg, random_state):
+    def sample_start(self, cfg, random_state, tilt=None, lateral=None):
+        # The search start region (+-start_xy) is its own task and its tilt is held by the
+        # inner loop: the insert start's randomised magnitudes do not apply here.
         pc = cfg.search
         xy = random_state.uniform(-pc.start_xy, pc.start_xy, size=2)
         z = random_state.uniform(pc.start_z[0], pc.start_z[1])
@@ -243,11 +262,19 @@ class InsertPhase(Phase):
     def observe(self, state: PegState) -> np.ndarray:
         return np.concatenate([state.position[2:3], state.force, state.torque[:2]])
 
-    def sample_start(self, cfg, random_state):
+    def sample_start(self, cfg, random_state, tilt=None, lateral=None):
         pc = cfg.insert
-        xy = random_state.uniform(-pc.start_lateral, pc.start_lateral, size=2)
-        tilt = random_state.uniform(-deg(pc.start_tilt_deg), deg(pc.start_tilt_deg), size=2)
-        return np.array([xy[0], xy[1], pc.start_z]), float(tilt[0]), float(tilt[1])
+        if lateral is None:
+            xy = random_state.uniform(-pc.start_lateral, pc.start_lateral, size=2)
+        else:
+            azimuth = random_state.uniform(0.0, 2 * math.pi)
+            xy = lateral * np.array([math.cos(azimuth), math.sin(azimuth)])
+        if tilt is None:
+            limit = deg(pc.start_tilt_deg)
+            roll, pitch = (float(a) for a in random_state.uniform(-limit, limit, size=2))
+        else:
+            roll, pitch = tilt_roll_pitch(tilt, random_state.uniform(0.0, 2 * math.pi))
+        return np.array([xy[0], xy[1], pc.start_z]), roll, pitch
 
     def tool_twist(self, cfg, state, action):
         control = cfg.sim.control

@@ -9,6 +9,7 @@ action, start distribution, allowed region, success test, reward terms) is the t
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import mujoco
@@ -22,6 +23,7 @@ from pegrl.sim.controller import CartesianVelocityController
 from pegrl.sim.entities import HoleBlock, Peg, UR5Arm
 from pegrl.sim.environment import PegEnvironment
 from pegrl.sim.phases import PHASE_SPECS, AbortReason, PegState, Phase, get_phase
+from pegrl.sim.randomize import SceneRandomizer, compiled_geometry, start_magnitudes, value_size
 
 __all__ = ["AbortReason", "PegState", "PegTask", "make_composer_env", "make_task"]
 
@@ -69,7 +71,16 @@ class PegTask(composer.Task):
         self._arena = composer.Arena()
         self._arm = UR5Arm(sim.arm)
         self._peg = Peg(sim.geometry, sim.contact, sim.holder)
-        self._hole = HoleBlock(sim.geometry, sim.contact)
+        # With the clearance randomised, the hole is compiled at the range's low end
+        # (pegrl.sim.randomize: the collision bounds are fixed at compile time).
+        self._hole = HoleBlock(compiled_geometry(cfg), sim.contact)
+        self._randomizer = SceneRandomizer(cfg, self._peg, self._hole)
+        self.randomized: dict[str, float | np.ndarray] = {}
+        """The current episode's randomised values by name (`pegrl.sim.randomize`; empty
+        when nothing is randomised)."""
+        self.randomized_vector = np.zeros(0)
+        """The same values flat, in `randomized_names` order (what ComposerEnv packs)."""
+        self._sensor_bias: np.ndarray | None = None
         self._arm.attach(self._peg, self._arm.flange)
         self._arena.attach(self._arm)
         hole_top = np.asarray(sim.arm.hole_position, dtype=float)
@@ -112,7 +123,7 @@ class PegTask(composer.Task):
         self._reset_bookkeeping()
 
         self._task_observables = {
-            "observation": observable.Generic(lambda p: self.spec.observe(self.state(p))),
+            "observation": observable.Generic(lambda p: self.spec.observe(self.sensed(p))),
             "position": observable.Generic(lambda p: self.state(p).position),
             "orientation": observable.Generic(lambda p: self.state(p).orientation),
             "force": observable.Generic(lambda p: self.state(p).force),
@@ -142,6 +153,16 @@ class PegTask(composer.Task):
     @property
     def reward_term_names(self) -> tuple[str, ...]:
         return self.spec.reward_term_names
+
+    @property
+    def randomized_names(self) -> tuple[str, ...]:
+        """The recipe's randomised quantities (`sim.randomize` fields set), in order."""
+        return self._randomizer.names
+
+    @property
+    def randomized_sizes(self) -> tuple[int, ...]:
+        """How many numbers each of `randomized_names` records (3 for a bias vector)."""
+        return tuple(value_size(n) for n in self._randomizer.names)
 
     def use_phase(self, phase: str) -> None:
         """Switch to `phase`'s rules and control period (the physics is not touched)."""
@@ -212,6 +233,7 @@ class PegTask(composer.Task):
             damping=self._cfg.sim.arm.dls_damping,
         )
         self._ik_seed = _IK_SEED.copy()
+        self._randomizer.after_compile(physics)
 
     # ---- state -------------------------------------------------------------------------
 
@@ -232,6 +254,16 @@ class PegTask(composer.Task):
         )
         self._state_cache = (t, state)
         return state
+
+    def sensed(self, physics) -> PegState:
+        """The state as the F/T sensor reports it: the true state plus the episode's sensor
+        bias on force and torque (`sim.randomize.force_bias`, `torque_bias`). The
+        observation reads it; rewards, aborts and the raw `force`/`torque` stay true."""
+        state = self.state(physics)
+        bias = self._sensor_bias
+        if bias is None:
+            return state
+        return dataclasses.replace(state, force=state.force + bias[:3], torque=state.torque + bias[3:])
 
     def wrench(self, physics, sensor: np.ndarray | None = None) -> np.ndarray:
         """[F, T] the environment exerts on the peg, in the tool (TCP) frame.
@@ -299,8 +331,25 @@ class PegTask(composer.Task):
     def initialize_episode(self, physics, random_state) -> None:
         self._reset_bookkeeping()
         self._warnings_at_start = self._divergence_warnings(physics)
-        position, roll, pitch = self.spec.sample_start(self._cfg, random_state)
+        self._randomize_scene(physics, random_state)
+        position, roll, pitch = self.spec.sample_start(
+            self._cfg, random_state, **start_magnitudes(self.randomized)
+        )
         self.place_peg(physics, position, roll, pitch)
+
+    def _randomize_scene(self, physics, random_state) -> None:
+        """Draw this episode's `sim.randomize` values and write them into the physics
+        (nothing drawn or written when nothing is randomised)."""
+        randomizer = self._randomizer
+        if not randomizer.active:
+            return
+        self.randomized = randomizer.draw(random_state)
+        randomizer.apply(physics, self.randomized)
+        self._sensor_bias = randomizer.sensor_bias(self.randomized)
+        self.randomized_vector = np.concatenate(
+            [np.atleast_1d(self.randomized[n]) for n in randomizer.names]
+        )
+        self._state_cache = None
 
     def continue_episode(self, physics) -> None:
         """Start this task's episode bookkeeping from the current physics state: steps,

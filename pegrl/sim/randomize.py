@@ -1,0 +1,188 @@
+"""Per-episode domain randomisation of the scene (docs/method.md, "Beyond the paper").
+
+`SceneRandomizer` draws the recipe's `sim.randomize` values from the task's random state
+at every episode start and writes them into the compiled `physics.model` in place (no
+recompile):
+
+| name | written to |
+|---|---|
+| friction | `geom_friction[:, 0]` of the peg and of every hole geom (MuJoCo takes the larger of a pair's two, so the contact gets exactly this) |
+| clearance | `geom_pos` of the hole's ring geoms (bore, edge fillet, chamfer, top ring): each moves along its own radial line, so the bore radius is exactly peg radius + clearance and the profile keeps its shape |
+| holder_stiffness_scale | `jnt_stiffness` of the four holder joints; `dof_damping` at `sim.holder.damping_ratio` |
+| peg_mass | `body_mass` and `body_inertia` of the peg; `dof_damping` of the holder likewise |
+| start_tilt_deg, start_lateral | the insert phase's start rule (`pegrl.sim.phases.InsertPhase.sample_start`) |
+| force_bias, torque_bias | `sensor_bias`: added to the F/T channels of the observation |
+
+Two MuJoCo facts shape this (measured with mujoco 4.0.1): the world poses of a static
+body's geoms (the hole block) are computed when the data are reset, not at each
+`mj_forward`; and the collision bounds (the bodies' bounding boxes) are fixed at compile
+time, so a geom moved outside them is not collided with. So after writing the model the
+randomiser calls `mj_setConst` (which recomputes those poses, the subtree masses and the
+solver's inverse weights, as the compiler does), and the hole is compiled at the
+clearance range's low end (`compiled_geometry`), so that every episode only widens it.
+
+Only the ranged fields draw, in the order of `RANDOMIZED`; with nothing randomised (the
+default) nothing is drawn and the model is not touched, so the nominal scene's episodes
+are unchanged.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import mujoco
+import numpy as np
+
+from pegrl.config import GeometryConfig, RandomizeConfig, RecipeConfig
+from pegrl.sim.entities import HoleBlock, Peg, holder_damping, tip_inertia
+
+RANDOMIZED: tuple[str, ...] = tuple(f.name for f in dataclasses.fields(RandomizeConfig))
+"""The randomisable quantities, in drawing order (`sim.randomize` field names)."""
+VECTORS = ("force_bias", "torque_bias")
+"""The quantities recorded as 3-vectors (tool frame); the others are scalars."""
+_MODEL_FIELDS = ("friction", "clearance", "holder_stiffness_scale", "peg_mass")
+
+
+def randomized_names(randomize: RandomizeConfig) -> tuple[str, ...]:
+    """The fields of `randomize` that are set (ranged or fixed), in `RANDOMIZED` order."""
+    return tuple(name for name in RANDOMIZED if getattr(randomize, name) is not None)
+
+
+def value_size(name: str) -> int:
+    """How many numbers a randomised quantity records (3 for a bias vector, else 1)."""
+    return 3 if name in VECTORS else 1
+
+
+def compiled_geometry(cfg: RecipeConfig) -> GeometryConfig:
+    """The geometry the hole is compiled with: the recipe's, or, with the clearance
+    randomised, the recipe's profile offset radially to the range's lowest clearance (the
+    bore and the chamfer top both narrowed by the same amount), from which every episode
+    widens it."""
+    g, bounds = cfg.sim.geometry, cfg.sim.randomize.clearance
+    if bounds is None:
+        return g
+    offset = bounds[0] - g.radial_clearance
+    return dataclasses.replace(
+        g,
+        hole_diameter=g.peg_diameter + 2 * bounds[0],
+        chamfer_top_diameter=g.chamfer_top_diameter + 2 * offset,
+    )
+
+
+def _draw(bounds: list[float], random_state: np.random.RandomState) -> float:
+    """`[v]` -> v (no draw); `[low, high]` -> uniform in it."""
+    if len(bounds) == 1:
+        return float(bounds[0])
+    return float(random_state.uniform(bounds[0], bounds[1]))
+
+
+def unit_vector(random_state: np.random.RandomState) -> np.ndarray:
+    """A direction uniform on the sphere (a normalised 3-D Gaussian draw)."""
+    while True:
+        v = random_state.normal(size=3)
+        norm = float(np.linalg.norm(v))
+        if norm > 1e-12:
+            return v / norm
+
+
+class SceneRandomizer:
+    """Draws an episode's `sim.randomize` values and writes them into the physics.
+
+    Args:
+        cfg: the recipe (its `sim.randomize`, `sim.holder`, `sim.geometry`).
+        peg, hole: the scene's entities (their MJCF elements are bound after compiling).
+    """
+
+    def __init__(self, cfg: RecipeConfig, peg: Peg, hole: HoleBlock) -> None:
+        self._randomize = cfg.sim.randomize
+        self._holder = cfg.sim.holder
+        self._geometry = cfg.sim.geometry
+        self._compiled_clearance = compiled_geometry(cfg).radial_clearance
+        self._peg, self._hole = peg, hole
+        self.names = randomized_names(self._randomize)
+        """The randomised quantities (set fields), in drawing order."""
+        self._writes_model = any(n in self.names for n in _MODEL_FIELDS)
+
+    @property
+    def active(self) -> bool:
+        """True when anything is randomised."""
+        return bool(self.names)
+
+    def after_compile(self, physics) -> None:
+        """Bind the model rows and remember the compiled (nominal) values."""
+        model = physics.model
+        peg_geom = int(physics.bind(self._peg.geom).element_id)
+        hole_geoms = np.array(physics.bind(self._hole.geoms).element_id)
+        self._friction_ids = np.concatenate([[peg_geom], hole_geoms])
+        self._ring_ids = np.array(physics.bind(self._hole.ring_geoms).element_id)
+        ring_pos = model.geom_pos[self._ring_ids].copy()
+        radial = ring_pos.copy()
+        radial[:, 2] = 0.0
+        radial /= np.linalg.norm(radial, axis=1, keepdims=True)
+        self._ring_pos, self._ring_radial = ring_pos, radial
+        self._peg_body = int(physics.bind(self._peg.body).element_id)
+        self._peg_inertia = model.body_inertia[self._peg_body].copy()
+        joints = {j.name: physics.bind(j) for j in self._peg.holder_joints}
+        self._lateral = [joints[n] for n in ("holder_x", "holder_y") if n in joints]
+        self._angular = [joints[n] for n in ("holder_roll", "holder_pitch") if n in joints]
+
+    def draw(self, random_state: np.random.RandomState) -> dict[str, float | np.ndarray]:
+        """The episode's values by name, drawn in `RANDOMIZED` order (SI units; the tilt in
+        degrees; a bias is its vector: the drawn magnitude times a uniform direction)."""
+        values: dict[str, float | np.ndarray] = {}
+        for name in self.names:
+            value = _draw(getattr(self._randomize, name), random_state)
+            values[name] = value * unit_vector(random_state) if name in VECTORS else value
+        return values
+
+    def apply(self, physics, values: dict[str, float | np.ndarray]) -> None:
+        """Write `values` (from `draw`) into `physics.model`; refresh what depends on it."""
+        if not self._writes_model:
+            return
+        model = physics.model
+        if "friction" in values:
+            model.geom_friction[self._friction_ids, 0] = values["friction"]
+        if "clearance" in values:
+            widen = float(values["clearance"]) - self._compiled_clearance
+            model.geom_pos[self._ring_ids] = self._ring_pos + widen * self._ring_radial
+        mass = float(values.get("peg_mass", self._holder.peg_mass))
+        if "peg_mass" in values:
+            model.body_mass[self._peg_body] = mass
+            model.body_inertia[self._peg_body] = self._peg_inertia * (mass / self._holder.peg_mass)
+        if self._lateral and ("peg_mass" in values or "holder_stiffness_scale" in values):
+            self._set_holder(float(values.get("holder_stiffness_scale", 1.0)), mass)
+        # The compiler's constants from the new values (subtree masses, inverse weights)
+        # and the hole's world poses (static geoms are placed at reset, not at mj_forward).
+        mujoco.mj_setConst(model.ptr, physics.data.ptr)
+
+    def _set_holder(self, scale: float, mass: float) -> None:
+        h, g = self._holder, self._geometry
+        zeta = h.damping_ratio
+        inertia = tip_inertia(mass, g.peg_diameter / 2, g.peg_length)
+        for joints, stiffness, carried in (
+            (self._lateral, h.lateral_stiffness, mass),
+            (self._angular, h.angular_stiffness, inertia),
+        ):
+            k = scale * stiffness
+            for joint in joints:
+                joint.stiffness = k
+                joint.damping = holder_damping(k, carried, zeta)
+
+    def sensor_bias(self, values: dict[str, float | np.ndarray]) -> np.ndarray | None:
+        """The episode's [force, torque] sensor bias (6, tool frame), or None (no bias)."""
+        if not any(name in values for name in VECTORS):
+            return None
+        zero = np.zeros(3)
+        return np.concatenate([values.get(name, zero) for name in VECTORS])
+
+
+def start_magnitudes(values: dict[str, float | np.ndarray]) -> dict[str, float]:
+    """The start-rule arguments of `Phase.sample_start` from an episode's values: `tilt`
+    (rad) and `lateral` (m), each only when randomised."""
+    out: dict[str, float] = {}
+    if "start_tilt_deg" in values:
+        out["tilt"] = math.radians(float(values["start_tilt_deg"]))
+    if "start_lateral" in values:
+        out["lateral"] = float(values["start_lateral"])
+    return out
