@@ -4,7 +4,9 @@ by the command, never asserted by timed tests.
 - `env` (pegrl.envs): agent steps/s of the raw composer env, the TorchRL `ComposerEnv`,
   the TorchRL env with the recipe's default transforms (`make_env`; the default recipe
   has no noise, so its chain is deadband + scale for search, scale for insert), the same
-  with every transform active (all noise on), and a 2-worker `ParallelEnv` (total steps/s
+  with every transform active (all noise on), with every `sim.randomize` quantity drawn
+  per episode and the sensor tare on (`RANDOMIZED`; its time per step against the default
+  chain's is `randomized_slowdown`), and a 2-worker `ParallelEnv` (total steps/s
   of both workers); plus the wrapper cost in ms/step over the raw env (target <= 0.25
   ms), measured inside the TorchRL loop as the thread CPU time spent outside the
   composer env's own step/reset (the figure checked against the budget: steady on a
@@ -84,6 +86,38 @@ NOISY = {
 }
 """Recipe overrides that make every transform of the chain active (bench only)."""
 
+RANDOMIZED = {
+    "sim.randomize.friction": [0.02, 0.35],
+    "sim.randomize.clearance": [1.0e-5, 1.0e-4],
+    "sim.randomize.holder_stiffness_scale": [0.5, 2.0],
+    "sim.randomize.peg_mass": [0.16, 0.24],
+    "sim.randomize.start_tilt_deg": [0.0, 3.0],
+    "sim.randomize.start_lateral": [0.0, 0.0015],
+    "sim.randomize.force_bias": [0.0, 1.0],
+    "sim.randomize.torque_bias": [0.0, 0.05],
+    "env.tare": True,
+}
+"""Recipe overrides that randomise every `sim.randomize` quantity over the ranges of
+recipes/insert-robust.yaml and tare the sensor (bench only; on top of the given recipe)."""
+
+
+def nominal_draws(cfg: RecipeConfig) -> dict[str, Any]:
+    """Overrides that run the whole randomisation (draws, model writes, `mj_setConst`, the
+    bias, the `randomized` keys) and the tare at every episode, over ranges of zero width
+    at the recipe's own values: the same scene, so the time difference is the machinery's
+    cost alone. (The start rule is left as it is: its randomised magnitudes would change
+    the starts; the extra draws still shift the start stream.)"""
+    sim = cfg.sim
+    return {
+        "sim.randomize.friction": [sim.contact.friction] * 2,
+        "sim.randomize.clearance": [sim.geometry.radial_clearance] * 2,
+        "sim.randomize.holder_stiffness_scale": [1.0, 1.0],
+        "sim.randomize.peg_mass": [sim.holder.peg_mass] * 2,
+        "sim.randomize.force_bias": [0.0, 0.0],
+        "sim.randomize.torque_bias": [0.0, 0.0],
+        "env.tare": True,
+    }
+
 
 def _time_raw(cfg: RecipeConfig, phase: str, actions: np.ndarray, seed: int) -> float:
     env = make_composer_env(cfg, phase, seed)
@@ -114,12 +148,13 @@ class _Timed:
         return out
 
 
-def _time_torchrl(env: Any, actions: np.ndarray) -> tuple[float, float, float]:
+def _time_torchrl(env: Any, actions: np.ndarray) -> tuple[float, float, float, float]:
     """The collector's inner loop (set the action, `step_and_maybe_reset`).
 
-    Returns total wall seconds, and the wall and thread-CPU seconds spent outside the
-    composer env's own `step`/`reset` (single envs only, else NaN). The CPU split is the
-    steadiest figure on a shared machine: time descheduled counts in no bucket.
+    Returns total wall seconds, the wall and thread-CPU seconds spent outside the
+    composer env's own `step`/`reset` (single envs only, else NaN), and the total thread
+    CPU seconds. The CPU figures are the steadiest on a shared machine: time descheduled
+    counts in no bucket.
     """
     acts = torch.from_numpy(actions)
     inner = None
@@ -137,11 +172,11 @@ def _time_torchrl(env: Any, actions: np.ndarray) -> tuple[float, float, float]:
         _, td = env.step_and_maybe_reset(td)
     total, cpu = time.perf_counter() - t0, time.thread_time() - c0
     if inner is None:
-        return total, float("nan"), float("nan")
+        return total, float("nan"), float("nan"), cpu
     del composer_env.step, composer_env.reset  # back to the bound methods
     wall_out = total - inner[0].seconds - inner[1].seconds
     cpu_out = cpu - inner[0].cpu_seconds - inner[1].cpu_seconds
-    return total, wall_out, cpu_out
+    return total, wall_out, cpu_out, cpu
 
 
 def bench_env(
@@ -158,6 +193,8 @@ def bench_env(
     base = make_base_env(cfg, phase, seed)
     full = make_env(phase, cfg, seed=seed)
     noisy = make_env(phase, cfg, seed=seed, **NOISY)
+    randomized = make_env(phase, cfg, seed=seed, **RANDOMIZED)
+    machinery = make_env(phase, cfg, seed=seed, **nominal_draws(cfg))
 
     def raw() -> float:
         return _time_raw(cfg, phase, actions, seed)
@@ -170,21 +207,34 @@ def bench_env(
         full.set_seed(seed)
         return _time_torchrl(full, actions)
 
-    def all_transforms() -> tuple[float, float, float]:
+    def all_transforms() -> tuple[float, float, float, float]:
         noisy.set_seed(seed)
         return _time_torchrl(noisy, actions)
 
+    def randomized_tared() -> tuple[float, float, float, float]:
+        randomized.set_seed(seed)
+        return _time_torchrl(randomized, actions)
+
+    def nominal_randomized() -> tuple[float, float, float, float]:
+        machinery.set_seed(seed)
+        return _time_torchrl(machinery, actions)
+
     times = {"raw": _best(raw, repeats)}
-    runs = {
-        "torchrl": [torchrl_env() for _ in range(repeats)],
-        "torchrl_transforms": [transformed() for _ in range(repeats)],
-        "torchrl_all_transforms": [all_transforms() for _ in range(repeats)],
+    runs: dict[str, list[tuple[float, float, float, float]]] = {
+        name: [] for name in ("torchrl", "torchrl_transforms", "torchrl_all_transforms")
     }
+    runs["torchrl_randomized"], runs["torchrl_nominal_randomized"] = [], []
+    for _ in range(repeats):  # interleaved: the default and the randomised envs alternate
+        runs["torchrl"].append(torchrl_env())
+        runs["torchrl_transforms"].append(transformed())
+        runs["torchrl_nominal_randomized"].append(nominal_randomized())
+        runs["torchrl_randomized"].append(randomized_tared())
+        runs["torchrl_all_transforms"].append(all_transforms())
     for name, r in runs.items():
         times[name] = min(x[0] for x in r)
     outside = {name: min(x[1] for x in r) for name, r in runs.items()}
     outside_cpu = {name: min(x[2] for x in r) for name, r in runs.items()}
-    for env in (base, full, noisy):
+    for env in (base, full, noisy, randomized, machinery):
         env.close()
 
     workers = 2
@@ -210,6 +260,8 @@ def bench_env(
             "torchrl_env": steps / times["torchrl"],
             "torchrl_env_default_transforms": steps / times["torchrl_transforms"],
             "torchrl_env_all_transforms_noisy": steps / times["torchrl_all_transforms"],
+            "torchrl_env_nominal_randomized_tare": steps / times["torchrl_nominal_randomized"],
+            "torchrl_env_randomized_tare": steps / times["torchrl_randomized"],
             "parallel_env_2_workers": workers * steps / times["parallel_2"],
         },
         "ms_per_step": per_step_ms,
@@ -224,6 +276,14 @@ def bench_env(
         / steps,
         "wrapper_budget_ms": WRAPPER_BUDGET_MS,
     }
+    # Time per step against the default chain's (> 1: slower), best wall-clock and best
+    # thread CPU time (the steadier on a shared machine): the randomisation machinery on
+    # the nominal scene (its cost), and the insert-robust ranges (other scenes as well).
+    cpu = {name: min(x[3] for x in r) for name, r in runs.items()}
+    variants = (("machinery", "torchrl_nominal_randomized"), ("ranges", "torchrl_randomized"))
+    for name, key in variants:
+        result[f"randomization_{name}_slowdown"] = times[key] / times["torchrl_transforms"]
+        result[f"randomization_{name}_slowdown_cpu"] = cpu[key] / cpu["torchrl_transforms"]
     result["wrapper_within_budget"] = result["wrapper_cpu_ms_per_step_in_loop"] <= WRAPPER_BUDGET_MS
     return result
 

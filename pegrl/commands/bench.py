@@ -91,6 +91,12 @@ def _print_env(r: dict[str, Any]) -> None:
         f"  transforms on top (CPU): default {r['default_transforms_cpu_ms_per_step']:.3f} "
         f"ms/step, all active {r['all_transforms_cpu_ms_per_step']:.3f} ms/step"
     )
+    for name, what in (("machinery", "nominal values"), ("ranges", "insert-robust ranges")):
+        print(
+            f"  randomised ({what}) + tare vs default transforms: "
+            f"{100 * (r[f'randomization_{name}_slowdown'] - 1):+.1f} % wall time per step, "
+            f"{100 * (r[f'randomization_{name}_slowdown_cpu'] - 1):+.1f} % CPU time"
+        )
 
 
 def _print_physics(r: dict[str, Any]) -> None:

@@ -167,9 +167,8 @@ class RandomizeConfig:
     sim.contact.friction), >= 0."""
     clearance: list[float] | None = None
     """Radial clearance, hole radius - peg radius, m (nominal (hole_diameter -
-    peg_diameter) / 2 = 2.5e-5). The hole's profile (bore, edge fillet, chamfer, top ring)
-    is offset radially; the scene is compiled at the range's low end and widened per
-    episode, because MuJoCo's collision bounds are fixed at compile time."""
+    peg_diameter) / 2 = 2.5e-5): the hole's whole profile (bore, edge fillet, chamfer, top
+    ring) is offset radially by the difference to the nominal clearance."""
     holder_stiffness_scale: list[float] | None = None
     """Factor on sim.holder.lateral_stiffness and angular_stiffness; the damping keeps
     sim.holder.damping_ratio. Needs sim.holder.compliant."""

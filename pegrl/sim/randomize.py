@@ -4,22 +4,25 @@
 at every episode start and writes them into the compiled `physics.model` in place (no
 recompile):
 
-| name | written to |
-|---|---|
-| friction | `geom_friction[:, 0]` of the peg and of every hole geom (MuJoCo takes the larger of a pair's two, so the contact gets exactly this) |
-| clearance | `geom_pos` of the hole's ring geoms (bore, edge fillet, chamfer, top ring): each moves along its own radial line, so the bore radius is exactly peg radius + clearance and the profile keeps its shape |
-| holder_stiffness_scale | `jnt_stiffness` of the four holder joints; `dof_damping` at `sim.holder.damping_ratio` |
-| peg_mass | `body_mass` and `body_inertia` of the peg; `dof_damping` of the holder likewise |
-| start_tilt_deg, start_lateral | the insert phase's start rule (`pegrl.sim.phases.InsertPhase.sample_start`) |
-| force_bias, torque_bias | `sensor_bias`: added to the F/T channels of the observation |
+- `friction`: `geom_friction[:, 0]` of the peg and of every hole geom (MuJoCo takes the
+  larger of a pair's two, so the contact gets exactly this);
+- `clearance`: `geom_pos` of the hole's ring geoms (bore, edge fillet, chamfer, top
+  ring), each moved along its own radial line by the difference to the nominal
+  clearance: the bore radius is exactly peg radius + clearance and the profile keeps its
+  shape (the chamfer's top diameter moves by twice that difference);
+- `holder_stiffness_scale`: `jnt_stiffness` of the four holder joints, and their
+  `dof_damping` at `sim.holder.damping_ratio` for the episode's peg mass;
+- `peg_mass`: `body_mass` and `body_inertia` of the peg (and the holder damping);
+- `start_tilt_deg`, `start_lateral`: the insert phase's start rule
+  (`pegrl.sim.phases.InsertPhase.sample_start`);
+- `force_bias`, `torque_bias`: `sensor_bias`, added to the observation's F/T channels.
 
-Two MuJoCo facts shape this (measured with mujoco 4.0.1): the world poses of a static
-body's geoms (the hole block) are computed when the data are reset, not at each
-`mj_forward`; and the collision bounds (the bodies' bounding boxes) are fixed at compile
-time, so a geom moved outside them is not collided with. So after writing the model the
-randomiser calls `mj_setConst` (which recomputes those poses, the subtree masses and the
-solver's inverse weights, as the compiler does), and the hole is compiled at the
-clearance range's low end (`compiled_geometry`), so that every episode only widens it.
+MuJoCo derives constants from these values when it compiles: the bodies' collision
+bounds (their bounding-volume hierarchy), the subtree masses, the solver's inverse
+weights. (In a minimal model, a box of a static multi-geom body moved out of its compiled
+bounds was not collided with, mujoco 4.0.1.) So after writing the model the randomiser
+calls `mj_setConst`, which recomputes them as the compiler does (on the nominal model it
+changes nothing) and leaves the state at `qpos0`: the task places the peg afterwards.
 
 Only the ranged fields draw, in the order of `RANDOMIZED`; with nothing randomised (the
 default) nothing is drawn and the model is not touched, so the nominal scene's episodes
@@ -34,7 +37,7 @@ import math
 import mujoco
 import numpy as np
 
-from pegrl.config import GeometryConfig, RandomizeConfig, RecipeConfig
+from pegrl.config import RandomizeConfig, RecipeConfig
 from pegrl.sim.entities import HoleBlock, Peg, holder_damping, tip_inertia
 
 RANDOMIZED: tuple[str, ...] = tuple(f.name for f in dataclasses.fields(RandomizeConfig))
@@ -52,22 +55,6 @@ def randomized_names(randomize: RandomizeConfig) -> tuple[str, ...]:
 def value_size(name: str) -> int:
     """How many numbers a randomised quantity records (3 for a bias vector, else 1)."""
     return 3 if name in VECTORS else 1
-
-
-def compiled_geometry(cfg: RecipeConfig) -> GeometryConfig:
-    """The geometry the hole is compiled with: the recipe's, or, with the clearance
-    randomised, the recipe's profile offset radially to the range's lowest clearance (the
-    bore and the chamfer top both narrowed by the same amount), from which every episode
-    widens it."""
-    g, bounds = cfg.sim.geometry, cfg.sim.randomize.clearance
-    if bounds is None:
-        return g
-    offset = bounds[0] - g.radial_clearance
-    return dataclasses.replace(
-        g,
-        hole_diameter=g.peg_diameter + 2 * bounds[0],
-        chamfer_top_diameter=g.chamfer_top_diameter + 2 * offset,
-    )
 
 
 def _draw(bounds: list[float], random_state: np.random.RandomState) -> float:
@@ -98,7 +85,6 @@ class SceneRandomizer:
         self._randomize = cfg.sim.randomize
         self._holder = cfg.sim.holder
         self._geometry = cfg.sim.geometry
-        self._compiled_clearance = compiled_geometry(cfg).radial_clearance
         self._peg, self._hole = peg, hole
         self.names = randomized_names(self._randomize)
         """The randomised quantities (set fields), in drawing order."""
@@ -144,7 +130,7 @@ class SceneRandomizer:
         if "friction" in values:
             model.geom_friction[self._friction_ids, 0] = values["friction"]
         if "clearance" in values:
-            widen = float(values["clearance"]) - self._compiled_clearance
+            widen = float(values["clearance"]) - self._geometry.radial_clearance
             model.geom_pos[self._ring_ids] = self._ring_pos + widen * self._ring_radial
         mass = float(values.get("peg_mass", self._holder.peg_mass))
         if "peg_mass" in values:
@@ -152,8 +138,8 @@ class SceneRandomizer:
             model.body_inertia[self._peg_body] = self._peg_inertia * (mass / self._holder.peg_mass)
         if self._lateral and ("peg_mass" in values or "holder_stiffness_scale" in values):
             self._set_holder(float(values.get("holder_stiffness_scale", 1.0)), mass)
-        # The compiler's constants from the new values (subtree masses, inverse weights)
-        # and the hole's world poses (static geoms are placed at reset, not at mj_forward).
+        # What the compiler derives from these values: collision bounds, subtree masses,
+        # the solver's inverse weights (it resets qpos to qpos0: the peg is placed after).
         mujoco.mj_setConst(model.ptr, physics.data.ptr)
 
     def _set_holder(self, scale: float, mass: float) -> None:

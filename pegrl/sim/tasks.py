@@ -23,7 +23,7 @@ from pegrl.sim.controller import CartesianVelocityController
 from pegrl.sim.entities import HoleBlock, Peg, UR5Arm
 from pegrl.sim.environment import PegEnvironment
 from pegrl.sim.phases import PHASE_SPECS, AbortReason, PegState, Phase, get_phase
-from pegrl.sim.randomize import SceneRandomizer, compiled_geometry, start_magnitudes, value_size
+from pegrl.sim.randomize import SceneRandomizer, start_magnitudes, value_size
 
 __all__ = ["AbortReason", "PegState", "PegTask", "make_composer_env", "make_task"]
 
@@ -71,9 +71,7 @@ class PegTask(composer.Task):
         self._arena = composer.Arena()
         self._arm = UR5Arm(sim.arm)
         self._peg = Peg(sim.geometry, sim.contact, sim.holder)
-        # With the clearance randomised, the hole is compiled at the range's low end
-        # (pegrl.sim.randomize: the collision bounds are fixed at compile time).
-        self._hole = HoleBlock(compiled_geometry(cfg), sim.contact)
+        self._hole = HoleBlock(sim.geometry, sim.contact)
         self._randomizer = SceneRandomizer(cfg, self._peg, self._hole)
         self.randomized: dict[str, float | np.ndarray] = {}
         """The current episode's randomised values by name (`pegrl.sim.randomize`; empty
@@ -263,7 +261,9 @@ class PegTask(composer.Task):
         bias = self._sensor_bias
         if bias is None:
             return state
-        return dataclasses.replace(state, force=state.force + bias[:3], torque=state.torque + bias[3:])
+        return dataclasses.replace(
+            state, force=state.force + bias[:3], torque=state.torque + bias[3:]
+        )
 
     def wrench(self, physics, sensor: np.ndarray | None = None) -> np.ndarray:
         """[F, T] the environment exerts on the peg, in the tool (TCP) frame.
