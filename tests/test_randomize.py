@@ -213,18 +213,19 @@ def test_sensor_bias_reaches_the_observation_only() -> None:
     expected = torch.tensor(np.concatenate([fb, tb[:2]]), dtype=torch.float32)
     torch.testing.assert_close(td["observation"][1:], expected, rtol=0, atol=0)  # true F/T = 0
     np.testing.assert_array_equal(td["force"].numpy(), 0.0)  # the raw key stays true
-    torch.testing.assert_close(
-        td["randomized", "force_bias"], torch.tensor(fb, dtype=torch.float32)
-    )
-    action = torch.tensor([0.0, 0.0, -1.0, 0.0, 0.0])
-    for _ in range(40):  # down onto the chamfer
+    recorded = torch.tensor(fb, dtype=torch.float32)
+    torch.testing.assert_close(td["randomized", "force_bias"], recorded, rtol=0, atol=0)
+    action = torch.tensor([0.0, 0.0, -0.4, 0.0, 0.0])
+    peak = 0.0
+    for _ in range(60):  # down onto the chamfer
         td = env.step(td.set("action", action))["next"]
         biased = td["force"].double().numpy() + fb
         np.testing.assert_allclose(td["observation"][1:4].double().numpy(), biased, atol=2e-5)
-        torch.testing.assert_close(
-            td["randomized", "force_bias"], torch.tensor(fb, dtype=torch.float32)
-        )
-    assert float(td["force"].norm()) > 1.0  # in contact by then
+        torch.testing.assert_close(td["randomized", "force_bias"], recorded, rtol=0, atol=0)
+        peak = max(peak, float(td["force"].norm()))
+        if td["done"]:
+            break
+    assert peak > 5.0  # it reached contact
 
 
 def test_the_torchrl_env_reports_each_episodes_values() -> None:
