@@ -269,3 +269,13 @@ def test_holder_scale_needs_a_compliant_holder() -> None:
         load_recipe(
             None, ["sim.holder.compliant=false", "sim.randomize.holder_stiffness_scale=[2]"]
         )
+
+
+def test_the_robust_recipe_covers_the_evaluation_conditions() -> None:
+    r = load_recipe("recipes/insert-robust.yaml").sim.randomize
+    assert r.friction[0] <= 0.05 and r.friction[1] >= 0.3
+    assert r.clearance[0] <= 1.25e-5 and r.clearance[1] >= 1.0e-4
+    assert r.holder_stiffness_scale == [0.5, 2.0]
+    assert r.peg_mass == pytest.approx([0.16, 0.24])
+    assert r.start_tilt_deg[1] >= 3.0 and r.start_lateral[1] >= 1.5e-3
+    assert r.force_bias[1] >= 1.0 and r.torque_bias[1] >= 0.05

@@ -120,3 +120,13 @@ def test_the_guide_acts_on_the_tared_observation() -> None:
     # same start height, zero F/T in both: the same guide action
     assert torch.equal(td["observation"][FT], clean_td["observation"][FT])
     torch.testing.assert_close(td["action"], clean_td["action"], rtol=0, atol=0)
+
+
+def test_env_tare_is_a_recipe_switch() -> None:
+    from pegrl.config import load_recipe
+    from pegrl.errors import PegrlError
+
+    assert load_recipe().env.tare is False
+    assert load_recipe("recipes/insert-robust.yaml").env.tare is True
+    with pytest.raises(PegrlError, match="env.tare"):
+        load_recipe(None, ["env.tare=maybe"])
