@@ -4,9 +4,10 @@ by the command, never asserted by timed tests.
 - `env` (pegrl.envs): agent steps/s of the raw composer env, the TorchRL `ComposerEnv`,
   the TorchRL env with the recipe's default transforms (`make_env`; the default recipe
   has no noise, so its chain is deadband + scale for search, scale for insert), the same
-  with every transform active (all noise on), with every `sim.randomize` quantity drawn
-  per episode and the sensor tare on (`RANDOMIZED`; its time per step against the default
-  chain's is `randomized_slowdown`), and a 2-worker `ParallelEnv` (total steps/s
+  with every transform active (all noise on), with the randomisation's machinery and the
+  tare on the same episodes (`nominal_randomization`) and with every `sim.randomize`
+  quantity drawn over the insert-robust ranges and the tare (`RANDOMIZED`), each against
+  the default chain as `randomization_*_slowdown`, and a 2-worker `ParallelEnv` (total steps/s
   of both workers); plus the wrapper cost in ms/step over the raw env (target <= 0.25
   ms), measured inside the TorchRL loop as the thread CPU time spent outside the
   composer env's own step/reset (the figure checked against the budget: steady on a
@@ -101,22 +102,35 @@ RANDOMIZED = {
 recipes/insert-robust.yaml and tare the sensor (bench only; on top of the given recipe)."""
 
 
-def nominal_draws(cfg: RecipeConfig) -> dict[str, Any]:
-    """Overrides that run the whole randomisation (draws, model writes, `mj_setConst`, the
-    bias, the `randomized` keys) and the tare at every episode, over ranges of zero width
-    at the recipe's own values: the same scene, so the time difference is the machinery's
-    cost alone. (The start rule is left as it is: its randomised magnitudes would change
-    the starts; the extra draws still shift the start stream.)"""
+def nominal_randomization(cfg: RecipeConfig) -> dict[str, Any]:
+    """Overrides that run the randomisation's machinery at every episode (model writes,
+    `mj_setConst`, the `randomized` keys) and the tare, with every model quantity fixed at
+    the recipe's own value: a fixed value draws nothing, so the episodes are exactly the
+    default env's (measured: the same lengths and contacts), and the time difference is
+    the machinery's cost alone. (The F/T bias is left out: its direction is a draw.)"""
     sim = cfg.sim
     return {
-        "sim.randomize.friction": [sim.contact.friction] * 2,
-        "sim.randomize.clearance": [sim.geometry.radial_clearance] * 2,
-        "sim.randomize.holder_stiffness_scale": [1.0, 1.0],
-        "sim.randomize.peg_mass": [sim.holder.peg_mass] * 2,
-        "sim.randomize.force_bias": [0.0, 0.0],
-        "sim.randomize.torque_bias": [0.0, 0.0],
+        "sim.randomize.friction": [sim.contact.friction],
+        "sim.randomize.clearance": [sim.geometry.radial_clearance],
+        "sim.randomize.holder_stiffness_scale": [1.0],
+        "sim.randomize.peg_mass": [sim.holder.peg_mass],
         "env.tare": True,
     }
+
+
+def _time_randomize_scene(cfg: RecipeConfig, phase: str, seed: int, calls: int = 200) -> float:
+    """Thread CPU ms of one `PegTask.randomize_scene` (draws, model writes, `mj_setConst`)
+    over the insert-robust ranges, the best of `calls`."""
+    env = make_composer_env(with_overrides(cfg, {**RANDOMIZED, "env.tare": False}), phase, seed)
+    env.reset()
+    task, physics, random_state = env.task, env.physics, np.random.RandomState(seed)
+    best = float("inf")
+    for _ in range(calls):
+        c0 = time.thread_time()
+        task.randomize_scene(physics, random_state)
+        best = min(best, time.thread_time() - c0)
+    env.close()
+    return 1e3 * best
 
 
 def _time_raw(cfg: RecipeConfig, phase: str, actions: np.ndarray, seed: int) -> float:
@@ -194,7 +208,7 @@ def bench_env(
     full = make_env(phase, cfg, seed=seed)
     noisy = make_env(phase, cfg, seed=seed, **NOISY)
     randomized = make_env(phase, cfg, seed=seed, **RANDOMIZED)
-    machinery = make_env(phase, cfg, seed=seed, **nominal_draws(cfg))
+    machinery = make_env(phase, cfg, seed=seed, **nominal_randomization(cfg))
 
     def raw() -> float:
         return _time_raw(cfg, phase, actions, seed)
@@ -278,12 +292,21 @@ def bench_env(
     }
     # Time per step against the default chain's (> 1: slower), best wall-clock and best
     # thread CPU time (the steadier on a shared machine): the randomisation machinery on
-    # the nominal scene (its cost), and the insert-robust ranges (other scenes as well).
+    # the same episodes (its cost), and the insert-robust ranges (other scenes, other
+    # episodes: random actions meet more or fewer contacts there).
     cpu = {name: min(x[3] for x in r) for name, r in runs.items()}
     variants = (("machinery", "torchrl_nominal_randomized"), ("ranges", "torchrl_randomized"))
     for name, key in variants:
         result[f"randomization_{name}_slowdown"] = times[key] / times["torchrl_transforms"]
         result[f"randomization_{name}_slowdown_cpu"] = cpu[key] / cpu["torchrl_transforms"]
+    # The machinery's two parts on their own: per step outside the composer env (the
+    # tare and the `randomized` keys), and per episode (the draws and model writes).
+    result["randomization_cpu_ms_per_step"] = (
+        1e3
+        * (outside_cpu["torchrl_nominal_randomized"] - outside_cpu["torchrl_transforms"])
+        / steps
+    )
+    result["randomization_cpu_ms_per_episode"] = _time_randomize_scene(cfg, phase, seed)
     result["wrapper_within_budget"] = result["wrapper_cpu_ms_per_step_in_loop"] <= WRAPPER_BUDGET_MS
     return result
 

@@ -23,7 +23,8 @@ the phase's action names.
   gymnasium `TimeLimit` is added: the env truncates itself.
 - `info`: `success` (bool), `abort_reason` (an `AbortReason` name, "NONE" while not
   aborted), `reward_terms` (each named reward term of the step), `position`,
-  `orientation`, `force`, `torque` (the true, raw state, SI units, task frame).
+  `orientation`, `force`, `torque` (the true, raw state, SI units, task frame), and with
+  `sim.randomize` set, `randomized` (the episode's drawn values by name).
 - `reset(seed=s)` seeds the env as `env.set_seed(s)` does (the same starts as `pegrl eval
   --seed s` gives its first episode); `reset()` without a seed goes on with the env's
   random stream.
@@ -99,6 +100,10 @@ class PegrlGymEnv(gymnasium.Env):
         }
         for key in _STATE_KEYS:
             info[key] = td[key].numpy().astype(np.float64)
+        if "randomized" in td.keys():  # noqa: SIM118 (a TensorDict has no `in`)
+            info["randomized"] = {
+                k: v.numpy().astype(np.float64) for k, v in td["randomized"].items()
+            }
         return info
 
     def reset(

@@ -279,3 +279,14 @@ def test_the_robust_recipe_covers_the_evaluation_conditions() -> None:
     assert r.peg_mass == pytest.approx([0.16, 0.24])
     assert r.start_tilt_deg[1] >= 3.0 and r.start_lateral[1] >= 1.5e-3
     assert r.force_bias[1] >= 1.0 and r.torque_bias[1] >= 0.05
+
+
+def test_gymnasium_info_carries_the_episodes_values() -> None:
+    from pegrl.gym import PegrlGymEnv
+
+    env = PegrlGymEnv("insert", _recipe(**{"sim.randomize.friction": [0.1, 0.2]}))
+    _, info = env.reset(seed=9)
+    friction = env.torchrl_env.base_env.task.randomized["friction"]
+    assert info["randomized"]["friction"][0] == pytest.approx(friction, rel=1e-7)
+    _, _, _, _, info = env.step(np.zeros(5))
+    assert info["randomized"]["friction"][0] == pytest.approx(friction, rel=1e-7)

@@ -97,6 +97,11 @@ def _print_env(r: dict[str, Any]) -> None:
             f"{100 * (r[f'randomization_{name}_slowdown'] - 1):+.1f} % wall time per step, "
             f"{100 * (r[f'randomization_{name}_slowdown_cpu'] - 1):+.1f} % CPU time"
         )
+    print(
+        f"  randomisation machinery (CPU): {r['randomization_cpu_ms_per_step']:.3f} ms/step "
+        f"(tare, randomized keys), {r['randomization_cpu_ms_per_episode']:.3f} ms/episode "
+        "(draws, model writes, mj_setConst)"
+    )
 
 
 def _print_physics(r: dict[str, Any]) -> None:

@@ -331,13 +331,13 @@ class PegTask(composer.Task):
     def initialize_episode(self, physics, random_state) -> None:
         self._reset_bookkeeping()
         self._warnings_at_start = self._divergence_warnings(physics)
-        self._randomize_scene(physics, random_state)
+        self.randomize_scene(physics, random_state)
         position, roll, pitch = self.spec.sample_start(
             self._cfg, random_state, **start_magnitudes(self.randomized)
         )
         self.place_peg(physics, position, roll, pitch)
 
-    def _randomize_scene(self, physics, random_state) -> None:
+    def randomize_scene(self, physics, random_state) -> None:
         """Draw this episode's `sim.randomize` values and write them into the physics
         (nothing drawn or written when nothing is randomised)."""
         randomizer = self._randomizer
