@@ -77,8 +77,9 @@ JOBS         ?= 1
 ABLATION_SET ?=
 EVAL_EPISODES ?= 20
 # Each kind at two levels (the paper gives none: a base level and a higher one). Control
-# noise in normalised action units; F/T noise in N and N m alike (a torque bias of 0.1 N m
-# already tilts the compliant insert guide by ~2 deg/s, so F/T bias levels stay small).
+# noise in normalised action units; `ft` sets the force (N) and the torque (N m) noise to
+# the same number (a torque bias of 0.1 N m already tilts the compliant insert guide by
+# ~2 deg/s, so `ft` bias levels stay small; `force` and `torque` set one group each).
 ROBUST_NOISE ?= gaussian:control:0.1 gaussian:control:0.3 uniform:control:0.1 \
 	uniform:control:0.3 bias:control:0.05 bias:control:0.1 gaussian:ft:0.5 gaussian:ft:1 \
 	uniform:ft:0.5 uniform:ft:1 bias:ft:0.05 bias:ft:0.1

@@ -81,8 +81,10 @@ def _best(fn, repeats: int) -> float:
 NOISY = {
     "env.transforms": ["action_noise", "sensor_noise", "deadband", "scale"],
     "env.position_noise.gaussian_std": 1e-4,
-    "env.ft_noise.gaussian_std": 0.5,
-    "env.ft_noise.uniform_half_width": 0.5,
+    "env.force_noise.gaussian_std": 0.5,
+    "env.force_noise.uniform_half_width": 0.5,
+    "env.torque_noise.gaussian_std": 0.02,
+    "env.torque_noise.uniform_half_width": 0.02,
     "env.action_noise.gaussian_std": 0.05,
 }
 """Recipe overrides that make every transform of the chain active (bench only)."""

@@ -14,12 +14,13 @@ import argparse
 import importlib
 import os
 import sys
+import warnings
 from importlib import metadata
 from types import ModuleType
 
 from pegrl.commands import COMMANDS, module_name
 from pegrl.commands._args import split_extra_args
-from pegrl.errors import PegrlError
+from pegrl.errors import PegrlError, PegrlWarning
 
 
 class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
@@ -82,8 +83,21 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+_SHOW_WARNING = warnings.showwarning
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None):  # type: ignore[no-untyped-def]
+    """A `PegrlWarning` as one line, `pegrl: warning: ...` (no file, line or source text);
+    every other warning as Python shows it."""
+    if issubclass(category, PegrlWarning):
+        print(f"pegrl: warning: {message}", file=sys.stderr if file is None else file)
+        return
+    _SHOW_WARNING(message, category, filename, lineno, file, line)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Parse `argv` (default: the command line), run the sub-command, return its status."""
+    warnings.showwarning = _show_warning
     # TorchRL logs INFO lines ("Initialized LazyTensorStorage ...") to stdout, where they
     # would break `--json` output; its own variable, read when torchrl is first imported
     # (the commands import it lazily, after this line), keeps warnings and errors only.

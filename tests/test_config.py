@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import subprocess
 import sys
+import warnings
 from pathlib import Path
 
 import pytest
@@ -18,7 +19,8 @@ from pegrl.config import (
     with_overrides,
 )
 from pegrl.config.docs import field_docs, format_field_docs
-from pegrl.errors import PegrlError
+from pegrl.config.recipes import LEGACY_FT_NOISE_WARNING
+from pegrl.errors import PegrlError, PegrlWarning
 
 
 def test_goal_depth_is_written_once_and_moves_what_depends_on_it() -> None:
@@ -57,10 +59,10 @@ def test_saved_recipes_are_explicit() -> None:
 
 def test_overrides_as_strings_or_mapping_agree() -> None:
     cfg = load_recipe("recipes/insert.yaml")
-    a = with_overrides(cfg, ["train.replay.batch_size=256", "env.ft_noise.bias=0.5"])
-    b = with_overrides(cfg, {"train.replay.batch_size": 256, "env__ft_noise__bias": 0.5})
+    a = with_overrides(cfg, ["train.replay.batch_size=256", "env.force_noise.bias=0.5"])
+    b = with_overrides(cfg, {"train.replay.batch_size": 256, "env__force_noise__bias": 0.5})
     assert to_dict(a) == to_dict(b)
-    assert a.train.replay.batch_size == 256 and a.env.ft_noise.bias == 0.5
+    assert a.train.replay.batch_size == 256 and a.env.force_noise.bias == 0.5
     assert with_overrides(cfg, []) is cfg
     assert resolve_recipe(cfg) is cfg
 
@@ -134,3 +136,58 @@ def test_help_config_lists_every_key() -> None:
     assert proc.returncode == 0, proc.stderr
     listed = [line.split(" (")[0] for line in proc.stdout.splitlines() if not line.startswith(" ")]
     assert listed == [f.key for f in field_docs()]
+
+
+# ---------------------------------------------------------------- env.ft_noise, the old name
+
+
+def test_old_ft_noise_group_loads_as_force_and_torque_with_one_warning(tmp_path) -> None:
+    # a run config.yaml written before forces and torques had their own groups
+    old = tmp_path / "config.yaml"
+    old.write_text(
+        "env:\n  ft_noise:\n    gaussian_std: 0.5\n    uniform_half_width: 0.25\n    bias: 1.0\n"
+    )
+    with pytest.warns(PegrlWarning, match="env.ft_noise is the old name") as caught:
+        cfg = load_recipe(old)
+    assert len(caught) == 1
+    for group in (cfg.env.force_noise, cfg.env.torque_noise):  # the same numbers, both
+        assert (group.gaussian_std, group.uniform_half_width, group.bias) == (0.5, 0.25, 1.0)
+    assert cfg.env.position_noise.bias == 0.0 and cfg.env.action_noise.bias == 0.0
+    assert "ft_noise" not in to_dict(cfg)["env"]  # saved again under the new names
+
+
+def test_old_ft_noise_override_yields_to_a_new_group_named_with_it() -> None:
+    with pytest.warns(PegrlWarning):
+        cfg = load_recipe(None, ["env.ft_noise.bias=1.0", "env.torque_noise.bias=0.05"])
+    assert cfg.env.force_noise.bias == 1.0 and cfg.env.torque_noise.bias == 0.05
+    with pytest.warns(PegrlWarning):
+        moved = with_overrides(load_recipe(), {"env.ft_noise.gaussian_std": 2.0})
+    assert moved.env.force_noise.gaussian_std == moved.env.torque_noise.gaussian_std == 2.0
+    with pytest.raises(PegrlError, match="env.ft_noise must be a mapping"):
+        load_recipe(None, ["env.ft_noise=3"])
+
+
+def test_every_saved_run_config_loads(recwarn) -> None:
+    # results/**/config.yaml predate the split: each loads, ft_noise on both groups
+    import yaml
+
+    paths = sorted(Path("results").glob("**/config.yaml"))
+    assert paths
+    for path in paths:
+        old = yaml.safe_load(path.read_text())["env"].get("ft_noise")
+        cfg = load_recipe(path)
+        if old is not None:
+            assert to_dict(cfg)["env"]["force_noise"] == old == to_dict(cfg)["env"]["torque_noise"]
+
+
+def test_cli_prints_the_old_name_warning_on_one_line(capsys) -> None:
+    from pegrl.cli import main
+
+    argv = ["guide", "--phase", "insert", "--episodes", "1", "insert.max_steps=2"]
+    with warnings.catch_warnings():
+        warnings.simplefilter("default")
+        warnings.resetwarnings()  # the registry of earlier tests must not hide it
+        assert main([*argv, "env.ft_noise.bias=0.5", "--json"]) == 0
+    err = capsys.readouterr().err
+    lines = [line for line in err.splitlines() if "ft_noise" in line]
+    assert lines == [f"pegrl: warning: {LEGACY_FT_NOISE_WARNING}"]

@@ -24,18 +24,19 @@ SMOKE = "recipes/smoke.yaml"
 
 
 @pytest.mark.parametrize(
-    ("text", "key", "level"),
+    ("text", "keys", "level"),
     [
-        ("gaussian:ft:1", "env.ft_noise.gaussian_std", 1.0),
-        ("uniform:control:0.1", "env.action_noise.uniform_half_width", 0.1),
-        ("bias:ft:-0.5", "env.ft_noise.bias", -0.5),  # a bias may be negative
-        ("bias:control:2e-2", "env.action_noise.bias", 0.02),
-        (" gaussian : control : 0 ", "env.action_noise.gaussian_std", 0.0),
+        ("gaussian:force:1", ["env.force_noise.gaussian_std"], 1.0),
+        ("bias:torque:-0.05", ["env.torque_noise.bias"], -0.05),  # a bias may be negative
+        ("uniform:control:0.1", ["env.action_noise.uniform_half_width"], 0.1),
+        ("bias:ft:-0.5", ["env.force_noise.bias", "env.torque_noise.bias"], -0.5),  # both
+        ("bias:control:2e-2", ["env.action_noise.bias"], 0.02),
+        (" gaussian : control : 0 ", ["env.action_noise.gaussian_std"], 0.0),
     ],
 )
-def test_parse_good_specs(text, key, level):
+def test_parse_good_specs(text, keys, level):
     spec = parse_noise_spec(text)
-    assert spec.key == key
+    assert list(spec.keys) == keys
     assert spec.level == pytest.approx(level)
 
 
@@ -46,7 +47,7 @@ def test_parse_good_specs(text, key, level):
         ("gaussian:ft", "must look like KIND:TARGET:LEVEL"),
         ("gaussian:ft:1:2", "must look like KIND:TARGET:LEVEL"),
         ("gauss:ft:1", "unknown kind 'gauss'"),
-        ("gaussian:torque:1", "unknown target 'torque'"),
+        ("gaussian:wrench:1", "unknown target 'wrench'"),
         ("gaussian:ft:abc", "level 'abc' is not a number"),
         ("gaussian:ft:nan", "must be finite"),
         ("uniform:control:-0.1", "uniform level must be >= 0"),
@@ -66,9 +67,17 @@ def test_settings_sweep_and_dedup():
         parse_noise_sweep("gaussian:ft:1,,2")
     combo = parse_noise_setting("gaussian:ft:1+bias:control:0.1")
     assert combo.label == "gaussian-ft-1+bias-control-0.1"
-    assert combo.overrides() == {"env.ft_noise.gaussian_std": 1.0, "env.action_noise.bias": 0.1}
-    with pytest.raises(PegrlError, match="same kind and target twice"):
-        parse_noise_setting("gaussian:ft:1+gaussian:ft:2")
+    assert combo.overrides() == {
+        "env.force_noise.gaussian_std": 1.0,
+        "env.torque_noise.gaussian_std": 1.0,
+        "env.action_noise.bias": 0.1,
+    }
+    with pytest.raises(PegrlError, match="sets env.force_noise.gaussian_std twice"):
+        parse_noise_setting("gaussian:force:1+gaussian:force:2")
+    with pytest.raises(PegrlError, match=r"sets env.torque_noise.bias twice"):
+        parse_noise_setting("bias:ft:1+bias:torque:0.05")  # ft is force and torque
+    apart = parse_noise_setting("bias:force:1+bias:torque:0.05")
+    assert apart.overrides() == {"env.force_noise.bias": 1.0, "env.torque_noise.bias": 0.05}
     labels = [
         s.label for s in build_settings(["gaussian:ft:1"], ["gaussian:ft:0,1,2", "bias:ft:0.5"])
     ]
@@ -77,20 +86,25 @@ def test_settings_sweep_and_dedup():
 
 
 def test_setting_recipe_zeroes_then_sets():
-    cfg = load_recipe(SMOKE, ["env.ft_noise.bias=3.0", "env.action_noise.gaussian_std=0.2"])
-    out = setting_recipe(cfg, parse_noise_setting("uniform:ft:0.5"))
-    assert out.env.ft_noise.uniform_half_width == 0.5
-    assert out.env.ft_noise.bias == 0.0 and out.env.action_noise.gaussian_std == 0.0
-    assert cfg.env.ft_noise.bias == 3.0  # the input is not modified
+    cfg = load_recipe(
+        SMOKE,
+        ["env.force_noise.bias=3.0", "env.torque_noise.bias=0.1", "env.action_noise.gaussian_std=0.2"],
+    )
+    out = setting_recipe(cfg, parse_noise_setting("uniform:force:0.5"))
+    assert out.env.force_noise.uniform_half_width == 0.5
+    assert out.env.torque_noise.uniform_half_width == 0.0  # force only
+    assert out.env.force_noise.bias == out.env.torque_noise.bias == 0.0
+    assert out.env.action_noise.gaussian_std == 0.0
+    assert cfg.env.force_noise.bias == 3.0  # the input is not modified
     no_action = load_recipe(SMOKE, ["env.transforms=[scale]"])
     with pytest.raises(PegrlError, match="needs 'action_noise' in env.transforms"):
         setting_recipe(no_action, parse_noise_setting("gaussian:control:0.1"))
 
 
 def test_cli_bad_spec_is_one_line(capsys):
-    assert main(["eval", SMOKE, "--guide", "--noise", "gaussian:torque:1"]) == 2
+    assert main(["eval", SMOKE, "--guide", "--noise", "gaussian:torques:1"]) == 2
     err = capsys.readouterr().err.strip()
-    assert err.count("\n") == 0 and "gaussian:torque:1" in err and "unknown target" in err
+    assert err.count("\n") == 0 and "gaussian:torques:1" in err and "unknown target" in err
     assert main(["eval", SMOKE, "--noise", "gaussian:ft:1"]) == 2  # a recipe needs --guide
     assert "needs --guide" in capsys.readouterr().err
 
@@ -122,7 +136,10 @@ def test_guide_robustness_eval_writes_traces(tmp_path, capsys):
         assert 1 <= len(t["step"]) <= 15
         assert t["time_s"][0] == pytest.approx(0.005)  # insert control period
         traces[s["setting"]] = t
-    assert result["settings"][1]["noise"][0]["key"] == "env.ft_noise.gaussian_std"
+    assert result["settings"][1]["noise"][0]["keys"] == [
+        "env.force_noise.gaussian_std",
+        "env.torque_noise.gaussian_std",
+    ]
     # F/T noise changes what the guide sees, hence the true contact forces
     assert list(traces["none"]["fz_n"]) != list(traces["gaussian-ft-2"]["fz_n"])
     # a second call merges by setting into the same JSON

@@ -139,7 +139,7 @@ def test_reset_and_step_observations_go_through_the_chain(cfg):
     # default search chain (recipe order): deadband(px, py), a 1 mm sensor bias on p and
     # 2 N on F, then scale (method §3); computed here from the raw, true keys.
     assert cfg.env.transforms == ["action_noise", "sensor_noise", "deadband", "scale"]
-    env = make_env("search", cfg, **{"env.position_noise.bias": 0.001, "env.ft_noise.bias": 2.0})
+    env = make_env("search", cfg, **{"env.position_noise.bias": 0.001, "env.force_noise.bias": 2.0})
     a = cfg.env.deadband
     scale = np.array(cfg.search.observation_scale)
 
@@ -187,7 +187,7 @@ def _noisy(phase: str, seed: int):
     return make_env(
         phase,
         seed=seed,
-        **{"env.ft_noise.gaussian_std": 0.5, "env.action_noise.gaussian_std": 0.1},
+        **{"env.force_noise.gaussian_std": 0.5, "env.action_noise.gaussian_std": 0.1},
     )
 
 
@@ -208,18 +208,18 @@ def test_batched_seeding_reproducible_and_workers_differ():
     runs = []
     for _ in range(2):
         env = make_batched_env(
-            "search", 2, parallel=True, seed=11, **{"env.ft_noise.gaussian_std": 0.5}
+            "search", 2, parallel=True, seed=11, **{"env.force_noise.gaussian_std": 0.5}
         )
         runs.append(env.rollout(4, ConstantPolicy([0.0, 0.0, -0.2])))
         env.close()
     assert (runs[0] == runs[1]).all()
     assert not torch.equal(runs[0]["position"][0, 0], runs[0]["position"][1, 0])
     # worker 0 of the batch is the single env of the same seed
-    single = make_env("search", seed=11, **{"env.ft_noise.gaussian_std": 0.5})
+    single = make_env("search", seed=11, **{"env.force_noise.gaussian_std": 0.5})
     one = single.rollout(4, ConstantPolicy([0.0, 0.0, -0.2]))
     assert (runs[0][0] == one).all()
     serial = make_batched_env(
-        "search", 2, parallel=False, seed=11, **{"env.ft_noise.gaussian_std": 0.5}
+        "search", 2, parallel=False, seed=11, **{"env.force_noise.gaussian_std": 0.5}
     )
     assert (serial.rollout(4, ConstantPolicy([0.0, 0.0, -0.2])) == runs[0]).all()
 
@@ -274,7 +274,7 @@ def test_guide_module_reproduces_pegrl_guide_insert(cfg):
     [
         ({"phase": "grasp"}, "'grasp'"),
         ({"phase": "search", "env.transforms": ["deadband", "blur"]}, "'blur'"),
-        ({"phase": "insert", "env.ft_noise.gaussian_std": -0.5}, "-0.5"),
+        ({"phase": "insert", "env.force_noise.gaussian_std": -0.5}, "-0.5"),
         ({"phase": "search", "env.deadband": -0.001}, "-0.001"),
         ({"phase": "insert", "env.action_noise.uniform_half_width": -2.0}, "-2.0"),
         ({"phase": "insert", "env.no_such_key": 1}, "no_such_key"),

@@ -198,7 +198,7 @@ def test_default_chain_per_phase():
     assert search[0].a == 0.0005 and search[0].channels == ("px", "py")
     assert insert[-1].scales.tolist() == pytest.approx(cfg.insert.observation_scale)
     cfg.env.action_noise.gaussian_std = 0.1
-    cfg.env.ft_noise.uniform_half_width = 0.5
+    cfg.env.force_noise.uniform_half_width = 0.5
     names = [type(t).__name__ for t in build_transforms(cfg, "search")]
     assert names == ["ActionNoise", "SensorNoise", "Deadband", "ObservationScale"]
     cfg.env.transforms = ["scale", "deadband"]  # the recipe sets the order
@@ -209,11 +209,16 @@ def test_default_chain_per_phase():
 def test_recipe_noise_groups_reach_the_right_channels():
     cfg = RecipeConfig()
     cfg.env.position_noise.gaussian_std = 0.001
-    cfg.env.ft_noise.bias = 2.0
+    cfg.env.force_noise.bias = 2.0  # N on Fx, Fy, Fz only
+    cfg.env.torque_noise.bias = 0.05  # N m on Tx, Ty only
+    cfg.env.torque_noise.uniform_half_width = 0.25
     (noise,) = [t for t in build_transforms(cfg, "insert") if isinstance(t, SensorNoise)]
     assert noise.channels == ("pz", "Fx", "Fy", "Fz", "Tx", "Ty")
     assert noise.gaussian_std.tolist() == pytest.approx([0.001, 0, 0, 0, 0, 0])
-    assert noise.bias.tolist() == [0.0, 2.0, 2.0, 2.0, 2.0, 2.0]
+    assert noise.bias.tolist() == pytest.approx([0.0, 2.0, 2.0, 2.0, 0.05, 0.05])
+    assert noise.uniform_half_width.tolist() == [0.0, 0.0, 0.0, 0.0, 0.25, 0.25]
+    (search,) = [t for t in build_transforms(cfg, "search") if isinstance(t, SensorNoise)]
+    assert search.bias.tolist() == [0.0, 0.0, 0.0, 2.0, 2.0, 2.0]  # search sees no torque
 
 
 @pytest.mark.parametrize(

@@ -152,7 +152,11 @@ recipe:
       gaussian_std: 0.0
       uniform_half_width: 0.0
       bias: 0.0
-    ft_noise:
+    force_noise:
+      gaussian_std: 0.0
+      uniform_half_width: 0.0
+      bias: 0.0
+    torque_noise:
       gaussian_std: 0.0
       uniform_half_width: 0.0
       bias: 0.0

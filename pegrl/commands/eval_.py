@@ -37,11 +37,12 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument(
         "--noise", nargs="+", action="extend", metavar="KIND:TARGET:LEVEL",
-        help="noise settings (KIND gaussian|uniform|bias, TARGET control|ft; join with +)",
+        help="noise settings (KIND gaussian|uniform|bias, TARGET control|force|torque|ft, "
+        "ft = force and torque with the same number; join with +)",
     )  # fmt: skip
     p.add_argument(
         "--noise-sweep", nargs="+", action="extend", metavar="KIND:TARGET:L1,L2",
-        help="one setting per level, e.g. gaussian:ft:0,1,2,5",
+        help="one setting per level, e.g. gaussian:force:0,1,2,5",
     )  # fmt: skip
     add_recipe_args(p, set_alias=True)
     p.add_argument(

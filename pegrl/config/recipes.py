@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import warnings
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -20,11 +21,20 @@ from omegaconf.errors import OmegaConfBaseException
 
 from pegrl.config.schema import RecipeConfig
 from pegrl.config.validation import validate
-from pegrl.errors import PegrlError
+from pegrl.errors import PegrlError, PegrlWarning
 from pegrl.io import atomic_write_text
 
 RecipeLike = RecipeConfig | str | Path | None
 """What the library accepts as a recipe: a loaded one, a YAML path, or None (defaults)."""
+
+LEGACY_FT_NOISE = "ft_noise"
+"""The old `env` noise group of forces and torques together (N and N m alike)."""
+FT_NOISE_GROUPS = ("force_noise", "torque_noise")
+"""What `env.ft_noise` became: the force (N) and the torque (N m) channels apart."""
+LEGACY_FT_NOISE_WARNING = (
+    "env.ft_noise is the old name of env.force_noise and env.torque_noise: its values "
+    "were applied to both (forces in N, torques in N m); name the two groups to silence this"
+)
 
 
 def _read_yaml(path: Path, chain: tuple[Path, ...] = ()) -> dict[str, Any]:
@@ -57,6 +67,28 @@ def _deep_merge(a: dict[str, Any], b: dict[str, Any]) -> dict[str, Any]:
         else:
             out[key] = value
     return out
+
+
+def _translate_legacy(data: dict[str, Any], source: str) -> dict[str, Any]:
+    """A recipe layer with `env.ft_noise` (a recipe, override or saved run config.yaml from
+    before forces and torques were separated) rewritten to `env.force_noise` and
+    `env.torque_noise` with the same values; a new group named in the same layer wins
+    over it, field by field. Warns once per process (`PegrlWarning`)."""
+    env = data.get("env")
+    if not isinstance(env, dict) or LEGACY_FT_NOISE not in env:
+        return data
+    env = dict(env)
+    old = env.pop(LEGACY_FT_NOISE)
+    if old is None:
+        old = {}
+    if not isinstance(old, dict):
+        raise PegrlError(f"{source}: env.ft_noise must be a mapping of noise values, got {old!r}")
+    for group in FT_NOISE_GROUPS:
+        own = env.get(group)
+        env[group] = _deep_merge(old, own) if isinstance(own, dict) else own or dict(old)
+    # one fixed text: Python's default filter shows it once per process
+    warnings.warn(LEGACY_FT_NOISE_WARNING, PegrlWarning, stacklevel=2)
+    return {**data, "env": env}
 
 
 def normalise_override(arg: str) -> str:
@@ -97,6 +129,7 @@ def _build(layers: Sequence[tuple[str, dict[str, Any]]]) -> RecipeConfig:
     error becomes a one-line `PegrlError` naming the key and the layer it came from."""
     merged = OmegaConf.structured(RecipeConfig)
     for source, data in layers:
+        data = _translate_legacy(data, source)
         try:
             merged = OmegaConf.merge(merged, OmegaConf.create(data))
         except OmegaConfBaseException as exc:

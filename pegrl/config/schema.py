@@ -364,8 +364,12 @@ class EnvConfig:
     """Deadband half width a on px, py, m (method §3)."""
     position_noise: NoiseConfig = field(default_factory=NoiseConfig)
     """Noise on the position channels (m)."""
-    ft_noise: NoiseConfig = field(default_factory=NoiseConfig)
-    """Noise on the force (N) and torque (N m) channels."""
+    force_noise: NoiseConfig = field(default_factory=NoiseConfig)
+    """Noise on the force channels Fx, Fy, Fz, N."""
+    torque_noise: NoiseConfig = field(default_factory=NoiseConfig)
+    """Noise on the torque channels Tx, Ty (about the peg tip), N m. A recipe or a run's
+    config.yaml written before forces and torques were separated names one group,
+    `env.ft_noise`: it still loads, its values applied to both groups (with a warning)."""
     action_noise: NoiseConfig = field(default_factory=NoiseConfig)
     """Noise on the commanded action (normalised units, kept in [-1, 1])."""
     tare: bool = False

@@ -18,6 +18,8 @@ tensorboard (event files under the run folder's `tensorboard/`), none."""
 CONES = ("elliptic", "pyramidal")
 INTEGRATORS = ("Euler", "implicit", "implicitfast", "RK4")
 LOSS_FUNCTIONS = ("l1", "l2", "smooth_l1")
+NOISE_GROUPS = ("position_noise", "force_noise", "torque_noise", "action_noise")
+"""The `env.*` noise groups (`NoiseConfig`), each checked alike."""
 
 
 def _positive(items: dict[str, float]) -> None:
@@ -181,7 +183,7 @@ def _check_phases(cfg: RecipeConfig) -> None:
 def _check_env(cfg: RecipeConfig) -> None:
     if cfg.env.deadband < 0:
         raise PegrlError(f"env.deadband must be >= 0, got {cfg.env.deadband}")
-    for group in ("position_noise", "ft_noise", "action_noise"):
+    for group in NOISE_GROUPS:
         noise: NoiseConfig = getattr(cfg.env, group)
         for name in ("gaussian_std", "uniform_half_width"):
             if not getattr(noise, name) >= 0:

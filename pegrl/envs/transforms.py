@@ -25,8 +25,9 @@ order after the raw env); `build_transforms(cfg, phase)` is the one place that t
 into transforms. With the default recipe the chain per phase is:
 
 1. `action_noise`: `ActionNoise(env.action_noise)` on the 3 (search) or 5 (insert) axes.
-2. `sensor_noise`: one `SensorNoise` on all six channels, position channels (px, py, pz)
-   with `env.position_noise`, force/torque channels with `env.ft_noise` (raw units).
+2. `sensor_noise`: one `SensorNoise` on all six channels, each with its group's values
+   (`NOISE_GROUP_OF`, raw units): px, py, pz `env.position_noise` (m), Fx, Fy, Fz
+   `env.force_noise` (N), Tx, Ty `env.torque_noise` (N m).
 3. `deadband`: search `Deadband(env.deadband)` on px, py; insert: left out (its
    observation has no px, py, method §2). After the noise, so that it removes small
    (vision) position errors, which is its purpose (method §3, paper Fig. 1).
@@ -70,7 +71,16 @@ OBSERVATION_CHANNELS: dict[str, tuple[str, ...]] = {
     name: spec.observation_names for name, spec in PHASE_SPECS.items()
 }
 POSITION_CHANNELS = ("px", "py", "pz")
-FT_CHANNELS = ("Fx", "Fy", "Fz", "Tx", "Ty", "Tz")
+FORCE_CHANNELS = ("Fx", "Fy", "Fz")
+TORQUE_CHANNELS = ("Tx", "Ty", "Tz")
+FT_CHANNELS = FORCE_CHANNELS + TORQUE_CHANNELS
+NOISE_GROUP_OF: dict[str, str] = {
+    **dict.fromkeys(POSITION_CHANNELS, "position_noise"),
+    **dict.fromkeys(FORCE_CHANNELS, "force_noise"),
+    **dict.fromkeys(TORQUE_CHANNELS, "torque_noise"),
+}
+"""Observation channel -> the `env` noise group (`NoiseConfig`) of its sensor noise: each
+group in its channel's unit (m, N, N m)."""
 
 TRANSFORMS = ("deadband", "sensor_noise", "action_noise", "scale")
 """Names a recipe may list in `env.transforms`."""
@@ -537,9 +547,10 @@ class SensorTare(Transform):
 
 
 def _noise_values(layout: tuple[str, ...], cfg: RecipeConfig) -> dict[str, list[float]]:
+    """Per-channel `SensorNoise` values of `layout`, each from its `NOISE_GROUP_OF` group."""
     out: dict[str, list[float]] = {"gaussian_std": [], "uniform_half_width": [], "bias": []}
     for name in layout:
-        group = cfg.env.position_noise if name in POSITION_CHANNELS else cfg.env.ft_noise
+        group = getattr(cfg.env, NOISE_GROUP_OF[name])
         for field in out:
             out[field].append(float(getattr(group, field)))
     return out

@@ -1,8 +1,8 @@
-"""Robustness evaluation (method §7 last row, paper Figs. 9-10): a policy under control or
-force/torque-sensor noise.
+"""Robustness evaluation (method §7 last row, paper Figs. 9-10): a policy under control,
+force-sensor or torque-sensor noise.
 
-    pegrl eval runs/abl-full-s0 --noise gaussian:control:0.1 uniform:ft:0.5
-    pegrl eval runs/abl-full-s0 --noise-sweep gaussian:ft:0,1,2,5
+    pegrl eval runs/abl-full-s0 --noise gaussian:control:0.1 uniform:force:0.5 bias:torque:0.05
+    pegrl eval runs/abl-full-s0 --noise-sweep gaussian:force:0,1,2,5
     pegrl eval recipes/insert.yaml --guide --episodes 2 --set insert.max_steps=40
 
 A noise spec is `KIND:TARGET:LEVEL`:
@@ -12,14 +12,17 @@ A noise spec is `KIND:TARGET:LEVEL`:
 | KIND   | `gaussian` (std), `uniform` (half width), `bias` (constant offset)            |
 | TARGET | `control`: the commanded action, `env.action_noise`, normalised action units  |
 |        | (1 = full speed: 50 mm/s, 0.2 rad/s by default), clipped to [-1, 1];          |
-|        | `ft`: the force/torque channels of the observation, `env.ft_noise`, raw units |
-|        | (the same number in N on Fx, Fy, Fz and in N m on Tx, Ty)                     |
+|        | `force`: Fx, Fy, Fz of the observation, `env.force_noise`, N;                 |
+|        | `torque`: Tx, Ty of the observation, `env.torque_noise`, N m;                 |
+|        | `ft`: both groups with the same number (N on the forces, N m on the torques:  |
+|        | a 1 N bias is small, a 1 N m torque bias is not), as before they were apart  |
 | LEVEL  | a number (>= 0 for gaussian and uniform)                                      |
 
-Several specs joined by `+` act together as one setting (`gaussian:ft:1+bias:ft:0.5`).
+Several specs joined by `+` act together as one setting (`gaussian:force:1+bias:torque:0.05`).
 A sweep `KIND:TARGET:L1,L2,...` is one setting per level. Each setting is evaluated
-separately, from the run's recipe with its control and F/T noise zeroed and then the
-setting's values set (so `none`, always evaluated first, means no control or F/T noise).
+separately, from the run's recipe with its control, force and torque noise zeroed and then
+the setting's values set (so `none`, always evaluated first, means no control, force or
+torque noise).
 The env's own noise transforms (`pegrl.envs.transforms`, method §3) do the work; the forces
 reported are the true contact forces (the env's raw `force` key), not the noisy readings.
 
@@ -61,13 +64,25 @@ KINDS: dict[str, str] = {
     "bias": "bias",
 }
 """Noise kind -> `NoiseConfig` field."""
-TARGETS: dict[str, str] = {"control": "action_noise", "ft": "ft_noise"}
-"""Noise target -> `EnvConfig` field."""
-TARGET_TRANSFORM: dict[str, str] = {"control": "action_noise", "ft": "sensor_noise"}
+TARGETS: dict[str, tuple[str, ...]] = {
+    "control": ("action_noise",),
+    "force": ("force_noise",),
+    "torque": ("torque_noise",),
+    "ft": ("force_noise", "torque_noise"),
+}
+"""Noise target -> the `EnvConfig` noise group(s) it sets."""
+TARGET_TRANSFORM: dict[str, str] = {
+    "control": "action_noise",
+    "force": "sensor_noise",
+    "torque": "sensor_noise",
+    "ft": "sensor_noise",
+}
 """Noise target -> the `env.transforms` entry that applies it."""
 UNITS: dict[str, str] = {
     "control": "normalised action units (1 = full speed), clipped to [-1, 1]",
-    "ft": "N on Fx, Fy, Fz and N m on Tx, Ty",
+    "force": "N on Fx, Fy, Fz",
+    "torque": "N m on Tx, Ty",
+    "ft": "the same number in N on Fx, Fy, Fz and in N m on Tx, Ty",
 }
 ROBUSTNESS_DIR = "robustness"
 TRACE_HEADER = ["step", "time_s", "fx_n", "fy_n", "fz_n", "pz_mm"]
@@ -82,9 +97,10 @@ class NoiseSpec:
     level: float
 
     @property
-    def key(self) -> str:
-        """The recipe key it sets, e.g. `env.ft_noise.gaussian_std`."""
-        return f"env.{TARGETS[self.target]}.{KINDS[self.kind]}"
+    def keys(self) -> tuple[str, ...]:
+        """The recipe keys it sets, e.g. `("env.force_noise.gaussian_std",)`; `ft` sets
+        the force and the torque group's."""
+        return tuple(f"env.{group}.{KINDS[self.kind]}" for group in TARGETS[self.target])
 
     @property
     def label(self) -> str:
@@ -107,7 +123,7 @@ class NoiseSetting:
         return "+".join(s.label for s in active) if active else "none"
 
     def overrides(self) -> dict[str, float]:
-        return {s.key: s.level for s in self.specs}
+        return {key: s.level for s in self.specs for key in s.keys}
 
 
 def _parse_level(text: str, spec: str) -> float:
@@ -124,7 +140,7 @@ def _parse_parts(text: str) -> tuple[str, str, str]:
     parts = text.strip().split(":")
     if len(parts) != 3 or not all(parts):
         raise PegrlError(
-            f"noise spec {text!r} must look like KIND:TARGET:LEVEL, e.g. gaussian:ft:1"
+            f"noise spec {text!r} must look like KIND:TARGET:LEVEL, e.g. gaussian:force:1"
         )
     kind, target, level = (p.strip() for p in parts)
     if kind not in KINDS:
@@ -149,11 +165,13 @@ def parse_noise_spec(text: str) -> NoiseSpec:
 
 
 def parse_noise_setting(text: str) -> NoiseSetting:
-    """Specs joined by `+` -> one `NoiseSetting` (each key at most once)."""
+    """Specs joined by `+` -> one `NoiseSetting` (each recipe key at most once: `ft`
+    overlaps `force` and `torque`)."""
     specs = tuple(parse_noise_spec(part) for part in text.split("+"))
-    keys = [s.key for s in specs]
-    if len(set(keys)) != len(keys):
-        raise PegrlError(f"noise setting {text!r} sets the same kind and target twice")
+    keys = [key for s in specs for key in s.keys]
+    twice = sorted({key for key in keys if keys.count(key) > 1})
+    if twice:
+        raise PegrlError(f"noise setting {text!r} sets {', '.join(twice)} twice")
     return NoiseSetting(specs)
 
 
@@ -183,8 +201,9 @@ def build_settings(
 
 
 def setting_recipe(cfg: RecipeConfig, setting: NoiseSetting) -> RecipeConfig:
-    """`cfg` with control and F/T noise zeroed, then `setting`'s values applied."""
-    zero = {f"env.{group}.{field}": 0.0 for group in TARGETS.values() for field in KINDS.values()}
+    """`cfg` with control, force and torque noise zeroed, then `setting`'s values applied."""
+    groups = dict.fromkeys(group for groups in TARGETS.values() for group in groups)
+    zero = {f"env.{group}.{field}": 0.0 for group in groups for field in KINDS.values()}
     for spec in setting.specs:
         transform = TARGET_TRANSFORM[spec.target]
         if spec.level != 0 and transform not in cfg.env.transforms:
@@ -247,7 +266,7 @@ def evaluate_setting(
             "kind": s.kind,
             "target": s.target,
             "level": s.level,
-            "key": s.key,
+            "keys": list(s.keys),
             "unit": UNITS[s.target],
         }
         for s in setting.specs
