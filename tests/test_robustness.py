@@ -88,7 +88,11 @@ def test_settings_sweep_and_dedup():
 def test_setting_recipe_zeroes_then_sets():
     cfg = load_recipe(
         SMOKE,
-        ["env.force_noise.bias=3.0", "env.torque_noise.bias=0.1", "env.action_noise.gaussian_std=0.2"],
+        [
+            "env.force_noise.bias=3.0",
+            "env.torque_noise.bias=0.1",
+            "env.action_noise.gaussian_std=0.2",
+        ],
     )
     out = setting_recipe(cfg, parse_noise_setting("uniform:force:0.5"))
     assert out.env.force_noise.uniform_half_width == 0.5
