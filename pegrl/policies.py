@@ -34,6 +34,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import torch
 import yaml
 from torchrl.data import Bounded
@@ -44,6 +45,7 @@ from pegrl.config import (
     check_phase,
     for_phase,
     load_recipe,
+    override_keys,
     recipe_from_dict,
     resolve_recipe,
     to_dict,
@@ -51,7 +53,7 @@ from pegrl.config import (
 )
 from pegrl.envs.factory import PegrlEnv, make_env
 from pegrl.envs.guide_policy import GuidePolicy
-from pegrl.envs.transforms import build_transforms
+from pegrl.envs.transforms import build_transforms, network_scale
 from pegrl.errors import PegrlError
 from pegrl.io import atomic_write_bytes, atomic_write_text
 from pegrl.resources import models_dir as shipped_models_dir
@@ -130,20 +132,62 @@ class LoadedPolicy:
 
     def with_overrides(self, overrides: Sequence[str] | Mapping[str, Any] | None) -> LoadedPolicy:
         """This policy under its own recipe with `overrides` applied
-        (`pegrl.config.with_overrides`), the way every command applies `key=value`: a guide
-        is rebuilt on the new recipe; a learned actor keeps its weights, so its
-        `train.network` cannot change (a one-line `PegrlError`). Without overrides: itself."""
+        (`pegrl.config.with_overrides`), the way every command applies `key=value`. A guide
+        is rebuilt on the new recipe. A learned actor keeps what training fixed, its
+        network and its observation scaling (`network_scale`), while the scene (`sim.*`,
+        the env noise, the start and abort rules) follows the overrides: an override of
+        `train.network.*`, of `phase`, or of the scaling itself (`<phase>.observation_scale`,
+        a chain without `scale`) is a one-line `PegrlError`; a scale the recipe derives
+        from the geometry (insert's pz scale, 1 / goal_depth) stays the trained one.
+        Without overrides: itself."""
         if not overrides:
             return self
         cfg = with_overrides(self.cfg, overrides)
         if self.kind == "guide":
             return LoadedPolicy(self.phase, cfg, GuidePolicy(self.phase, cfg), "guide", self.source)
+        return replace(self, cfg=self._keep_trained_inputs(cfg, overrides))
+
+    def _keep_trained_inputs(
+        self, cfg: RecipeConfig, overrides: Sequence[str] | Mapping[str, Any]
+    ) -> RecipeConfig:
+        """`cfg` (this learned policy's recipe with `overrides`) with the network and the
+        observation scaling this policy was trained with, or a `PegrlError` naming the
+        override that would change them."""
+        why = "its weights were trained with"
         if cfg.train.network != self.cfg.train.network:
             raise PegrlError(
                 f"{self.source}: train.network.* cannot be overridden for a learned policy "
                 "(its weights fix the network)"
             )
-        return replace(self, cfg=cfg)
+        if cfg.phase != self.cfg.phase:
+            raise PegrlError(
+                f"{self.source}: phase cannot be overridden for a learned policy (it acts in "
+                f"the {self.phase} phase: its input and output sizes are that phase's)"
+            )
+        trained = network_scale(self.cfg, self.phase)
+        scale = network_scale(cfg, self.phase)
+        if _same_scale(trained, scale):
+            return cfg
+        scale_keys = (f"{self.phase}.observation_scale", "env.transforms")
+        named = [k for k in override_keys(overrides) if k.startswith(scale_keys)]
+        if named or trained is None or scale is None:
+            key = named[0] if named else "env.transforms"
+            raise PegrlError(
+                f"{self.source}: {key} cannot be overridden for a learned policy (it changes "
+                f"the observation scaling {why}: {_scale_text(trained)})"
+            )
+        # a geometry override moved a derived scale: the scene moves, the inputs do not
+        return with_overrides(cfg, {f"{self.phase}.observation_scale": trained.tolist()})
+
+
+def _same_scale(a: np.ndarray | None, b: np.ndarray | None) -> bool:
+    if a is None or b is None:
+        return a is None and b is None
+    return bool(np.array_equal(a, b))
+
+
+def _scale_text(scale: np.ndarray | None) -> str:
+    return "none" if scale is None else "[" + ", ".join(f"{v:.6g}" for v in scale) + "]"
 
 
 # --------------------------------------------------------------------------------------

@@ -1,7 +1,8 @@
 """Policy sources on the command line: the one rule for `--recipe` and `key=value`.
 
 - A learned policy (a run folder, a policy folder, `pretrained`) carries the recipe it was
-  trained with; overrides apply to it (its weights fix `train.network`).
+  trained with; overrides apply to it: the scene follows them, while its network and its
+  observation scaling stay the trained ones (`LoadedPolicy.with_overrides`).
 - The guide's recipe is `--recipe FILE` if given, else (`assemble`, `render --phase
   assemble`) the other policy's recipe, else the defaults; overrides apply on top.
 - `--recipe` with no guide among the policies is an error: it would be ignored.

@@ -124,6 +124,18 @@ def parse_overrides(overrides: Mapping[str, Any] | Sequence[str] | None) -> dict
     return nested
 
 
+def override_keys(overrides: Mapping[str, Any] | Sequence[str] | None) -> list[str]:
+    """The dotted keys `overrides` set, leaf by leaf (`["a.b=1", "c={d: 2}"]` ->
+    `["a.b", "c.d"]`), in the order given."""
+
+    def leaves(node: Any, prefix: str) -> list[str]:
+        if isinstance(node, dict) and node:
+            return [k for name, v in node.items() for k in leaves(v, f"{prefix}{name}.")]
+        return [prefix[:-1]]
+
+    return leaves(parse_overrides(overrides), "") if overrides else []
+
+
 def _build(layers: Sequence[tuple[str, dict[str, Any]]]) -> RecipeConfig:
     """Merge `(source, data)` layers into the schema, in order, then validate. An OmegaConf
     error becomes a one-line `PegrlError` naming the key and the layer it came from."""
