@@ -16,7 +16,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help="evaluate a policy on seeded episodes (success, steps, forces)",
         description="Deterministic episodes of a policy on seeds S, S+1, ... (success rate, "
         "Wilson bound, steps, forces); with --noise / --noise-sweep, the robustness "
-        "evaluation (one trace per setting, merged JSON). `pegrl eval RECIPE.yaml --guide` "
+        "evaluation (one trace per setting, merged JSON); with --grid FILE, every named "
+        "condition of the file for the policy and the guide on the same seeds (JSON, "
+        "markdown table, heat map in --out DIR). `pegrl eval RECIPE.yaml --guide` "
         "is short for `pegrl eval guide --recipe RECIPE.yaml`.",
     )
     p.add_argument("src", metavar="SRC", help=SRC_HELP + ", or a recipe file with --guide")
@@ -44,13 +46,23 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "--noise-sweep", nargs="+", action="extend", metavar="KIND:TARGET:L1,L2",
         help="one setting per level, e.g. gaussian:force:0,1,2,5",
     )  # fmt: skip
+    p.add_argument(
+        "--grid", default=None, metavar="FILE",
+        help="a grid file of named conditions (recipe overrides), e.g. "
+        "recipes/grids/robustness.yaml; --episodes and --seed replace the file's",
+    )  # fmt: skip
+    p.add_argument("--resume", action="store_true",
+                   help="--grid: skip the conditions in --out DIR/grid.json")  # fmt: skip
+    p.add_argument("--force", action="store_true",
+                   help="--grid: replace the results in --out DIR")  # fmt: skip
     add_recipe_args(p, set_alias=True)
     p.add_argument(
         "--out",
         default=None,
         metavar="DIR",
         help="folder of robustness/ (default: the run folder; runs/guide-<recipe name> for "
-        "a guide, runs/model-<folder name> for a policy folder)",
+        "a guide, runs/model-<folder name> for a policy folder); with --grid, the folder of "
+        "grid.json, grid.md and grid.png (required)",
     )
 
 
@@ -63,6 +75,10 @@ SUMMARY_KEYS = (
 
 ROBUSTNESS_OPTIONS = ("noise", "noise_sweep", "out")
 """Options that make `pegrl eval` a robustness evaluation."""
+NOT_WITH_GRID = ("noise", "noise_sweep", "guide", "video", "per_episode", "json")
+"""Options of the other modes, refused with --grid (a grid runs the guide itself)."""
+GRID_ONLY = ("resume", "force")
+"""Options only --grid takes."""
 
 
 def format_summary(summary: dict[str, Any]) -> str:
@@ -105,6 +121,11 @@ def run(args: argparse.Namespace) -> int:
     robustness evaluation (`pegrl.evaluation.robustness`)."""
     from pegrl.errors import PegrlError
 
+    if args.grid is not None:
+        return run_grid(args)
+    given = [k for k in GRID_ONLY if getattr(args, k)]
+    if given:
+        raise PegrlError(f"--{given[0]} goes with --grid FILE")
     if any(getattr(args, k, None) for k in ROBUSTNESS_OPTIONS):
         return run_robustness(args)
     if args.video:
@@ -180,4 +201,63 @@ def run_robustness(args: argparse.Namespace) -> int:
         write_json(result)
     else:
         print(f"pegrl: {len(settings)} setting(s) written to {result['path']}")
+    return 0
+
+
+def _grid_out(args: argparse.Namespace) -> Path:
+    """--out DIR of a grid: writable, and holding no earlier results unless --resume or
+    --force says what to do with them."""
+    from pegrl.errors import PegrlError
+    from pegrl.evaluation.grid import GRID_JSON
+    from pegrl.io import writable_dir
+    from pegrl.report.grid import GRID_MD, GRID_PNG
+
+    if args.out is None:
+        raise PegrlError("--grid needs --out DIR (grid.json, grid.md and grid.png go there)")
+    if args.resume and args.force:
+        raise PegrlError("--resume continues the results in --out, --force replaces them: one")
+    out = Path(args.out)
+    held = [name for name in (GRID_JSON, GRID_MD, GRID_PNG) if (out / name).exists()]
+    if held and not (args.resume or args.force):
+        raise PegrlError(
+            f"--out {args.out}: holds {', '.join(held)}; pass --resume to continue it or "
+            "--force to replace it"
+        )
+    return writable_dir(out, "--out")
+
+
+def run_grid(args: argparse.Namespace) -> int:
+    """`pegrl eval SRC --grid FILE --out DIR [--episodes N] [--seed S] [--resume | --force]
+    [key=value ...]`: the grid file and every condition are checked, then the output
+    folder, before any episode runs (`pegrl.evaluation.grid`)."""
+    from pegrl.errors import PegrlError
+
+    given = [k for k in NOT_WITH_GRID if getattr(args, k, None)]
+    if given:
+        raise PegrlError(f"--{given[0].replace('_', '-')} does not go with --grid")
+    from pegrl.evaluation.grid import condition_policies, load_grid
+
+    grid = load_grid(args.grid).with_run(args.episodes, args.seed)
+    import torch
+
+    from pegrl.commands._args import overrides_of
+    from pegrl.commands._policy import load_one
+
+    src, recipe = _source(args)
+    policy = load_one(src, args.phase, recipe, overrides_of(args))
+    condition_policies(grid, policy)  # every condition's overrides, before the folder
+    out = _grid_out(args)
+
+    from pegrl.evaluation.grid import run_grid as evaluate_grid
+    from pegrl.report.grid import write_grid_outputs
+
+    torch.set_num_threads(policy.cfg.train.eval.threads)
+    result = evaluate_grid(
+        grid, policy, out, resume=args.resume,
+        on_condition=lambda r: write_grid_outputs(r, out),
+    )  # fmt: skip
+    print(
+        f"pegrl: {len(result['conditions'])} condition(s) x {len(result['controllers'])} "
+        f"controller(s) x {grid.episodes} episodes in {out}/ (grid.json, grid.md, grid.png)"
+    )
     return 0

@@ -39,24 +39,32 @@ StepCallback = Callable[[EnvBase, TensorDictBase], None]
 every step (with `next`), the last one included."""
 
 
-def wilson_lower_bound(successes: int, n: int, z: float = WILSON_Z95) -> float:
-    """Lower bound of the Wilson score interval for a binomial proportion.
+def wilson_interval(successes: int, n: int, z: float = WILSON_Z95) -> tuple[float, float]:
+    """The Wilson score interval (low, high) for a binomial proportion.
 
-    `(p + z²/2n - z sqrt(p(1-p)/n + z²/4n²)) / (1 + z²/n)` with `p = successes / n`;
-    0 for `n = 0`. A completion rate from 100 episodes is reported with it, so a claim
-    "at least x" is checked against the bound and not against the point estimate.
+    `(p + z²/2n ± z sqrt(p(1-p)/n + z²/4n²)) / (1 + z²/n)` with `p = successes / n`;
+    (0, 1) for `n = 0`. Unlike `p ± z sqrt(p(1-p)/n)` it stays inside [0, 1] and does not
+    collapse to a point at 0 or n successes.
     """
     if n <= 0:
-        return 0.0
+        return 0.0, 1.0
     if not 0 <= successes <= n:
         raise PegrlError(f"successes ({successes}) must be within [0, {n}]")
-    if successes == 0:
-        return 0.0
     p = successes / n
     z2 = z * z
     centre = p + z2 / (2 * n)
     half = z * math.sqrt(p * (1 - p) / n + z2 / (4 * n * n))
-    return max(0.0, (centre - half) / (1 + z2 / n))
+    low = 0.0 if successes == 0 else max(0.0, (centre - half) / (1 + z2 / n))
+    high = 1.0 if successes == n else min(1.0, (centre + half) / (1 + z2 / n))
+    return low, high
+
+
+def wilson_lower_bound(successes: int, n: int, z: float = WILSON_Z95) -> float:
+    """Lower bound of the Wilson score interval (`wilson_interval`); 0 for `n = 0`. A
+    completion rate from 100 episodes is reported with it, so a claim "at least x" is
+    checked against the bound and not against the point estimate.
+    """
+    return 0.0 if n <= 0 else wilson_interval(successes, n, z)[0]
 
 
 @dataclass

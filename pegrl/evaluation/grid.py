@@ -1,0 +1,349 @@
+"""Evaluation grids (`pegrl eval SRC --grid FILE`): named conditions of the scene, each one a
+set of recipe overrides, played by the policy and by the guide on the same seeds.
+
+A grid file is YAML:
+
+    episodes: 100            # per condition and controller (default 100)
+    seed: 500000             # episode i of every condition starts from seed + i
+    conditions:
+      - name: nominal
+        overrides: []
+      - name: friction-0.2
+        overrides: [sim.contact.friction=0.2]        # `pegrl train`'s key=value ...
+      - name: force-bias+1N
+        overrides: {env.force_noise.bias: 1.0}       # ... or a mapping
+
+Every condition is checked before any episode runs (`load_grid` for the file's shape,
+`condition_policies` for the overrides: keys, values and what a learned policy may not
+change, `pegrl.policies.LoadedPolicy.with_overrides`); a bad one is a one-line
+`PegrlError` naming the file, the condition and the key.
+
+Per condition, one env is built from the policy's recipe with the condition's overrides,
+and both controllers play episodes `seed .. seed + episodes - 1` on it: the policy, and the
+guide on the same observation chain (`GuidePolicy.from_env`: a sensor bias reaches the
+guide too). The figures come from the one `run_episode` / `summarize` / Wilson interval of
+`pegrl.evaluation.episodes`, plus `wilson_high` and `peak_force_mean_n` (the mean over
+episodes of each episode's peak step-mean |F|; `peak_force_n` is their max).
+
+The default seed, `GRID_SEED` = 500000, is held out: training's final evaluation uses
+10000 + i, the annealing tests hashed seeds (`pegrl.seeding.derive_seed`), `pegrl guide`
+and the tests small seeds (0-20), and none of them reaches 500000-500999.
+
+Results go to one JSON file (`GRID_JSON`), rewritten atomically after every condition, so
+that `--resume` skips the conditions it already holds (same source, phase, episodes and
+seed, and the same overrides, else a one-line error).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from pegrl.config import normalise_override, override_keys
+from pegrl.envs.factory import make_env
+from pegrl.envs.guide_policy import GuidePolicy
+from pegrl.errors import PegrlError
+from pegrl.evaluation.episodes import EpisodeRecord, run_episode, summarize, wilson_interval
+from pegrl.io import atomic_write_json
+from pegrl.policies import LoadedPolicy
+from pegrl.progress import Progress
+
+GRID_SEED = 500_000
+"""Default seed of a grid: held out from training, its evaluations and the tests."""
+GRID_EPISODES = 100
+"""Default episodes per condition and controller."""
+GRID_JSON = "grid.json"
+GRID_KEYS = ("episodes", "seed", "conditions")
+"""The keys of a grid file."""
+CONDITION_KEYS = ("name", "overrides")
+"""The keys of one condition."""
+SEED_LIMIT = 2**31
+NOISE_TRANSFORM = {
+    "env.position_noise": "sensor_noise",
+    "env.force_noise": "sensor_noise",
+    "env.torque_noise": "sensor_noise",
+    "env.action_noise": "action_noise",
+}
+"""Noise groups -> the `env.transforms` entry without which they would change nothing."""
+
+
+@dataclass(frozen=True)
+class Condition:
+    """One named scene: recipe overrides on top of the policy's recipe."""
+
+    name: str
+    overrides: tuple[str, ...] | Mapping[str, Any]
+    """`key=value` strings (normalised) or a mapping of dotted keys."""
+
+    def as_json(self) -> list[str] | dict[str, Any]:
+        return dict(self.overrides) if isinstance(self.overrides, Mapping) else list(self.overrides)
+
+
+@dataclass(frozen=True)
+class Grid:
+    """A grid file, checked for its shape (`load_grid`)."""
+
+    path: str
+    episodes: int
+    seed: int
+    conditions: tuple[Condition, ...]
+
+    def with_run(self, episodes: int | None, seed: int | None) -> Grid:
+        """The grid with the command line's `--episodes` / `--seed` (None: the file's)."""
+        episodes = self.episodes if episodes is None else episodes
+        seed = self.seed if seed is None else seed
+        _check_seeds(self.path, episodes, seed)
+        return Grid(self.path, episodes, seed, self.conditions)
+
+
+def _check_seeds(where: str, episodes: int, seed: int) -> None:
+    if seed + episodes > SEED_LIMIT:
+        raise PegrlError(f"{where}: seeds {seed} + {episodes} episodes pass 2**31")
+
+
+def _int(value: Any, key: str, where: str, low: int, high: int | None = None) -> int:
+    ok = isinstance(value, int) and not isinstance(value, bool)
+    if not ok or value < low or (high is not None and value >= high):
+        span = f">= {low}" if high is None else f"in [{low}, {high})"
+        raise PegrlError(f"{where}: {key} must be an integer {span}, got {value!r}")
+    return value
+
+
+def _unknown(data: Mapping[str, Any], allowed: Sequence[str], where: str) -> None:
+    extra = [str(k) for k in data if k not in allowed]
+    if extra:
+        raise PegrlError(f"{where}: unknown key {extra[0]!r} (expected {', '.join(allowed)})")
+
+
+def _condition(item: Any, index: int, path: str, seen: set[str]) -> Condition:
+    where = f"{path}: condition {index + 1}"
+    if not isinstance(item, dict):
+        raise PegrlError(f"{where}: a condition is a mapping with name and overrides")
+    name = item.get("name")
+    if not isinstance(name, str) or not name.strip() or "\n" in name:
+        raise PegrlError(f"{where}: needs a name (a one-line string), got {name!r}")
+    where = f"{path}: condition {name!r}"
+    _unknown(item, CONDITION_KEYS, where)
+    if name in seen:
+        raise PegrlError(f"{where}: the name is used twice")
+    seen.add(name)
+    overrides = item.get("overrides")
+    if overrides is None:
+        return Condition(name, ())
+    if isinstance(overrides, dict):
+        if not all(isinstance(k, str) for k in overrides):
+            raise PegrlError(f"{where}: override keys must be strings")
+        return Condition(name, dict(overrides))
+    if not isinstance(overrides, list) or not all(isinstance(o, str) for o in overrides):
+        raise PegrlError(
+            f"{where}: overrides must be a list of key=value strings or a mapping, "
+            f"got {overrides!r}"
+        )
+    try:
+        return Condition(name, tuple(normalise_override(o) for o in overrides))
+    except PegrlError as exc:
+        raise PegrlError(f"{where}: {exc}") from None
+
+
+def load_grid(path: str | Path) -> Grid:
+    """A grid file checked for its shape: a mapping with `conditions` (a non-empty list of
+    `{name, overrides}`, names unique) and optional `episodes` (>= 1, default
+    `GRID_EPISODES`) and `seed` (default `GRID_SEED`). One-line `PegrlError`s naming the
+    file, the condition and the key."""
+    where = str(path)
+    p = Path(path)
+    if not p.is_file():
+        raise PegrlError(f"grid file not found: {where}")
+    try:
+        data = yaml.safe_load(p.read_text(encoding="utf-8"))
+    except UnicodeDecodeError:
+        raise PegrlError(f"{where}: not a UTF-8 text file") from None
+    except yaml.YAMLError as exc:
+        raise PegrlError(f"{where}: not valid YAML ({str(exc).splitlines()[0]})") from None
+    if not isinstance(data, dict):
+        raise PegrlError(f"{where}: a grid file is a mapping with conditions, episodes, seed")
+    _unknown(data, GRID_KEYS, where)
+    items = data.get("conditions")
+    if not isinstance(items, list) or not items:
+        raise PegrlError(f"{where}: conditions must be a non-empty list, got {items!r}")
+    episodes = _int(data.get("episodes", GRID_EPISODES), "episodes", where, 1)
+    seed = _int(data.get("seed", GRID_SEED), "seed", where, 0, SEED_LIMIT)
+    _check_seeds(where, episodes, seed)
+    seen: set[str] = set()
+    conditions = tuple(_condition(item, i, where, seen) for i, item in enumerate(items))
+    return Grid(where, episodes, seed, conditions)
+
+
+def _check_noise_transforms(policy: LoadedPolicy, condition: Condition) -> None:
+    """A noise override whose transform is not in the chain would change nothing."""
+    chain = policy.cfg.env.transforms
+    for key in override_keys(condition.overrides):
+        group = key.rpartition(".")[0]
+        transform = NOISE_TRANSFORM.get(group)
+        if transform is not None and transform not in chain:
+            raise PegrlError(
+                f"{key} needs {transform!r} in env.transforms (the recipe has {', '.join(chain)})"
+            )
+
+
+def condition_policies(grid: Grid, policy: LoadedPolicy) -> list[tuple[Condition, LoadedPolicy]]:
+    """Each condition's policy (`policy.with_overrides`), all of them built before any
+    episode runs: a bad key or value, or an override a learned policy refuses, is a
+    one-line `PegrlError` naming the grid file and the condition."""
+    out = []
+    for condition in grid.conditions:
+        try:
+            moved = policy.with_overrides(condition.overrides)
+            _check_noise_transforms(moved, condition)
+        except PegrlError as exc:
+            raise PegrlError(f"{grid.path}: condition {condition.name!r}: {exc}") from None
+        out.append((condition, moved))
+    return out
+
+
+def controllers_of(policy: LoadedPolicy) -> tuple[str, ...]:
+    """The grid's columns: the policy and the guide (the guide alone for SRC `guide`)."""
+    return ("guide",) if policy.kind == "guide" else ("policy", "guide")
+
+
+def grid_summary(records: Sequence[EpisodeRecord]) -> dict[str, Any]:
+    """`summarize` plus the Wilson interval's upper end and the mean of the episodes' peak
+    step-mean |F| (`summarize`'s `peak_force_n` is their max)."""
+    out = summarize(records)
+    wins = sum(r.success for r in records)
+    out["wilson_high"] = wilson_interval(wins, len(records))[1]
+    out["peak_force_mean_n"] = math.fsum(r.peak_force_n for r in records) / len(records)
+    return out
+
+
+def evaluate_condition(
+    policy: LoadedPolicy,
+    episodes: int,
+    seed: int,
+    on_episode: Callable[[str, EpisodeRecord], None] | None = None,
+) -> dict[str, dict[str, Any]]:
+    """Figures per controller (`controllers_of`) of `policy` under its (condition's)
+    recipe: episodes `seed + i` on one env, `on_episode(controller, record)` after each."""
+    cfg = policy.recipe
+    env = make_env(cfg.phase, recipe=cfg, seed=seed)
+    max_steps = cfg.phase_config().max_steps
+    try:
+        modules = {"policy": policy.module, "guide": GuidePolicy.from_env(env)}
+        out = {}
+        for name in controllers_of(policy):
+            records = []
+            for i in range(episodes):
+                records.append(run_episode(env, modules[name], seed + i, max_steps))
+                if on_episode is not None:
+                    on_episode(name, records[-1])
+            out[name] = grid_summary(records)
+    finally:
+        env.close()
+    return out
+
+
+def _header(grid: Grid, policy: LoadedPolicy) -> dict[str, Any]:
+    """What a resumed grid must share with the file it continues."""
+    return {
+        "source": policy.source,
+        "phase": policy.phase,
+        "episodes": grid.episodes,
+        "seed": grid.seed,
+        "controllers": list(controllers_of(policy)),
+    }
+
+
+def read_previous(path: Path, grid: Grid, policy: LoadedPolicy) -> dict[str, dict[str, Any]]:
+    """The conditions an earlier run of this grid left in `path`, by name; a one-line
+    `PegrlError` when it ran another source, phase, episodes or seed, or a condition of the
+    same name with other overrides."""
+    try:
+        data = json.loads(path.read_text())
+        done = {c["name"]: c for c in data["conditions"]}
+    except (OSError, ValueError, KeyError, TypeError):
+        raise PegrlError(f"--resume: {path} is not a grid result") from None
+    for key, value in _header(grid, policy).items():
+        if data.get(key) != value:
+            raise PegrlError(
+                f"--resume: {path} has {key} {data.get(key)!r}, this run {value!r} "
+                "(use another --out, or --force to start again)"
+            )
+    for condition in grid.conditions:
+        old = done.get(condition.name)
+        if old is not None and old.get("overrides") != condition.as_json():
+            raise PegrlError(
+                f"--resume: condition {condition.name!r} in {path} ran other overrides "
+                f"({old.get('overrides')!r}); rename it or use --force"
+            )
+    return done
+
+
+def _progress_of(bar: Progress, name: str) -> Callable[[str, EpisodeRecord], None]:
+    """`on_episode` of one condition: advance `bar`, showing the condition, the controller
+    and the success rate of the condition's episodes so far."""
+    counts = {"episodes": 0, "successes": 0}
+
+    def tick(controller: str, record: EpisodeRecord) -> None:
+        counts["episodes"] += 1
+        counts["successes"] += record.success
+        rate = round(counts["successes"] / counts["episodes"], 3)
+        bar.update(1, condition=name, controller=controller, success_rate=rate)
+
+    return tick
+
+
+def run_grid(
+    grid: Grid,
+    policy: LoadedPolicy,
+    out_dir: str | Path,
+    *,
+    resume: bool = False,
+    progress: bool | None = None,
+    on_condition: Callable[[dict[str, Any]], None] | None = None,
+) -> dict[str, Any]:
+    """Every condition of `grid` for `policy` and the guide; the result (also written to
+    `out_dir/GRID_JSON` after each condition, atomically, then `on_condition(result)`)
+    lists the conditions in the grid's order. `resume` keeps the conditions an earlier run
+    wrote there (`read_previous`). Progress: one bar over conditions x episodes x
+    controllers (`pegrl.progress.Progress`)."""
+    pairs = condition_policies(grid, policy)  # every condition checked before any episode
+    path = Path(out_dir) / GRID_JSON
+    done = read_previous(path, grid, policy) if resume and path.is_file() else {}
+    result: dict[str, Any] = {
+        "grid": grid.path,
+        **_header(grid, policy),
+        "policy": policy.describe(),
+        "conditions": [],
+    }
+
+    def save() -> None:
+        """The grid's conditions in its order (others an earlier file held after them)."""
+        names = [c.name for c, _ in pairs]
+        ordered = [done[n] for n in names if n in done]
+        result["conditions"] = ordered + [v for n, v in done.items() if n not in names]
+        atomic_write_json(path, result)
+        if on_condition is not None:
+            on_condition(result)
+
+    todo = [(c, p) for c, p in pairs if c.name not in done]
+    total = len(todo) * grid.episodes * len(controllers_of(policy))
+    bar = Progress(total, "grid", "episode", enabled=progress)
+    with bar:
+        for condition, moved in todo:
+            tick = _progress_of(bar, condition.name)
+            figures = evaluate_condition(moved, grid.episodes, grid.seed, tick)
+            done[condition.name] = {
+                "name": condition.name,
+                "overrides": condition.as_json(),
+                "results": figures,
+            }
+            save()
+    if not todo:  # everything resumed: the outputs still say what the grid holds
+        save()
+    return result

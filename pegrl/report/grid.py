@@ -1,0 +1,108 @@
+"""An evaluation grid's result (`pegrl.evaluation.grid.run_grid`) as a markdown table and a
+heat map (matplotlib Agg, PNG): rows are the conditions, columns the controllers; two
+panels, the success rate and the peak step-mean |F|, with the numbers in the cells."""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+from typing import Any
+
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from pegrl.io import atomic_write_bytes, atomic_write_text
+
+GRID_MD = "grid.md"
+GRID_PNG = "grid.png"
+
+
+def _overrides_text(overrides: list[str] | dict[str, Any]) -> str:
+    items = [f"{k}={v}" for k, v in overrides.items()] if isinstance(overrides, dict) else overrides
+    return ", ".join(f"`{o}`" for o in items) or "-"
+
+
+def _cell(figures: dict[str, Any]) -> list[str]:
+    """success [Wilson 95 %], mean steps, peak |F| mean / max, aborts, truncated."""
+    rate = f"{100 * figures['success_rate']:.1f} % [{100 * figures['wilson_low']:.1f}, "
+    rate += f"{100 * figures['wilson_high']:.1f}]"
+    steps = "-" if figures["mean_steps"] is None else f"{figures['mean_steps']:.0f}"
+    peak = f"{figures['peak_force_mean_n']:.1f} / {figures['peak_force_n']:.1f}"
+    aborts = ", ".join(f"{k} {v}" for k, v in figures["aborts"].items()) or "-"
+    return [rate, steps, peak, aborts, str(figures["truncated"])]
+
+
+def grid_markdown(result: dict[str, Any]) -> str:
+    """The grid's table: one row per condition and controller."""
+    lines = [
+        f"Grid `{result['grid']}`, source `{result['source']}` ({result['phase']}): "
+        f"{result['episodes']} episodes per condition and controller, episode i from seed "
+        f"{result['seed']} + i for every controller.",
+        "",
+        "| condition | controller | success [Wilson 95 %] | mean steps (successes) | "
+        "peak step-mean \\|F\\| mean / max, N | aborts | truncated | overrides |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for condition in result["conditions"]:
+        for controller in result["controllers"]:
+            figures = condition["results"][controller]
+            cells = [condition["name"], controller, *_cell(figures)]
+            cells.append(_overrides_text(condition["overrides"]))
+            lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def draw_grid_heatmap(result: dict[str, Any]) -> bytes:
+    """The two-panel heat map as PNG bytes."""
+    names = [c["name"] for c in result["conditions"]]
+    controllers = result["controllers"]
+    success = [[c["results"][k]["success_rate"] for k in controllers] for c in result["conditions"]]
+    peak = [[c["results"][k]["peak_force_n"] for k in controllers] for c in result["conditions"]]
+    mean_peak = [
+        [c["results"][k]["peak_force_mean_n"] for k in controllers] for c in result["conditions"]
+    ]
+    fig = Figure(figsize=(3.2 + 1.6 * len(controllers), 1.2 + 0.42 * len(names)))
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(1, 2, sharey=True)
+    panels = (
+        (
+            "success rate",
+            success,
+            "RdYlGn",
+            (0.0, 1.0),
+            lambda i, j: f"{100 * success[i][j]:.0f} %",
+        ),
+        (
+            "peak step-mean |F|, N (mean / max)",
+            peak,
+            "magma_r",
+            (0.0, max(max(row) for row in peak) or 1.0),
+            lambda i, j: f"{mean_peak[i][j]:.0f} / {peak[i][j]:.0f}",
+        ),
+    )
+    for ax, (title, values, cmap, (vmin, vmax), text) in zip(axes, panels, strict=True):
+        image = ax.imshow(values, cmap=cmap, vmin=vmin, vmax=vmax, aspect="auto")
+        for i in range(len(names)):
+            for j in range(len(controllers)):
+                shade = (values[i][j] - vmin) / ((vmax - vmin) or 1.0)
+                # white on the dark ends of each colour map
+                dark = shade > 0.6 if cmap == "magma_r" else not 0.2 < shade < 0.85
+                ax.text(j, i, text(i, j), ha="center", va="center", fontsize=8,
+                        color="white" if dark else "black")  # fmt: skip
+        ax.set_xticks(range(len(controllers)), controllers)
+        ax.set_yticks(range(len(names)), names)
+        ax.set_title(title, fontsize=9)
+        fig.colorbar(image, ax=ax, fraction=0.08, pad=0.03)
+    fig.suptitle(f"{result['source']}: {result['episodes']} episodes per cell", fontsize=9)
+    fig.tight_layout()
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110)
+    return buf.getvalue()
+
+
+def write_grid_outputs(result: dict[str, Any], out_dir: str | Path) -> tuple[Path, Path]:
+    """`grid.md` and `grid.png` of `result` into `out_dir`, atomically."""
+    md, png = Path(out_dir) / GRID_MD, Path(out_dir) / GRID_PNG
+    atomic_write_text(md, grid_markdown(result))
+    atomic_write_bytes(png, draw_grid_heatmap(result))
+    return md, png

@@ -1,0 +1,218 @@
+"""Evaluation grids (`pegrl eval SRC --grid FILE`): the file and every condition are checked
+before any episode runs, a bad one is one line naming it, the policy and the guide play the
+same seeds as `pegrl eval`, and a rerun resumes."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+import pegrl.evaluation.grid as grid_module
+from pegrl.cli import main
+from pegrl.errors import PegrlError
+from pegrl.evaluation.episodes import evaluate_policy, wilson_interval, wilson_lower_bound
+from pegrl.evaluation.grid import GRID_SEED, condition_policies, load_grid
+from pegrl.policies import GUIDE, load_policy
+
+SHIPPED_GRID = "recipes/grids/robustness.yaml"
+TINY = """\
+episodes: 2
+seed: 31
+conditions:
+  - name: nominal
+    overrides: []
+  - name: friction-0.2
+    overrides: {sim.contact.friction: 0.2}
+"""
+SHORT = "insert.max_steps=12"  # a few steps per episode: the test is about plumbing
+
+
+def _write(tmp_path: Path, text: str, name: str = "grid.yaml") -> str:
+    path = tmp_path / name
+    path.write_text(text)
+    return str(path)
+
+
+def test_wilson_interval_hand_computed():
+    # 8 of 10, z = 1.96: centre 0.8 + 0.19207 = 0.99207, half 1.96 sqrt(0.016 + 0.0096037)
+    # = 0.31362, divided by 1 + 0.38415: (0.49016, 0.94332)
+    low, high = wilson_interval(8, 10)
+    assert (low, high) == (pytest.approx(0.49016, abs=1e-4), pytest.approx(0.94332, abs=1e-4))
+    assert low == wilson_lower_bound(8, 10)
+    # 0 of 10: (0, z^2 / (n + z^2)) = (0, 3.8415 / 13.8415); 10 of 10: (n / (n + z^2), 1)
+    assert wilson_interval(0, 10) == (0.0, pytest.approx(0.27753, abs=1e-4))
+    assert wilson_interval(10, 10) == (pytest.approx(0.72247, abs=1e-4), 1.0)
+    assert wilson_interval(0, 0) == (0.0, 1.0)
+
+
+def test_shipped_grid_holds_the_issue_conditions():
+    grid = load_grid(SHIPPED_GRID)
+    assert (grid.episodes, grid.seed) == (100, GRID_SEED)
+    policies = dict(condition_policies(grid, load_policy("pretrained", "insert")))
+    by_name = {c.name: p.cfg for c, p in policies.items()}
+    assert len(by_name) >= 14 and by_name["nominal"].sim.contact.friction == 0.05
+    assert [by_name[f"friction-{f}"].sim.contact.friction for f in (0.1, 0.2, 0.3)] == [
+        0.1,
+        0.2,
+        0.3,
+    ]
+    assert by_name["force-bias+1N"].env.force_noise.bias == 1.0
+    assert by_name["force-bias+1N"].env.torque_noise.bias == 0.0  # forces alone
+    assert by_name["torque-bias-0.05Nm"].env.torque_noise.bias == -0.05
+    assert by_name["torque-bias-0.05Nm"].env.force_noise.bias == 0.0
+    assert by_name["tilt-3deg"].insert.start_tilt_deg == 3.0
+    assert by_name["lateral-1.5mm"].insert.start_lateral == 0.0015
+    # radial clearance = (hole - peg) / 2, in mm
+    for name, mm in (("clearance-0.0125mm", 0.0125), ("clearance-0.1mm", 0.1)):
+        assert by_name[name].sim.geometry.radial_clearance * 1e3 == pytest.approx(mm, abs=1e-9)
+    nominal = by_name["nominal"].sim.holder
+    for name, factor in (("holder-x0.5", 0.5), ("holder-x2", 2.0)):
+        holder = by_name[name].sim.holder
+        assert holder.lateral_stiffness == factor * nominal.lateral_stiffness
+        assert holder.angular_stiffness == factor * nominal.angular_stiffness
+
+
+@pytest.mark.parametrize(
+    ("text", "fragment"),
+    [
+        ("conditions: [\n", "not valid YAML"),
+        ("- nominal\n", "a grid file is a mapping"),
+        ("episodes: 3\n", "conditions must be a non-empty list"),
+        ("conditions: []\n", "conditions must be a non-empty list"),
+        ("conditions: [{name: a}]\nrepeats: 3\n", "unknown key 'repeats'"),
+        ("conditions: [{name: a}]\nepisodes: 0\n", "episodes must be an integer >= 1"),
+        ("conditions: [{name: a}]\nepisodes: true\n", "episodes must be an integer"),
+        ("conditions: [{name: a}]\nseed: -1\n", "seed must be an integer in [0, 2147483648)"),
+        ("conditions: [{name: a}]\nseed: 2147483647\nepisodes: 2\n", "pass 2**31"),
+        ("conditions: [nominal]\n", "condition 1: a condition is a mapping"),
+        ("conditions: [{overrides: []}]\n", "condition 1: needs a name"),
+        ("conditions: [{name: a}, {name: a}]\n", "condition 'a': the name is used twice"),
+        ("conditions: [{name: a, override: []}]\n", "condition 'a': unknown key 'override'"),
+        ("conditions: [{name: a, overrides: 3}]\n", "condition 'a': overrides must be a list"),
+        ("conditions: [{name: a, overrides: [x]}]\n", "condition 'a': override 'x' must look"),
+    ],
+)
+def test_bad_grid_file_is_one_line_naming_the_problem(tmp_path, text, fragment):
+    path = _write(tmp_path, text)
+    with pytest.raises(PegrlError) as info:
+        load_grid(path)
+    msg = str(info.value)
+    assert fragment in msg and path in msg and "\n" not in msg
+
+
+@pytest.mark.parametrize(
+    ("overrides", "fragments"),
+    [
+        ("[sim.contact.frction=0.2]", ("unknown key", "sim.contact.frction")),
+        ("[sim.contact.friction=-0.2]", ("sim.contact.friction must be",)),
+        ("[sim.geometry.hole_diameter=0.0249]", ("sim.geometry.peg_diameter",)),
+        ("{insert.observation_scale: [1, 1, 1, 1, 1, 1]}", ("insert.observation_scale cannot",)),
+        ("{env.transforms: [scale], env.force_noise.bias: 1.0}", ("needs 'sensor_noise'",)),
+    ],
+)
+def test_bad_condition_names_the_file_condition_and_key(tmp_path, overrides, fragments):
+    text = f"conditions:\n  - name: nominal\n  - name: bad-one\n    overrides: {overrides}\n"
+    grid = load_grid(_write(tmp_path, text))
+    with pytest.raises(PegrlError) as info:
+        condition_policies(grid, load_policy("pretrained", "insert"))
+    msg = str(info.value)
+    assert msg.startswith(f"{grid.path}: condition 'bad-one': ") and "\n" not in msg
+    assert all(f in msg for f in fragments), msg
+
+
+def test_cli_checks_every_condition_before_running_any(tmp_path, capsys, monkeypatch):
+    played = []
+    monkeypatch.setattr(grid_module, "evaluate_condition", lambda *a, **k: played.append(a))
+    path = _write(tmp_path, TINY + "  - name: typo\n    overrides: [sim.holder.stifness=1]\n")
+    out = tmp_path / "out"
+    assert main(["eval", "models/insert", "--grid", path, "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0
+    assert err.startswith(f"pegrl: error: {path}: condition 'typo': ")
+    assert "sim.holder.stifness" in err
+    assert played == [] and not out.exists()  # nothing ran, nothing was written
+
+
+@pytest.mark.parametrize(
+    ("extra", "fragment"),
+    [
+        ([], "--grid needs --out DIR"),
+        (["--out", "{out}", "--noise", "bias:force:1"], "--noise does not go with --grid"),
+        (["--out", "{out}", "--guide"], "--guide does not go with --grid"),
+        (["--out", "{out}", "--resume", "--force"], "--resume continues"),
+    ],
+)
+def test_cli_grid_option_errors(tmp_path, capsys, extra, fragment):
+    path = _write(tmp_path, TINY)
+    extra = [e.replace("{out}", str(tmp_path / "out")) for e in extra]
+    assert main(["eval", "models/insert", "--grid", path, *extra]) == 2
+    err = capsys.readouterr().err.strip()
+    assert fragment in err and err.count("\n") == 0
+    assert main(["eval", "models/insert", "--resume"]) == 2
+    assert "--resume goes with --grid FILE" in capsys.readouterr().err
+
+
+def test_grid_plays_the_policy_and_the_guide_on_eval_seeds_and_resumes(
+    tmp_path, capsys, monkeypatch
+):
+    path = _write(tmp_path, TINY)
+    out = tmp_path / "out"
+    argv = ["eval", "models/insert", "--grid", path, "--out", str(out), SHORT]
+    assert main(argv) == 0
+    result = json.loads((out / "grid.json").read_text())
+    assert [c["name"] for c in result["conditions"]] == ["nominal", "friction-0.2"]
+    assert (result["episodes"], result["seed"], result["controllers"]) == (
+        2,
+        31,
+        ["policy", "guide"],
+    )
+    # each cell is `pegrl eval` (and `pegrl eval --guide`) of the condition's recipe on
+    # seeds 31, 32: the same figures, computed the one way
+    shipped = load_policy("models/insert", "insert")
+    for condition, overrides in (("nominal", [SHORT]), ("friction-0.2", [SHORT, *FRICTION])):
+        moved = shipped.with_overrides(overrides)
+        guide = load_policy(GUIDE, "insert", recipe=moved.recipe).module
+        cells = next(c for c in result["conditions"] if c["name"] == condition)["results"]
+        for controller, module in (("policy", moved.module), ("guide", guide)):
+            expected = evaluate_policy(moved.recipe, module, 2, 31, progress=False)
+            got = cells[controller]
+            for key in ("success_rate", "wilson_low", "peak_force_n", "mean_abs_force_n",
+                        "mean_episode_steps", "truncated", "aborts"):  # fmt: skip
+                assert got[key] == expected[key], (condition, controller, key)
+            low, high = wilson_interval(round(got["success_rate"] * 2), 2)
+            assert (got["wilson_low"], got["wilson_high"]) == (low, high)
+            assert got["peak_force_mean_n"] <= got["peak_force_n"]
+    table = (out / "grid.md").read_text().splitlines()
+    assert sum(line.startswith("| nominal |") for line in table) == 2
+    assert sum(line.startswith("| friction-0.2 |") for line in table) == 2
+    assert (out / "grid.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    capsys.readouterr()
+
+    # a second run neither overwrites nor runs without --resume / --force
+    assert main(argv) == 2
+    assert "holds grid.json, grid.md, grid.png; pass --resume" in capsys.readouterr().err
+    # --resume with a third condition plays only that one
+    played = []
+    real = grid_module.evaluate_condition
+
+    def spy(policy, *args, **kwargs):
+        played.append(policy.cfg.sim.contact.friction)
+        return real(policy, *args, **kwargs)
+
+    monkeypatch.setattr(grid_module, "evaluate_condition", spy)
+    _write(tmp_path, TINY + "  - name: friction-0.1\n    overrides: [sim.contact.friction=0.1]\n")
+    assert main([*argv, "--resume"]) == 0
+    assert played == [0.1]
+    resumed = json.loads((out / "grid.json").read_text())
+    assert [c["name"] for c in resumed["conditions"]] == ["nominal", "friction-0.2", "friction-0.1"]
+    assert resumed["conditions"][:2] == result["conditions"]
+    # resuming with other episodes is refused; --force starts again
+    assert main([*argv, "--resume", "--episodes", "3"]) == 2
+    assert "has episodes 2, this run 3" in capsys.readouterr().err
+    assert main([*argv, "--force", "--episodes", "1"]) == 0
+    assert json.loads((out / "grid.json").read_text())["episodes"] == 1
+
+
+FRICTION = ["sim.contact.friction=0.2"]
