@@ -27,6 +27,7 @@ conditions:
     overrides: {sim.contact.friction: 0.2}
 """
 SHORT = "insert.max_steps=12"  # a few steps per episode: the test is about plumbing
+FRICTION = ["sim.contact.friction=0.2"]
 
 
 def _write(tmp_path: Path, text: str, name: str = "grid.yaml") -> str:
@@ -215,4 +216,12 @@ def test_grid_plays_the_policy_and_the_guide_on_eval_seeds_and_resumes(
     assert json.loads((out / "grid.json").read_text())["episodes"] == 1
 
 
-FRICTION = ["sim.contact.friction=0.2"]
+def test_grid_of_the_guide_alone(tmp_path):
+    # SRC guide: one column, the guide on the recipe given (here the defaults)
+    path = _write(tmp_path, "episodes: 1\nconditions: [{name: nominal}]\n")
+    out = tmp_path / "guide"
+    argv = ["eval", "guide", "--phase", "insert", "--grid", path, "--out", str(out), SHORT]
+    assert main(argv) == 0
+    result = json.loads((out / "grid.json").read_text())
+    assert result["controllers"] == ["guide"] and result["seed"] == GRID_SEED
+    assert set(result["conditions"][0]["results"]) == {"guide"}
