@@ -25,8 +25,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--phase", choices=["search", "insert"], default=None,
                    help="the phase of 'pretrained' or 'guide' (a folder says its own)")  # fmt: skip
     p.add_argument("--episodes", type=positive_int, default=None,
-                   help="episodes (default: the recipe's train.eval.episodes)")  # fmt: skip
-    add_seed(p, None, " (default: the recipe's train.eval.seed)")
+                   help="episodes (default: the recipe's train.eval.episodes; with --grid, "
+                   "per condition and controller, the file's)")  # fmt: skip
+    add_seed(p, None, " (default: the recipe's train.eval.seed; with --grid, the file's)")
     p.add_argument("--guide", action="store_true",
                    help="evaluate the guide on the policy's recipe and the same seeds")  # fmt: skip
     p.add_argument("--per-episode", action="store_true", help="include per-episode figures")

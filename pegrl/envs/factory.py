@@ -3,7 +3,7 @@
     env = make_env("insert")                                   # default recipe, its seed
     env = make_env("search", "recipes/x.yaml", seed=3)
     env = make_env("insert", **{"env.deadband": 0.001})        # recipe overrides ...
-    env = make_env("insert", env__ft_noise__gaussian_std=0.5)  # ... "." or "__" paths
+    env = make_env("insert", env__force_noise__gaussian_std=0.5)  # ... "." or "__" paths
     env = make_batched_env("insert", num_workers=2)            # ParallelEnv (or SerialEnv)
 
 The env is a `PegrlEnv` (a `TransformedEnv`) over a `ComposerEnv`, with the recipe's

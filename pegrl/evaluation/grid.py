@@ -26,8 +26,9 @@ guide too). The figures come from the one `run_episode` / `summarize` / Wilson i
 episodes of each episode's peak step-mean |F|; `peak_force_n` is their max).
 
 The default seed, `GRID_SEED` = 500000, is held out: training's final evaluation uses
-10000 + i, the annealing tests hashed seeds (`pegrl.seeding.derive_seed`), `pegrl guide`
-and the tests small seeds (0-20), and none of them reaches 500000-500999.
+10000 + i (`train.eval.seed`), the selection tests 20000 + i (`train.selection.seed`),
+the annealing tests hashed seeds (`pegrl.seeding.derive_seed`), `pegrl guide` and the
+tests small seeds (0-20); none of them reaches 500000-500999.
 
 Results go to one JSON file (`GRID_JSON`), rewritten atomically after every condition, so
 that `--resume` skips the conditions it already holds (same source, phase, episodes and
