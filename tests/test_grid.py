@@ -51,6 +51,12 @@ def test_wilson_interval_hand_computed():
 def test_shipped_grid_holds_the_issue_conditions():
     grid = load_grid(SHIPPED_GRID)
     assert (grid.episodes, grid.seed) == (100, GRID_SEED)
+    nominal = load_grid("recipes/grids/nominal.yaml")  # the nominal bar's 200 episodes
+    assert (nominal.episodes, nominal.seed, nominal.conditions[0].name) == (
+        200,
+        GRID_SEED,
+        "nominal",
+    )
     policies = dict(condition_policies(grid, load_policy("pretrained", "insert")))
     by_name = {c.name: p.cfg for c, p in policies.items()}
     assert len(by_name) >= 14 and by_name["nominal"].sim.contact.friction == 0.05
