@@ -183,7 +183,7 @@ def test_every_saved_run_config_loads(recwarn) -> None:
 def test_cli_prints_the_old_name_warning_on_one_line(capsys) -> None:
     from pegrl.cli import main
 
-    argv = ["guide", "--phase", "insert", "--episodes", "1", "insert.max_steps=2"]
+    argv = ["eval", "guide", "--phase", "insert", "--episodes", "1", "insert.max_steps=2"]
     with warnings.catch_warnings():
         warnings.simplefilter("default")
         warnings.resetwarnings()  # the registry of earlier tests must not hide it

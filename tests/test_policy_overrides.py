@@ -97,3 +97,12 @@ def test_guide_command_applies_overrides(capsys):
     assert main(argv) == 0
     summary = json.loads(capsys.readouterr().out)
     assert summary["truncated"] == 2 and summary["mean_episode_steps"] == 4
+
+
+def test_guide_command_refuses_noise_it_would_ignore(capsys):
+    # `pegrl guide` runs the raw composer env: no chain, so a sensor bias would do nothing
+    argv = ["guide", "--phase", "insert", "--episodes", "1", "env.torque_noise.bias=0.05"]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "env.torque_noise.bias=0.05 would change nothing" in err
+    assert "pegrl eval guide --phase insert" in err

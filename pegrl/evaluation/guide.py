@@ -20,6 +20,8 @@ from typing import Any
 import numpy as np
 
 from pegrl.config import RecipeConfig
+from pegrl.config.validation import NOISE_GROUPS
+from pegrl.errors import PegrlError
 from pegrl.evaluation.episodes import EpisodeRecord, summarize
 from pegrl.progress import Progress
 from pegrl.sim.phases import AbortReason, get_phase
@@ -37,12 +39,29 @@ class GuideRun:
     """Env steps per second of wall time (guide law included)."""
 
 
+def check_raw_env_recipe(cfg: RecipeConfig, phase: str) -> None:
+    """A one-line `PegrlError` when `cfg` sets sensor or control noise: these episodes run
+    on the raw composer env, without the TorchRL observation chain that applies it, so the
+    noise would be silently ignored (`pegrl eval guide` plays the guide with the chain)."""
+    for group in NOISE_GROUPS:
+        noise = getattr(cfg.env, group)
+        for name, value in vars(noise).items():
+            if value:
+                raise PegrlError(
+                    f"env.{group}.{name}={value:g} would change nothing here: the guide runs "
+                    "on the raw composer env, without the observation chain; evaluate it "
+                    f"with the chain: pegrl eval guide --phase {phase} ..."
+                )
+
+
 def run_guide_episodes(
     cfg: RecipeConfig, phase: str, episodes: int, seed: int, progress: bool = False
 ) -> GuideRun:
     """Guide episodes `seed .. seed + episodes - 1` of `phase` (episode i from the start
     generator seeded with `seed + i`), with penetration tracking on; `progress` shows
-    `pegrl.progress.Progress` on stderr (a bar on a terminal, else a line every 30 s)."""
+    `pegrl.progress.Progress` on stderr (a bar on a terminal, else a line every 30 s).
+    A recipe with sensor or control noise is refused (`check_raw_env_recipe`)."""
+    check_raw_env_recipe(cfg, phase)
     env = make_composer_env(cfg, phase, seed=seed)
     task = env.task
     spec = get_phase(phase)
