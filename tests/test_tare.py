@@ -34,7 +34,7 @@ def _play(env, steps: int = 60) -> tuple[torch.Tensor, torch.Tensor]:
 
 
 def test_the_chain_places_tare_after_the_noise_and_before_the_scale() -> None:
-    env = make_env("insert", seed=0, **{"env.tare": True, "env.ft_noise.bias": 0.5})
+    env = make_env("insert", seed=0, **{"env.tare": True, "env.force_noise.bias": 0.5})
     kinds = [type(t) for t in env.transform]
     assert kinds == [SensorNoise, SensorTare, ObservationScale]
     assert [type(t) for t in make_env("insert", seed=0).transform] == [ObservationScale]
