@@ -82,11 +82,27 @@ def test_overrides_as_strings_or_mapping_agree() -> None:
         ("train.logger.backend=tensorboardx", "backend"),
         ("sim.geometry.goal_depth=0.04", "goal_depth"),
         ("train.no_such_key=1", "train.no_such_key"),
+        ("train.collector.workers=0", "train.collector.workers"),
+        # smoke's 60 frames per batch do not split into 7 equal worker shares
+        ("train.collector.workers=7", "train.collector.frames_per_batch"),
+        ("train.collector.backend=dask", "train.collector.backend"),
+        ("train.collector.ray_address=''", "train.collector.ray_address"),
+        ("train.device=tpu", "train.device"),
+        ("train.cuda_graph=true train.device=cpu", "train.cuda_graph"),
     ],
 )
 def test_bad_values_fail_at_load_naming_the_key(override: str, named: str) -> None:
     with pytest.raises(PegrlError, match=named.replace(".", r"\.")):
-        load_recipe("recipes/smoke.yaml", [override])
+        load_recipe("recipes/smoke.yaml", override.split())
+
+
+def test_collector_workers_split_the_batch() -> None:
+    """60 frames per batch: 2, 3, 4, 5 and 6 workers take equal shares, 7 cannot."""
+    for workers in (2, 3, 4, 5, 6):
+        cfg = load_recipe("recipes/smoke.yaml", [f"train.collector.workers={workers}"])
+        assert cfg.train.collector.frames_per_batch % cfg.train.collector.workers == 0
+    cfg = load_recipe(None, ["train.collector.backend=ray", "train.collector.ray_address=auto"])
+    assert (cfg.train.collector.backend, cfg.train.collector.ray_address) == ("ray", "auto")
 
 
 def test_bad_recipe_files(tmp_path: Path) -> None:
@@ -126,6 +142,7 @@ def test_every_recipe_key_is_documented() -> None:
     assert all(f.default is None for f in fields if f.derived)
     text = format_field_docs(fields)
     assert "insert.start_z (float | None, default derived from the geometry)" in text
+    assert "train.collector.ray_address (str | None, default None)" in text
 
 
 def test_help_config_lists_every_key() -> None:

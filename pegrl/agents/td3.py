@@ -298,9 +298,10 @@ class TD3Updater:
         self.guide = guide
         self.bc_alpha = float(lc.guide_bc_alpha)
         spec = get_phase(cfg.phase)
-        self.bc_weights = torch.ones(spec.action_dim)
-        self.bc_weights[spec.descent_axis] = lc.guide_bc_descent_weight
         self.loss = loss
+        # on the learner's device (`train.device`), where the loss's networks are
+        self.bc_weights = torch.ones(spec.action_dim, device=loss.min_action.device)
+        self.bc_weights[spec.descent_axis] = lc.guide_bc_descent_weight
         self.policy_delay = int(lc.policy_delay)
         self.actor_warmup_updates = int(lc.actor_warmup_updates)
         self.actor_params = list(loss.actor_network_params.values(True, True))

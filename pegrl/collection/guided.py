@@ -58,7 +58,9 @@ class GuidedExplorationPolicy(TensorDictModuleBase):
         self.guided_key = guided_key
         self.in_keys = [observation_key]
         self.out_keys = [action_key, guided_key]
-        self.epsilon = 0.0
+        # A buffer, not a float: the collectors' weight sync (TorchRL's weight-update
+        # schemes, `TensorDict.from_module`) carries it to every worker with the actor.
+        self.register_buffer("epsilon", torch.zeros((), dtype=torch.float64))
         self.exploration_std = float(exploration_std)
         self.set_epsilon(epsilon)
 
@@ -70,7 +72,7 @@ class GuidedExplorationPolicy(TensorDictModuleBase):
             raise ValueError(f"epsilon must be in [0, 1], got {epsilon}")
         if epsilon > 0 and self.guide is None:
             raise ValueError("epsilon > 0 needs a guide module")
-        self.epsilon = float(epsilon)
+        self.epsilon.fill_(float(epsilon))
 
     @torch.no_grad()
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:

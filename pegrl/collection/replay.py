@@ -46,11 +46,16 @@ PRIORITY_KEY = "td_error"
 """Where TD3Updater writes |delta| and where the prioritised buffer reads priorities."""
 
 
-def make_replay_buffer(cfg: RecipeConfig, generator: torch.Generator | None = None) -> ReplayBuffer:
+def make_replay_buffer(
+    cfg: RecipeConfig,
+    generator: torch.Generator | None = None,
+    device: torch.device | str = "cpu",
+) -> ReplayBuffer:
     """The run's replay buffer (method §6).
 
-    - storage: `LazyTensorStorage(cfg.train.replay.capacity)`, written round-robin, so once
-      full the oldest transition is overwritten first (FIFO);
+    - storage: `LazyTensorStorage(cfg.train.replay.capacity, device=device)` (the learner's
+      device: sampled batches are there already), written round-robin, so once full the
+      oldest transition is overwritten first (FIFO);
     - `cfg.train.replay.prioritized`: `TensorDictPrioritizedReplayBuffer(alpha, beta,
       priority_key="td_error")` (Schaul et al. proportional PER with TorchRL's sum tree;
       samples carry `index` and `priority_weight`, which TD3Loss uses as importance
@@ -63,7 +68,7 @@ def make_replay_buffer(cfg: RecipeConfig, generator: torch.Generator | None = No
     rc = cfg.train.replay
     if generator is None:
         generator = torch.Generator().manual_seed(replay_seed(cfg.seed))
-    storage = LazyTensorStorage(rc.capacity)
+    storage = LazyTensorStorage(rc.capacity, device=device)
     if rc.prioritized:
         return TensorDictPrioritizedReplayBuffer(
             alpha=rc.alpha,

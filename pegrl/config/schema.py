@@ -474,6 +474,18 @@ class CollectorConfig:
     """Std of the Gaussian exploration noise added to the actor's action."""
     sync: bool = False
     """True: collect and learn in one thread (exactly reproducible); false: concurrent."""
+    workers: int = 1
+    """Collector workers, each with its own environment and its own seeds (method §6,
+    guided exploration in every worker). 1: one environment in the trainer's process (the
+    reproducible reference path); more: TorchRL's multi-process (backend local) or Ray
+    (backend ray) collector gathering frames_per_batch / workers steps from each worker per
+    batch, so frames_per_batch must be a multiple of workers (docs/scaling.md)."""
+    backend: str = "local"
+    """Where the collector workers run: local (processes on this machine) | ray (Ray actors:
+    TorchRL's RayCollector, on a cluster or a local Ray instance; pip install 'pegrl[ray]')."""
+    ray_address: str | None = None
+    """Ray cluster to join with backend ray (ray.init(address=...)); None: the RAY_ADDRESS
+    environment variable if set, else a Ray instance started on this machine."""
 
 
 @dataclass
@@ -582,6 +594,14 @@ class TrainConfig:
     thread makes a lone update 1.5x faster on an idle machine but 7-26x slower while
     another process holds a core, and beside training's collector thread it is 1.1-1.2x
     slower (docs/results.md, `pegrl bench threads`)."""
+    device: str = "auto"
+    """Device of the learner: its networks, target networks, optimisers and the replay
+    buffer's storage. auto | cpu | cuda (auto: cuda when torch.cuda.is_available()).
+    Pretraining, collection and evaluation stay on the CPU with MuJoCo; the collector's
+    and the tests' copies of the actor take the learner's weights across devices."""
+    cuda_graph: bool = False
+    """Capture the TD3 update in CUDA graphs (TensorDict's CudaGraphModule): fewer kernel
+    launches per update on a GPU. Needs the learner on cuda."""
 
 
 @dataclass

@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable
 
-from pegrl.config.schema import PHASES, NoiseConfig, RecipeConfig, check_phase
+from pegrl.config.schema import PHASES, CollectorConfig, NoiseConfig, RecipeConfig, check_phase
 from pegrl.errors import PegrlError
 
 LOGGER_BACKENDS = ("wandb", "csv", "tensorboard", "none")
@@ -20,6 +20,10 @@ INTEGRATORS = ("Euler", "implicit", "implicitfast", "RK4")
 LOSS_FUNCTIONS = ("l1", "l2", "smooth_l1")
 NOISE_GROUPS = ("position_noise", "force_noise", "torque_noise", "action_noise")
 """The `env.*` noise groups (`NoiseConfig`), each checked alike."""
+COLLECTOR_BACKENDS = ("local", "ray")
+"""`train.collector.backend` values: local (worker processes on this machine), ray."""
+DEVICES = ("auto", "cpu", "cuda")
+"""`train.device` values (auto: cuda when torch.cuda.is_available())."""
 
 
 def _positive(items: dict[str, float]) -> None:
@@ -197,6 +201,10 @@ def _check_train(cfg: RecipeConfig) -> None:
     n, lo, r, c, g, p = t.network, t.loss, t.replay, t.collector, t.guidance, t.pretrain
     _one_of("train.logger.backend", t.logger.backend, LOGGER_BACKENDS)
     _one_of("train.loss.loss_function", lo.loss_function, LOSS_FUNCTIONS)
+    _check_collector(c)
+    _one_of("train.device", t.device, DEVICES)
+    if t.cuda_graph and t.device == "cpu":
+        raise PegrlError("train.cuda_graph=true needs train.device cuda (or auto on a GPU)")
     for key, widths in (("actor_hidden", n.actor_hidden), ("critic_hidden", n.critic_hidden)):
         if not widths or any(w < 1 for w in widths):
             raise PegrlError(f"train.network.{key} needs one or more widths >= 1, got {widths}")
@@ -259,6 +267,19 @@ def _check_train(cfg: RecipeConfig) -> None:
     _within("train.loss.tau", lo.tau, 0.0, 1.0)
     _within("train.replay.beta", r.beta, 0.0, 1.0)
     _within("train.guidance.epsilon", g.epsilon, 0.0, 1.0)
+
+
+def _check_collector(c: CollectorConfig) -> None:
+    """The collector's workers: each collects frames_per_batch / workers steps per batch."""
+    _one_of("train.collector.backend", c.backend, COLLECTOR_BACKENDS)
+    _at_least({"train.collector.workers": c.workers}, 1)
+    if c.frames_per_batch % c.workers:
+        raise PegrlError(
+            f"train.collector.frames_per_batch ({c.frames_per_batch}) must be a multiple of "
+            f"train.collector.workers ({c.workers}): each worker collects an equal share"
+        )
+    if c.ray_address is not None and not c.ray_address.strip():
+        raise PegrlError("train.collector.ray_address must be null or an address, got ''")
 
 
 def validate(cfg: RecipeConfig) -> RecipeConfig:

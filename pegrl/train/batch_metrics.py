@@ -4,6 +4,7 @@ reward term."""
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 from tensordict import TensorDictBase
@@ -12,27 +13,33 @@ __all__ = ["EpisodeTracker", "reward_term_means"]
 
 
 class EpisodeTracker:
-    """Sums the reward and steps of the training episode in flight across batches."""
+    """Sums the reward and steps of each environment's training episode in flight across
+    batches. A batch is [T] steps of one environment or [W, T] of W collector workers
+    (`pegrl.train.workers`): row w continues row w of the previous batch."""
 
     def __init__(self) -> None:
-        self.reward = 0.0
-        self.steps = 0
+        self.reward: list[float] = []
+        self.steps: list[int] = []
 
     def add(self, batch: TensorDictBase) -> dict[str, float]:
         """The finished-episode figures of `batch` (`n`: how many finished; `train/`
         episode_reward, episode_steps, success_rate, reward_per_step when any did)."""
-        reward = batch["next", "reward"].reshape(-1).tolist()
-        done = batch["next", "done"].reshape(-1).tolist()
-        success = batch["next", "success"].reshape(-1).tolist()
+        rows = math.prod(batch.batch_size[:-1])
+        if len(self.reward) != rows:
+            self.reward, self.steps = [0.0] * rows, [0] * rows
+        reward = batch["next", "reward"].reshape(rows, -1).tolist()
+        done = batch["next", "done"].reshape(rows, -1).tolist()
+        success = batch["next", "success"].reshape(rows, -1).tolist()
         returns, lengths, wins = [], [], []
-        for r, d, s in zip(reward, done, success, strict=True):
-            self.reward += r
-            self.steps += 1
-            if d:
-                returns.append(self.reward)
-                lengths.append(self.steps)
-                wins.append(bool(s))
-                self.reward, self.steps = 0.0, 0
+        for row in range(rows):
+            for r, d, s in zip(reward[row], done[row], success[row], strict=True):
+                self.reward[row] += r
+                self.steps[row] += 1
+                if d:
+                    returns.append(self.reward[row])
+                    lengths.append(self.steps[row])
+                    wins.append(bool(s))
+                    self.reward[row], self.steps[row] = 0.0, 0
         out: dict[str, float] = {"n": float(len(returns))}
         if returns:
             out["train/episode_reward"] = sum(returns) / len(returns)

@@ -12,9 +12,12 @@ batches, so the loop is the same `for batch in collector:` in either mode:
   learner, and the update-to-data ratio is the synchronous mode's.
 
 The collector acts with its own copy of the actor. `WeightHandoff` moves the learner's
-weights into it: the learner `publish`es after its updates, the collector `take`s the last
-published weights before each batch, so neither thread reads parameters while the other
-writes them.
+weights into it (across devices when the learner is on a GPU): the learner `publish`es
+after its updates, the collector `take`s the last published weights before each batch, so
+neither thread reads parameters while the other writes them. With collector workers
+(`pegrl.train.workers`) that copy lives in the main process, and after each `take` its
+weights (epsilon included) go to the workers through TorchRL's
+`update_policy_weights_`.
 """
 
 from __future__ import annotations
@@ -28,7 +31,7 @@ from typing import Self
 
 from tensordict import TensorDict, TensorDictBase
 from tensordict.nn import TensorDictModuleBase
-from torchrl.collectors import Collector
+from torchrl.collectors import BaseCollector
 
 __all__ = ["BackgroundCollector", "SyncCollector", "WeightHandoff"]
 
@@ -58,19 +61,35 @@ class WeightHandoff:
 
 class SyncCollector:
     """`collector`'s batches, each collected when asked for, with the weights published up
-    to then; ends when the collector has its frames or `stop` is set."""
+    to then; ends when the collector has its frames or `stop` is set.
 
-    def __init__(self, collector: Collector, weights: WeightHandoff, stop: threading.Event):
+    `workers_policy`: for a collector whose workers hold their own policies
+    (`pegrl.train.workers`), the main process's exploration policy, whose weights are
+    sent to them before each batch; None: `collector` acts with the policy in this
+    process, which `WeightHandoff.take` updates in place."""
+
+    def __init__(
+        self,
+        collector: BaseCollector,
+        weights: WeightHandoff,
+        stop: threading.Event,
+        workers_policy: TensorDictModuleBase | None = None,
+    ):
         self.collector = collector
         self.weights = weights
         self.stop = stop
+        self._workers_weights = (
+            None if workers_policy is None else TensorDict.from_module(workers_policy).data
+        )
         self.last_seconds = 0.0
         """Seconds the last batch took to collect."""
 
     def _next(self, batches: Iterator[TensorDictBase]) -> tuple[TensorDictBase, float] | None:
-        """Take the published weights, then collect the next batch: (batch, seconds), or
-        None once the collector has its frames."""
+        """Take the published weights (and send them to the workers), then collect the next
+        batch: (batch, seconds), or None once the collector has its frames."""
         self.weights.take()
+        if self._workers_weights is not None:
+            self.collector.update_policy_weights_(self._workers_weights)
         t0 = time.perf_counter()
         try:
             batch = next(batches)
@@ -117,8 +136,14 @@ class BackgroundCollector(SyncCollector):
     stops is dropped (it was never stored, so the counters do not include it).
     """
 
-    def __init__(self, collector: Collector, weights: WeightHandoff, stop: threading.Event):
-        super().__init__(collector, weights, stop)
+    def __init__(
+        self,
+        collector: BaseCollector,
+        weights: WeightHandoff,
+        stop: threading.Event,
+        workers_policy: TensorDictModuleBase | None = None,
+    ):
+        super().__init__(collector, weights, stop, workers_policy)
         self._queue: queue.Queue[tuple[TensorDictBase, float] | _End] = queue.Queue(maxsize=1)
         self._may_collect = threading.Semaphore(1)
         self._halt = threading.Event()

@@ -11,7 +11,7 @@ from pathlib import Path
 import torch
 from tensordict.nn import TensorDictModule
 from torch import nn
-from torchrl.collectors import Collector
+from torchrl.collectors import BaseCollector, Collector
 from torchrl.data import TensorSpec
 from torchrl.envs import EnvBase
 from torchrl.record.loggers import CSVLogger, Logger, TensorboardLogger, WandbLogger
@@ -23,9 +23,11 @@ from pegrl.envs.factory import make_env as make_phase_env
 from pegrl.envs.guide_policy import GuidePolicy
 from pegrl.errors import PegrlError
 from pegrl.seeding import derive_seed
+from pegrl.train.workers import make_worker_collector
 
 __all__ = [
     "close_logger",
+    "learner_device",
     "make_agent",
     "make_collector",
     "make_env",
@@ -77,18 +79,38 @@ def make_exploration_policy(
 
 
 def make_collector(
-    cfg: RecipeConfig, env: EnvBase, policy: GuidedExplorationPolicy, total_frames: int
-) -> Collector:
-    """TorchRL's single-env `Collector`. `init_random_frames` is not passed on: the first
-    steps come from the guided policy (pretrained actor + guide), the learner just waits."""
+    cfg: RecipeConfig, policy: GuidedExplorationPolicy, total_frames: int, session: int
+) -> BaseCollector:
+    """The session's collector. One local worker (`train.collector.workers: 1`, the
+    default): TorchRL's single-env `Collector` in this process, acting with `policy`, on an
+    env seeded for "collect:<session>". More, or backend ray: `pegrl.train.workers`
+    (TorchRL's multi-process or Ray collector, each worker seeded on its own, `policy`'s
+    weights sent to them). `init_random_frames` is not passed on: the first steps come
+    from the guided policy (pretrained actor + guide), the learner just waits."""
+    cc = cfg.train.collector
+    if cc.workers > 1 or cc.backend != "local":
+        return make_worker_collector(cfg, policy, total_frames, session)
     return Collector(
-        env,
+        make_env(cfg, f"collect:{session}"),
         policy,
-        frames_per_batch=cfg.train.collector.frames_per_batch,
+        frames_per_batch=cc.frames_per_batch,
         total_frames=total_frames,
         reset_at_each_iter=False,
         auto_register_policy_transforms=False,
     )
+
+
+def learner_device(cfg: RecipeConfig) -> torch.device:
+    """`train.device` resolved: auto is cuda when torch sees a GPU, else cpu; cuda without
+    one (or `train.cuda_graph` off cuda) is a one-line error."""
+    name = cfg.train.device
+    if name == "auto":
+        name = "cuda" if torch.cuda.is_available() else "cpu"
+    if name == "cuda" and not torch.cuda.is_available():
+        raise PegrlError("train.device=cuda but torch sees no GPU (torch.cuda.is_available())")
+    if cfg.train.cuda_graph and name != "cuda":
+        raise PegrlError("train.cuda_graph=true needs a GPU (train.device resolved to cpu)")
+    return torch.device(name)
 
 
 def close_logger(logger: Logger | None) -> None:

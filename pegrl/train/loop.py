@@ -54,13 +54,15 @@ from pathlib import Path
 from typing import Any
 
 import torch
-from tensordict import TensorDictBase
+from tensordict import TensorDict, TensorDictBase
+from tensordict.nn import TensorDictModule
 
 from pegrl.agents.pretrain import pretrain
 from pegrl.collection.annealing import run_annealing_test
 from pegrl.collection.replay import REPLAY_KEYS
 from pegrl.config import RecipeConfig
 from pegrl.evaluation.episodes import evaluate_policy, run_episodes, summarize
+from pegrl.errors import PegrlError
 from pegrl.io import atomic_write_json
 from pegrl.progress import Progress
 from pegrl.runinfo import record_session
@@ -85,6 +87,7 @@ from pegrl.train.factories import (
     make_logger,
 )
 from pegrl.train.state import Counters, TrainState
+from pegrl.train.workers import describe, worker_lost
 
 __all__ = ["TrainResult", "Trainer"]
 
@@ -125,6 +128,8 @@ class Trainer:
             cfg, self.collector_actor, self.state.explore_generator
         )
         self.weights = WeightHandoff(self.state.actor, self.collector_actor)
+        self._cpu_actor: TensorDictModule | None = None
+        """The CPU copy of a GPU learner's actor for the tests and the final evaluation."""
         self.stop = threading.Event()
         """Set to end the session after the current batch (with a checkpoint)."""
         self._episodes = EpisodeTracker()
@@ -152,10 +157,28 @@ class Trainer:
         new session does again)."""
         self.state.load_state_dict(state)
         self.explore.set_epsilon(self.state.annealer.epsilon)
-        self.weights.publish()
-        self.weights.take()
+        self._hand_off_from_learner()
         self._last_ckpt_batches = self.counters.batches
         self._metrics_truncate = None if keep_metrics else self.counters.metrics_bytes
+
+    def _hand_off_from_learner(self) -> None:
+        """Once the updater is built (the networks on the learner's device): the weight
+        hand-off reads them where they are now, and the collector's actor takes them."""
+        self.weights = WeightHandoff(self.state.actor, self.collector_actor)
+        self.weights.publish()
+        self.weights.take()
+
+    def eval_actor(self) -> TensorDictModule:
+        """The learner's actor for episodes on the CPU (the annealing tests, the final
+        evaluation): the actor itself on a CPU learner, else a CPU copy given its current
+        weights."""
+        actor = self.state.actor
+        if self.state.device.type == "cpu":
+            return actor
+        if self._cpu_actor is None:
+            self._cpu_actor = copy.deepcopy(actor).cpu()
+        TensorDict.from_module(self._cpu_actor).data.copy_(TensorDict.from_module(actor).data)
+        return self._cpu_actor
 
     def restart_metrics(self) -> None:
         """Start metrics.csv anew (a run folder without a checkpoint trained afresh)."""
@@ -229,8 +252,7 @@ class Trainer:
                     metrics[f"train/pretrain_{part}_loss_last"] = float(values[-1])
             self._log(metrics)
         self.state.build_updater()
-        self.weights.publish()
-        self.weights.take()
+        self._hand_off_from_learner()
         self.counters.pretrained = True
         self._log({"time/pretrain_s": time.perf_counter() - t0})
         self.checkpoint()
@@ -255,31 +277,43 @@ class Trainer:
     def _collect_and_learn(self, remaining: int) -> None:
         """The loop over collector batches, the same in both collector modes."""
         cfg, c = self.cfg, self.counters
-        env = make_env(cfg, f"collect:{c.resumes}")
+        cc = cfg.train.collector
         # The collector runs whole batches: round the remainder up.
-        fpb = cfg.train.collector.frames_per_batch
-        collector = make_collector(cfg, env, self.explore, -(-remaining // fpb) * fpb)
+        fpb = cc.frames_per_batch
+        collector = make_collector(cfg, self.explore, -(-remaining // fpb) * fpb, c.resumes)
         self.pbar = Progress(
-            cfg.train.collector.total_frames, "train", "frame",
+            cc.total_frames, "train", "frame",
             initial=c.frames, enabled=self.progress, stream=sys.stdout,
         )  # fmt: skip
-        source = SyncCollector if cfg.train.collector.sync else BackgroundCollector
-        with (
-            torch_threads(cfg.train.threads),
-            self.pbar,
-            source(collector, self.weights, self.stop) as batches,
-        ):
-            for batch in batches:
-                figures = self._store(batch, batches.last_seconds)
-                # one row per key and step: the test's schedule state (train/epsilon
-                # after the test) replaces the batch's
-                figures.update(self._maybe_test())
-                figures.update(self._maybe_select())
-                if figures:
-                    self._log(figures)
-                self._learn(c.updates_target - c.updates)
-                self._maybe_checkpoint()
-                self._progress(batch.numel())
+        source = SyncCollector if cc.sync else BackgroundCollector
+        # collector workers hold their own policies: the explore policy's weights go to them
+        remote = self.explore if cc.workers > 1 or cc.backend != "local" else None
+        try:
+            with (
+                torch_threads(cfg.train.threads),
+                self.pbar,
+                source(collector, self.weights, self.stop, remote) as batches,
+            ):
+                for batch in batches:
+                    figures = self._store(batch, batches.last_seconds)
+                    # one row per key and step: the test's schedule state (train/epsilon
+                    # after the test) replaces the batch's
+                    figures.update(self._maybe_test())
+                    figures.update(self._maybe_select())
+                    if figures:
+                        self._log(figures)
+                    self._learn(c.updates_target - c.updates)
+                    self._maybe_checkpoint()
+                    self._progress(batch.numel())
+        except Exception as exc:
+            if not worker_lost(exc):
+                raise
+            # Every stored batch was learned from: the state is whole, keep it for a resume.
+            self.checkpoint()
+            raise PegrlError(
+                f"a collector worker was lost ({describe(exc)}); checkpointed at {c.frames} "
+                f"frames: continue with pegrl train --resume {self.run_dir}"
+            ) from exc
 
     # ---------------------------------------------------------------- per batch
 
@@ -315,8 +349,9 @@ class Trainer:
         max_steps = self.cfg.phase_config().max_steps
 
         def episodes(seed: int, n: int) -> list[Any]:
-            return run_episodes(self.test_env, self.state.actor, n, seed, max_steps)
+            return run_episodes(self.test_env, actor, n, seed, max_steps)
 
+        actor = self.eval_actor()
         with torch_threads(self.cfg.train.eval.threads):
             metrics = run_annealing_test(annealer, self.cfg.seed, episodes, summarize)
         c.tests = annealer.tests_done
@@ -337,12 +372,12 @@ class Trainer:
             return {}
         t0 = time.perf_counter()
         s = self.cfg.train.selection
+        actor = self.eval_actor()
         with torch_threads(self.cfg.train.eval.threads):
             records = run_episodes(
-                self.test_env, self.state.actor, s.episodes, s.seed,
-                self.cfg.phase_config().max_steps,
-            )  # fmt: skip
-        metrics = selection.consider(self.state.actor, c.frames, records)
+                self.test_env, actor, s.episodes, s.seed, self.cfg.phase_config().max_steps
+            )
+        metrics = selection.consider(actor, c.frames, records)
         self._test_time += time.perf_counter() - t0
         return {**metrics, "time/select_s": time.perf_counter() - t0}
 
@@ -411,13 +446,13 @@ class Trainer:
                     progress=self.progress, progress_stream=sys.stdout,
                 )  # fmt: skip
 
-        last = evaluate(self.state.actor)
+        last = evaluate(self.eval_actor())
         if selection.best_actor is None:
             final = last
         elif selection.best.frames == c.frames:  # the last actor is the best tested one
             final = {**last, "selection": self._selection_record(), "last": dict(last)}
         else:
-            best = copy.deepcopy(self.state.actor)
+            best = copy.deepcopy(self.eval_actor())
             best.load_state_dict(selection.best_actor)
             final = {**evaluate(best), "selection": self._selection_record(), "last": last}
         final["frames"] = c.frames

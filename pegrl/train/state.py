@@ -5,7 +5,9 @@ contents, method §6 resume).
 target networks and optimisers), the annealer (epsilon, N, pass count), the counters, the
 global RNG states, the exploration generator and the replay buffer (the filled rows, the
 FIFO cursor, the priority trees and the sampling generator). The episode in flight is not
-part of it: a resumed session starts a fresh episode.
+part of it: a resumed session starts a fresh episode. Checkpoints hold CPU tensors whatever
+`train.device` trained them (`pegrl.runs.load_checkpoint` maps to the CPU; loading copies
+into the networks wherever they are), so a run trained on a GPU resumes on a CPU and back.
 """
 
 from __future__ import annotations
@@ -25,7 +27,7 @@ from pegrl.collection.annealing import EpsilonAnnealer
 from pegrl.collection.replay import load_replay_state, make_replay_buffer, replay_state
 from pegrl.config import RecipeConfig, to_dict
 from pegrl.seeding import derive_seed, rng_state, set_rng_state
-from pegrl.train.factories import make_agent, make_updater
+from pegrl.train.factories import learner_device, make_agent, make_updater
 from pegrl.train.selection import ActorSelection
 
 __all__ = ["Counters", "TrainState"]
@@ -72,16 +74,22 @@ class TrainState:
         self.critic: nn.ModuleList
         self.actor, self.critic = make_agent(cfg, env)
         self.action_spec = env.action_spec
+        self.device = learner_device(cfg)
+        """Where the learner runs (`train.device`): the networks move there when the
+        updater is built (pretraining runs on the CPU, like the guide it regresses)."""
         self.annealer = EpsilonAnnealer(cfg)
         self.selection = ActorSelection(cfg.train.selection)
         """The best tested actor so far (`train.selection`; off by default)."""
-        self.replay = make_replay_buffer(cfg)
+        self.replay = make_replay_buffer(cfg, device=self.device)
         self.explore_generator = torch.Generator().manual_seed(derive_seed(cfg.seed, "explore"))
         """The guided exploration policy's only source of randomness."""
         self.updater: TD3Updater | None = None
 
     def build_updater(self) -> TD3Updater:
-        """Build the TD3 updater on the networks as they are now (after pretraining)."""
+        """Move the networks to the learner's device and build the TD3 updater on them as
+        they are now (after pretraining)."""
+        self.actor.to(self.device)
+        self.critic.to(self.device)
         self.updater = make_updater(self.cfg, self.actor, self.critic, self.action_spec)
         return self.updater
 
