@@ -120,18 +120,26 @@ def _ray_collector(
 ) -> BaseCollector:
     """TorchRL's `RayCollector`: one Ray actor (one CPU, no GPU) per worker."""
     try:  # ray is an optional extra: imported only when a recipe asks for it
-        from torchrl.collectors.distributed import RayCollector  # noqa: PLC0415
-        import ray  # noqa: F401, PLC0415
+        import ray  # noqa: F401
     except ImportError as exc:
         raise PegrlError(
             "train.collector.backend=ray needs the ray package (pip install 'pegrl[ray]')"
         ) from exc
+    with warnings.catch_warnings():
+        # as in pegrl.train: TorchRL's deprecated weight updaters warn at import
+        warnings.filterwarnings(
+            "ignore", message=r"Creating \w+ which inherits from WeightUpdaterBase"
+        )
+        # the distributed collectors, loaded only for Ray (they import its RPC machinery)
+        from torchrl.collectors.distributed import RayCollector
     cc = cfg.train.collector
     init = {
         "address": ray_address(cfg),
         "include_dashboard": False,
-        # the workers log like the trainer (the CLI keeps TorchRL's INFO lines quiet)
-        "runtime_env": {"env_vars": {"RL_LOGGING_LEVEL": os.environ.get("RL_LOGGING_LEVEL", "WARNING")}},
+        # Ray prefixes each worker log line with the actor's repr, here the whole
+        # collector, dozens of lines each; a worker's failure reaches the trainer as an
+        # exception anyway (its logs stay in Ray's session folder, /tmp/ray/session_latest)
+        "log_to_driver": False,
     }
     with warnings.catch_warnings():
         # policy=None (each actor builds its policy from a factory): TorchRL warns that it

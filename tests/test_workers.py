@@ -1,0 +1,155 @@
+"""Collection by several local workers (`train.collector.workers`, TorchRL's
+`MultiSyncCollector`, real MuJoCo in spawned processes), and the learner's device.
+
+- each worker draws its own episodes, and the same recipe gives each worker's first batch
+  again, exactly (sync gathering, per-worker seeds from the recipe);
+- the weights and epsilon the main process sets reach the workers through TorchRL's
+  weight sync: with exploration noise 0 and epsilon 0 every worker's action is the main
+  actor's action on the worker's observation; with epsilon 1 every step is the guide's;
+- a 2-worker training run (sync and background) collects its frames, counts the episodes
+  of both workers and learns;
+- `train.device: cpu` and `auto` put the learner and the replay storage on the CPU here;
+  `cuda` runs when a GPU is present (skipped otherwise).
+"""
+
+from __future__ import annotations
+
+import copy
+
+import pytest
+import torch
+from tensordict import TensorDict
+
+from pegrl.config import load_recipe
+from pegrl.envs.guide_policy import GuidePolicy
+from pegrl.errors import PegrlError
+from pegrl.train import train
+from pegrl.train.factories import (
+    learner_device,
+    make_agent,
+    make_collector,
+    make_env,
+    make_exploration_policy,
+)
+from pegrl.train.workers import worker_tag, worker_weights
+
+SMOKE = "recipes/smoke.yaml"
+WORKERS = ["train.collector.workers=2", "train.collector.sync=true"]
+
+
+def _explore(cfg):
+    """The main process's exploration policy (a copy of a fresh actor, as the trainer's)."""
+    env = make_env(cfg, "test")
+    actor, _ = make_agent(cfg, env)
+    env.close()
+    return make_exploration_policy(cfg, copy.deepcopy(actor), torch.Generator().manual_seed(1))
+
+
+def _first_batch(cfg, explore, session=0):
+    collector = make_collector(cfg, explore, 4 * cfg.train.collector.frames_per_batch, session)
+    try:
+        return next(iter(collector)).clone()
+    finally:
+        collector.shutdown()
+
+
+@pytest.mark.slow
+def test_two_workers_draw_their_own_episodes_and_repeat_them() -> None:
+    cfg = load_recipe(SMOKE, WORKERS)
+    explore = _explore(cfg)
+    a, b = _first_batch(cfg, explore), _first_batch(cfg, explore)
+    assert a.batch_size == torch.Size([2, 30])  # 60 frames per batch, 30 from each worker
+    # distinct seeds: different starts, different noise
+    assert not torch.equal(a["observation"][0], a["observation"][1])
+    assert not torch.equal(a["action"][0], a["action"][1])
+    for key in ("observation", "action", "guided", ("next", "reward")):
+        assert torch.equal(a[key], b[key]), key
+    # another session (a resume) seeds its workers anew
+    c = _first_batch(cfg, explore, session=1)
+    assert not torch.equal(a["observation"], c["observation"])
+    assert worker_tag(0, 1) != worker_tag(1, 0)
+
+
+@pytest.mark.slow
+def test_weights_and_epsilon_reach_the_workers() -> None:
+    cfg = load_recipe(SMOKE, [*WORKERS, "train.collector.exploration_std=0"])
+    explore = _explore(cfg)
+    with torch.no_grad():  # weights the workers cannot have by chance
+        for p in explore.actor.parameters():
+            p.copy_(torch.linspace(-0.3, 0.3, p.numel()).reshape(p.shape))
+    collector = make_collector(cfg, explore, 3 * cfg.train.collector.frames_per_batch, 0)
+    try:
+        batches = iter(collector)
+        explore.set_epsilon(0.0)
+        collector.update_policy_weights_(worker_weights(explore))
+        actor_only = next(batches).clone()
+        explore.set_epsilon(1.0)
+        collector.update_policy_weights_(worker_weights(explore))
+        guide_only = next(batches).clone()
+    finally:
+        collector.shutdown()
+    assert not actor_only["guided"].any() and guide_only["guided"].all()
+    with torch.no_grad():
+        expected = explore.actor(TensorDict({"observation": actor_only["observation"]}))
+    torch.testing.assert_close(actor_only["action"], expected["action"].clamp(-1, 1))
+    guide = GuidePolicy(cfg.phase, cfg)
+    expected = guide(TensorDict({"observation": guide_only["observation"].reshape(60, -1)}))
+    torch.testing.assert_close(guide_only["action"].reshape(60, -1), expected["action"])
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("sync", [True, False])
+def test_two_worker_training_run(tmp_path, sync) -> None:
+    cfg = load_recipe(
+        SMOKE,
+        [
+            "name=workers",
+            "train.collector.workers=2",
+            f"train.collector.sync={str(sync).lower()}",
+            "train.collector.total_frames=480",
+            "train.logger.backend=none",
+        ],
+    )
+    result = train(cfg, tmp_path, progress=False)
+    assert result.status == "complete"
+    c = result.counters
+    assert c.frames == 480 and c.batches == 8
+    # updates owed from the batch that reaches init_random_frames (120): 7 batches x 30
+    assert c.updates == 7 * cfg.train.collector.updates_per_batch
+    # 60-step episodes (at most: aborts end them early), two workers: >= 2 x 480 / 60 / 2
+    assert c.episodes >= 8
+    assert result.final_eval is not None
+
+
+def test_learner_device_resolves_auto_and_rejects_a_missing_gpu() -> None:
+    cfg = load_recipe(SMOKE, ["train.device=cpu"])
+    assert learner_device(cfg) == torch.device("cpu")
+    auto = learner_device(load_recipe(SMOKE, ["train.device=auto"]))
+    assert auto.type == ("cuda" if torch.cuda.is_available() else "cpu")
+    if not torch.cuda.is_available():
+        with pytest.raises(PegrlError, match="train.device=cuda"):
+            learner_device(load_recipe(SMOKE, ["train.device=cuda"]))
+        with pytest.raises(PegrlError, match="train.cuda_graph"):
+            learner_device(load_recipe(SMOKE, ["train.cuda_graph=true"]))
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not torch.cuda.is_available(), reason="needs a GPU")
+@pytest.mark.parametrize("cuda_graph", [False, True])
+def test_cuda_learner_trains_and_its_checkpoint_loads_on_the_cpu(tmp_path, cuda_graph) -> None:
+    from pegrl.runs import load_checkpoint
+
+    cfg = load_recipe(
+        SMOKE,
+        [
+            "name=gpu",
+            "train.device=cuda",
+            f"train.cuda_graph={str(cuda_graph).lower()}",
+            "train.collector.total_frames=300",
+            "train.logger.backend=none",
+        ],
+    )
+    result = train(cfg, tmp_path, progress=False)
+    assert result.status == "complete" and result.counters.updates > 0
+    state = load_checkpoint(tmp_path / "gpu" / "checkpoint.pt")
+    assert all(t.device.type == "cpu" for t in state["actor"].values())
