@@ -9,12 +9,24 @@
 - a 2-worker training run (sync and background) collects its frames, counts the episodes
   of both workers and learns;
 - `train.device: cpu` and `auto` put the learner and the replay storage on the CPU here;
-  `cuda` runs when a GPU is present (skipped otherwise).
+  `cuda` runs when a GPU is present (skipped otherwise);
+- the Ray backend (TorchRL's `RayCollector`) on a local Ray instance of two CPUs
+  (`ray.init(num_cpus=2)`; skipped without the ray package): a Ray worker's first batch
+  is the local worker's with the same index (the seeds follow the recipe and the worker,
+  not the backend); a 2-worker run through Ray collects its frames and learns; a Ray
+  worker killed mid-run (SIGKILL of its process) ends the session with one line and a
+  checkpoint, and `resume` finishes the run from it.
 """
 
 from __future__ import annotations
 
 import copy
+import importlib.util
+import os
+import signal
+import threading
+import time
+from pathlib import Path
 
 import pytest
 import torch
@@ -23,7 +35,8 @@ from tensordict import TensorDict
 from pegrl.config import load_recipe
 from pegrl.envs.guide_policy import GuidePolicy
 from pegrl.errors import PegrlError
-from pegrl.train import train
+from pegrl.runs import CHECKPOINT_FILE, load_checkpoint
+from pegrl.train import resume, train
 from pegrl.train.factories import (
     learner_device,
     make_agent,
@@ -35,6 +48,20 @@ from pegrl.train.workers import worker_tag, worker_weights
 
 SMOKE = "recipes/smoke.yaml"
 WORKERS = ["train.collector.workers=2", "train.collector.sync=true"]
+RAY = ["train.collector.workers=2", "train.collector.backend=ray", "train.logger.backend=none"]
+needs_ray = pytest.mark.skipif(
+    importlib.util.find_spec("ray") is None, reason="needs the ray package (pegrl[ray])"
+)
+
+
+@pytest.fixture(scope="module")
+def local_ray():
+    """One local Ray instance of two CPUs for the Ray tests; the collectors join it."""
+    import ray
+
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    yield
+    ray.shutdown()
 
 
 def _explore(cfg):
@@ -137,8 +164,6 @@ def test_learner_device_resolves_auto_and_rejects_a_missing_gpu() -> None:
 @pytest.mark.skipif(not torch.cuda.is_available(), reason="needs a GPU")
 @pytest.mark.parametrize("cuda_graph", [False, True])
 def test_cuda_learner_trains_and_its_checkpoint_loads_on_the_cpu(tmp_path, cuda_graph) -> None:
-    from pegrl.runs import load_checkpoint
-
     cfg = load_recipe(
         SMOKE,
         [
@@ -153,3 +178,88 @@ def test_cuda_learner_trains_and_its_checkpoint_loads_on_the_cpu(tmp_path, cuda_
     assert result.status == "complete" and result.counters.updates > 0
     state = load_checkpoint(tmp_path / "gpu" / "checkpoint.pt")
     assert all(t.device.type == "cpu" for t in state["actor"].values())
+
+
+def _collector_pids() -> list[int]:
+    """The Ray actor processes of this test's collectors: `ray::Collector*` processes
+    whose parent (the raylet) is a child of this process."""
+    pids = []
+    for proc in Path("/proc").iterdir():
+        if not proc.name.isdigit():
+            continue
+        try:
+            cmd = (proc / "cmdline").read_bytes()
+            ppid = int((proc / "stat").read_text().rsplit(")", 1)[1].split()[1])
+            grand = int(
+                (Path("/proc") / str(ppid) / "stat").read_text().rsplit(")", 1)[1].split()[1]
+            )
+        except (OSError, ValueError, IndexError):
+            continue
+        if cmd.startswith(b"ray::Collector") and grand == os.getpid():
+            pids.append(int(proc.name))
+    return pids
+
+
+@needs_ray
+def test_ray_workers_collect_what_local_workers_collect(local_ray) -> None:
+    cfg = load_recipe(SMOKE, [*RAY, "train.collector.sync=true"])
+    local = load_recipe(SMOKE, ["train.collector.workers=2", "train.collector.sync=true"])
+    explore = _explore(cfg)
+    remote, here = _first_batch(cfg, explore), _first_batch(local, explore)
+    assert remote.batch_size == torch.Size([2, 30])
+    assert not torch.equal(remote["observation"][0], remote["observation"][1])
+    for key in ("observation", "action", "guided", ("next", "reward")):
+        assert torch.equal(remote[key], here[key]), key
+
+
+@needs_ray
+def test_two_ray_workers_train(local_ray, tmp_path) -> None:
+    cfg = load_recipe(SMOKE, [*RAY, "name=ray", "train.collector.total_frames=480"])
+    result = train(cfg, tmp_path, progress=False)
+    assert result.status == "complete"
+    assert result.counters.frames == 480 and result.counters.batches == 8
+    assert result.counters.updates == 7 * cfg.train.collector.updates_per_batch
+    state = load_checkpoint(tmp_path / "ray" / CHECKPOINT_FILE)
+    assert state["replay"]["len"] == 480
+
+
+def _kill_a_worker_after(path: Path, frames: int, done: threading.Event, killed: list) -> None:
+    """Once metrics.csv shows `frames` steps past a checkpoint, SIGKILL one collector."""
+    while not done.is_set():
+        if path.is_file():
+            steps = [
+                int(r.split(",")[0])
+                for r in path.read_text().splitlines()[1:]
+                if r.count(",") >= 5 and r.split(",")[4] == "time/checkpoint_s"
+            ]
+            pids = _collector_pids()
+            if steps and max(steps) >= frames and pids:
+                os.kill(pids[0], signal.SIGKILL)
+                killed.append(pids[0])
+                return
+        time.sleep(0.2)
+
+
+@needs_ray
+def test_a_killed_ray_worker_is_reported_and_the_run_resumes(local_ray, tmp_path) -> None:
+    cfg = load_recipe(SMOKE, [*RAY, "name=kill", "train.collector.total_frames=720"])
+    run = tmp_path / "kill"
+    done, killed = threading.Event(), []
+    killer = threading.Thread(
+        target=_kill_a_worker_after, args=(run / "metrics.csv", 180, done, killed), daemon=True
+    )
+    killer.start()
+    try:
+        with pytest.raises(PegrlError) as err:
+            train(cfg, tmp_path, progress=False)
+    finally:
+        done.set()
+    assert killed
+    message = str(err.value)
+    assert "\n" not in message and "collector worker was lost" in message
+    assert f"pegrl train --resume {run}" in message
+    frames = load_checkpoint(run / CHECKPOINT_FILE)["counters"]["frames"]
+    assert 180 <= frames < 720
+    second = resume(run, progress=False)
+    assert second.status == "complete" and second.counters.frames == 720
+    assert second.counters.resumes == 1

@@ -61,8 +61,8 @@ from pegrl.agents.pretrain import pretrain
 from pegrl.collection.annealing import run_annealing_test
 from pegrl.collection.replay import REPLAY_KEYS
 from pegrl.config import RecipeConfig
-from pegrl.evaluation.episodes import evaluate_policy, run_episodes, summarize
 from pegrl.errors import PegrlError
+from pegrl.evaluation.episodes import evaluate_policy, run_episodes, summarize
 from pegrl.io import atomic_write_json
 from pegrl.progress import Progress
 from pegrl.runinfo import record_session

@@ -31,6 +31,7 @@ import copy
 import functools
 import os
 import warnings
+
 import torch
 from tensordict import TensorDict, TensorDictBase
 from torchrl.collectors import BaseCollector, MultiSyncCollector
@@ -151,10 +152,13 @@ def _ray_collector(
             frames_per_batch=cc.frames_per_batch,
             total_frames=total_frames,
             sync=True,
-            collector_kwargs={
-                "reset_at_each_iter": False,
-                "auto_register_policy_transforms": False,
-            },
+            # one dict per worker: RayCollector writes each worker's policy factory into
+            # its collector_kwargs, and a single dict would be shared (measured: every
+            # worker then got the last worker's factory, hence the same noise stream)
+            collector_kwargs=[
+                {"reset_at_each_iter": False, "auto_register_policy_transforms": False}
+                for _ in envs
+            ],
             remote_configs={"num_cpus": 1, "num_gpus": 0},
             ray_init_config=init,
         )
