@@ -19,6 +19,8 @@ by the command, never asserted by timed tests.
 - `inference` (pegrl.exporting): single-observation latency (p50, p99, microseconds) of
   the exported controller module (raw SI observation -> action) in torch eager mode,
   TorchScript and ONNX Runtime (one intra-op thread each, as a controller loop runs it).
+- `collector` (pegrl.train): collection alone, frames/s of the trainer's collector with 1,
+  2, ... workers (`bench_collector`, docs/scaling.md).
 - `threads` (pegrl.agents, pegrl.evaluation): what torch's intra-op thread count does to
   the stages of a run: pretraining steps, learner updates at the recipe's batch (alone,
   and while a second thread collects, as in training) and evaluation episodes, timed at
@@ -62,7 +64,8 @@ from pegrl.policies import load_policy
 from pegrl.sim.phases import get_phase
 from pegrl.sim.tasks import make_composer_env
 from pegrl.threads import torch_threads
-from pegrl.train.factories import make_updater
+from pegrl.train.factories import make_collector, make_exploration_policy, make_updater
+from pegrl.train.workers import worker_weights
 
 WRAPPER_BUDGET_MS = 0.25
 """The most the TorchRL wrapper may add to a raw composer step, ms (its design budget)."""
@@ -620,4 +623,95 @@ def bench_threads(
         "wall_s": time.time() - t_start,
         "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime(t_start)),
         "torch": torch.__version__,
+    }
+
+
+def _cpu_seconds(pids: Sequence[int]) -> float:
+    """CPU seconds (user + system) used so far by this process and the processes `pids`."""
+    total = time.process_time()
+    tick = os.sysconf("SC_CLK_TCK")
+    for pid in pids:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+        total += (int(fields[11]) + int(fields[12])) / tick  # utime, stime (fields 14, 15)
+    return total
+
+
+def bench_collector(
+    recipe: RecipeConfig | None = None,
+    workers: Sequence[int] = (1, 2),
+    frames: int = 2000,
+    seed: int = 0,
+) -> dict[str, Any]:
+    """Collection alone, frames/s against the number of collector workers (docs/scaling.md).
+
+    For each count in `workers`, the trainer's own collector (`pegrl.train.factories.
+    make_collector` on the recipe with `train.collector.workers` set, on the recipe's
+    `train.collector.backend`) with the trainer's guided exploration policy (a fresh actor,
+    the recipe's epsilon) collects `frames` steps (whole batches) after one warm-up batch;
+    before every batch the weights go to the workers as in training
+    (`update_policy_weights_`), so the figure includes the weight sync. Nothing learns: this
+    is the collection ceiling, what a learner fast enough would be fed. `startup_s` is the
+    time to build the collector and collect its first batch (worker start-up included);
+    `cpu_ms_per_frame` the CPU time a frame cost (this process and the local workers): on
+    a shared machine frames/s follows the share of the cores the run gets, the CPU cost
+    per frame much less."""
+    cfg = recipe or load_recipe()
+    fpb = cfg.train.collector.frames_per_batch
+    batches = max(1, -(-frames // fpb))
+    env = make_env(cfg.phase, cfg, seed=seed)
+    obs_dim = env.observation_spec["observation"].shape[-1]
+    actor = make_actor(cfg, obs_dim, env.action_spec)
+    env.close()
+    load_before = os.getloadavg()
+    t_start = time.time()
+    figures = []
+    for count in workers:
+        wcfg = with_overrides(cfg, {"train.collector.workers": int(count)})
+        explore = make_exploration_policy(
+            wcfg, copy.deepcopy(actor), torch.Generator().manual_seed(seed)
+        )
+        remote = count > 1 or wcfg.train.collector.backend != "local"
+        t0 = time.perf_counter()
+        collector = make_collector(wcfg, explore, (batches + 1) * fpb, session=0)
+        try:
+            batch_iter = iter(collector)
+            next(batch_iter)  # start-up and the first episode's reset
+            startup = time.perf_counter() - t0
+            pids = [p.pid for p in getattr(collector, "procs", [])]  # local worker processes
+            cpu0, t1 = _cpu_seconds(pids), time.perf_counter()
+            collected = 0
+            for _ in range(batches):
+                if remote:
+                    collector.update_policy_weights_(worker_weights(explore))
+                collected += next(batch_iter).numel()
+            seconds, cpu = time.perf_counter() - t1, _cpu_seconds(pids) - cpu0
+        finally:
+            collector.shutdown()
+        local = wcfg.train.collector.backend == "local"
+        figures.append(
+            {
+                "workers": int(count),
+                "frames": collected,
+                "seconds": seconds,
+                "frames_per_s": collected / seconds,
+                # CPU time of this process and the local workers: the cost of a frame
+                # whatever else the machine runs (Ray actors are not counted: None)
+                "cpu_ms_per_frame": 1e3 * cpu / collected if local else None,
+                "startup_s": startup,
+            }
+        )
+    base = figures[0]["frames_per_s"]
+    for f in figures:
+        f["speedup"] = f["frames_per_s"] / base
+    return {
+        "phase": cfg.phase,
+        "recipe": cfg.name,
+        "backend": cfg.train.collector.backend,
+        "frames_per_batch": fpb,
+        "figures": figures,
+        "cpus": os.cpu_count(),
+        "load_before": list(load_before),
+        "load_after": list(os.getloadavg()),
+        "wall_s": time.time() - t_start,
+        "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime(t_start)),
     }

@@ -26,8 +26,8 @@ from collections.abc import Sequence
 from typing import Any
 
 import torch
-from tensordict import TensorDictBase
-from tensordict.nn import TensorDictModule
+from tensordict import TensorDict, TensorDictBase
+from tensordict.nn import CudaGraphModule, TensorDictModule
 from torch import nn
 from torchrl.data import Bounded, Composite, TensorSpec
 from torchrl.modules import MLP
@@ -46,6 +46,9 @@ __all__ = [
     "make_critic",
     "make_loss",
 ]
+
+GUIDE_ACTION_KEY = "guide_action"
+"""Where `TD3Updater.update` puts the guide's action on a batch for the TD3+BC anchor."""
 
 
 # --------------------------------------------------------------------------------------
@@ -293,7 +296,13 @@ class TD3Updater:
     def __init__(self, cfg: RecipeConfig, loss: TD3Loss, guide: Any | None = None) -> None:
         """`guide`: a module writing the guide's `action` from `observation`. Given, the actor
         loss gets the TD3+BC anchor (`_guide_bc_loss`); None, it is TD3's alone. The caller
-        decides (`pegrl.train.make_updater` passes one when `train.loss.guide_bc`)."""
+        decides (`pegrl.train.make_updater` passes one when `train.loss.guide_bc`).
+
+        `train.cuda_graph` (a learner on cuda): the critic step and the actor step are each
+        captured in a CUDA graph (TensorDict's `CudaGraphModule`, with capturable Adam), and
+        replayed on every later batch of the same shape; what stays in Python (the update
+        counter, the delayed actor, the guide's numpy law, the target update) runs outside
+        the graphs."""
         lc = cfg.train.loss
         self.guide = guide
         self.bc_alpha = float(lc.guide_bc_alpha)
@@ -306,44 +315,76 @@ class TD3Updater:
         self.actor_warmup_updates = int(lc.actor_warmup_updates)
         self.actor_params = list(loss.actor_network_params.values(True, True))
         self.critic_params = list(loss.qvalue_network_params.values(True, True))
-        # fused: one kernel for all parameters instead of a loop of small ops per tensor
-        self.actor_optim = torch.optim.Adam(self.actor_params, lr=lc.actor_lr, fused=True)
-        self.critic_optim = torch.optim.Adam(self.critic_params, lr=lc.critic_lr, fused=True)
+        graphs = bool(cfg.train.cuda_graph)
+        # fused: one kernel for all parameters instead of a loop of small ops per tensor;
+        # capturable: its step counters live on the GPU, as a CUDA graph needs
+        self.actor_optim = torch.optim.Adam(
+            self.actor_params, lr=lc.actor_lr, fused=True, capturable=graphs
+        )
+        self.critic_optim = torch.optim.Adam(
+            self.critic_params, lr=lc.critic_lr, fused=True, capturable=graphs
+        )
         self.target_updater = SoftUpdate(loss, tau=lc.tau)
         self.num_updates = 0
         """Critic steps done so far (the actor steps on every policy_delay-th)."""
+        self._critic_step: Any = self._critic_step_eager
+        self._actor_step: Any = self._actor_step_eager
+        if graphs:
+            self._critic_step = CudaGraphModule(self._critic_step_eager, in_keys=[], out_keys=[])
+            self._actor_step = CudaGraphModule(self._actor_step_eager, in_keys=[], out_keys=[])
+
+    def _critic_step_eager(self, batch: TensorDictBase) -> TensorDict:
+        """Adam on both critics (`TD3Loss.value_loss`); tensors only (CUDA-graph safe)."""
+        loss_q, meta = self.loss.value_loss(batch)
+        self.critic_optim.zero_grad(set_to_none=True)
+        loss_q.backward()
+        self.critic_optim.step()
+        # |delta| per transition, worst of the two critics (TD3Loss gives delta^2).
+        td_error = meta["td_error"].detach().sqrt().max(0)[0]
+        return TensorDict(
+            loss_qvalue=loss_q.detach(),
+            q_mean=meta["pred_value"].detach().mean(),
+            target_mean=meta["target_value"].detach().mean(),
+            td_error=td_error,
+        )
+
+    def _actor_step_eager(self, batch: TensorDictBase) -> TensorDict:
+        """Adam on the actor (`PegrlTD3Loss.actor_loss`, with the TD3+BC anchor when a guide
+        is given: its actions are in the batch already, `guide_action`)."""
+        loss_a, meta_a = self.loss.actor_loss(batch)
+        out = TensorDict()
+        if self.guide is not None:
+            loss_a, out["loss_actor_bc"] = self._guide_bc_loss(batch, loss_a, meta_a)
+        self.actor_optim.zero_grad(set_to_none=True)
+        loss_a.backward()
+        self.actor_optim.step()
+        out["loss_actor"] = loss_a.detach()
+        return out
 
     def update(self, batch: TensorDictBase) -> dict[str, float]:
         """One critic step, and on every `policy_delay`-th call the actor step and the soft
         target update. Returns floats: loss_qvalue, q_mean, target_mean, td_error_mean,
         actor_updated (0/1) and, on actor steps, loss_actor."""
-        loss = self.loss
-        loss_q, meta = loss.value_loss(batch)
-        self.critic_optim.zero_grad(set_to_none=True)
-        loss_q.backward()
-        self.critic_optim.step()
-
-        # |delta| per transition, worst of the two critics (TD3Loss gives delta^2).
-        td_error = meta["td_error"].detach().sqrt().max(0)[0]
-        batch.set(loss.tensor_keys.priority, td_error)
+        critic = self._critic_step(batch)
+        td_error = critic["td_error"]
+        batch.set(self.loss.tensor_keys.priority, td_error)
         self.num_updates += 1
         out = {
-            "loss_qvalue": float(loss_q.detach()),
-            "q_mean": float(meta["pred_value"].mean()),
-            "target_mean": float(meta["target_value"].mean()),
+            "loss_qvalue": float(critic["loss_qvalue"]),
+            "q_mean": float(critic["q_mean"]),
+            "target_mean": float(critic["target_mean"]),
             "td_error_mean": float(td_error.mean()),
             "actor_updated": 0.0,
         }
         if self.num_updates % self.policy_delay == 0:
             if self.num_updates > self.actor_warmup_updates:
-                loss_a, meta_a = loss.actor_loss(batch)
                 if self.guide is not None:
-                    loss_a, bc = self._guide_bc_loss(batch, loss_a, meta_a)
-                    out["loss_actor_bc"] = float(bc)
-                self.actor_optim.zero_grad(set_to_none=True)
-                loss_a.backward()
-                self.actor_optim.step()
-                out["loss_actor"] = float(loss_a.detach())
+                    # the guide is a numpy law: evaluated here, outside any CUDA graph
+                    obs = batch.select(*self.loss.actor_network.in_keys).clone()
+                    with torch.no_grad():
+                        batch.set(GUIDE_ACTION_KEY, self.guide(obs)["action"])
+                actor = self._actor_step(batch)
+                out.update({k: float(v) for k, v in actor.items()})
                 out["actor_updated"] = 1.0
             self.target_updater.step()
         return out
@@ -362,12 +403,11 @@ class TD3Updater:
         self, batch: TensorDictBase, loss_q: torch.Tensor, meta: dict
     ) -> tuple[torch.Tensor, torch.Tensor]:
         """TD3+BC: lambda * (-Q) + sum_i w_i (pi_i(s) - guide_i(s))^2, with
-        lambda = alpha / mean|Q(s, pi(s))|, w_vz = `guide_bc_descent_weight`, others 1."""
+        lambda = alpha / mean|Q(s, pi(s))|, w_vz = `guide_bc_descent_weight`, others 1;
+        guide(s) is the batch's `guide_action` (written by `update`)."""
         q, pi = meta["state_action_value_actor"], meta["action"]
         lam = self.bc_alpha / q.abs().mean().clamp_min(1e-6)
-        obs = batch.select(*self.loss.actor_network.in_keys).clone()
-        with torch.no_grad():  # the guide reads the same observations (and writes "action")
-            target = self.guide(obs)["action"]
+        target = batch.get(GUIDE_ACTION_KEY)
         bc = (self.bc_weights * (pi - target) ** 2).sum(-1).mean()
         return lam * loss_q + bc, bc.detach()
 

@@ -13,19 +13,27 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("bench", help="benchmarks (print figures, never timed tests)")
     p.add_argument(
         "what",
-        choices=["physics", "env", "inference", "threads", "learner"],
+        choices=["physics", "env", "inference", "threads", "learner", "collector"],
         help="what to time (inference: the exported actor's single-observation latency in "
         "torch, TorchScript and ONNX Runtime; --steps is the number of calls; threads: "
         "pretraining steps, learner updates and evaluation steps at 1 and 2 torch threads, "
         "interleaved, --repeats times; learner: updates/s of pegrl's TD3 update and train "
         "step against a plain PyTorch TD3 update at batch 1024 and 256, 2 and 1 threads, "
-        "--steps updates each)",
+        "--steps updates each; collector: frames/s of the trainer's collector alone with "
+        "each --workers count, --steps frames each)",
     )
     p.add_argument("--phase", choices=["search", "insert"], default="insert", help="the phase")
     p.add_argument("--steps", type=positive_int, default=2000, help="agent steps per timing")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     p.add_argument(
         "--repeats", type=positive_int, default=3, help="timed rounds (threads; default 3)"
+    )
+    p.add_argument(
+        "--workers",
+        type=positive_int,
+        nargs="+",
+        default=[1, 2],
+        help="collector worker counts (collector; default 1 2)",
     )
     add_recipe_args(p, recipe_help="recipe YAML of the timed scene (default: the defaults)")
 
@@ -51,6 +59,12 @@ def run(args: argparse.Namespace) -> int:
             lambda: bench.bench_threads(args.phase, recipe=recipe, repeats=args.repeats),
             _print_threads,
         ),
+        "collector": (
+            lambda: bench.bench_collector(
+                for_phase(recipe, args.phase), workers=args.workers, frames=args.steps
+            ),
+            _print_collector,
+        ),
         "learner": (
             lambda: bench_learner.bench_learner(for_phase(recipe, args.phase), updates=args.steps),
             _print_learner,
@@ -73,6 +87,21 @@ def _print_learner(r: dict[str, Any]) -> None:
         print(
             f"  {s['batch_size']:5d} {s['threads']:7d} {u['plain']:7.1f} {u['update']:7.1f} "
             f"({s['update_vs_plain']:.2f}) {u['train_step']:11.1f} ({s['train_step_vs_plain']:.2f})"
+        )
+
+
+def _print_collector(r: dict[str, Any]) -> None:
+    print(
+        f"pegrl bench collector: phase {r['phase']}, backend {r['backend']}, "
+        f"{r['frames_per_batch']} frames per batch, {r['cpus']} CPUs, load "
+        f"{r['load_before'][0]:.2f} -> {r['load_after'][0]:.2f} (1-min average)"
+    )
+    print("  workers   frames/s  (x 1st)  CPU ms/frame  frames  start-up s")
+    for f in r["figures"]:
+        cpu = "-" if f["cpu_ms_per_frame"] is None else f"{f['cpu_ms_per_frame']:.2f}"
+        print(
+            f"  {f['workers']:7d} {f['frames_per_s']:10.0f} ({f['speedup']:5.2f}) {cpu:>12s} "
+            f"{f['frames']:7d} {f['startup_s']:10.1f}"
         )
 
 
