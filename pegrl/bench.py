@@ -636,6 +636,44 @@ def _cpu_seconds(pids: Sequence[int]) -> float:
     return total
 
 
+def _time_collector(
+    cfg: RecipeConfig, actor: nn.Module, workers: int, batches: int, seed: int
+) -> dict[str, Any]:
+    """`bench_collector`'s figures for one worker count."""
+    wcfg = with_overrides(cfg, {"train.collector.workers": workers})
+    cc = wcfg.train.collector
+    explore = make_exploration_policy(
+        wcfg, copy.deepcopy(actor), torch.Generator().manual_seed(seed)
+    )
+    remote = workers > 1 or cc.backend != "local"
+    t0 = time.perf_counter()
+    collector = make_collector(wcfg, explore, (batches + 1) * cc.frames_per_batch, session=0)
+    try:
+        batch_iter = iter(collector)
+        next(batch_iter)  # start-up and the first episode's reset
+        startup = time.perf_counter() - t0
+        pids = [p.pid for p in getattr(collector, "procs", [])]  # local worker processes
+        cpu0, t1 = _cpu_seconds(pids), time.perf_counter()
+        collected = 0
+        for _ in range(batches):
+            if remote:
+                collector.update_policy_weights_(worker_weights(explore))
+            collected += next(batch_iter).numel()
+        seconds, cpu = time.perf_counter() - t1, _cpu_seconds(pids) - cpu0
+    finally:
+        collector.shutdown()
+    return {
+        "workers": workers,
+        "frames": collected,
+        "seconds": seconds,
+        "frames_per_s": collected / seconds,
+        # CPU time of this process and the local workers: the cost of a frame whatever
+        # else the machine runs (Ray actors are not counted: None)
+        "cpu_ms_per_frame": 1e3 * cpu / collected if cc.backend == "local" else None,
+        "startup_s": startup,
+    }
+
+
 def bench_collector(
     recipe: RecipeConfig | None = None,
     workers: Sequence[int] = (1, 2),
@@ -647,67 +685,33 @@ def bench_collector(
     For each count in `workers`, the trainer's own collector (`pegrl.train.factories.
     make_collector` on the recipe with `train.collector.workers` set, on the recipe's
     `train.collector.backend`) with the trainer's guided exploration policy (a fresh actor,
-    the recipe's epsilon) collects `frames` steps (whole batches) after one warm-up batch;
-    before every batch the weights go to the workers as in training
-    (`update_policy_weights_`), so the figure includes the weight sync. Nothing learns: this
-    is the collection ceiling, what a learner fast enough would be fed. `startup_s` is the
-    time to build the collector and collect its first batch (worker start-up included);
-    `cpu_ms_per_frame` the CPU time a frame cost (this process and the local workers): on
-    a shared machine frames/s follows the share of the cores the run gets, the CPU cost
-    per frame much less."""
+    the recipe's epsilon) collects `frames` steps (whole batches) after one warm-up batch,
+    at `train.threads` torch threads as in training; before every batch the weights go to
+    the workers as in training (`update_policy_weights_`), so the figure includes the
+    weight sync. Nothing learns: this is the collection ceiling, what a learner fast
+    enough would be fed. `startup_s` is the time to build the collector and collect its
+    first batch (worker start-up included); `cpu_ms_per_frame` the CPU time a frame cost
+    (this process and the local workers): on a shared machine frames/s follows the share
+    of the cores the run gets, the CPU cost per frame much less."""
     cfg = recipe or load_recipe()
-    fpb = cfg.train.collector.frames_per_batch
-    batches = max(1, -(-frames // fpb))
+    batches = max(1, -(-frames // cfg.train.collector.frames_per_batch))
     env = make_env(cfg.phase, cfg, seed=seed)
-    obs_dim = env.observation_spec["observation"].shape[-1]
-    actor = make_actor(cfg, obs_dim, env.action_spec)
+    actor = make_actor(cfg, env.observation_spec["observation"].shape[-1], env.action_spec)
     env.close()
     load_before = os.getloadavg()
     t_start = time.time()
     figures = []
     for count in workers:
-        wcfg = with_overrides(cfg, {"train.collector.workers": int(count)})
-        explore = make_exploration_policy(
-            wcfg, copy.deepcopy(actor), torch.Generator().manual_seed(seed)
-        )
-        remote = count > 1 or wcfg.train.collector.backend != "local"
-        t0 = time.perf_counter()
-        collector = make_collector(wcfg, explore, (batches + 1) * fpb, session=0)
-        try:
-            batch_iter = iter(collector)
-            next(batch_iter)  # start-up and the first episode's reset
-            startup = time.perf_counter() - t0
-            pids = [p.pid for p in getattr(collector, "procs", [])]  # local worker processes
-            cpu0, t1 = _cpu_seconds(pids), time.perf_counter()
-            collected = 0
-            for _ in range(batches):
-                if remote:
-                    collector.update_policy_weights_(worker_weights(explore))
-                collected += next(batch_iter).numel()
-            seconds, cpu = time.perf_counter() - t1, _cpu_seconds(pids) - cpu0
-        finally:
-            collector.shutdown()
-        local = wcfg.train.collector.backend == "local"
-        figures.append(
-            {
-                "workers": int(count),
-                "frames": collected,
-                "seconds": seconds,
-                "frames_per_s": collected / seconds,
-                # CPU time of this process and the local workers: the cost of a frame
-                # whatever else the machine runs (Ray actors are not counted: None)
-                "cpu_ms_per_frame": 1e3 * cpu / collected if local else None,
-                "startup_s": startup,
-            }
-        )
-    base = figures[0]["frames_per_s"]
+        with torch_threads(cfg.train.threads):  # as the training loop collects
+            figures.append(_time_collector(cfg, actor, int(count), batches, seed))
     for f in figures:
-        f["speedup"] = f["frames_per_s"] / base
+        f["speedup"] = f["frames_per_s"] / figures[0]["frames_per_s"]
     return {
         "phase": cfg.phase,
         "recipe": cfg.name,
         "backend": cfg.train.collector.backend,
-        "frames_per_batch": fpb,
+        "frames_per_batch": cfg.train.collector.frames_per_batch,
+        "epsilon": cfg.train.guidance.epsilon,
         "figures": figures,
         "cpus": os.cpu_count(),
         "load_before": list(load_before),

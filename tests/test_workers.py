@@ -32,6 +32,7 @@ import pytest
 import torch
 from tensordict import TensorDict
 
+from pegrl.bench import bench_collector
 from pegrl.config import load_recipe
 from pegrl.envs.guide_policy import GuidePolicy
 from pegrl.errors import PegrlError
@@ -263,3 +264,13 @@ def test_a_killed_ray_worker_is_reported_and_the_run_resumes(local_ray, tmp_path
     second = resume(run, progress=False)
     assert second.status == "complete" and second.counters.frames == 720
     assert second.counters.resumes == 1
+
+
+@pytest.mark.slow
+def test_collector_benchmark_times_each_worker_count() -> None:
+    """A benchmark, not a timed test: it runs both counts on whole batches and reports."""
+    r = bench_collector(load_recipe(SMOKE), workers=(1, 2), frames=100)
+    assert [f["workers"] for f in r["figures"]] == [1, 2]
+    assert [f["frames"] for f in r["figures"]] == [120, 120]  # 100 frames: 2 batches of 60
+    assert r["figures"][0]["speedup"] == 1.0
+    assert all(f["cpu_ms_per_frame"] > 0 and f["frames_per_s"] > 0 for f in r["figures"])

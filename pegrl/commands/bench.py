@@ -93,7 +93,8 @@ def _print_learner(r: dict[str, Any]) -> None:
 def _print_collector(r: dict[str, Any]) -> None:
     print(
         f"pegrl bench collector: phase {r['phase']}, backend {r['backend']}, "
-        f"{r['frames_per_batch']} frames per batch, {r['cpus']} CPUs, load "
+        f"{r['frames_per_batch']} frames per batch, epsilon {r['epsilon']:g}, "
+        f"{r['cpus']} CPUs, load "
         f"{r['load_before'][0]:.2f} -> {r['load_after'][0]:.2f} (1-min average)"
     )
     print("  workers   frames/s  (x 1st)  CPU ms/frame  frames  start-up s")
