@@ -76,6 +76,7 @@ def _explore(cfg):
 def _first_batch(cfg, explore, session=0):
     collector = make_collector(cfg, explore, 4 * cfg.train.collector.frames_per_batch, session)
     try:
+        collector.update_policy_weights_(worker_weights(explore))  # as the trainer does
         return next(iter(collector)).clone()
     finally:
         collector.shutdown()
@@ -201,6 +202,7 @@ def _collector_pids() -> list[int]:
     return pids
 
 
+@pytest.mark.slow
 @needs_ray
 def test_ray_workers_collect_what_local_workers_collect(local_ray) -> None:
     cfg = load_recipe(SMOKE, [*RAY, "train.collector.sync=true"])
@@ -213,6 +215,7 @@ def test_ray_workers_collect_what_local_workers_collect(local_ray) -> None:
         assert torch.equal(remote[key], here[key]), key
 
 
+@pytest.mark.slow
 @needs_ray
 def test_two_ray_workers_train(local_ray, tmp_path) -> None:
     cfg = load_recipe(SMOKE, [*RAY, "name=ray", "train.collector.total_frames=480"])
@@ -241,6 +244,7 @@ def _kill_a_worker_after(path: Path, frames: int, done: threading.Event, killed:
         time.sleep(0.2)
 
 
+@pytest.mark.slow
 @needs_ray
 def test_a_killed_ray_worker_is_reported_and_the_run_resumes(local_ray, tmp_path) -> None:
     cfg = load_recipe(SMOKE, [*RAY, "name=kill", "train.collector.total_frames=720"])
