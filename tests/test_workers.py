@@ -24,6 +24,7 @@ import copy
 import importlib.util
 import os
 import signal
+import sys
 import threading
 import time
 from pathlib import Path
@@ -148,6 +149,14 @@ def test_two_worker_training_run(tmp_path, sync) -> None:
     # 60-step episodes (at most: aborts end them early), two workers: >= 2 x 480 / 60 / 2
     assert c.episodes >= 8
     assert result.final_eval is not None
+
+
+def test_ray_backend_without_ray_is_one_line_naming_the_package(monkeypatch) -> None:
+    cfg = load_recipe(SMOKE, RAY)
+    explore = _explore(cfg)
+    monkeypatch.setitem(sys.modules, "ray", None)  # `import ray` fails as when not installed
+    with pytest.raises(PegrlError, match=r"needs the ray package \(pip install 'pegrl\[ray\]'\)"):
+        make_collector(cfg, explore, 120, 0)
 
 
 def test_learner_device_resolves_auto_and_rejects_a_missing_gpu() -> None:
