@@ -33,6 +33,8 @@ from tensordict import TensorDict, TensorDictBase
 from tensordict.nn import TensorDictModuleBase
 from torchrl.collectors import BaseCollector
 
+from pegrl.train.workers import worker_weights
+
 __all__ = ["BackgroundCollector", "SyncCollector", "WeightHandoff"]
 
 _POLL_S = 0.05
@@ -78,9 +80,7 @@ class SyncCollector:
         self.collector = collector
         self.weights = weights
         self.stop = stop
-        self._workers_weights = (
-            None if workers_policy is None else TensorDict.from_module(workers_policy).data
-        )
+        self._workers_weights = None if workers_policy is None else worker_weights(workers_policy)
         self.last_seconds = 0.0
         """Seconds the last batch took to collect."""
 
