@@ -47,6 +47,7 @@ OVERRIDES = [
     "train.threads=1",
     "train.pretrain.threads=1",
     "train.eval.threads=1",
+    "train.device=cpu",  # the committed values are a CPU learner's (auto takes a GPU)
 ]
 FINGERPRINT = Path(__file__).parent / "fingerprint" / "smoke-sync.json"
 RTOL = 1e-4
