@@ -11,21 +11,14 @@ import numpy as np
 import pytest
 import torch
 
+from pegrl.bench import RANDOMIZED
 from pegrl.config import load_recipe
 from pegrl.envs.factory import make_env
 from pegrl.errors import PegrlError
 from pegrl.sim.tasks import make_composer_env
 
-RANGES = {
-    "sim.randomize.friction": [0.02, 0.35],
-    "sim.randomize.clearance": [1.0e-5, 1.0e-4],
-    "sim.randomize.holder_stiffness_scale": [0.5, 2.0],
-    "sim.randomize.peg_mass": [0.16, 0.24],
-    "sim.randomize.start_tilt_deg": [0.0, 3.0],
-    "sim.randomize.start_lateral": [0.0, 0.0015],
-    "sim.randomize.force_bias": [0.0, 1.0],
-    "sim.randomize.torque_bias": [0.0, 0.05],
-}
+# insert-robust's ranges (pegrl.bench times the same ones)
+RANGES = {k: v for k, v in RANDOMIZED.items() if k.startswith("sim.randomize.")}
 PEG_RADIUS, PEG_LENGTH = 0.02495 / 2, 0.060
 
 
