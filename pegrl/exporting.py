@@ -120,6 +120,12 @@ def controller_policy(policy: LoadedPolicy) -> ControllerPolicy:
     """The exportable module of a trained policy (a run, a policy folder, `pretrained`)."""
     if policy.kind == "guide":
         raise PegrlError("the guide is a control law, not a network: export a trained policy")
+    if policy.cfg.env.history > 1:
+        # the controller maps one raw observation to an action; a stack needs state
+        raise PegrlError(
+            f"{policy.source}: a policy with env.history={policy.cfg.env.history} cannot be "
+            "exported (the exported controller takes one observation, not a history)"
+        )
     steps, _ = observation_steps(policy)
     network = policy.module.module  # the TensorDictModule's nn.Module (MLP + bounded tanh)
     module = ControllerPolicy(steps, network).eval()

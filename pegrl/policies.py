@@ -53,7 +53,7 @@ from pegrl.config import (
 )
 from pegrl.envs.factory import PegrlEnv, make_env
 from pegrl.envs.guide_policy import GuidePolicy
-from pegrl.envs.transforms import build_transforms, network_scale
+from pegrl.envs.transforms import build_transforms, network_scale, stacked_dim
 from pegrl.errors import PegrlError
 from pegrl.io import atomic_write_bytes, atomic_write_text
 from pegrl.resources import models_dir as shipped_models_dir
@@ -134,11 +134,12 @@ class LoadedPolicy:
         """This policy under its own recipe with `overrides` applied
         (`pegrl.config.with_overrides`), the way every command applies `key=value`. A guide
         is rebuilt on the new recipe. A learned actor keeps what training fixed, its
-        network and its observation scaling (`network_scale`), while the scene (`sim.*`,
-        the env noise, the start and abort rules) follows the overrides: an override of
-        `train.network.*`, of `phase`, or of the scaling itself (`<phase>.observation_scale`,
-        a chain without `scale`) is a one-line `PegrlError`; a scale the recipe derives
-        from the geometry (insert's pz scale, 1 / goal_depth) stays the trained one.
+        network, its observation history and its observation scaling (`network_scale`),
+        while the scene (`sim.*`, the env noise, the start and abort rules) follows the
+        overrides: an override of `train.network.*`, of `env.history`, of `phase`, or of
+        the scaling itself (`<phase>.observation_scale`, a chain without `scale`) is a
+        one-line `PegrlError`; a scale the recipe derives from the geometry (insert's pz
+        scale, 1 / goal_depth) stays the trained one.
         Without overrides: itself."""
         if not overrides:
             return self
@@ -158,6 +159,11 @@ class LoadedPolicy:
             raise PegrlError(
                 f"{self.source}: train.network.* cannot be overridden for a learned policy "
                 "(its weights fix the network)"
+            )
+        if cfg.env.history != self.cfg.env.history:
+            raise PegrlError(
+                f"{self.source}: env.history cannot be overridden for a learned policy (its "
+                f"weights take {self.cfg.env.history} observation frame(s))"
             )
         if cfg.phase != self.cfg.phase:
             raise PegrlError(
@@ -197,11 +203,11 @@ def _scale_text(scale: np.ndarray | None) -> str:
 
 def build_actor(cfg: RecipeConfig, phase: str) -> Any:
     """A freshly initialised actor of `phase` shaped by `cfg` (pegrl.agents.td3.make_actor),
-    without building an environment: the method §2 sizes and [-1, 1] action bounds."""
-    phase_spec = get_phase(phase)
-    dim = phase_spec.action_dim
+    without building an environment: the method §2 sizes (times `env.history` frames) and
+    [-1, 1] action bounds."""
+    dim = get_phase(phase).action_dim
     spec = Bounded(low=-torch.ones(dim), high=torch.ones(dim), shape=(dim,), dtype=torch.float32)
-    return make_actor(cfg, phase_spec.obs_dim, spec)
+    return make_actor(cfg, stacked_dim(cfg, phase), spec)
 
 
 def _actor_from_state(cfg: RecipeConfig, phase: str, state: Any, where: str) -> Any:

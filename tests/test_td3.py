@@ -17,6 +17,7 @@ from torchrl.objectives.value import TD0Estimator
 from pegrl.agents.td3 import (
     NormalizedTD0Estimator,
     TD3Updater,
+    guide_anchor_scale,
     make_actor,
     make_critic,
     make_loss,
@@ -244,6 +245,43 @@ def test_guide_bc_descent_weight_scales_the_vz_axis() -> None:
     want = sum(w * d2[:, i].mean().item() for i, w in enumerate(weights))
     got = TD3Updater(cfg, loss, guide).update(batch.clone())["loss_actor_bc"]
     assert got == pytest.approx(want, rel=1e-5)
+
+
+def test_epsilon_schedule_halves_the_anchor_with_epsilon() -> None:
+    """`guide_bc_schedule: epsilon`: once the annealer halves epsilon (3 passed tests), the
+    anchor's weight is epsilon / epsilon0 = 1/2, and the anchor term of the actor loss on
+    the same batch and the same weights is exactly half the constant schedule's, which is
+    sum_i (pi_i - guide_i)^2 by hand. With alpha = 0 the actor loss is the anchor alone."""
+    from pegrl.collection.annealing import EpsilonAnnealer
+
+    batch = _batch(REWARD, TERMINATED, TRUNCATED)
+    terms = {}
+    for schedule in ("constant", "epsilon"):
+        cfg, loss, guide = _bc_only(f"train.loss.guide_bc_schedule={schedule}")
+        annealer = EpsilonAnnealer(cfg)
+        for _ in range(cfg.train.guidance.passes_to_halve):
+            annealer.record_test(cfg.train.guidance.test_episodes)
+        assert annealer.epsilon == cfg.train.guidance.epsilon / 2
+        updater = TD3Updater(cfg, loss, guide)
+        updater.set_anchor_scale(guide_anchor_scale(cfg, annealer.epsilon))
+        obs = batch.select("observation").clone()
+        with torch.no_grad():
+            d2 = (loss.actor_network(obs.clone())["action"] - guide(obs.clone())["action"]) ** 2
+        out = updater.update(batch.clone())
+        assert out["loss_actor"] == out["loss_actor_bc"]  # alpha = 0: the anchor alone
+        terms[schedule] = (out["loss_actor_bc"], d2.sum(-1).mean().item())
+    (constant, by_hand), (halved, by_hand_again) = terms["constant"], terms["epsilon"]
+    assert by_hand == by_hand_again  # same weights (seed 0), same batch
+    assert constant == pytest.approx(by_hand, rel=1e-6)
+    assert halved == 0.5 * constant
+
+
+def test_anchor_scale_by_schedule() -> None:
+    """constant: 1 at any epsilon; epsilon: epsilon / train.guidance.epsilon."""
+    constant = _cfg("train.guidance.epsilon=0.4")
+    scheduled = _cfg("train.guidance.epsilon=0.4", "train.loss.guide_bc_schedule=epsilon")
+    assert [guide_anchor_scale(constant, e) for e in (0.4, 0.1, 0.0)] == [1.0, 1.0, 1.0]
+    assert [guide_anchor_scale(scheduled, e) for e in (0.4, 0.1, 0.0)] == [1.0, 0.25, 0.0]
 
 
 def test_default_normalised_target_has_the_plain_horizon() -> None:

@@ -65,11 +65,16 @@ def sample_states(
 
 def network_observation(cfg: RecipeConfig, phase: str, states: torch.Tensor) -> torch.Tensor:
     """Physical states -> what the networks see: times the observation scale when the
-    recipe's chain scales (`pegrl.envs.transforms.network_scale`), float32."""
+    recipe's chain scales (`pegrl.envs.transforms.network_scale`), float32; with an
+    observation history (`env.history` N > 1) each state repeated N times, a still
+    history, which is what the env's stack holds at reset (CatFrames' "same" padding).
+    The guide, reward and done labels depend on the current frame alone, so they hold
+    for the repeated state as for the single one."""
     scale = network_scale(cfg, phase)
     if scale is not None:
         states = states * torch.as_tensor(scale, dtype=torch.float64)
-    return states.to(torch.float32)
+    obs = states.to(torch.float32)
+    return obs if cfg.env.history == 1 else torch.cat([obs] * cfg.env.history, dim=-1)
 
 
 # --------------------------------------------------------------------------------------

@@ -42,6 +42,7 @@ __all__ = [
     "PegrlTD3Loss",
     "TD3Updater",
     "action_bounds",
+    "guide_anchor_scale",
     "make_actor",
     "make_critic",
     "make_loss",
@@ -280,6 +281,15 @@ def make_loss(
 # --------------------------------------------------------------------------------------
 
 
+def guide_anchor_scale(cfg: RecipeConfig, epsilon: float) -> float:
+    """The TD3+BC anchor's weight at guide probability `epsilon` under
+    `train.loss.guide_bc_schedule`: constant 1, or epsilon / `train.guidance.epsilon`
+    (the anchor loosens as the annealing test halves epsilon)."""
+    if cfg.train.loss.guide_bc_schedule == "epsilon":
+        return float(epsilon) / float(cfg.train.guidance.epsilon)
+    return 1.0
+
+
 class TD3Updater:
     """One TD3 learner step per `update` call (method §6):
 
@@ -311,6 +321,9 @@ class TD3Updater:
         # on the learner's device (`train.device`), where the loss's networks are
         self.bc_weights = torch.ones(spec.action_dim, device=loss.min_action.device)
         self.bc_weights[spec.descent_axis] = lc.guide_bc_descent_weight
+        self.anchor_scale = torch.ones((), device=loss.min_action.device)
+        """The TD3+BC anchor's weight (`set_anchor_scale`); a tensor, so that a captured
+        CUDA graph reads its current value."""
         self.policy_delay = int(lc.policy_delay)
         self.actor_warmup_updates = int(lc.actor_warmup_updates)
         self.actor_params = list(loss.actor_network_params.values(True, True))
@@ -399,16 +412,25 @@ class TD3Updater:
             replay.update_tensordict_priority(batch)
         return out
 
+    def set_anchor_scale(self, scale: float) -> None:
+        """Weigh the TD3+BC anchor by `scale` >= 0 from the next actor step on (the
+        training loop sets `guide_anchor_scale(cfg, epsilon)` wherever it sets epsilon)."""
+        if not scale >= 0:
+            raise ValueError(f"the anchor scale must be >= 0, got {scale}")
+        self.anchor_scale.fill_(float(scale))
+
     def _guide_bc_loss(
         self, batch: TensorDictBase, loss_q: torch.Tensor, meta: dict
     ) -> tuple[torch.Tensor, torch.Tensor]:
-        """TD3+BC: lambda * (-Q) + sum_i w_i (pi_i(s) - guide_i(s))^2, with
-        lambda = alpha / mean|Q(s, pi(s))|, w_vz = `guide_bc_descent_weight`, others 1;
-        guide(s) is the batch's `guide_action` (written by `update`)."""
+        """TD3+BC: lambda * (-Q) + c * sum_i w_i (pi_i(s) - guide_i(s))^2, with
+        lambda = alpha / mean|Q(s, pi(s))|, w_vz = `guide_bc_descent_weight`, others 1,
+        c the anchor scale (`set_anchor_scale`, 1 unless scheduled); guide(s) is the
+        batch's `guide_action` (written by `update`). Returns the loss and the weighted
+        anchor term c * sum_i w_i (...)^2."""
         q, pi = meta["state_action_value_actor"], meta["action"]
         lam = self.bc_alpha / q.abs().mean().clamp_min(1e-6)
         target = batch.get(GUIDE_ACTION_KEY)
-        bc = (self.bc_weights * (pi - target) ** 2).sum(-1).mean()
+        bc = self.anchor_scale * (self.bc_weights * (pi - target) ** 2).sum(-1).mean()
         return lam * loss_q + bc, bc.detach()
 
     def state_dict(self) -> dict[str, Any]:

@@ -377,6 +377,14 @@ class EnvConfig:
     before an insertion: the reset observation's forces and torques are subtracted from
     every observation of the episode (`pegrl.envs.transforms.SensorTare`, after the sensor
     noise, before the scale). The exported controller does not tare: the cell does."""
+    history: int = 1
+    """Observation history: the policy sees the last `history` processed observations
+    stacked along the channels, oldest first and the current frame last (TorchRL's
+    `CatFrames` at the end of the chain, after the scale; at reset the stack is the first
+    frame repeated). 1 = the memoryless observation of method §2; 1 to 16. The networks
+    take `history` x channels inputs, the guide acts on the current frame only, and
+    pretraining shows the networks a still history (the drawn state repeated, as at
+    reset). Not exportable above 1."""
 
 
 # --------------------------------------------------------------------------------------
@@ -438,6 +446,11 @@ class LossConfig:
     guide_bc_alpha: float = 1.0
     """alpha of the TD3+BC actor loss, the weight of the normalised Q term (their default
     2.5 let the actor collapse once, after ~15k updates at batch 1024; docs/results.md)."""
+    guide_bc_schedule: str = "constant"
+    """Weight of the TD3+BC anchor over training: `constant` (1, always) or `epsilon` (the
+    annealer's current epsilon over `train.guidance.epsilon`, so that the anchor halves each
+    time the annealing test halves epsilon and the actor may leave the guide where the
+    guide fails; needs `train.guidance.epsilon` > 0). Its effect is not measured yet."""
     actor_lr: float = 1e-4
     """Adam learning rate of the actor."""
     critic_lr: float = 3e-4

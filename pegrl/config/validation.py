@@ -24,6 +24,11 @@ COLLECTOR_BACKENDS = ("local", "ray")
 """`train.collector.backend` values: local (worker processes on this machine), ray."""
 DEVICES = ("auto", "cpu", "cuda")
 """`train.device` values (auto: cuda when torch.cuda.is_available())."""
+GUIDE_BC_SCHEDULES = ("constant", "epsilon")
+"""`train.loss.guide_bc_schedule` values (`pegrl.agents.td3.TD3Updater.set_anchor_scale`)."""
+MAX_HISTORY = 16
+"""The longest `env.history` (a stack of 16 insert frames is 96 inputs; replay memory grows
+with it, since every transition stores both stacks)."""
 
 
 def _positive(items: dict[str, float]) -> None:
@@ -194,6 +199,9 @@ def _check_env(cfg: RecipeConfig) -> None:
                 raise PegrlError(f"env.{group}.{name} must be >= 0, got {getattr(noise, name)}")
         if not math.isfinite(noise.bias):
             raise PegrlError(f"env.{group}.bias must be finite, got {noise.bias}")
+    history = cfg.env.history
+    if isinstance(history, bool) or not isinstance(history, int) or not 1 <= history <= MAX_HISTORY:
+        raise PegrlError(f"env.history must be an integer in [1, {MAX_HISTORY}], got {history!r}")
 
 
 def _check_train(cfg: RecipeConfig) -> None:
@@ -267,6 +275,12 @@ def _check_train(cfg: RecipeConfig) -> None:
     _within("train.loss.tau", lo.tau, 0.0, 1.0)
     _within("train.replay.beta", r.beta, 0.0, 1.0)
     _within("train.guidance.epsilon", g.epsilon, 0.0, 1.0)
+    _one_of("train.loss.guide_bc_schedule", lo.guide_bc_schedule, GUIDE_BC_SCHEDULES)
+    if lo.guide_bc_schedule == "epsilon" and g.epsilon == 0:
+        raise PegrlError(
+            "train.loss.guide_bc_schedule=epsilon needs train.guidance.epsilon > 0 "
+            "(the anchor's weight is epsilon over it)"
+        )
 
 
 def _check_collector(c: CollectorConfig) -> None:

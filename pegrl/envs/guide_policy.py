@@ -6,7 +6,9 @@ pretraining (method §6) all use one guide. It calls the pure laws of `pegrl.sim
 which work on physical-unit observations: when the recipe's chain scales the observation
 (`scale` in `env.transforms`, method §3), the module divides by the phase's
 `observation_scale` first. Deadband and sensor noise are not undone: the guide sees what
-the agent sees.
+the agent sees. With an observation history (`env.history`) it acts on the current
+frame only (the last `channels` entries, `pegrl.envs.transforms.current_frame`), so its
+action is the memoryless guide's.
 """
 
 from __future__ import annotations
@@ -20,7 +22,12 @@ from tensordict.nn import TensorDictModuleBase
 from torchrl.envs.transforms import Compose
 
 from pegrl.config import RecipeConfig, check_phase, resolve_recipe
-from pegrl.envs.transforms import ObservationScale, network_scale, observation_scale
+from pegrl.envs.transforms import (
+    ObservationScale,
+    current_frame,
+    network_scale,
+    observation_scale,
+)
 from pegrl.sim.phases import get_phase
 
 
@@ -66,8 +73,10 @@ class GuidePolicy(TensorDictModuleBase):
         return cls(env.base_env.phase, env.recipe, scaled=scaled)  # type: ignore[attr-defined]
 
     def physical_observation(self, observation: torch.Tensor) -> np.ndarray:
-        """The observation in SI units (float64), un-scaled if the chain scales it."""
-        return observation.detach().cpu().double().numpy() * self._inv_scale
+        """The current frame of the observation in SI units (float64), un-scaled if the
+        chain scales it."""
+        frame = current_frame(observation, self.spec.obs_dim)
+        return frame.detach().cpu().double().numpy() * self._inv_scale
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
         obs = tensordict.get(self.in_keys[0])

@@ -34,7 +34,11 @@ into transforms. With the default recipe the chain per phase is:
 4. `scale`: `ObservationScale(search.observation_scale / insert.observation_scale)`.
 
 With `env.tare: true` (a switch, not a name in `env.transforms`) a `SensorTare` joins the
-chain after the sensor noise and before the scale.
+chain after the sensor noise and before the scale. With `env.history: N > 1` (a switch too)
+TorchRL's `CatFrames(N, dim=-1)` ends the chain: the observation becomes the last N
+processed observations, oldest first, the current one in the last `channels` entries
+(`current_frame`); at reset every slot holds the reset observation (CatFrames' "same"
+padding).
 
 A noise transform whose values are all zero changes nothing and is left out (each
 transform costs tens of microseconds per step), so the default recipe, which has no
@@ -53,7 +57,7 @@ import numpy as np
 import torch
 from tensordict import TensorDictBase
 from torchrl.data import Bounded, Composite, TensorSpec, Unbounded
-from torchrl.envs.transforms import Transform
+from torchrl.envs.transforms import CatFrames, Transform
 
 from pegrl.errors import PegrlError
 from pegrl.sim.phases import PHASE_SPECS, get_phase
@@ -606,7 +610,22 @@ def build_transforms(cfg: RecipeConfig, phase: str) -> list[Transform]:
             out.append(ObservationScale(cfg.phase_config(phase).observation_scale, layout=layout))
     if cfg.env.tare:
         _insert_tare(out, layout)
+    if cfg.env.history > 1:
+        # last, after the scale: every frame of the stack is what the memoryless policy sees
+        out.append(CatFrames(cfg.env.history, dim=-1, in_keys=[OBSERVATION_KEY]))
     return out
+
+
+def current_frame(observation: torch.Tensor, channels: int) -> torch.Tensor:
+    """The current frame of an observation (stacked by `env.history` or not): its last
+    `channels` entries (`CatFrames` puts the newest frame last)."""
+    return observation[..., observation.shape[-1] - channels :]
+
+
+def stacked_dim(cfg: RecipeConfig, phase: str) -> int:
+    """The width of the observation the networks take: `env.history` frames of the phase's
+    channels (method §2)."""
+    return cfg.env.history * get_phase(phase).obs_dim
 
 
 def _insert_tare(chain: list[Transform], layout: tuple[str, ...]) -> None:

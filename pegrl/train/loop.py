@@ -58,6 +58,7 @@ from tensordict import TensorDict, TensorDictBase
 from tensordict.nn import TensorDictModule
 
 from pegrl.agents.pretrain import pretrain
+from pegrl.agents.td3 import guide_anchor_scale
 from pegrl.collection.annealing import run_annealing_test
 from pegrl.collection.replay import REPLAY_KEYS
 from pegrl.config import RecipeConfig
@@ -156,10 +157,19 @@ class Trainer:
         rows after its last checkpoint are its timings and final evaluation, not work the
         new session does again)."""
         self.state.load_state_dict(state)
-        self.explore.set_epsilon(self.state.annealer.epsilon)
+        self._apply_epsilon()
         self._hand_off_from_learner()
         self._last_ckpt_batches = self.counters.batches
         self._metrics_truncate = None if keep_metrics else self.counters.metrics_bytes
+
+    def _apply_epsilon(self) -> None:
+        """The annealer's epsilon to the guided exploration and, once the updater exists,
+        the TD3+BC anchor's weight under `train.loss.guide_bc_schedule` (so the anchor is
+        checkpointed through the annealer's epsilon)."""
+        epsilon = self.state.annealer.epsilon
+        self.explore.set_epsilon(epsilon)
+        if self.state.updater is not None:
+            self.state.updater.set_anchor_scale(guide_anchor_scale(self.cfg, epsilon))
 
     def _hand_off_from_learner(self) -> None:
         """Once the updater is built (the networks on the learner's device): the weight
@@ -252,6 +262,7 @@ class Trainer:
                     metrics[f"train/pretrain_{part}_loss_last"] = float(values[-1])
             self._log(metrics)
         self.state.build_updater()
+        self._apply_epsilon()
         self._hand_off_from_learner()
         self.counters.pretrained = True
         self._log({"time/pretrain_s": time.perf_counter() - t0})
@@ -334,6 +345,8 @@ class Trainer:
         if "guided" in batch:
             stats["train/guided_fraction"] = float(batch["guided"].float().mean())
         stats["train/epsilon"] = self.state.annealer.epsilon
+        if self.cfg.train.loss.guide_bc_schedule != "constant":
+            stats["train/anchor_scale"] = guide_anchor_scale(self.cfg, self.state.annealer.epsilon)
         stats.update(reward_term_means(batch, self.reward_terms))
         stats["time/fps"] = n / max(seconds, 1e-9)
         return stats if c.batches % self.cfg.train.logger.log_every == 0 else {}
@@ -356,7 +369,7 @@ class Trainer:
             metrics = run_annealing_test(annealer, self.cfg.seed, episodes, summarize)
         c.tests = annealer.tests_done
         c.last_completion = metrics["eval/completion_rate"]
-        self.explore.set_epsilon(annealer.epsilon)
+        self._apply_epsilon()
         self._test_time += time.perf_counter() - t0
         return {**metrics, "time/test_s": time.perf_counter() - t0}
 
