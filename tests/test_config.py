@@ -89,6 +89,14 @@ def test_overrides_as_strings_or_mapping_agree() -> None:
         ("train.collector.ray_address=''", "train.collector.ray_address"),
         ("train.device=tpu", "train.device"),
         ("train.cuda_graph=true train.device=cpu", "train.cuda_graph"),
+        ("env.history=0", "env.history"),
+        ("env.history=17", "env.history"),
+        ("train.loss.guide_bc_schedule=linear", "train.loss.guide_bc_schedule"),
+        # the epsilon schedule divides by the initial epsilon
+        (
+            "train.loss.guide_bc_schedule=epsilon train.guidance.epsilon=0",
+            "train.loss.guide_bc_schedule",
+        ),
     ],
 )
 def test_bad_values_fail_at_load_naming_the_key(override: str, named: str) -> None:
