@@ -114,7 +114,8 @@ def test_history_out_of_range_is_one_line(bad: str) -> None:
 @pytest.mark.slow
 def test_a_300_frame_run_with_history_3_trains_loads_and_refuses_export(tmp_path) -> None:
     from pegrl.exporting import controller_policy
-    from pegrl.train import train
+    from pegrl.runs import CHECKPOINT_FILE, load_checkpoint
+    from pegrl.train import Trainer, train
 
     overrides = [
         "name=hist",
@@ -139,3 +140,14 @@ def test_a_300_frame_run_with_history_3_trains_loads_and_refuses_export(tmp_path
         policy.with_overrides(["env.history=1"])
     with pytest.raises(PegrlError, match="env.history=3 cannot be exported"):
         controller_policy(policy)
+    # The anchor's weight follows the annealer's epsilon through a checkpoint: a resumed
+    # session whose annealer halved epsilon anchors at 1/2 (guide_bc_schedule=epsilon).
+    state = load_checkpoint(result.run_dir / CHECKPOINT_FILE)
+    eps0 = policy.cfg.train.guidance.epsilon
+    state["annealer"]["epsilon"] = eps0 / 2
+    trainer = Trainer(policy.cfg, result.run_dir, progress=False)
+    assert trainer.state.updater is None  # built by load_state_dict
+    trainer.load_state_dict(state)
+    assert float(trainer.state.updater.anchor_scale) == 0.5
+    assert float(trainer.explore.epsilon) == eps0 / 2
+    trainer.test_env.close()
