@@ -171,7 +171,7 @@ def write_table(
         "selects, `train.selection`); *last*: the actor it ended with.",
         "",
         f"| seed | frames | batch | kept: {head} | selected at | last: success | wall (min) |",
-        "|---:|---:|---:|---|---:|---|---:|",
+        "|---:|---:|---:|---|---:|---:|---:|---|---:|",
     ]
     for r in rows:
         last = r.last or r.kept

@@ -36,9 +36,9 @@ train:
     threads: 1                # per stage; 1 wins or ties at each (docs/results.md)
   logger:
     backend: wandb            # offline unless WANDB_MODE=online; files in runs/<name>/wandb
-  selection:                  # keep the best tested actor, not the last (docs/results.md,
-    every_frames: 3600        # "Seed reliability"): a test of 10 fixed start states every
-    episodes: 10              # 8 batches, the best kept; feeds nothing back into learning
+  # train.selection (keep the best tested actor) stays off: at this budget the last actor
+  # completed 95-98 % on each of 5 seeds (docs/results.md, "Seed reliability"); shorter
+  # budgets, where runs can collapse late, should set train.selection.every_frames
   eval:
     episodes: 100
     seed: 10000

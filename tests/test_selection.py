@@ -26,42 +26,47 @@ def _record(success: bool, steps: int, abort: str = "NONE") -> EpisodeRecord:
     )  # fmt: skip
 
 
-def test_score_ranks_successes_then_aborts_then_steps():
-    three_slow = SelectionScore.of(0, [_record(True, 300)] * 3 + [_record(False, 450)])
-    three_fast = SelectionScore.of(0, [_record(True, 100)] * 3 + [_record(False, 450)])
+def test_score_ranks_successes_then_aborts_and_not_steps():
+    three_slow = SelectionScore.of(0, 0, [_record(True, 300)] * 3 + [_record(False, 450)])
+    three_fast = SelectionScore.of(0, 0, [_record(True, 100)] * 3 + [_record(False, 450)])
     three_fast_abort = SelectionScore.of(
-        0, [_record(True, 100)] * 3 + [_record(False, 40, "FORCE")]
+        0, 0, [_record(True, 100)] * 3 + [_record(False, 40, "FORCE")]
     )
-    two = SelectionScore.of(0, [_record(True, 50)] * 2 + [_record(False, 450)] * 2)
+    two = SelectionScore.of(0, 0, [_record(True, 50)] * 2 + [_record(False, 450)] * 2)
     assert (three_slow.successes, three_slow.mean_steps) == (3, 300.0)
-    assert three_fast_abort.aborts == 1
-    ranked = sorted([two, three_fast_abort, three_slow, three_fast], key=SelectionScore.key)
-    assert ranked == [two, three_fast_abort, three_slow, three_fast]
-    none = SelectionScore.of(0, [_record(False, 450)])
+    assert three_fast.mean_steps == 100.0 and three_fast_abort.aborts == 1
+    assert two.key() < three_fast_abort.key() < three_slow.key() == three_fast.key()
+    none = SelectionScore.of(0, 0, [_record(False, 450)])
     assert none.mean_steps == math.inf and none.key() < two.key()
 
 
-def test_selection_keeps_the_best_and_the_earlier_of_a_tie():
+def test_selection_keeps_the_best_and_the_later_of_a_tie():
     sel = ActorSelection(SelectionConfig(every_frames=100, episodes=2))
     net = torch.nn.Linear(2, 1)
     assert not sel.due(99) and sel.due(100)
-    with torch.no_grad():
-        net.weight.fill_(1.0)
-    m = sel.consider(net, 100, [_record(True, 200), _record(False, 450)])
+
+    def test(weight: float, frames: int, records: list[EpisodeRecord]) -> dict[str, float]:
+        with torch.no_grad():
+            net.weight.fill_(weight)
+        return sel.consider(net, frames, 10 * frames, records)
+
+    m = test(1.0, 100, [_record(True, 200), _record(False, 450)])
     assert m["eval/select_kept"] == 1.0 and m["eval/select_best_frames"] == 100
     assert not sel.due(199) and sel.due(200)
-    with torch.no_grad():
-        net.weight.fill_(2.0)
-    m = sel.consider(net, 200, [_record(True, 150), _record(True, 150)])  # better
+    m = test(2.0, 200, [_record(True, 150), _record(True, 150)])  # better
     assert m["eval/select_kept"] == 1.0
-    with torch.no_grad():
-        net.weight.fill_(3.0)
-    m = sel.consider(net, 300, [_record(True, 150), _record(True, 150)])  # a tie
-    assert m["eval/select_kept"] == 0.0 and m["eval/select_best_frames"] == 200
-    assert torch.equal(sel.best_actor["weight"], torch.full((1, 2), 2.0))
+    m = test(3.0, 300, [_record(True, 400), _record(True, 400)])  # a tie, slower: kept
+    assert m["eval/select_kept"] == 1.0 and m["eval/select_best_frames"] == 300
+    m = test(4.0, 400, [_record(True, 100), _record(False, 450)])  # worse
+    assert m["eval/select_kept"] == 0.0 and m["eval/select_best_frames"] == 300
+    assert torch.equal(sel.best_actor["weight"], torch.full((1, 2), 3.0))
+    assert (sel.best.updates, sel.last_updates) == (3000, 4000)
     restored = ActorSelection(sel.cfg)
     restored.load_state_dict(sel.state_dict())
-    assert restored.best == sel.best and restored.last_frames == 300
+    assert restored.best == sel.best and (restored.last_frames, restored.last_updates) == (
+        400,
+        4000,
+    )
     assert not ActorSelection(SelectionConfig()).due(10**9)  # every_frames 0 = off
 
 

@@ -310,10 +310,14 @@ class Trainer:
                     # one row per key and step: the test's schedule state (train/epsilon
                     # after the test) replaces the batch's
                     figures.update(self._maybe_test())
-                    figures.update(self._maybe_select())
                     if figures:
                         self._log(figures)
                     self._learn(c.updates_target - c.updates)
+                    # after learning: the actor tested is the one the collector acts
+                    # with next, and at the end of the run the last actor itself
+                    selected = self._maybe_select()
+                    if selected:
+                        self._log(selected)
                     self._maybe_checkpoint()
                     self._progress(batch.numel())
         except Exception as exc:
@@ -375,13 +379,13 @@ class Trainer:
 
     def _maybe_select(self, final: bool = False) -> dict[str, float]:
         """When due (every `train.selection.every_frames` frames, and at the end of the run
-        when the last actor was not tested yet), test the actor on the selection seeds and
-        keep it if it is the best so far (`pegrl.train.selection`); returns the test's
-        figures to log (none when no test was due)."""
+        when the last actor, the last update's, was not tested yet), test the actor on the
+        selection seeds and keep it if it is at least as good as the best so far
+        (`pegrl.train.selection`); returns the test's figures to log (none when not due)."""
         selection, c = self.state.selection, self.counters
         if not selection.enabled or self.stop.is_set():
             return {}
-        if not (c.frames > selection.last_frames if final else selection.due(c.frames)):
+        if not (c.updates > selection.last_updates if final else selection.due(c.frames)):
             return {}
         t0 = time.perf_counter()
         s = self.cfg.train.selection
@@ -390,7 +394,7 @@ class Trainer:
             records = run_episodes(
                 self.test_env, actor, s.episodes, s.seed, self.cfg.phase_config().max_steps
             )
-        metrics = selection.consider(actor, c.frames, records)
+        metrics = selection.consider(actor, c.frames, c.updates, records)
         self._test_time += time.perf_counter() - t0
         return {**metrics, "time/select_s": time.perf_counter() - t0}
 
@@ -462,7 +466,7 @@ class Trainer:
         last = evaluate(self.eval_actor())
         if selection.best_actor is None:
             final = last
-        elif selection.best.frames == c.frames:  # the last actor is the best tested one
+        elif selection.best.updates == c.updates:  # the last actor is the best tested one
             final = {**last, "selection": self._selection_record(), "last": dict(last)}
         else:
             best = copy.deepcopy(self.eval_actor())
@@ -488,6 +492,7 @@ class Trainer:
         best = self.state.selection.best
         return {
             "frames": best.frames,
+            "updates": best.updates,
             "successes": best.successes,
             "episodes": self.cfg.train.selection.episodes,
             "aborts": best.aborts,

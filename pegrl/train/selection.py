@@ -6,8 +6,13 @@ later (docs/results.md, "Why seed 0 differs"): the actor a run ends with is one 
 bimodal outcome. `ActorSelection` tests the deterministic actor every
 `train.selection.every_frames` frames on one fixed set of start states (the same seeds
 every time, so the candidates are compared on equal terms) and keeps a copy of the best
-one's weights. The ranking is lexicographic: more successes, then fewer aborts, then fewer
-mean steps to complete. The final evaluation then runs on held-out seeds
+one's weights. The ranking is lexicographic: more successes, then fewer aborts; a tie
+keeps the later, longer-trained actor. Steps to complete are recorded but not ranked: on
+five seeds of `recipes/insert.yaml` a ranking that broke ties by fewer steps kept an earlier,
+faster actor that did worse on held-out seeds in two of five runs (90 % vs the last
+actor's 95 %, with a 71 N peak; docs/results.md, "Seed reliability"). The test runs after
+the batch's learning, so it scores the actor the collector acts with next, and the run's
+last test scores the last actor itself. The final evaluation then runs on held-out seeds
 (`train.eval.seed`), which the selection never saw.
 
 The selection tests feed nothing back into training: the annealer has its own tests
@@ -36,25 +41,28 @@ class SelectionScore:
 
     frames: int
     """Training frames when the actor was tested."""
+    updates: int
+    """TD3 updates the actor had had."""
     successes: int
     aborts: int
     mean_steps: float
     """Mean steps to complete over the successes (inf when none succeeded)."""
 
     @classmethod
-    def of(cls, frames: int, records: Sequence[EpisodeRecord]) -> SelectionScore:
+    def of(cls, frames: int, updates: int, records: Sequence[EpisodeRecord]) -> SelectionScore:
         summary = summarize(records)
         steps = summary["mean_steps"]
         return cls(
             frames=frames,
+            updates=updates,
             successes=sum(r.success for r in records),
             aborts=sum(summary["aborts"].values()),
             mean_steps=math.inf if steps is None else float(steps),
         )
 
-    def key(self) -> tuple[int, int, float]:
-        """Larger is better: successes, then fewer aborts, then fewer steps."""
-        return (self.successes, -self.aborts, -self.mean_steps)
+    def key(self) -> tuple[int, int]:
+        """Larger is better: successes, then fewer aborts."""
+        return (self.successes, -self.aborts)
 
 
 class ActorSelection:
@@ -67,6 +75,8 @@ class ActorSelection:
         """The best actor's state_dict (a detached copy)."""
         self.last_frames: int = -1
         """Frames at the last selection test (-1: none yet)."""
+        self.last_updates: int = -1
+        """Updates of the actor the last selection test scored (-1: none yet)."""
 
     @property
     def enabled(self) -> bool:
@@ -81,14 +91,15 @@ class ActorSelection:
         return since >= self.cfg.every_frames
 
     def consider(
-        self, actor: nn.Module, frames: int, records: Sequence[EpisodeRecord]
+        self, actor: nn.Module, frames: int, updates: int, records: Sequence[EpisodeRecord]
     ) -> dict[str, float]:
-        """Score `actor` on its test episodes `records` (of `cfg.episodes` episodes from
-        `cfg.seed`); keep it when it beats the best so far (a tie keeps the earlier one).
-        Returns the test's metrics (`eval/select_*`)."""
-        score = SelectionScore.of(frames, records)
-        self.last_frames = frames
-        kept = self.best is None or score.key() > self.best.key()
+        """Score `actor` (after `updates` TD3 updates) on its test episodes `records` (of
+        `cfg.episodes` episodes from `cfg.seed`); keep it when it is at least as good as the
+        best so far (a tie keeps this later one). Returns the test's metrics
+        (`eval/select_*`)."""
+        score = SelectionScore.of(frames, updates, records)
+        self.last_frames, self.last_updates = frames, updates
+        kept = self.best is None or score.key() >= self.best.key()
         if kept:
             self.best = score
             self.best_actor = copy.deepcopy(actor.state_dict())
@@ -106,12 +117,15 @@ class ActorSelection:
             "best": None if self.best is None else asdict(self.best),
             "best_actor": self.best_actor,
             "last_frames": self.last_frames,
+            "last_updates": self.last_updates,
         }
 
     def load_state_dict(self, state: dict[str, Any] | None) -> None:
         """Restore `state_dict()` (None: a checkpoint written before selection existed)."""
         if not state:
             return
-        self.best = None if state["best"] is None else SelectionScore(**state["best"])
+        best = state["best"]
+        self.best = None if best is None else SelectionScore(**{"updates": -1, **best})
         self.best_actor = state["best_actor"]
         self.last_frames = int(state["last_frames"])
+        self.last_updates = int(state.get("last_updates", -1))
