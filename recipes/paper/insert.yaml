@@ -127,6 +127,7 @@ train:
     guide_bc: true
     guide_bc_alpha: 1.0         # DEVIATION in the anchor: TD3+BC's 2.5 collapsed once after ~15k updates
     guide_bc_descent_weight: 0.02  # DEVIATION in the anchor: with 1 the actor kept the guide's speed
+    guide_bc_schedule: constant # DEVIATION in the anchor (the paper has none): a fixed weight
     actor_lr: 0.0001            # NOT GIVEN
     critic_lr: 0.0003           # NOT GIVEN
     # DEVIATION, not measured: eq. 14 is a squared error. With the normalised return every
