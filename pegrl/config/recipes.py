@@ -37,17 +37,25 @@ LEGACY_FT_NOISE_WARNING = (
 )
 
 
-def _read_yaml(path: Path, chain: tuple[Path, ...] = ()) -> dict[str, Any]:
-    if path in chain:
-        raise PegrlError(f"{path}: `base:` chain loops back to itself")
+def read_yaml_file(path: str | Path, what: str) -> Any:
+    """The YAML contents of the user's file `path` (a recipe, a grid file, ...); a missing
+    file, a non-UTF-8 one or invalid YAML is a one-line `PegrlError` (`what`: the kind of
+    file, for the not-found message)."""
+    path = Path(path)
     if not path.is_file():
-        raise PegrlError(f"recipe file not found: {path}")
+        raise PegrlError(f"{what} not found: {path}")
     try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+        return yaml.safe_load(path.read_text(encoding="utf-8"))
     except UnicodeDecodeError:
         raise PegrlError(f"{path}: not a UTF-8 text file") from None
     except yaml.YAMLError as exc:
         raise PegrlError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
+
+
+def _read_yaml(path: Path, chain: tuple[Path, ...] = ()) -> dict[str, Any]:
+    if path in chain:
+        raise PegrlError(f"{path}: `base:` chain loops back to itself")
+    data = read_yaml_file(path, "recipe file")
     if data is None:
         raise PegrlError(f"{path}: the recipe is empty")
     if not isinstance(data, dict):

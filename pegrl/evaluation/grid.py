@@ -44,9 +44,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from pegrl.config import normalise_override, override_keys
+from pegrl.config.recipes import read_yaml_file
 from pegrl.envs.factory import make_env
 from pegrl.envs.guide_policy import GuidePolicy
 from pegrl.errors import PegrlError
@@ -158,15 +157,7 @@ def load_grid(path: str | Path) -> Grid:
     `GRID_EPISODES`) and `seed` (default `GRID_SEED`). One-line `PegrlError`s naming the
     file, the condition and the key."""
     where = str(path)
-    p = Path(path)
-    if not p.is_file():
-        raise PegrlError(f"grid file not found: {where}")
-    try:
-        data = yaml.safe_load(p.read_text(encoding="utf-8"))
-    except UnicodeDecodeError:
-        raise PegrlError(f"{where}: not a UTF-8 text file") from None
-    except yaml.YAMLError as exc:
-        raise PegrlError(f"{where}: not valid YAML ({str(exc).splitlines()[0]})") from None
+    data = read_yaml_file(path, "grid file")
     if not isinstance(data, dict):
         raise PegrlError(f"{where}: a grid file is a mapping with conditions, episodes, seed")
     _unknown(data, GRID_KEYS, where)
