@@ -107,6 +107,18 @@ RANDOMIZED = {
 recipes/insert-robust.yaml and tare the sensor (bench only; on top of the given recipe)."""
 
 
+def _machine_context(load_before: Sequence[float], t_start: float) -> dict[str, Any]:
+    """What a benchmark's figures were measured under: CPUs, load before and after, wall
+    time since `t_start` and the start date."""
+    return {
+        "cpus": os.cpu_count(),
+        "load_before": list(load_before),
+        "load_after": list(os.getloadavg()),
+        "wall_s": time.time() - t_start,
+        "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime(t_start)),
+    }
+
+
 def nominal_randomization(cfg: RecipeConfig) -> dict[str, Any]:
     """Overrides that run the randomisation's machinery at every episode (model writes,
     `mj_setConst`, the `randomized` keys) and the tare, with every model quantity fixed at
@@ -617,11 +629,7 @@ def bench_threads(
         },
         "figures": figures,
         "best_threads": best,
-        "cpus": os.cpu_count(),
-        "load_before": list(load_before),
-        "load_after": list(os.getloadavg()),
-        "wall_s": time.time() - t_start,
-        "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime(t_start)),
+        **_machine_context(load_before, t_start),
         "torch": torch.__version__,
     }
 
@@ -713,9 +721,5 @@ def bench_collector(
         "frames_per_batch": cfg.train.collector.frames_per_batch,
         "epsilon": cfg.train.guidance.epsilon,
         "figures": figures,
-        "cpus": os.cpu_count(),
-        "load_before": list(load_before),
-        "load_after": list(os.getloadavg()),
-        "wall_s": time.time() - t_start,
-        "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime(t_start)),
+        **_machine_context(load_before, t_start),
     }
