@@ -36,7 +36,7 @@ from pegrl.envs.guide_policy import GuidePolicy
 from pegrl.errors import PegrlError
 from pegrl.evaluation.episodes import evaluate_policy, wilson_lower_bound
 from pegrl.io import atomic_write_json, atomic_write_text
-from pegrl.report.figures import _pyplot
+from pegrl.report.figures import pyplot
 from pegrl.report.stats import mean_sd
 from pegrl.results import RESULT_FILES, collect_run
 from pegrl.runs import CONFIG_FILE, FINAL_EVAL_FILE, METRICS_FILE, read_metrics
@@ -199,7 +199,7 @@ def write_table(
 
 def _plot(rows: Sequence[SeedRow], guide: dict[str, Any], path: Path, title: str) -> None:
     """Success rate per seed, kept and last actor, with the guide's as a line."""
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(6, 3.2))
     x = range(len(rows))
     width = 0.38

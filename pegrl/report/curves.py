@@ -21,7 +21,7 @@ import yaml
 
 from pegrl.errors import PegrlError
 from pegrl.report.data import Run, load_run
-from pegrl.report.figures import X_LABEL, _pyplot, plot_curves
+from pegrl.report.figures import X_LABEL, plot_curves, pyplot
 from pegrl.runs import CONFIG_FILE, METRICS_FILE
 
 REWARD_PREFIX = "reward/"
@@ -53,7 +53,7 @@ def read_run_curves(run_dir: str | Path) -> Run:
 
 def _line_figure(run: Run, keys: dict[str, str], title: str, out: Path) -> None:
     """One panel per key (value against training steps)."""
-    plt = _pyplot()
+    plt = pyplot()
     fig, axes = plt.subplots(1, len(keys), figsize=(5 * len(keys), 4), squeeze=False)
     for ax, (key, label) in zip(axes[0], keys.items(), strict=True):
         x, y = run.curves.get(key, (np.array([]), np.array([])))
@@ -72,7 +72,7 @@ def _line_figure(run: Run, keys: dict[str, str], title: str, out: Path) -> None:
 
 def _terms_figure(run: Run, title: str, out: Path) -> None:
     """Every `reward/<term>` as one line on one axis (they share the reward's scale)."""
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(7, 4))
     terms = sorted(k for k in run.curves if k.startswith(REWARD_PREFIX))
     for key in terms:

@@ -33,7 +33,7 @@ GUIDE_TRACE = "guide-none.csv"
 """The guide's noise-free force trace, beside the guide evaluation JSON."""
 
 
-def _pyplot() -> Any:
+def pyplot() -> Any:
     """matplotlib.pyplot on the headless Agg backend.
 
     Imported here, not at the top: the backend must be chosen before pyplot is first
@@ -72,7 +72,7 @@ def plot_curves(
     """Completion rate, mean reward per step and steps to complete against training steps
     (mean ± s.d. over seeds, each seed thin) as one PNG; `marks` as dotted lines, the x
     axis to `x_max` when given (the recipe's budget)."""
-    plt = _pyplot()
+    plt = pyplot()
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.4), sharex=True)
     for ax, (name, (key, label)) in zip(axes, CURVES.items(), strict=True):
         scale = 100.0 if name == "completion" else 1.0
@@ -109,7 +109,7 @@ def plot_curves(
 
 def plot_variants(runs: dict[str, list[Run]], path: Path, x_max: float | None = None) -> None:
     """Every variant's mean completion rate (±1 s.d. over its seeds) on one axis."""
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(9, 4.8))
     key = CURVES["completion"][0]
     for variant in VARIANTS.values():
@@ -136,7 +136,7 @@ def plot_variants(runs: dict[str, list[Run]], path: Path, x_max: float | None = 
 def plot_forces(trace_csv: Path, title: str, path: Path) -> None:
     """Fx, Fy, Fz (N) against time (s) of one assembly trace."""
     t = read_trace(trace_csv)
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(7.5, 4))
     for key, lab in (("fx_n", "Fx"), ("fy_n", "Fy"), ("fz_n", "Fz")):
         ax.plot(t["time_s"], t[key], lw=1.1, label=lab)
