@@ -106,3 +106,12 @@ def test_guide_command_refuses_noise_it_would_ignore(capsys):
     err = capsys.readouterr().err.strip()
     assert err.count("\n") == 0 and "env.torque_noise.bias=0.05 would change nothing" in err
     assert "pegrl eval guide --phase insert" in err
+
+
+def test_guide_command_refuses_the_tare_it_would_ignore(capsys):
+    # the tare is a transform of the TorchRL chain, which `pegrl guide` does not run
+    argv = ["guide", "--phase", "insert", "--episodes", "1", "env.tare=true"]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and err.startswith("pegrl: error: env.tare=true would change nothing")
+    assert "pegrl eval guide --phase insert" in err

@@ -40,9 +40,16 @@ class GuideRun:
 
 
 def check_raw_env_recipe(cfg: RecipeConfig, phase: str) -> None:
-    """A one-line `PegrlError` when `cfg` sets sensor or control noise: these episodes run
-    on the raw composer env, without the TorchRL observation chain that applies it, so the
-    noise would be silently ignored (`pegrl eval guide` plays the guide with the chain)."""
+    """A one-line `PegrlError` when `cfg` sets sensor or control noise or the sensor tare:
+    these episodes run on the raw composer env, without the TorchRL observation chain that
+    applies them, so they would be silently ignored (`pegrl eval guide` plays the guide
+    with the chain)."""
+    if cfg.env.tare:
+        raise PegrlError(
+            "env.tare=true would change nothing here: the guide runs on the raw composer "
+            "env, without the observation chain that tares the F/T sensor; evaluate it with "
+            f"the chain: pegrl eval guide --phase {phase} ..."
+        )
     for group in NOISE_GROUPS:
         noise = getattr(cfg.env, group)
         for name, value in vars(noise).items():
