@@ -2,8 +2,9 @@
 
 A run folder (`runs/<name>/`) lives on the machine that trained it; its checkpoint and
 replay are large and stay there. What the report and a later session need is small: the
-resolved recipe, what the run ran on, its metrics, its final evaluation and its noise
-evaluations. `collect_run` copies exactly those (`RESULT_FILES`, `RESULT_GLOBS`) into
+resolved recipe, what the run ran on, its metrics, its final evaluation, its noise
+evaluations and its evaluated actor (`policy/`, the shipped-policy format). `collect_run`
+copies exactly those (`RESULT_FILES`, `RESULT_GLOBS`) into
 `results/<name>/`, so the matrix of method §7 can be completed over several sessions on
 different machines and every number of the report checked from the repository alone.
 
@@ -37,15 +38,17 @@ from typing import Any
 from pegrl.errors import PegrlError
 from pegrl.io import atomic_write_bytes, current_umask
 from pegrl.runinfo import RUN_FILE
-from pegrl.runs import CONFIG_FILE, FINAL_EVAL_FILE, METRICS_FILE
+from pegrl.runs import CONFIG_FILE, FINAL_EVAL_FILE, METRICS_FILE, POLICY_DIR
 
 RESULTS_DIR = "results"
 """The repository's results folder, beside `runs/`."""
 RESULT_FILES = (CONFIG_FILE, RUN_FILE, METRICS_FILE, FINAL_EVAL_FILE)
 """A run's files that are copied when present (never `checkpoint.pt`, replay or logger
 folders)."""
-RESULT_GLOBS = ("robustness/*.json", "robustness/*.csv")
-"""The noise evaluations (`pegrl eval RUN --noise ...`) and their force traces."""
+RESULT_GLOBS = ("robustness/*.json", "robustness/*.csv", f"{POLICY_DIR}/*")
+"""The noise evaluations (`pegrl eval RUN --noise ...`), their force traces, and the run's
+evaluated actor as a policy folder (`RUN/policy/`, ~0.3 MB: `pegrl eval results/RUN/policy`
+on any machine)."""
 IDENTITY_FILES = (CONFIG_FILE, METRICS_FILE, FINAL_EVAL_FILE)
 """The files that say which run a copy is: two copies that differ in one of them hold two
 different runs (the same recipe trained again gives other metrics)."""

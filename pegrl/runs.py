@@ -43,6 +43,9 @@ CONFIG_FILE = "config.yaml"
 METRICS_FILE = "metrics.csv"
 CHECKPOINT_FILE = "checkpoint.pt"
 FINAL_EVAL_FILE = "final_eval.json"
+POLICY_DIR = "policy"
+"""A finished run's actor as a shipped policy folder (`actor.pt` + `policy.yaml`, the
+format of `pegrl export`), written after the final evaluation: small enough for results/."""
 LOCK_FILE = ".lock"
 METRICS_HEADER = ["step", "updates", "episodes", "wall_time", "key", "value"]
 CHECKPOINT_VERSION = 1

@@ -113,5 +113,6 @@ def test_guide_command_refuses_the_tare_it_would_ignore(capsys):
     argv = ["guide", "--phase", "insert", "--episodes", "1", "env.tare=true"]
     assert main(argv) == 2
     err = capsys.readouterr().err.strip()
-    assert err.count("\n") == 0 and err.startswith("pegrl: error: env.tare=true would change nothing")
+    assert err.count("\n") == 0
+    assert err.startswith("pegrl: error: env.tare=true would change nothing")
     assert "pegrl eval guide --phase insert" in err

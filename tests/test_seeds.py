@@ -9,6 +9,7 @@ import shutil
 import pytest
 
 from pegrl.cli import main
+from pegrl.runs import POLICY_DIR
 from pegrl.seeds import RESULT_FILES, SeedRow, spread
 
 SMOKE = [
@@ -49,7 +50,11 @@ def test_seeds_trains_collects_tabulates_and_skips_finished_runs(tmp_path, capsy
     assert main(argv) == 0
     for seed in (0, 1):
         folder = out / f"smoke-s{seed}"
-        assert sorted(p.name for p in folder.iterdir()) == sorted(RESULT_FILES)
+        assert sorted(p.name for p in folder.iterdir()) == sorted([*RESULT_FILES, POLICY_DIR])
+        assert sorted(p.name for p in (folder / POLICY_DIR).iterdir()) == [
+            "actor.pt",
+            "policy.yaml",
+        ]
         assert (runs / f"smoke-s{seed}" / "checkpoint.pt").is_file()  # stays in runs/
     data = json.loads((out / "seeds.json").read_text())
     finals = [json.loads((out / f"smoke-s{s}" / "final_eval.json").read_text()) for s in (0, 1)]

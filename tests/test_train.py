@@ -172,6 +172,26 @@ def test_eval_cli_actor_and_guide_on_same_seeds(smoke_run, capsys):
     assert set(guide) >= EVAL_KEYS
 
 
+@pytest.mark.slow
+def test_a_complete_run_exports_its_actor_as_a_policy_folder(smoke_run, capsys):
+    """RUN/policy/ (the `pegrl export` format, what results/ keeps) plays exactly as the
+    run folder: the same actor and transform chain on the same seeds."""
+    from pegrl.cli import main
+    from pegrl.policies import read_model_meta
+
+    run = smoke_run.run_dir
+    meta = read_model_meta(run / "policy")
+    assert meta["run"] == run.name and meta["frames"] == smoke_run.counters.frames
+    out = []
+    for src in (run, run / "policy"):
+        assert main(["eval", str(src), "--episodes", "2", "--seed", "3", "--json"]) == 0
+        out.append(json.loads(capsys.readouterr().out))
+    drop = ("run",)  # where the actor came from: the only field allowed to differ
+    assert {k: v for k, v in out[0].items() if k not in drop} == {
+        k: v for k, v in out[1].items() if k not in drop
+    }
+
+
 def _send_sigint_when(path: Path, min_step: int, done: threading.Event) -> None:
     deadline = time.time() + 120
     while time.time() < deadline and not done.is_set():

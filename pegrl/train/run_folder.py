@@ -26,11 +26,13 @@ from typing import Any
 
 from pegrl.config import RecipeConfig, load_recipe
 from pegrl.errors import PegrlError
+from pegrl.policies import export_run
 from pegrl.runinfo import save_run_config
 from pegrl.runs import (
     CHECKPOINT_FILE,
     CONFIG_FILE,
     FINAL_EVAL_FILE,
+    POLICY_DIR,
     RunLock,
     load_checkpoint,
     resume_config,
@@ -102,8 +104,7 @@ def train(
     with RunLock(run_dir):
         prepare_run_dir(cfg, runs_dir, overwrite)
         trainer = Trainer(cfg, run_dir, progress)
-        with sigint_stops(trainer.stop):
-            return trainer.run()
+        return _run_session(trainer)
 
 
 def _finished_at(run_dir: Path) -> int | None:
@@ -153,5 +154,16 @@ def resume(
             trainer.counters.resumes += 1
         else:
             trainer.restart_metrics()
-        with sigint_stops(trainer.stop):
-            return trainer.run()
+        return _run_session(trainer)
+
+
+def _run_session(trainer: Trainer) -> TrainResult:
+    """Run the session (Ctrl-C stops it at the next batch); a run that completes also
+    gets its evaluated actor as a policy folder, `RUN/policy/` (`export_run`): the small
+    file that lets results/ and a new machine evaluate the run (noise, grids) without its
+    checkpoint."""
+    with sigint_stops(trainer.stop):
+        result = trainer.run()
+    if result.status == "complete":
+        export_run(trainer.run_dir, trainer.run_dir / POLICY_DIR)
+    return result
