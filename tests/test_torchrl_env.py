@@ -101,6 +101,22 @@ def test_step_limit_truncates_and_bootstraps():
     torch.testing.assert_close(target, nxt["reward"] + 0.9)
 
 
+def test_step_after_the_end_is_refused_and_reset_starts_again():
+    # dm_control would start a new episode silently; the env says so in one line instead
+    env = make_env("search", **{"search.max_steps": 2})
+    data = env.rollout(10, ConstantPolicy([0.0, 0.0, 0.0]), break_when_any_done=False)
+    assert data.shape == (10,)  # rollout itself resets on done: 5 two-step episodes
+    assert data["next", "done"].squeeze(-1).tolist() == [False, True] * 5
+    td = env.reset()
+    for _ in range(2):
+        td = env.step(td.set("action", torch.zeros(3)))["next"]
+    assert td["done"].item()
+    with pytest.raises(PegrlError, match=r"^step after the episode ended \(done\)"):
+        env.step(td.set("action", torch.zeros(3)))
+    td = env.reset()
+    assert not env.step(td.set("action", torch.zeros(3)))["next", "done"].item()
+
+
 def test_abort_terminates_and_does_not_bootstrap():
     # Full speed +x: px leaves the +-9 mm search region within 18 steps (1 mm per step).
     env = make_env("search", seed=1)

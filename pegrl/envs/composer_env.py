@@ -119,6 +119,8 @@ class ComposerEnv(EnvBase):
         self._sizes = [n for _, n in self._float_entries] + randomized_sizes + [1] * (1 + n_terms)
         self._randomized_sizes = randomized_sizes
         self._zero_tail = np.zeros(1 + n_terms)
+        self._episode_over = False
+        """The last step ended the episode: the next call must be a reset."""
         self._make_specs(dm_act)
 
     # ----------------------------------------------------------------------------------
@@ -239,11 +241,18 @@ class ComposerEnv(EnvBase):
         return data
 
     def _reset(self, tensordict: TensorDictBase | None = None, **kwargs: Any) -> TensorDictBase:
+        self._episode_over = False
         return self._pack(self._env.reset(), first=True)
 
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
+        if self._episode_over:
+            # dm_control would silently start a new episode (a FIRST timestep without a
+            # reward); TorchRL's step_and_maybe_reset / rollout reset on done instead.
+            raise PegrlError("step after the episode ended (done): reset the env first")
         action = tensordict.get("action").detach().cpu().numpy().astype(np.float64)
-        return self._pack(self._env.step(action), first=False)
+        timestep = self._env.step(action)
+        self._episode_over = timestep.last()
+        return self._pack(timestep, first=False)
 
     def _set_seed(self, seed: int | None) -> None:
         # Composer draws every episode's start from env.random_state (a RandomState the
