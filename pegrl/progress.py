@@ -66,6 +66,8 @@ class Progress:
         self.every = float(env_every) if env_every else (every or DEFAULT_EVERY_S)
         self._t0 = time.monotonic()
         self._last_line = self._t0
+        self._unwritten = True
+        """Work or figures changed since the last log line (close writes one then only)."""
         self._bar = None
         if self.mode == "bar":
             self._bar = tqdm(
@@ -77,6 +79,7 @@ class Progress:
         """Advance by `n` units; `figures` (name=value) replace the shown figures."""
         self.n += n
         self.figures.update(figures)
+        self._unwritten = True
         if self._bar is not None:
             self._bar.update(n)
             if figures:
@@ -99,14 +102,17 @@ class Progress:
     def _write_line(self, now: float | None = None) -> None:
         self.stream.write(self.line(now) + "\n")
         self.stream.flush()
+        self._unwritten = False
 
     def close(self) -> None:
-        """End the display (a log-mode display writes its last line)."""
+        """End the display (a log-mode display writes its last line, unless the line it
+        wrote last already shows where the work ended)."""
         if self._bar is not None:
             self._bar.close()
             self._bar = None
         elif self.mode == "log":
-            self._write_line()
+            if self._unwritten:
+                self._write_line()
             self.mode = "off"
 
     def __enter__(self) -> Progress:

@@ -37,10 +37,20 @@ def test_log_mode_writes_a_line_every_interval_and_at_the_end(
         p.update(0)  # t = 40: no line
         p.update(0, updates_per_s=24.0)  # t = 70: a line
     lines = out.getvalue().splitlines()
+    # the t = 70 line already shows the end: close adds no copy of it
     assert lines == [
         "train: 900/900 frame, 31 s, epsilon 0.25",
         "train: 900/900 frame, 70 s, epsilon 0.25, updates_per_s 24",
-        "train: 900/900 frame, 71 s, epsilon 0.25, updates_per_s 24",
+    ]
+    clock = iter([0.0, 31.0, 35.0, 36.0])
+    out = io.StringIO()
+    with Progress(total=900, desc="train", unit="frame", every=30.0, stream=out) as p:
+        p.update(450)  # t = 31: a line
+        p.update(450)  # t = 35: no line yet
+    # the end (t = 36) is shown once, by close
+    assert out.getvalue().splitlines() == [
+        "train: 450/900 frame, 31 s",
+        "train: 900/900 frame, 36 s",
     ]
 
 
