@@ -86,8 +86,10 @@ ROBUST_NOISE ?= gaussian:control:0.1 gaussian:control:0.3 uniform:control:0.1 \
 
 .PHONY: ablations ablations-dry guide-eval main-robustness robustness report reproduce
 
+# RAY=auto (or local, or HEAD:6379): every run a Ray task on that cluster (docs/scaling.md)
+RAY          ?=
 ABLATION_ARGS = --seeds $(SEEDS) --jobs $(JOBS) $(if $(VARIANTS),--variants $(VARIANTS)) \
-	$(if $(ABLATION_SET),--set $(ABLATION_SET))
+	$(if $(RAY),--ray $(RAY)) $(if $(ABLATION_SET),--set $(ABLATION_SET))
 
 ablations: $(STAMP)
 	$(BIN)/pegrl ablations $(ABLATION_ARGS)

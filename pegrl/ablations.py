@@ -16,9 +16,12 @@ and the driver decides for every run from `results/` first, then from the run fo
 | no folder                                          | train afresh                       |
 
 Each run is its own `pegrl train` process (a crash in one run does not take the others
-down), `jobs` of them at a time (each then with `train.threads=1`, so that two runs on two
-cores do not fight for them); how a command is started is one function (`Launch`), the
-seam for a distributed launcher. Ctrl-C (exit 130: every run in flight checkpoints) stops
+down), started by `train_unit` where `pegrl.dispatch` places it: `jobs` of them at a time
+on this machine, or one Ray task each on a Ray cluster (`ray`: `local`, `auto` or an
+address; the commands then name absolute paths, and the finished run's small files come
+back to this machine's run folder, `bring_back`, whether or not the node shares its
+disk). With several runs at once each gets `train.threads=1`, so that two runs on two
+cores do not fight for them. Ctrl-C (exit 130: every run in flight checkpoints) stops
 the driver; a failed run is reported and the driver goes on with the others. Each session
 appends to `results/driver-log.jsonl` (`pegrl.results.append_log`) a session record (the
 command line, the machine, its start and end) and one record per run (command, start, end,
@@ -27,22 +30,25 @@ wall time, exit status), which `pegrl report` quotes.
 
 from __future__ import annotations
 
+import functools
 import os
 import platform
+import signal
 import subprocess
 import sys
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Protocol
+from typing import Any
 
 import yaml
 
+from pegrl.dispatch import Placement, dispatch
 from pegrl.errors import PegrlError
-from pegrl.progress import Progress
+from pegrl.io import atomic_write_bytes
 from pegrl.resources import recipes_dir
-from pegrl.results import RESULTS_DIR, append_log, collect_run, is_collected
+from pegrl.results import RESULTS_DIR, append_log, collect_run, is_collected, result_files
 from pegrl.runinfo import cpu_model
 from pegrl.runs import CHECKPOINT_FILE, CONFIG_FILE, FINAL_EVAL_FILE
 
@@ -187,17 +193,22 @@ def plan(
     overrides: list[str] | None = None,
     results_dir: str | Path = RESULTS_DIR,
     jobs: int = 1,
+    ray: str | None = None,
 ) -> list[PlannedRun]:
     """The action for each (variant, seed), variant-major, decided from `results_dir` and
     the run folders. `overrides` (normalised `key=value`) go to fresh runs; resumed runs
-    keep their saved recipe. With `jobs > 1` every command gets `PARALLEL_OVERRIDES`."""
+    keep their saved recipe. With `jobs > 1` or on Ray (`ray`: an address, see `execute`)
+    every command gets `PARALLEL_OVERRIDES`; on Ray the paths are absolute (a Ray worker
+    does not run in this folder)."""
     for o in overrides or []:
         if o.split("=", 1)[0] in DRIVER_KEYS:
             raise PegrlError(f"ablations: override {o!r} is set by the driver per run")
     runs_dir, recipes_dir = Path(runs_dir), Path(recipes_dir)
+    if ray is not None:
+        runs_dir, recipes_dir = runs_dir.resolve(), recipes_dir.resolve()
     if not seeds:
         raise PegrlError("ablations: no seeds given")
-    parallel = list(PARALLEL_OVERRIDES) if jobs > 1 else []
+    parallel = list(PARALLEL_OVERRIDES) if jobs > 1 or ray is not None else []
     out: list[PlannedRun] = []
     for variant in check_variants(variants):
         recipe = recipes_dir / f"{variant}.yaml"
@@ -262,20 +273,44 @@ def machine_info() -> dict[str, Any]:
     return info
 
 
-class Child(Protocol):
-    """A launched run as the dispatcher sees it (`subprocess.Popen` is one)."""
+@dataclass(frozen=True)
+class RunOutcome:
+    """How one `pegrl train` process ended (`train_unit`)."""
 
-    def poll(self) -> int | None:
-        """The exit status, None while it runs."""
+    returncode: int
+    started: float
+    ended: float
+    """Wall-clock start and end, s since the epoch."""
+    files: dict[str, bytes] = field(default_factory=dict)
+    """The finished run's result files (`pegrl.results.result_files`), relative to its
+    folder, brought back from where it ran (Ray); empty locally."""
 
 
-Launch = Callable[[list[str]], Child]
-"""Starts one `pegrl` command (its argument list, `python -m pegrl.cli` prepended by the
-caller) and returns at once. The local launcher is `subprocess.Popen`: the children share
-the driver's process group, so Ctrl-C reaches them and each checkpoints (exit 130)."""
+INTERRUPT_WAIT_S = 2.0
+"""After a Ray task is cancelled, how long its `pegrl train` gets to notice a Ctrl-C of its
+own before the task forwards one (twice would cut its checkpoint short)."""
 
-POLL_S = 0.5
-"""How often the dispatcher looks at the runs in flight, s."""
+
+def train_unit(run: PlannedRun, bring_back: bool = False) -> RunOutcome:
+    """One run's `pegrl train` process (`python -m pegrl.cli ...`) where this unit runs
+    (`pegrl.dispatch`), to its end. `bring_back`: return the finished run's result files
+    (a Ray node may not share this machine's disk). A KeyboardInterrupt (a cancelled Ray
+    task; a local child gets Ctrl-C from the terminal itself) is passed on to the process
+    as SIGINT, so that it checkpoints and exits 130."""
+    t0 = time.time()
+    child = subprocess.Popen([sys.executable, "-m", "pegrl.cli", *run.command])
+    try:
+        rc = child.wait()
+    except KeyboardInterrupt:
+        try:
+            rc = child.wait(timeout=INTERRUPT_WAIT_S)
+        except subprocess.TimeoutExpired:
+            child.send_signal(signal.SIGINT)
+            rc = child.wait()
+    files: dict[str, bytes] = {}
+    if bring_back and rc == 0:
+        files = {f: (run.run_dir / f).read_bytes() for f in result_files(run.run_dir)}
+    return RunOutcome(rc, t0, time.time(), files)
 
 
 def _stamp(t: float) -> str:
@@ -289,29 +324,32 @@ def execute(
     *,
     results_dir: str | Path = RESULTS_DIR,
     jobs: int = 1,
-    launch: Launch = subprocess.Popen,
+    ray: str | None = None,
     argv: list[str] | None = None,
 ) -> int:
-    """Run the planned commands, `jobs` at a time (`python -m pegrl.cli ...` through
-    `launch`), and collect every finished run into `results_dir`; 0 if all finished, 130 if
-    a run was interrupted (the driver starts no new run and waits for those in flight), 1
-    if any failed. `progress` (`pegrl.progress.Progress`, on stderr: a bar on a terminal,
-    else a line after each run) counts the runs done out of those planned, the ones
-    already in results/ included. `argv` (the driver's own command line) goes in the log."""
+    """Run the planned commands, `jobs` at a time on this machine or as Ray tasks on
+    `ray` (`pegrl.dispatch`: `local`, `auto` or a cluster address), and collect every
+    finished run into `results_dir`; 0 if all finished, 130 if a run was interrupted (the
+    driver starts no new run and waits for those in flight; on Ray it interrupts them, and
+    each checkpoints), 1 if any failed. `progress` (`pegrl.progress.Progress`, on stderr:
+    a bar on a terminal, else a line after each run) counts the runs done out of those
+    planned, the ones already in results/ included. `argv` (the driver's own command line)
+    goes in the log."""
     if jobs < 1:
         raise PegrlError(f"ablations: --jobs {jobs}: must be >= 1")
-    skipped = sum(run.action == "skip" for run in runs)
+    placement = Placement(jobs=jobs, ray=ray)
     session = {
         "session": _stamp(time.time()),
         "command": " ".join(argv) if argv else None,
         "jobs": jobs,
+        "ray": ray,
         "machine": machine_info(),
         "runs_dir": str(runs_dir),
     }
     append_log(results_dir, {"event": "session-start", **session})
     t0 = time.time()
-    with Progress(len(runs), "ablations", "run", initial=skipped, enabled=progress) as bar:
-        rc = _Dispatcher(runs, Path(results_dir), bar, session["session"], launch).run(jobs)
+    driver = _Driver(Path(results_dir), session["session"])
+    rc = driver.run(runs, placement, progress)
     append_log(
         results_dir,
         {
@@ -325,67 +363,45 @@ def execute(
     return rc
 
 
-class _Dispatcher:
-    """Keeps up to `jobs` runs in flight and records each one as it ends."""
+class _Driver:
+    """Collects what is finished, dispatches the runs that train, records each as it ends."""
 
-    def __init__(
-        self,
-        runs: list[PlannedRun],
-        results_dir: Path,
-        bar: Progress,
-        session: str,
-        launch: Launch,
-    ) -> None:
-        self.queue = list(runs)
+    def __init__(self, results_dir: Path, session: str) -> None:
         self.results_dir = results_dir
-        self.bar = bar
         self.session = session
-        self.launch = launch
         self.failed: list[str] = []
-        self.interrupted = False
-        self.flight: list[tuple[PlannedRun, Child, float]] = []
 
-    def run(self, jobs: int) -> int:
-        while self.queue or self.flight:
-            try:
-                while self.queue and len(self.flight) < jobs and not self.interrupted:
-                    self._start(self.queue.pop(0))
-                if self.interrupted and not self.flight:
-                    break
-                self._reap()
-                if self.flight:
-                    time.sleep(POLL_S)
-            except KeyboardInterrupt:  # the children got it too: wait for their checkpoints
-                self.interrupted = True
-        if self.interrupted:
+    def run(self, runs: list[PlannedRun], placement: Placement, progress: bool | None) -> int:
+        for run in runs:
+            print(f"pegrl ablations: {run.describe()}", flush=True)
+            if run.action == "collect":  # finished on this machine, not yet in results/
+                self._collect(run)
+        trains = [run for run in runs if run.trains]
+        unit = functools.partial(train_unit, bring_back=placement.ray is not None)
+        try:
+            dispatch(
+                unit,
+                trains,
+                [run.name for run in trains],
+                placement,
+                desc="ablations",
+                unit="run",
+                on_result=lambda i, outcome: self._record(trains[i], outcome),
+                in_threads=True,  # each unit's work is its own `pegrl train` process
+                initial=len(runs) - len(trains),
+                progress=progress,
+            )
+        except KeyboardInterrupt:  # every run in flight got it too, and checkpointed
             return 130
         if self.failed:
             print(f"pegrl ablations: failed runs: {', '.join(self.failed)}", flush=True)
             return 1
         return 0
 
-    def _start(self, run: PlannedRun) -> None:
-        print(f"pegrl ablations: {run.describe()}", flush=True)
-        if run.action == "skip":
-            return
-        if not run.trains:  # finished on this machine, not yet in results/
-            self._collect(run)
-            self.bar.update(1, last=run.name, failed=len(self.failed))
-            return
-        child = self.launch([sys.executable, "-m", "pegrl.cli", *run.command])
-        self.flight.append((run, child, time.time()))
-
-    def _reap(self) -> None:
-        for entry in list(self.flight):
-            run, child, t0 = entry
-            rc = child.poll()
-            if rc is None:
-                continue
-            self.flight.remove(entry)
-            self._record(run, rc, t0)
-
-    def _record(self, run: PlannedRun, rc: int, t0: float) -> None:
-        t1 = time.time()
+    def _record(self, run: PlannedRun, outcome: RunOutcome) -> dict[str, Any]:
+        """Log the run, bring back and collect it when it finished; raises
+        KeyboardInterrupt for an interrupted one (the driver then stops, as on Ctrl-C)."""
+        rc = outcome.returncode
         append_log(
             self.results_dir,
             {
@@ -395,21 +411,21 @@ class _Dispatcher:
                 "action": run.action,
                 "command": "pegrl " + " ".join(run.command),
                 "returncode": rc,
-                "started": _stamp(t0),
-                "ended": _stamp(t1),
-                "wall_s": round(t1 - t0, 1),
+                "started": _stamp(outcome.started),
+                "ended": _stamp(outcome.ended),
+                "wall_s": round(outcome.ended - outcome.started, 1),
             },
         )
         if rc == 130:
-            self.interrupted = True
             print(f"pegrl ablations: {run.name} interrupted; rerun to resume", flush=True)
-            return
+            raise KeyboardInterrupt
         if rc != 0:
             self.failed.append(run.name)
             print(f"pegrl ablations: {run.name} failed (exit {rc})", flush=True)
         else:
+            bring_back(run.run_dir, outcome.files)
             self._collect(run)
-        self.bar.update(1, last=run.name, failed=len(self.failed))
+        return {"failed": len(self.failed)}
 
     def _collect(self, run: PlannedRun) -> None:
         try:
@@ -419,3 +435,18 @@ class _Dispatcher:
             print(f"pegrl ablations: {run.name} not collected: {exc}", flush=True)
             return
         print(f"pegrl ablations: collected {done.describe()}", flush=True)
+
+
+def bring_back(run_dir: Path, files: dict[str, bytes]) -> list[str]:
+    """Write the result files a run sent back into `run_dir` where they are missing or
+    differ (a Ray node without this machine's disk); the same files (a run on this
+    machine, a shared disk) are left alone. Returns the files written."""
+    written = []
+    for name, data in sorted(files.items()):
+        path = run_dir / name
+        if path.is_file() and path.read_bytes() == data:
+            continue
+        path.parent.mkdir(parents=True, exist_ok=True)
+        atomic_write_bytes(path, data)
+        written.append(name)
+    return written

@@ -24,6 +24,7 @@ LAYERS: list[tuple[str, ...]] = [
         "pegrl.resources",
         "pegrl.threads",
         "pegrl.gl",
+        "pegrl.dispatch",
     ),
     ("pegrl.config", "pegrl.runs", "pegrl.runinfo", "pegrl.results"),
     ("pegrl.sim",),

@@ -131,7 +131,7 @@ def test_bad_condition_names_the_file_condition_and_key(tmp_path, overrides, fra
 
 def test_cli_checks_every_condition_before_running_any(tmp_path, capsys, monkeypatch):
     played = []
-    monkeypatch.setattr(grid_module, "evaluate_condition", lambda *a, **k: played.append(a))
+    monkeypatch.setattr(grid_module, "play_cell", lambda *a, **k: played.append(a))
     path = _write(tmp_path, TINY + "  - name: typo\n    overrides: [sim.holder.stifness=1]\n")
     out = tmp_path / "out"
     assert main(["eval", "models/insert", "--grid", path, "--out", str(out)]) == 2
@@ -200,18 +200,18 @@ def test_grid_plays_the_policy_and_the_guide_on_eval_seeds_and_resumes(
     # a second run neither overwrites nor runs without --resume / --force
     assert main(argv) == 2
     assert "holds grid.json, grid.md, grid.png; pass --resume" in capsys.readouterr().err
-    # --resume with a third condition plays only that one
+    # --resume with a third condition plays only that one (its two cells)
     played = []
-    real = grid_module.evaluate_condition
+    real = grid_module.play_cell
 
-    def spy(policy, *args, **kwargs):
-        played.append(policy.cfg.sim.contact.friction)
-        return real(policy, *args, **kwargs)
+    def spy(cell, *args, **kwargs):
+        played.append((cell.policy.cfg.sim.contact.friction, cell.controller))
+        return real(cell, *args, **kwargs)
 
-    monkeypatch.setattr(grid_module, "evaluate_condition", spy)
+    monkeypatch.setattr(grid_module, "play_cell", spy)
     _write(tmp_path, TINY + "  - name: friction-0.1\n    overrides: [sim.contact.friction=0.1]\n")
     assert main([*argv, "--resume"]) == 0
-    assert played == [0.1]
+    assert played == [(0.1, "policy"), (0.1, "guide")]
     resumed = json.loads((out / "grid.json").read_text())
     assert [c["name"] for c in resumed["conditions"]] == ["nominal", "friction-0.2", "friction-0.1"]
     assert resumed["conditions"][:2] == result["conditions"]

@@ -12,7 +12,9 @@ The grammar, the same in every command:
   passes, accepted for recipe keys only; `--set key=value ...` stays an alias where it
   existed): they apply to every policy's recipe, learned ones included
   (`pegrl.policies.LoadedPolicy.with_overrides`);
-- `--seed S` (an integer in [0, 2**31)): episode i starts from seed S + i in every command.
+- `--seed S` (an integer in [0, 2**31)): episode i starts from seed S + i in every command;
+- `--jobs N` / `--ray ADDRESS` where a command has independent units (ablation runs, grid
+  cells, noise settings): N at a time on this machine, or Ray tasks (`pegrl.dispatch`).
 """
 
 from __future__ import annotations
@@ -61,6 +63,18 @@ def add_seed(p: argparse.ArgumentParser, default: int | None, what: str = "") ->
     text = "episode i starts from seed S + i, as in every pegrl command"
     p.add_argument("--seed", type=seed_int, default=default, metavar="S",
                    help=f"{text}{what}")  # fmt: skip
+
+
+RAY_HELP = (
+    "run the units as Ray tasks: 'local' (a Ray instance started on this machine), 'auto' "
+    "(the running cluster: RAY_ADDRESS, else the instance on this machine) or a cluster's "
+    "address (HEAD:6379); results come back here (docs/scaling.md)"
+)
+
+
+def add_ray_arg(p: argparse.ArgumentParser, what: str) -> None:
+    """`--ray ADDRESS`: the command's independent units as Ray tasks (`pegrl.dispatch`)."""
+    p.add_argument("--ray", default=None, metavar="ADDRESS", help=f"{what}; {RAY_HELP}")
 
 
 def add_recipe_args(

@@ -7,7 +7,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from pegrl.commands._args import SRC_HELP, add_recipe_args, add_seed, positive_int
+from pegrl.commands._args import SRC_HELP, add_ray_arg, add_recipe_args, add_seed, positive_int
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -52,6 +52,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help="a grid file of named conditions (recipe overrides), e.g. "
         "recipes/grids/robustness.yaml; --episodes and --seed replace the file's",
     )  # fmt: skip
+    p.add_argument("--jobs", type=positive_int, default=1, metavar="N",
+                   help="--grid / --noise: grid cells (condition x controller) or noise "
+                   "settings N at a time, in local worker processes")  # fmt: skip
+    add_ray_arg(p, "--grid / --noise: one Ray task (one CPU) per grid cell or noise setting")
     p.add_argument("--resume", action="store_true",
                    help="--grid: skip the conditions in --out DIR/grid.json")  # fmt: skip
     p.add_argument("--force", action="store_true",
@@ -129,6 +133,9 @@ def run(args: argparse.Namespace) -> int:
         raise PegrlError(f"--{given[0]} goes with --grid FILE")
     if any(getattr(args, k, None) for k in ROBUSTNESS_OPTIONS):
         return run_robustness(args)
+    if args.jobs != 1 or args.ray is not None:
+        option = "--ray" if args.ray is not None else "--jobs"
+        raise PegrlError(f"{option} goes with --grid or --noise / --noise-sweep")
     if args.video:
         from pegrl.gl import check_gl_backend
         from pegrl.policies import is_run_dir
@@ -174,7 +181,7 @@ def _default_out(args: argparse.Namespace, cfg: Any) -> Path:
 
 def run_robustness(args: argparse.Namespace) -> int:
     """`pegrl eval SRC [--guide] [--noise ...] [--noise-sweep ...] [key=value ...]
-    [--out DIR]`: every noise setting, its trace and the merged JSON."""
+    [--out DIR] [--jobs N | --ray ADDRESS]`: every noise setting, its trace and the merged JSON."""
     from pegrl.errors import PegrlError
     from pegrl.evaluation.robustness import build_settings
     from pegrl.io import writable_dir
@@ -182,6 +189,9 @@ def run_robustness(args: argparse.Namespace) -> int:
     if args.video:
         raise PegrlError("--video renders a plain evaluation; drop --noise/--out for it")
     settings = build_settings(args.noise, args.noise_sweep)  # bad specs fail first
+    from pegrl.dispatch import placement_of
+
+    placement = placement_of(args.jobs, args.ray)
     if args.out is not None:
         writable_dir(args.out, "--out")
     import torch
@@ -196,8 +206,9 @@ def run_robustness(args: argparse.Namespace) -> int:
     seed = cfg.train.eval.seed if args.seed is None else args.seed
     episodes = cfg.train.eval.episodes if args.episodes is None else args.episodes
     result = evaluate_settings(
-        cfg, actor, settings, episodes, seed, out_dir, str(args.src), progress=not args.json
-    )
+        cfg, actor, settings, episodes, seed, out_dir, str(args.src), progress=not args.json,
+        placement=placement,
+    )  # fmt: skip
     if args.json:
         write_json(result)
     else:
@@ -229,8 +240,8 @@ def _grid_out(args: argparse.Namespace) -> Path:
 
 def run_grid(args: argparse.Namespace) -> int:
     """`pegrl eval SRC --grid FILE --out DIR [--episodes N] [--seed S] [--resume | --force]
-    [key=value ...]`: the grid file and every condition are checked, then the output
-    folder, before any episode runs (`pegrl.evaluation.grid`)."""
+    [--jobs N | --ray ADDRESS] [key=value ...]`: the grid file and every condition are
+    checked, then the output folder, before any episode runs (`pegrl.evaluation.grid`)."""
     from pegrl.errors import PegrlError
 
     given = [k for k in NOT_WITH_GRID if getattr(args, k, None)]
@@ -239,6 +250,9 @@ def run_grid(args: argparse.Namespace) -> int:
     from pegrl.evaluation.grid import condition_policies, load_grid
 
     grid = load_grid(args.grid).with_run(args.episodes, args.seed)
+    from pegrl.dispatch import placement_of
+
+    placement = placement_of(args.jobs, args.ray)
     import torch
 
     from pegrl.commands._args import overrides_of
@@ -255,7 +269,7 @@ def run_grid(args: argparse.Namespace) -> int:
     torch.set_num_threads(policy.cfg.train.eval.threads)
     result = evaluate_grid(
         grid, policy, out, resume=args.resume,
-        on_condition=lambda r: write_grid_outputs(r, out),
+        on_condition=lambda r: write_grid_outputs(r, out), placement=placement,
     )  # fmt: skip
     print(
         f"pegrl: {len(result['conditions'])} condition(s) x {len(result['controllers'])} "

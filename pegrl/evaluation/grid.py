@@ -18,25 +18,29 @@ Every condition is checked before any episode runs (`load_grid` for the file's s
 change, `pegrl.policies.LoadedPolicy.with_overrides`); a bad one is a one-line
 `PegrlError` naming the file, the condition and the key.
 
-Per condition, one env is built from the policy's recipe with the condition's overrides,
-and both controllers play episodes `seed .. seed + episodes - 1` on it: the policy, and the
-guide on the same observation chain (`GuidePolicy.from_env`: a sensor bias reaches the
-guide too). The figures come from the one `run_episode` / `summarize` / Wilson interval of
-`pegrl.evaluation.episodes`, plus `wilson_high` and `peak_force_mean_n` (the mean over
-episodes of each episode's peak step-mean |F|; `peak_force_n` is their max).
+Per condition and controller (a `Cell`, the unit `pegrl.dispatch` places: this process,
+`--jobs N` local workers or `--ray` tasks), one env is built from the policy's recipe with
+the condition's overrides, and the controller plays episodes `seed .. seed + episodes - 1`
+on it: the policy, or the guide on the same observation chain (`GuidePolicy.from_env`: a
+sensor bias reaches the guide too). The figures come from the one `run_episode` /
+`summarize` / Wilson interval of `pegrl.evaluation.episodes`, plus `wilson_high` and
+`peak_force_mean_n` (the mean over episodes of each episode's peak step-mean |F|;
+`peak_force_n` is their max).
 
 The default seed, `GRID_SEED` = 500000, is held out: training's final evaluation uses
 10000 + i (`train.eval.seed`), the selection tests 20000 + i (`train.selection.seed`),
 the annealing tests hashed seeds (`pegrl.seeding.derive_seed`), `pegrl guide` and the
 tests small seeds (0-20); none of them reaches 500000-500999.
 
-Results go to one JSON file (`GRID_JSON`), rewritten atomically after every condition, so
+Results go to one JSON file (`GRID_JSON`), written here, atomically, after every condition
+whose cells are all in, so
 that `--resume` skips the conditions it already holds (same source, phase, episodes and
 seed, and the same overrides, else a one-line error).
 """
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 from collections.abc import Callable, Mapping, Sequence
@@ -44,15 +48,17 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import torch
+
 from pegrl.config import normalise_override, override_keys
 from pegrl.config.recipes import read_yaml_file
+from pegrl.dispatch import HERE, Placement, dispatch
 from pegrl.envs.factory import make_env
 from pegrl.envs.guide_policy import GuidePolicy
 from pegrl.errors import PegrlError
-from pegrl.evaluation.episodes import EpisodeRecord, run_episode, summarize, wilson_interval
+from pegrl.evaluation.episodes import EpisodeRecord, run_episodes, summarize, wilson_interval
 from pegrl.io import atomic_write_json
 from pegrl.policies import LoadedPolicy
-from pegrl.progress import Progress
 
 GRID_SEED = 500_000
 """Default seed of a grid: held out from training, its evaluations and the tests."""
@@ -214,30 +220,36 @@ def grid_summary(records: Sequence[EpisodeRecord]) -> dict[str, Any]:
     return out
 
 
-def evaluate_condition(
-    policy: LoadedPolicy,
-    episodes: int,
-    seed: int,
-    on_episode: Callable[[str, EpisodeRecord], None] | None = None,
-) -> dict[str, dict[str, Any]]:
-    """Figures per controller (`controllers_of`) of `policy` under its (condition's)
-    recipe: episodes `seed + i` on one env, `on_episode(controller, record)` after each."""
-    cfg = policy.recipe
+@dataclass(frozen=True)
+class Cell:
+    """One unit of a grid: a condition's policy played by one controller (`play_cell`)."""
+
+    condition: str
+    controller: str
+    """`policy` or `guide` (`controllers_of`)."""
+    policy: LoadedPolicy
+    """The condition's policy (`condition_policies`)."""
+
+    @property
+    def name(self) -> str:
+        return f"condition {self.condition!r} x {self.controller}"
+
+
+def play_cell(cell: Cell, episodes: int, seed: int) -> list[EpisodeRecord]:
+    """The episodes `seed + i` of `cell`'s controller under its condition's recipe, on one
+    env built for the cell. Each episode is decided by its seed alone (the env reseeds the
+    scene and its noise streams at every `set_seed`), so a cell gives the same records in
+    this process, a local worker or a Ray task; the torch threads are the recipe's
+    (`train.eval.threads`) wherever it runs."""
+    cfg = cell.policy.recipe
+    torch.set_num_threads(cfg.train.eval.threads)
     env = make_env(cfg.phase, recipe=cfg, seed=seed)
-    max_steps = cfg.phase_config().max_steps
     try:
-        modules = {"policy": policy.module, "guide": GuidePolicy.from_env(env)}
-        out = {}
-        for name in controllers_of(policy):
-            records = []
-            for i in range(episodes):
-                records.append(run_episode(env, modules[name], seed + i, max_steps))
-                if on_episode is not None:
-                    on_episode(name, records[-1])
-            out[name] = grid_summary(records)
+        guide = cell.controller == "guide"
+        module = GuidePolicy.from_env(env) if guide else cell.policy.module
+        return run_episodes(env, module, episodes, seed, cfg.phase_config().max_steps)
     finally:
         env.close()
-    return out
 
 
 def _header(grid: Grid, policy: LoadedPolicy) -> dict[str, Any]:
@@ -276,20 +288,6 @@ def read_previous(path: Path, grid: Grid, policy: LoadedPolicy) -> dict[str, dic
     return done
 
 
-def _progress_of(bar: Progress, name: str) -> Callable[[str, EpisodeRecord], None]:
-    """`on_episode` of one condition: advance `bar`, showing the condition, the controller
-    and the success rate of the condition's episodes so far."""
-    counts = {"episodes": 0, "successes": 0}
-
-    def tick(controller: str, record: EpisodeRecord) -> None:
-        counts["episodes"] += 1
-        counts["successes"] += record.success
-        rate = round(counts["successes"] / counts["episodes"], 3)
-        bar.update(1, condition=name, controller=controller, success_rate=rate)
-
-    return tick
-
-
 def run_grid(
     grid: Grid,
     policy: LoadedPolicy,
@@ -298,12 +296,14 @@ def run_grid(
     resume: bool = False,
     progress: bool | None = None,
     on_condition: Callable[[dict[str, Any]], None] | None = None,
+    placement: Placement = HERE,
 ) -> dict[str, Any]:
     """Every condition of `grid` for `policy` and the guide; the result (also written to
-    `out_dir/GRID_JSON` after each condition, atomically, then `on_condition(result)`)
-    lists the conditions in the grid's order. `resume` keeps the conditions an earlier run
-    wrote there (`read_previous`). Progress: one bar over conditions x episodes x
-    controllers (`pegrl.progress.Progress`)."""
+    `out_dir/GRID_JSON` once all of a condition's cells are in, atomically, then
+    `on_condition(result)`) lists the conditions in the grid's order. `resume` keeps the
+    conditions an earlier run wrote there (`read_previous`). The cells (condition x
+    controller, `play_cell`) run where `placement` says (`pegrl.dispatch`: this process,
+    local workers, Ray tasks), with one progress display over the cells."""
     pairs = condition_policies(grid, policy)  # every condition checked before any episode
     path = Path(out_dir) / GRID_JSON
     done = read_previous(path, grid, policy) if resume and path.is_file() else {}
@@ -324,18 +324,29 @@ def run_grid(
             on_condition(result)
 
     todo = [(c, p) for c, p in pairs if c.name not in done]
-    total = len(todo) * grid.episodes * len(controllers_of(policy))
-    bar = Progress(total, "grid", "episode", enabled=progress)
-    with bar:
-        for condition, moved in todo:
-            tick = _progress_of(bar, condition.name)
-            figures = evaluate_condition(moved, grid.episodes, grid.seed, tick)
-            done[condition.name] = {
-                "name": condition.name,
+    controllers = controllers_of(policy)
+    cells = [Cell(c.name, k, p) for c, p in todo for k in controllers]
+    figures: dict[str, dict[str, Any]] = {c.name: {} for c, _ in todo}
+
+    def gather(i: int, records: list[EpisodeRecord]) -> dict[str, Any]:
+        """A cell's figures; a condition with all its cells is saved."""
+        cell = cells[i]
+        figures[cell.condition][cell.controller] = grid_summary(records)
+        if len(figures[cell.condition]) == len(controllers):
+            condition = next(c for c, _ in todo if c.name == cell.condition)
+            done[cell.condition] = {
+                "name": cell.condition,
                 "overrides": condition.as_json(),
-                "results": figures,
+                "results": {k: figures[cell.condition][k] for k in controllers},
             }
             save()
+        return {"success_rate": round(figures[cell.condition][cell.controller]["success_rate"], 3)}
+
+    play = functools.partial(play_cell, episodes=grid.episodes, seed=grid.seed)
+    dispatch(
+        play, cells, [c.name for c in cells], placement,
+        desc="grid", unit="cell", on_result=gather, progress=progress,
+    )  # fmt: skip
     if not todo:  # everything resumed: the outputs still say what the grid holds
         save()
     return result

@@ -39,6 +39,7 @@ the run folder (or `--out`; for a recipe file with `--guide`, `runs/guide-<name>
 from __future__ import annotations
 
 import csv
+import functools
 import io
 import json
 import math
@@ -48,15 +49,16 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import torch
 from tensordict import TensorDictBase
 
 from pegrl.config import RecipeConfig, with_overrides
+from pegrl.dispatch import HERE, Placement, dispatch
 from pegrl.envs.factory import make_env
 from pegrl.envs.guide_policy import GuidePolicy
 from pegrl.errors import PegrlError
 from pegrl.evaluation.episodes import episode_record, rollout_episode, summarize
 from pegrl.io import atomic_write_json, atomic_write_text
-from pegrl.progress import Progress
 
 KINDS: dict[str, str] = {
     "gaussian": "gaussian_std",
@@ -234,9 +236,11 @@ def evaluate_setting(
     """Evaluate `actor` (None: the guide) for `episodes` episodes under `setting`.
 
     Returns the setting's figures and the force-trace rows (`TRACE_HEADER`) of one episode
-    (the first successful one, else the first).
+    (the first successful one, else the first). A setting is a unit of `pegrl.dispatch`:
+    its figures depend on the recipe, the setting and the seeds alone, not on where it runs.
     """
     scfg = setting_recipe(cfg, setting)
+    torch.set_num_threads(scfg.train.eval.threads)  # the same wherever the setting runs
     env = make_env(scfg.phase, recipe=scfg, seed=seed)
     pc = scfg.phase_config()
     try:
@@ -312,11 +316,13 @@ def run_robustness(
     out_dir: str | Path,
     source: str,
     progress: bool = True,
+    placement: Placement = HERE,
 ) -> dict[str, Any]:
-    """Evaluate every setting, write one trace per setting and the merged JSON (`out_dir`
-    /robustness/<policy>.json, merged by setting with an earlier file); `progress` prints
-    one line per setting on stderr and shows the settings done (`pegrl.progress.Progress`:
-    a bar on a terminal, a log line every 30 s otherwise)."""
+    """Evaluate every setting where `placement` says (`pegrl.dispatch`: this process, local
+    workers, Ray tasks; one unit per setting), write one trace per setting as it comes
+    back and the merged JSON (`out_dir`/robustness/<policy>.json, merged by setting with an
+    earlier file); `progress` prints one line per setting on stderr and shows the settings
+    done (`pegrl.progress.Progress`: a bar on a terminal, a log line every 30 s otherwise)."""
     policy = "guide" if actor is None else "actor"
     folder = Path(out_dir) / ROBUSTNESS_DIR
     folder.mkdir(parents=True, exist_ok=True)
@@ -327,17 +333,24 @@ def run_robustness(
             previous = {s["setting"]: s for s in json.loads(json_path.read_text())["settings"]}
         except (ValueError, KeyError, TypeError):
             previous = {}
-    bar = Progress(len(settings), "robustness", "setting", enabled=None if progress else False)
-    with bar:
-        for setting in settings:
-            summary, rows = evaluate_setting(cfg, setting, actor, episodes, seed)
-            trace = folder / f"{policy}-{setting.label}.csv"
-            write_trace(trace, rows)
-            summary["trace"] = trace.name
-            previous[setting.label] = summary
-            if progress:
-                print(format_setting(summary), file=sys.stderr, flush=True)
-            bar.update(1, setting=setting.label, success_rate=summary["success_rate"])
+
+    def gather(i: int, evaluated: tuple[dict[str, Any], list[list[float]]]) -> dict[str, Any]:
+        summary, rows = evaluated
+        trace = folder / f"{policy}-{settings[i].label}.csv"
+        write_trace(trace, rows)
+        summary["trace"] = trace.name
+        if progress:
+            print(format_setting(summary), file=sys.stderr, flush=True)
+        return {"success_rate": summary["success_rate"]}
+
+    evaluate = functools.partial(evaluate_setting, cfg, actor=actor, episodes=episodes, seed=seed)
+    names = [f"setting {s.label}" for s in settings]
+    evaluated = dispatch(
+        evaluate, settings, names, placement, desc="robustness", unit="setting",
+        on_result=gather, progress=None if progress else False,
+    )  # fmt: skip
+    for setting, (summary, _) in zip(settings, evaluated, strict=True):
+        previous[setting.label] = summary  # in the settings' order, whatever ended first
     result = {
         "policy": policy,
         "source": source,
