@@ -29,10 +29,11 @@ returned list is in the units' order.
 
 A unit that raises stops the dispatch with one line naming it (`PegrlError`: exit 2 from
 the CLI); units not started are cancelled, Ray tasks in flight are cancelled (a
-KeyboardInterrupt in the task), local units in flight finish. Ctrl-C does the same, then
-waits for the units in flight (their results still reach `on_result`; a second Ctrl-C
-stops the wait) and raises KeyboardInterrupt. Progress (`pegrl.progress.Progress`) counts
-the finished units.
+KeyboardInterrupt in the task), local units in flight finish. Ctrl-C (or an `on_result`
+that raises KeyboardInterrupt: the ablation driver's answer to an interrupted run) does
+the same, then waits for the units in flight (their results still reach `on_result`; a
+second Ctrl-C stops the wait) and raises KeyboardInterrupt. Progress
+(`pegrl.progress.Progress`) counts the finished units.
 """
 
 from __future__ import annotations
@@ -256,8 +257,8 @@ def dispatch(
 
         def finish(future: cf.Future, i: int) -> None:
             exc = future.exception()
-            if exc is not None:
-                raise PegrlError(f"{desc}: {names[i]} failed: {one_line(exc)}")
+            if exc is not None:  # the unit's own traceback stays in __cause__ (and Ray's logs)
+                raise PegrlError(f"{desc}: {names[i]} failed: {one_line(exc)}") from exc
             results[i] = future.result()
             figures = on_result(i, results[i]) if on_result is not None else None
             bar.update(1, last=names[i], **(figures or {}))
@@ -283,13 +284,17 @@ def dispatch(
 
 def _drain(flight: dict[cf.Future, int], finish: Callable[[cf.Future, int], None]) -> None:
     """After Ctrl-C: wait for the units in flight and keep what they finish (a second
-    Ctrl-C stops waiting); their errors (the interrupt itself) are not reported."""
+    Ctrl-C stops waiting); their errors (the interrupt itself) are not reported, and an
+    `on_result` that stops the dispatch (KeyboardInterrupt) does not stop the wait."""
+    # a future cancelled before it started never completes (as_completed would wait on it)
+    for future in [f for f in flight if f.cancelled()]:
+        del flight[future]
     try:
         for future in cf.as_completed(list(flight)):
             i = flight.pop(future)
             try:
                 finish(future, i)
-            except (PegrlError, cf.CancelledError):
+            except (PegrlError, cf.CancelledError, KeyboardInterrupt):
                 continue
     except KeyboardInterrupt:
         pass

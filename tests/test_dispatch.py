@@ -21,6 +21,7 @@ import functools
 import importlib.util
 import json
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -92,6 +93,23 @@ def test_units_in_this_process_keep_their_order_and_a_failure_names_its_unit() -
         "test: unit x failed: ValueError: invalid literal for int() with base 10: 'x'"
     )
     assert one_line(PegrlError("a\nb")) == "a"
+
+
+def test_a_stop_from_on_result_starts_nothing_more_and_keeps_the_units_in_flight() -> None:
+    # the ablation driver's answer to an interrupted run: KeyboardInterrupt from on_result.
+    # Units sleep 0.2 s and 0.5 s in two threads: the first ends while the second runs.
+    ended = []
+
+    def stop(i: int, result: None) -> None:
+        ended.append(i)
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        dispatch(
+            time.sleep, [0.2, 0.5, 0.0], ["a", "b", "c"], Placement(jobs=2), desc="test",
+            on_result=stop, in_threads=True, progress=False,
+        )  # fmt: skip
+    assert ended == [0, 1]  # the one in flight waited for and recorded, the third not started
 
 
 def test_the_ray_runtime_env_leads_with_this_pegrl(monkeypatch) -> None:

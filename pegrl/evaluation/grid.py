@@ -32,10 +32,10 @@ The default seed, `GRID_SEED` = 500000, is held out: training's final evaluation
 the annealing tests hashed seeds (`pegrl.seeding.derive_seed`), `pegrl guide` and the
 tests small seeds (0-20); none of them reaches 500000-500999.
 
-Results go to one JSON file (`GRID_JSON`), written here, atomically, after every condition
-whose cells are all in, so
-that `--resume` skips the conditions it already holds (same source, phase, episodes and
-seed, and the same overrides, else a one-line error).
+Results go to one JSON file (`GRID_JSON`), written by this process, atomically, after
+every condition whose cells are all in, so that `--resume` skips the conditions it already
+holds (same source, phase, episodes and seed, and the same overrides, else a one-line
+error).
 """
 
 from __future__ import annotations
