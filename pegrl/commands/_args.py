@@ -66,15 +66,15 @@ def add_seed(p: argparse.ArgumentParser, default: int | None, what: str = "") ->
 
 
 RAY_HELP = (
-    "run the units as Ray tasks: 'local' (a Ray instance started on this machine), 'auto' "
-    "(the running cluster: RAY_ADDRESS, else the instance on this machine) or a cluster's "
-    "address (HEAD:6379); results come back here (docs/scaling.md)"
+    "ADDRESS is 'local' (a Ray instance started on this machine), 'auto' (the running "
+    "cluster: RAY_ADDRESS, else the instance on this machine) or a cluster's address "
+    "(HEAD:6379); the results come back here (docs/scaling.md)"
 )
 
 
 def add_ray_arg(p: argparse.ArgumentParser, what: str) -> None:
     """`--ray ADDRESS`: the command's independent units as Ray tasks (`pegrl.dispatch`)."""
-    p.add_argument("--ray", default=None, metavar="ADDRESS", help=f"{what}; {RAY_HELP}")
+    p.add_argument("--ray", default=None, metavar="ADDRESS", help=f"{what} on Ray; {RAY_HELP}")
 
 
 def add_recipe_args(

@@ -28,7 +28,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    "driver log is appended")  # fmt: skip
     p.add_argument("--jobs", type=positive_int, default=1, metavar="N",
                    help="runs trained at a time, each with train.threads=1 when N > 1")  # fmt: skip
-    add_ray_arg(p, "one Ray task (one CPU) per run, each with train.threads=1")
+    add_ray_arg(p, "every run a task of one CPU (train.threads=1)")
     p.add_argument(
         "--recipes-dir",
         default=None,

@@ -55,7 +55,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--jobs", type=positive_int, default=1, metavar="N",
                    help="--grid / --noise: grid cells (condition x controller) or noise "
                    "settings N at a time, in local worker processes")  # fmt: skip
-    add_ray_arg(p, "--grid / --noise: one Ray task (one CPU) per grid cell or noise setting")
+    add_ray_arg(p, "--grid / --noise: every grid cell or noise setting a task of one CPU")
     p.add_argument("--resume", action="store_true",
                    help="--grid: skip the conditions in --out DIR/grid.json")  # fmt: skip
     p.add_argument("--force", action="store_true",
