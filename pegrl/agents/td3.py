@@ -32,8 +32,11 @@ from torch import nn
 from torchrl.data import Bounded, Composite, TensorSpec
 from torchrl.modules import MLP
 from torchrl.objectives import SoftUpdate, TD3Loss, ValueEstimators
+from torchrl.objectives.utils import distance_loss
 from torchrl.objectives.value import TD0Estimator
+from torchrl.objectives.value.functional import td0_return_estimate
 
+from pegrl.collection.replay import LearnerBatch, sample_learner_batch, write_priorities
 from pegrl.config import RecipeConfig
 from pegrl.sim.phases import get_phase
 
@@ -47,10 +50,6 @@ __all__ = [
     "make_critic",
     "make_loss",
 ]
-
-GUIDE_ACTION_KEY = "guide_action"
-"""Where `TD3Updater.update` puts the guide's action on a batch for the TD3+BC anchor."""
-
 
 # --------------------------------------------------------------------------------------
 # Networks
@@ -154,14 +153,35 @@ def _reinitialised_copy(module: nn.Module) -> nn.Module:
 # --------------------------------------------------------------------------------------
 
 
+def normalized_td0_return_estimate(
+    gamma: torch.Tensor,
+    next_state_value: torch.Tensor,
+    reward: torch.Tensor,
+    terminated: torch.Tensor,
+) -> torch.Tensor:
+    """y of eq. 13 (method §6) on tensors shaped like the reward:
+
+        y = (r + (1 - terminated) * gamma * Q') / (1 + (1 - terminated) * gamma)
+
+    The numerator is TorchRL's TD(0) target (`td0_return_estimate`), so with the
+    denominator dropped this is the plain-TD3 ablation's target."""
+    numerator = td0_return_estimate(
+        gamma=gamma, next_state_value=next_state_value, reward=reward, terminated=terminated
+    )
+    return numerator / _eq13_denominator(gamma, terminated, numerator.dtype)
+
+
+def _eq13_denominator(gamma: torch.Tensor, terminated: torch.Tensor, dtype: torch.dtype):
+    """1 + (1 - terminated) * gamma: the sum of eq. 13's weights."""
+    return 1.0 + (~terminated).to(dtype) * gamma
+
+
 class NormalizedTD0Estimator(TD0Estimator):
-    """TorchRL's TD(0) estimator with the paper's normalised target (eq. 13):
-
-        y = (r + (1 - terminated) * gamma * Q'(s', a')) / (1 + (1 - terminated) * gamma)
-
-    where TD3Loss supplies Q'(s', a') = min_j Q'_j(s', a'~) as ("next", value key). For a
-    terminal step y = r; otherwise y is the convex combination of r and Q' with weights
-    1/(1+gamma), gamma/(1+gamma), so rewards and Q in (-1, 1) keep y in (-1, 1).
+    """TorchRL's TD(0) estimator with the paper's normalised target (eq. 13,
+    `normalized_td0_return_estimate`), where TD3Loss supplies
+    Q'(s', a') = min_j Q'_j(s', a'~) as ("next", value key). For a terminal step y = r;
+    otherwise y is the convex combination of r and Q' with weights 1/(1+gamma),
+    gamma/(1+gamma), so rewards and Q in (-1, 1) keep y in (-1, 1).
 
     The mask is `terminated`, not `done` (method §8): a step-limit truncation bootstraps
     with the full weight gamma, like any non-terminal step (method §4).
@@ -186,36 +206,140 @@ class NormalizedTD0Estimator(TD0Estimator):
             gamma = gamma ** steps_to_next_obs.view_as(reward)
         done = tensordict.get(("next", self.tensor_keys.done))
         terminated = tensordict.get(("next", self.tensor_keys.terminated), default=done)
-        not_terminated = (~terminated).to(numerator.dtype)
-        return numerator / (1.0 + not_terminated * gamma)
+        return numerator / _eq13_denominator(gamma, terminated, numerator.dtype)
 
 
 class PegrlTD3Loss(TD3Loss):
-    """TorchRL's `TD3Loss` with an actor loss that evaluates the first critic only.
+    """TorchRL's `TD3Loss` (its modules, parameters, target parameters, value estimator and
+    settings) with a hot path on plain tensors.
 
-    TD3's actor follows Q1 (Fujimoto et al. 2018); TorchRL's `actor_loss` evaluates both
-    critics on pi(s) and keeps the first, a critic forward and backward wasted per actor
-    step. This one evaluates Q1 alone and also returns the actor's action, so that the
-    TD3+BC anchor (`TD3Updater._guide_bc_loss`) needs no second actor forward. The loss is
-    the same number: -mean(w * Q1(s, pi(s))) with the prioritised-replay weights w.
+    `value_loss_tensors` and `actor_loss_tensors` compute what `TD3Loss.value_loss` and
+    `TD3Loss.actor_loss` compute, with the same modules called on the loss's parameters
+    (`torch.func.functional_call`), on a `LearnerBatch` instead of a TensorDict: TorchRL's
+    versions clone the batch, build the next step (`step_mdp`), select and expand it for
+    the twin critics and swap each network's parameters in and out through tensordict
+    contexts, about 4 ms of a 10 ms update at batch 256 (docs/results.md, "Learner
+    speed"). The numbers are TorchRL's to the bit: the same ops in the same order (tests
+    compare both on one batch, the smoothing noise from one seed).
+
+    The actor loss evaluates the first critic only: TD3's actor follows Q1 (Fujimoto et
+    al. 2018); TorchRL's `actor_loss` evaluates both critics on pi(s) and keeps the first,
+    a critic forward and backward wasted per actor step. It also returns the actor's
+    action, so that the TD3+BC anchor (`TD3Updater._guide_bc_loss`) needs no second actor
+    forward. The loss is the same number: -mean(w * Q1(s, pi(s))) with the
+    prioritised-replay weights w.
     """
 
     def actor_loss(self, tensordict: TensorDictBase) -> tuple[torch.Tensor, dict]:
-        weights = self._maybe_get_priority_weight(tensordict)
-        actor_td = tensordict.select(*self.actor_network.in_keys, strict=False)
-        with self.actor_network_params.to_module(self.actor_network, preserve_module_state=False):
-            actor_td = self.actor_network(actor_td)
-        q_td = actor_td.select(*self.qvalue_network.in_keys, strict=False)
+        """`actor_loss_tensors` on a TensorDict batch (TorchRL's signature)."""
+        batch = LearnerBatch.from_tensordict(tensordict)
+        return self.actor_loss_tensors(batch.observation, batch.weight)
+
+    def actor_loss_tensors(
+        self, observation: torch.Tensor, weight: torch.Tensor | None = None
+    ) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
+        """-mean(w * Q1(s, pi(s))) and {"state_action_value_actor": Q1 [B], "action": pi(s)}."""
+        action = self._call(self.actor_network, self.actor_network_params, observation)
         # Q1 with its parameters detached: the actor step must not move the critic.
-        with self._cached_detach_qvalue_network_params[0].to_module(
-            self.qvalue_network, preserve_module_state=False
-        ):
-            q = self.qvalue_network(q_td).get(self.tensor_keys.state_action_value).squeeze(-1)
-        loss = self._reduce_loss(-q, tensordict=tensordict, weights=weights)
+        q1 = self._twin_params(self._cached_detach_qvalue_network_params)[0]
+        q = self._call(self.qvalue_network, q1, observation, action).squeeze(-1)
+        loss = self._reduce_loss(-q, weights=self._weight(weight))
+        return loss, {"state_action_value_actor": q.detach(), "action": action}
+
+    def value_loss_tensors(
+        self, batch: LearnerBatch
+    ) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
+        """TorchRL's `TD3Loss.value_loss` on tensors: the twin critics' loss against
+        y = target(r, terminated, min_j Q'_j(s', clamp(mu'(s') + clip(noise)))) (eq. 13 or
+        TD(0), from the loss's value estimator), and its metadata: td_error (delta^2, [2, B]),
+        next_state_value, pred_value ([2, B]), target_value."""
+        weight = self._weight(batch.weight)
+        # drawn first, as TorchRL does (the same global generator, the same draw)
+        noise = (torch.randn_like(batch.action) * self.policy_noise).clamp(
+            -self.noise_clip, self.noise_clip
+        )
+        with torch.no_grad():
+            next_action = self._call(
+                self.actor_network, self.target_actor_network_params, batch.next_observation
+            )
+            next_action = (next_action + noise).clamp(self.min_action, self.max_action)
+            next_q1q2 = self._twin_q(
+                self.target_qvalue_network_params, batch.next_observation, next_action
+            )
+        next_value = next_q1q2.min(0)[0]
+        current = self._twin_q(self.qvalue_network_params, batch.observation, batch.action)
+        target = self.target_value(batch.reward, batch.terminated, next_value.unsqueeze(-1))
+        target = target.squeeze(-1)
+        td_error = (current - target).pow(2)
+        loss = distance_loss(
+            current, target.expand_as(current), loss_function=self.loss_function
+        ).sum(0)
+        loss = self._reduce_loss(loss, weights=weight)
         return loss, {
-            "state_action_value_actor": q.detach(),
-            "action": actor_td.get(self.tensor_keys.action),
+            "td_error": td_error,
+            "next_state_value": next_value.detach(),
+            "pred_value": current.detach(),
+            "target_value": target.detach(),
         }
+
+    def target_value(
+        self, reward: torch.Tensor, terminated: torch.Tensor, next_value: torch.Tensor
+    ) -> torch.Tensor:
+        """The critic target of the loss's value estimator (shapes like the reward): eq. 13
+        for `NormalizedTD0Estimator`, TorchRL's TD(0) for `TD0Estimator`."""
+        estimator = self.value_estimator
+        if type(estimator) not in (NormalizedTD0Estimator, TD0Estimator) or (
+            estimator.average_rewards
+        ):
+            raise TypeError(f"no tensor path for the value estimator {estimator!r}")
+        gamma = estimator.gamma.to(reward.device)
+        if isinstance(estimator, NormalizedTD0Estimator):
+            return normalized_td0_return_estimate(gamma, next_value, reward, terminated)
+        return td0_return_estimate(
+            gamma=gamma, next_state_value=next_value, reward=reward, terminated=terminated
+        )
+
+    def _weight(self, weight: torch.Tensor | None) -> torch.Tensor | None:
+        """The batch's importance weights when the loss uses them (TorchRL's
+        `use_prioritized_weights`), else None."""
+        return weight if self.use_prioritized_weights in (True, "auto") else None
+
+    def _twin_q(
+        self, params: TensorDictBase, observation: torch.Tensor, action: torch.Tensor
+    ) -> torch.Tensor:
+        """[2, B]: each critic on (s, a) with its slice of the stacked parameters."""
+        q = [
+            self._call(self.qvalue_network, p, observation, action)
+            for p in self._twin_params(params)
+        ]
+        return torch.stack(q).squeeze(-1)
+
+    @staticmethod
+    def _twin_params(params: TensorDictBase) -> list[dict[str, torch.Tensor]]:
+        """The stacked [2, ...] critic parameters as one {name: tensor} per critic."""
+        names, leaves = _names_and_leaves(params)
+        slices = [leaf.unbind(0) for leaf in leaves]
+        return [dict(zip(names, [s[j] for s in slices], strict=True)) for j in range(2)]
+
+    @staticmethod
+    def _call(
+        module: TensorDictModule,
+        params: TensorDictBase | dict[str, torch.Tensor],
+        *inputs: torch.Tensor,
+    ) -> torch.Tensor:
+        """`module`'s network (a TensorDictModule's inner module) on `inputs`, with `params`."""
+        if not isinstance(params, dict):
+            names, leaves = _names_and_leaves(params)
+            params = dict(zip(names, leaves, strict=True))
+        return torch.func.functional_call(module.module, params, inputs)
+
+
+def _names_and_leaves(params: TensorDictBase) -> tuple[list[str], list[torch.Tensor]]:
+    """The parameter names relative to a TensorDictModule's inner module ("0.weight" for
+    the key ("module", "0", "weight")) and the tensors, in the TensorDict's order."""
+    keys = list(params.keys(True, True))
+    names = [".".join(key[1:]) for key in keys]
+    return names, [params.get(key) for key in keys]
 
 
 def make_loss(
@@ -340,76 +464,89 @@ class TD3Updater:
         self.target_updater = SoftUpdate(loss, tau=lc.tau)
         self.num_updates = 0
         """Critic steps done so far (the actor steps on every policy_delay-th)."""
+        self._flags = torch.tensor([0.0, 1.0], device=loss.min_action.device).unbind(0)
+        """actor_updated's two values, made once (a figure, not a new tensor per step)."""
         self._critic_step: Any = self._critic_step_eager
         self._actor_step: Any = self._actor_step_eager
         if graphs:
-            self._critic_step = CudaGraphModule(self._critic_step_eager, in_keys=[], out_keys=[])
-            self._actor_step = CudaGraphModule(self._actor_step_eager, in_keys=[], out_keys=[])
+            # tensor functions (no in_keys): their arguments and outputs are pytrees of tensors
+            self._critic_step = CudaGraphModule(self._critic_step_eager)
+            self._actor_step = CudaGraphModule(self._actor_step_eager)
 
-    def _critic_step_eager(self, batch: TensorDictBase) -> TensorDict:
-        """Adam on both critics (`TD3Loss.value_loss`); tensors only (CUDA-graph safe)."""
-        loss_q, meta = self.loss.value_loss(batch)
+    def _critic_step_eager(self, batch: LearnerBatch) -> dict[str, torch.Tensor]:
+        """Adam on both critics (`PegrlTD3Loss.value_loss_tensors`); tensors only (CUDA-graph
+        safe). Returns the step's figures and `td_error` [B] = |delta|, worst of the two
+        critics (the loss gives delta^2)."""
+        loss_q, meta = self.loss.value_loss_tensors(batch)
         self.critic_optim.zero_grad(set_to_none=True)
         loss_q.backward()
         self.critic_optim.step()
-        # |delta| per transition, worst of the two critics (TD3Loss gives delta^2).
-        td_error = meta["td_error"].detach().sqrt().max(0)[0]
-        return TensorDict(
-            loss_qvalue=loss_q.detach(),
-            q_mean=meta["pred_value"].detach().mean(),
-            target_mean=meta["target_value"].detach().mean(),
-            td_error=td_error,
-        )
+        return {
+            "loss_qvalue": loss_q.detach(),
+            "q_mean": meta["pred_value"].mean(),
+            "target_mean": meta["target_value"].mean(),
+            "td_error": meta["td_error"].detach().sqrt().max(0)[0],
+        }
 
-    def _actor_step_eager(self, batch: TensorDictBase) -> TensorDict:
-        """Adam on the actor (`PegrlTD3Loss.actor_loss`, with the TD3+BC anchor when a guide
-        is given: its actions are in the batch already, `guide_action`)."""
-        loss_a, meta_a = self.loss.actor_loss(batch)
-        out = TensorDict()
+    def _actor_step_eager(
+        self, observation: torch.Tensor, weight: torch.Tensor | None, guide_action: torch.Tensor
+    ) -> dict[str, torch.Tensor]:
+        """Adam on the actor (`PegrlTD3Loss.actor_loss_tensors`, with the TD3+BC anchor on
+        `guide_action` when a guide is given; unused otherwise)."""
+        loss_a, meta_a = self.loss.actor_loss_tensors(observation, weight)
+        out = {}
         if self.guide is not None:
-            loss_a, out["loss_actor_bc"] = self._guide_bc_loss(batch, loss_a, meta_a)
+            loss_a, out["loss_actor_bc"] = self._guide_bc_loss(
+                loss_a, meta_a["state_action_value_actor"], meta_a["action"], guide_action
+            )
         self.actor_optim.zero_grad(set_to_none=True)
         loss_a.backward()
         self.actor_optim.step()
         out["loss_actor"] = loss_a.detach()
         return out
 
-    def update(self, batch: TensorDictBase) -> dict[str, float]:
+    def step(self, batch: LearnerBatch) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
         """One critic step, and on every `policy_delay`-th call the actor step and the soft
-        target update. Returns floats: loss_qvalue, q_mean, target_mean, td_error_mean,
-        actor_updated (0/1) and, on actor steps, loss_actor."""
+        target update, on a batch of tensors. Returns the batch's new priorities (`td_error`
+        [B], |delta|) and the step's figures as 0-d tensors, read by nobody here (no
+        device sync on the hot path): loss_qvalue, q_mean, target_mean, td_error_mean,
+        actor_updated (0/1) and, on actor steps, loss_actor (and loss_actor_bc)."""
         critic = self._critic_step(batch)
-        td_error = critic["td_error"]
-        batch.set(self.loss.tensor_keys.priority, td_error)
+        td_error = critic.pop("td_error")
         self.num_updates += 1
-        out = {
-            "loss_qvalue": float(critic["loss_qvalue"]),
-            "q_mean": float(critic["q_mean"]),
-            "target_mean": float(critic["target_mean"]),
-            "td_error_mean": float(td_error.mean()),
-            "actor_updated": 0.0,
-        }
+        critic["td_error_mean"] = td_error.mean()
+        critic["actor_updated"] = self._flags[0]
         if self.num_updates % self.policy_delay == 0:
             if self.num_updates > self.actor_warmup_updates:
+                guide_action = batch.observation  # a placeholder of the same device
                 if self.guide is not None:
                     # the guide is a numpy law: evaluated here, outside any CUDA graph
-                    obs = batch.select(*self.loss.actor_network.in_keys).clone()
+                    obs = TensorDict(
+                        observation=batch.observation, batch_size=batch.reward.shape[:1]
+                    )
                     with torch.no_grad():
-                        batch.set(GUIDE_ACTION_KEY, self.guide(obs)["action"])
-                actor = self._actor_step(batch)
-                out.update({k: float(v) for k, v in actor.items()})
-                out["actor_updated"] = 1.0
+                        guide_action = self.guide(obs)["action"]
+                critic.update(self._actor_step(batch.observation, batch.weight, guide_action))
+                critic["actor_updated"] = self._flags[1]
             self.target_updater.step()
-        return out
+        return td_error, critic
 
-    def update_from(self, replay: Any) -> dict[str, float]:
-        """The learner's step as the training loop runs it: `update` on a batch sampled
-        from `replay`, then the batch's new priorities written back (prioritised buffers;
-        a uniform buffer has nothing to write)."""
-        batch = replay.sample()
-        out = self.update(batch)
-        if hasattr(replay, "update_tensordict_priority"):
-            replay.update_tensordict_priority(batch)
+    def update(self, batch: TensorDictBase) -> dict[str, float]:
+        """`step` on a TensorDict batch in TorchRL's layout (`ReplayBuffer.sample`): writes
+        `td_error` into it (for `replay.update_tensordict_priority(batch)`) and returns the
+        figures as floats."""
+        td_error, out = self.step(LearnerBatch.from_tensordict(batch))
+        batch.set(self.loss.tensor_keys.priority, td_error)
+        return {k: float(v) for k, v in out.items()}
+
+    def update_from(self, replay: Any) -> dict[str, torch.Tensor]:
+        """The learner's step as the training loop runs it: `step` on a batch drawn from
+        `replay` (`sample_learner_batch`), then the batch's new priorities written back
+        (`write_priorities`: prioritised buffers; a uniform one has nothing to write).
+        Returns `step`'s figures, 0-d tensors."""
+        batch = sample_learner_batch(replay)
+        td_error, out = self.step(batch)
+        write_priorities(replay, batch.index, td_error)
         return out
 
     def set_anchor_scale(self, scale: float) -> None:
@@ -420,17 +557,16 @@ class TD3Updater:
         self.anchor_scale.fill_(float(scale))
 
     def _guide_bc_loss(
-        self, batch: TensorDictBase, loss_q: torch.Tensor, meta: dict
+        self, loss_q: torch.Tensor, q: torch.Tensor, pi: torch.Tensor, guide: torch.Tensor
     ) -> tuple[torch.Tensor, torch.Tensor]:
         """TD3+BC: lambda * (-Q) + c * sum_i w_i (pi_i(s) - guide_i(s))^2, with
         lambda = alpha / mean|Q(s, pi(s))|, w_vz = `guide_bc_descent_weight`, others 1,
-        c the anchor scale (`set_anchor_scale`, 1 unless scheduled); guide(s) is the
-        batch's `guide_action` (written by `update`). Returns the loss and the weighted
-        anchor term c * sum_i w_i (...)^2."""
-        q, pi = meta["state_action_value_actor"], meta["action"]
+        c the anchor scale (`set_anchor_scale`, 1 unless scheduled). `loss_q` is TD3's
+        actor loss -mean(w Q), `q` = Q1(s, pi(s)) [B], `pi` the actor's actions and `guide`
+        the guide's [B, act_dim]. Returns the loss and the weighted anchor term
+        c * sum_i w_i (...)^2."""
         lam = self.bc_alpha / q.abs().mean().clamp_min(1e-6)
-        target = batch.get(GUIDE_ACTION_KEY)
-        bc = self.anchor_scale * (self.bc_weights * (pi - target) ** 2).sum(-1).mean()
+        bc = self.anchor_scale * (self.bc_weights * (pi - guide) ** 2).sum(-1).mean()
         return lam * loss_q + bc, bc.detach()
 
     def state_dict(self) -> dict[str, Any]:

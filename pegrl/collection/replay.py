@@ -3,17 +3,17 @@ prioritised replay by default, uniform as an option) and its checkpoint state.""
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, NamedTuple
 
 import torch
-from tensordict import TensorDict
+from tensordict import TensorDict, TensorDictBase
 from torchrl.data import (
     LazyTensorStorage,
     ReplayBuffer,
     TensorDictPrioritizedReplayBuffer,
     TensorDictReplayBuffer,
 )
-from torchrl.data.replay_buffers import RandomSampler
+from torchrl.data.replay_buffers import PrioritizedSampler, RandomSampler
 
 from pegrl.config import RecipeConfig
 from pegrl.seeding import replay_seed
@@ -21,10 +21,13 @@ from pegrl.seeding import replay_seed
 __all__ = [
     "PRIORITY_KEY",
     "REPLAY_KEYS",
+    "LearnerBatch",
     "load_replay_state",
     "make_replay_buffer",
     "random_transitions",
     "replay_state",
+    "sample_learner_batch",
+    "write_priorities",
 ]
 
 REPLAY_KEYS = (
@@ -59,7 +62,8 @@ def make_replay_buffer(
     - `cfg.train.replay.prioritized`: `TensorDictPrioritizedReplayBuffer(alpha, beta,
       priority_key="td_error")` (Schaul et al. proportional PER with TorchRL's sum tree;
       samples carry `index` and `priority_weight`, which TD3Loss uses as importance
-      weights; call `update_tensordict_priority(batch)` after `TD3Updater.update`);
+      weights; call `update_tensordict_priority(batch)` after `TD3Updater.update`, or,
+      on the learner's hot path, `sample_learner_batch` and `write_priorities`);
       otherwise `TensorDictReplayBuffer` with uniform sampling with replacement;
     - `sample()` returns `cfg.train.replay.batch_size` transitions;
     - sampling draws from `generator`, by default a fresh one seeded with
@@ -85,6 +89,77 @@ def make_replay_buffer(
         batch_size=rc.batch_size,
         generator=generator,
     )
+
+
+class LearnerBatch(NamedTuple):
+    """What one TD3 update reads of a sampled batch, as plain tensors (`PegrlTD3Loss`'s
+    tensor path): B transitions on the storage's device."""
+
+    observation: torch.Tensor
+    """[B, obs_dim]"""
+    action: torch.Tensor
+    """[B, act_dim]"""
+    next_observation: torch.Tensor
+    """[B, obs_dim]"""
+    reward: torch.Tensor
+    """[B, 1]"""
+    terminated: torch.Tensor
+    """[B, 1] bool: no bootstrap (method §8: a truncation bootstraps)"""
+    weight: torch.Tensor | None = None
+    """[B] importance weights of the prioritised buffer, None for a uniform one"""
+    index: torch.Tensor | None = None
+    """[B] storage indices, where `write_priorities` puts the new priorities"""
+
+    @classmethod
+    def from_tensordict(cls, batch: TensorDictBase) -> LearnerBatch:
+        """The entries of a TensorDict in TorchRL's layout (what `ReplayBuffer.sample` returns:
+        `("next", ...)`, `priority_weight` and `index` when prioritised; `terminated`
+        defaults to `done`, as TorchRL's value estimators read it)."""
+        nxt = batch.get("next")
+        return cls(
+            observation=batch.get("observation"),
+            action=batch.get("action"),
+            next_observation=nxt.get("observation"),
+            reward=nxt.get("reward"),
+            terminated=nxt.get("terminated", default=nxt.get("done")),
+            weight=batch.get("priority_weight", None),
+            index=batch.get("index", None),
+        )
+
+
+def sample_learner_batch(rb: ReplayBuffer, batch_size: int | None = None) -> LearnerBatch:
+    """The same draw as `rb.sample()` (TorchRL's sampler: the prioritised sum tree and its
+    importance weights, or uniform; the buffer's generator), without building the sampled
+    TensorDict: the indices index the storage's tensors of the `LearnerBatch` fields only.
+
+    Why not `rb.sample()`: it gathers all nine `REPLAY_KEYS` into a new nested TensorDict
+    and writes `index` and `priority_weight` into it, 0.5 ms at batch 256 against 0.1 ms for
+    the draw itself (docs/results.md, "Learner speed")."""
+    batch_size = rb.batch_size if batch_size is None else batch_size
+    index, info = rb.sampler.sample(rb.storage, batch_size)
+    # LazyTensorStorage keeps its rows in one preallocated TensorDict; the indices are < len
+    data = rb.storage._storage
+    nxt = data.get("next")
+    device = data.device
+    index = index.to(device) if device is not None else index
+    weight = info.get("priority_weight")
+    return LearnerBatch(
+        observation=data.get("observation")[index],
+        action=data.get("action")[index],
+        next_observation=nxt.get("observation")[index],
+        reward=nxt.get("reward")[index],
+        terminated=nxt.get("terminated")[index],
+        weight=None if weight is None else torch.as_tensor(weight, device=device),
+        index=index,
+    )
+
+
+def write_priorities(rb: ReplayBuffer, index: torch.Tensor, priority: torch.Tensor) -> None:
+    """`rb.update_priority(index, priority)` for a prioritised buffer (TorchRL's sum/min tree
+    update, the same as `update_tensordict_priority` on a batch carrying `index` and the
+    [B] priorities); nothing for a uniform one."""
+    if isinstance(rb.sampler, PrioritizedSampler):
+        rb.update_priority(index, priority)
 
 
 def replay_state(rb: ReplayBuffer) -> dict[str, Any]:
