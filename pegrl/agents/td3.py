@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import copy
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import torch
@@ -314,32 +315,65 @@ class PegrlTD3Loss(TD3Loss):
         ]
         return torch.stack(q).squeeze(-1)
 
-    @staticmethod
-    def _twin_params(params: TensorDictBase) -> list[dict[str, torch.Tensor]]:
-        """The stacked [2, ...] critic parameters as one {name: tensor} per critic."""
-        names, leaves = _names_and_leaves(params)
-        slices = [leaf.unbind(0) for leaf in leaves]
-        return [dict(zip(names, [s[j] for s in slices], strict=True)) for j in range(2)]
+    def _twin_params(self, params: TensorDictBase) -> list[dict[str, torch.Tensor]]:
+        """The stacked [2, ...] critic parameters as one {name: tensor} per critic. Slices
+        of tensors that need no gradient (target, detached) are views that follow the
+        in-place target updates: kept; the online ones are cut anew for each graph."""
+        entry = self._leaves(params)
+        if entry.twins is not None:
+            return entry.twins
+        slices = [leaf.unbind(0) for leaf in entry.leaves]
+        twins = [dict(zip(entry.names, [s[j] for s in slices], strict=True)) for j in range(2)]
+        if not any(leaf.requires_grad for leaf in entry.leaves):
+            entry.twins = twins
+        return twins
 
-    @staticmethod
     def _call(
+        self,
         module: TensorDictModule,
         params: TensorDictBase | dict[str, torch.Tensor],
         *inputs: torch.Tensor,
     ) -> torch.Tensor:
         """`module`'s network (a TensorDictModule's inner module) on `inputs`, with `params`."""
         if not isinstance(params, dict):
-            names, leaves = _names_and_leaves(params)
-            params = dict(zip(names, leaves, strict=True))
-        return torch.func.functional_call(module.module, params, inputs)
+            entry = self._leaves(params)
+            params = dict(zip(entry.names, entry.leaves, strict=True))
+        # no tied weights in these networks: skip functional_call's search for them
+        return torch.func.functional_call(module.module, params, inputs, tie_weights=False)
+
+    def _leaves(self, params: TensorDictBase) -> _Leaves:
+        """`params`'s names and tensors (`_Leaves`), kept per TensorDict: walking a nested
+        TensorDict costs more than a small layer's matmul. Reused while its first tensor
+        is still the same object (in-place updates keep it: Adam, the soft update,
+        `load_state_dict`; `.to(device)` replaces it, and the entry is rebuilt)."""
+        cache = self.__dict__.setdefault("_leaves_cache", {})
+        entry = cache.get(id(params))
+        fresh = entry is not None and entry.params is params
+        if fresh and params.get(entry.first_key) is entry.leaves[0]:
+            return entry
+        keys = list(params.keys(True, True))
+        entry = _Leaves(
+            params=params,
+            first_key=keys[0],
+            names=[".".join(key[1:]) for key in keys],
+            leaves=[params.get(key) for key in keys],
+        )
+        cache[id(params)] = entry
+        return entry
 
 
-def _names_and_leaves(params: TensorDictBase) -> tuple[list[str], list[torch.Tensor]]:
-    """The parameter names relative to a TensorDictModule's inner module ("0.weight" for
-    the key ("module", "0", "weight")) and the tensors, in the TensorDict's order."""
-    keys = list(params.keys(True, True))
-    names = [".".join(key[1:]) for key in keys]
-    return names, [params.get(key) for key in keys]
+@dataclass
+class _Leaves:
+    """A parameter TensorDict of the loss as functional_call takes it."""
+
+    params: TensorDictBase
+    first_key: tuple[str, ...]
+    names: list[str]
+    """relative to a TensorDictModule's inner module: "0.weight" for ("module", "0", "weight")"""
+    leaves: list[torch.Tensor]
+    """the tensors, in the TensorDict's order"""
+    twins: list[dict[str, torch.Tensor]] | None = None
+    """per-critic {name: slice} of stacked parameters that need no gradient (`_twin_params`)"""
 
 
 def make_loss(
@@ -405,6 +439,19 @@ def make_loss(
 # --------------------------------------------------------------------------------------
 
 
+def _soft_update_pairs(loss: TD3Loss) -> tuple[list[torch.Tensor], list[torch.Tensor]]:
+    """(target tensors, online tensors) that `SoftUpdate` averages: the trained ones (the
+    buffers, e.g. the actor's output scale, are the same in both and stay out)."""
+    targets, sources = [], []
+    for name in ("actor_network_params", "qvalue_network_params"):
+        online, target = getattr(loss, name), getattr(loss, f"target_{name}")
+        for key, source in online.items(True, True):
+            if source.requires_grad:
+                targets.append(target.get(key))
+                sources.append(source)
+    return targets, sources
+
+
 def guide_anchor_scale(cfg: RecipeConfig, epsilon: float) -> float:
     """The TD3+BC anchor's weight at guide probability `epsilon` under
     `train.loss.guide_bc_schedule`: constant 1, or epsilon / `train.guidance.epsilon`
@@ -462,6 +509,11 @@ class TD3Updater:
             self.critic_params, lr=lc.critic_lr, fused=True, capturable=graphs
         )
         self.target_updater = SoftUpdate(loss, tau=lc.tau)
+        """TorchRL's soft update; it made the targets copies of the networks. Its `step`
+        walks the parameter TensorDicts on every call (0.3 ms an actor step against 0.1 ms
+        for the arithmetic), so `_soft_update` does its step on the same tensors."""
+        self._targets, self._sources = _soft_update_pairs(loss)
+        self._soft_weight = 1.0 - self.target_updater.eps
         self.num_updates = 0
         """Critic steps done so far (the actor steps on every policy_delay-th)."""
         self._flags = torch.tensor([0.0, 1.0], device=loss.min_action.device).unbind(0)
@@ -528,8 +580,14 @@ class TD3Updater:
                         guide_action = self.guide(obs)["action"]
                 critic.update(self._actor_step(batch.observation, batch.weight, guide_action))
                 critic["actor_updated"] = self._flags[1]
-            self.target_updater.step()
+            self._soft_update()
         return td_error, critic
+
+    @torch.no_grad()
+    def _soft_update(self) -> None:
+        """`SoftUpdate.step` (eq. 16): target <- target + (1 - eps) (online - target), eps =
+        1 - tau, for every trained tensor (the actor's and the twin critics'), as one op."""
+        torch._foreach_lerp_(self._targets, self._sources, self._soft_weight)
 
     def update(self, batch: TensorDictBase) -> dict[str, float]:
         """`step` on a TensorDict batch in TorchRL's layout (`ReplayBuffer.sample`): writes
