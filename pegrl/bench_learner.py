@@ -6,10 +6,11 @@ step with twin critics, target networks, target policy smoothing (sigma 0.2, cli
 MSE critic loss, the actor stepped every `policy_delay`-th update, and Polyak averaging
 with `torch._foreach_lerp_`; no tensordicts, no replay buffer. pegrl's figures are
 
-- `update`: `TD3Updater.update` on a batch already sampled (TorchRL `TD3Loss`, the
-  normalised target of eq. 13, the TD3+BC anchor when the recipe has it);
-- `train_step`: what the training loop does per update: sample from TorchRL's prioritised
-  buffer, update, write the priorities back.
+- `update`: `TD3Updater.step` on a batch already sampled (`PegrlTD3Loss`'s tensor path of
+  TorchRL's `TD3Loss`, the normalised target of eq. 13, the TD3+BC anchor when the recipe
+  has it);
+- `train_step`: what the training loop does per update (`TD3Updater.update_from`): sample
+  from TorchRL's prioritised buffer, update, write the priorities back.
 
 Both sides use the recipe's networks (widths, twin critics, policy delay) and batch size.
 They run in blocks of `block` updates, alternating, so that a change in the machine's
@@ -29,7 +30,7 @@ from torch import nn
 from torchrl.data import Bounded
 
 from pegrl.agents.td3 import make_actor, make_critic
-from pegrl.collection.replay import make_replay_buffer, random_transitions
+from pegrl.collection.replay import make_replay_buffer, random_transitions, sample_learner_batch
 from pegrl.config import RecipeConfig, with_overrides
 from pegrl.sim.phases import get_phase
 from pegrl.threads import torch_threads
@@ -163,10 +164,10 @@ def _bench_setting(
         return _clock() - t0
 
     def run_update(n: int) -> float:
-        batches = [rb.sample() for _ in range(n)]
+        batches = [sample_learner_batch(rb) for _ in range(n)]
         t0 = _clock()
         for b in batches:
-            updater.update(b)
+            updater.step(b)
         return _clock() - t0
 
     def run_train_step(n: int) -> float:

@@ -134,7 +134,8 @@ class Trainer:
         self.stop = threading.Event()
         """Set to end the session after the current batch (with a checkpoint)."""
         self._episodes = EpisodeTracker()
-        self._loss_acc: dict[str, list[float]] = defaultdict(list)
+        self._loss_acc: dict[str, list[torch.Tensor]] = defaultdict(list)
+        """Each update's figures (0-d tensors), read once per `updates_per_batch`."""
         self._learn_chunks = 0
         self._learn_time = 0.0
         self._learn_count = 0
@@ -400,7 +401,8 @@ class Trainer:
 
     def _learn(self, n: int) -> None:
         """`n` TD3 updates (none when nothing is owed), then publish the actor's weights;
-        losses are averaged and logged per `updates_per_batch`."""
+        losses are averaged and logged per `updates_per_batch`. The updates' figures stay
+        tensors until then: no device sync per update."""
         if n <= 0:
             return
         rb, updater, c = self.state.replay, self.state.updater, self.counters
@@ -409,7 +411,7 @@ class Trainer:
             out = updater.update_from(rb)
             c.updates += 1
             for k, v in out.items():
-                self._loss_acc[k if "/" in k else f"train/{k}"].append(float(v))
+                self._loss_acc[k if "/" in k else f"train/{k}"].append(v)
             if c.updates % self.updates_per_batch == 0:
                 self._flush_losses(time.perf_counter() - t0)
                 t0 = time.perf_counter()
@@ -421,7 +423,11 @@ class Trainer:
         self._learn_count += count
         self._learn_chunks += 1
         if count and self._learn_chunks % self.cfg.train.logger.log_every == 0:
-            metrics = {k: sum(v) / len(v) for k, v in self._loss_acc.items()}
+            # one read per figure; summed as Python floats, as each figure was read before
+            metrics = {}
+            for k, v in self._loss_acc.items():
+                values = torch.stack(v).tolist()
+                metrics[k] = sum(values) / len(values)
             metrics["time/updates_per_s"] = count / max(elapsed, 1e-9)
             self._log(metrics)
         self._loss_acc.clear()
