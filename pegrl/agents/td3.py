@@ -216,7 +216,7 @@ class PegrlTD3Loss(TD3Loss):
 
     `value_loss_tensors` and `actor_loss_tensors` compute what `TD3Loss.value_loss` and
     `TD3Loss.actor_loss` compute, with the same modules called on the loss's parameters
-    (`torch.func.functional_call`), on a `LearnerBatch` instead of a TensorDict: TorchRL's
+    (functional calls, `_call`), on a `LearnerBatch` instead of a TensorDict: TorchRL's
     versions clone the batch, build the next step (`step_mdp`), select and expand it for
     the twin critics and swap each network's parameters in and out through tensordict
     contexts, about 4 ms of a 10 ms update at batch 256 (docs/results.md, "Learner
@@ -322,8 +322,9 @@ class PegrlTD3Loss(TD3Loss):
         entry = self._leaves(params)
         if entry.twins is not None:
             return entry.twins
+        names = list(entry.tensors)
         slices = [leaf.unbind(0) for leaf in entry.leaves]
-        twins = [dict(zip(entry.names, [s[j] for s in slices], strict=True)) for j in range(2)]
+        twins = [dict(zip(names, [s[j] for s in slices], strict=True)) for j in range(2)]
         if not any(leaf.requires_grad for leaf in entry.leaves):
             entry.twins = twins
         return twins
@@ -334,15 +335,47 @@ class PegrlTD3Loss(TD3Loss):
         params: TensorDictBase | dict[str, torch.Tensor],
         *inputs: torch.Tensor,
     ) -> torch.Tensor:
-        """`module`'s network (a TensorDictModule's inner module) on `inputs`, with `params`."""
+        """`module`'s network (a TensorDictModule's inner module) on `inputs`, with `params`
+        in place of its own tensors for the call: what `torch.func.functional_call` does
+        (it writes each tensor into its submodule's `_parameters` / `_buffers` entry and
+        puts the module's own back after), with the entries looked up once per network
+        instead of on every call (that search cost about 10 us a call here)."""
         if not isinstance(params, dict):
-            entry = self._leaves(params)
-            params = dict(zip(entry.names, entry.leaves, strict=True))
-        # no tied weights in these networks: skip functional_call's search for them
-        return torch.func.functional_call(module.module, params, inputs, tie_weights=False)
+            params = self._leaves(params).tensors
+        net = module.module
+        slots = self._slots(net, params)
+        own = [entries[name] for entries, name, _ in slots]
+        try:
+            for entries, name, key in slots:
+                entries[name] = params[key]
+            return net(*inputs)
+        finally:
+            for (entries, name, _), tensor in zip(slots, own, strict=True):
+                entries[name] = tensor
+
+    def _slots(
+        self, net: nn.Module, params: dict[str, torch.Tensor]
+    ) -> list[tuple[dict, str, str]]:
+        """(the submodule's `_parameters` or `_buffers`, attribute, key in `params`) for
+        each of `params`' names ("0.weight": submodule "0", attribute "weight"), per
+        network; a name the network lacks raises, as functional_call's strict mode."""
+        cache = self.__dict__.setdefault("_slots_cache", {})
+        hit = cache.get(id(net))
+        if hit is not None and hit[0] is net and hit[1] == params.keys():
+            return hit[2]
+        slots = []
+        for key in params:
+            path, _, name = key.rpartition(".")
+            sub = net.get_submodule(path)
+            entries = sub._parameters if name in sub._parameters else sub._buffers
+            if name not in entries:
+                raise KeyError(f"{type(net).__name__} has no parameter or buffer {key!r}")
+            slots.append((entries, name, key))
+        cache[id(net)] = (net, params.keys(), slots)
+        return slots
 
     def _leaves(self, params: TensorDictBase) -> _Leaves:
-        """`params`'s names and tensors (`_Leaves`), kept per TensorDict: walking a nested
+        """`params`'s tensors by name (`_Leaves`), kept per TensorDict: walking a nested
         TensorDict costs more than a small layer's matmul. Reused while its first tensor
         is still the same object (in-place updates keep it: Adam, the soft update,
         `load_state_dict`; `.to(device)` replaces it, and the entry is rebuilt)."""
@@ -352,26 +385,24 @@ class PegrlTD3Loss(TD3Loss):
         if fresh and params.get(entry.first_key) is entry.leaves[0]:
             return entry
         keys = list(params.keys(True, True))
-        entry = _Leaves(
-            params=params,
-            first_key=keys[0],
-            names=[".".join(key[1:]) for key in keys],
-            leaves=[params.get(key) for key in keys],
-        )
+        leaves = [params.get(key) for key in keys]
+        names = [".".join(key[1:]) for key in keys]
+        entry = _Leaves(params, keys[0], leaves, dict(zip(names, leaves, strict=True)))
         cache[id(params)] = entry
         return entry
 
 
 @dataclass
 class _Leaves:
-    """A parameter TensorDict of the loss as functional_call takes it."""
+    """A parameter TensorDict of the loss as `PegrlTD3Loss._call` takes it."""
 
     params: TensorDictBase
     first_key: tuple[str, ...]
-    names: list[str]
-    """relative to a TensorDictModule's inner module: "0.weight" for ("module", "0", "weight")"""
     leaves: list[torch.Tensor]
     """the tensors, in the TensorDict's order"""
+    tensors: dict[str, torch.Tensor]
+    """by name relative to a TensorDictModule's inner module: "0.weight" for the key
+    ("module", "0", "weight")"""
     twins: list[dict[str, torch.Tensor]] | None = None
     """per-critic {name: slice} of stacked parameters that need no gradient (`_twin_params`)"""
 
