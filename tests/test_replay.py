@@ -11,7 +11,14 @@ import torch
 from tensordict import TensorDict
 from torchrl.data import TensorDictPrioritizedReplayBuffer, TensorDictReplayBuffer
 
-from pegrl.collection.replay import load_replay_state, make_replay_buffer, replay_state
+from pegrl.collection.replay import (
+    load_replay_state,
+    make_replay_buffer,
+    random_transitions,
+    replay_state,
+    sample_learner_batch,
+    write_priorities,
+)
 from pegrl.config import RecipeConfig, load_recipe
 
 N_ITEMS, N_HIGH = 100, 10
@@ -147,3 +154,40 @@ def test_state_keeps_the_filled_rows_only() -> None:
     state = replay_state(rb)
     assert state["len"] == 10 and state["data"].batch_size == torch.Size([10])
     assert replay_state(make_replay_buffer(_cfg(True)))["data"] is None
+
+
+@pytest.mark.parametrize("prioritized", [True, False])
+def test_learner_batch_is_the_draw_of_sample(prioritized: bool) -> None:
+    """`sample_learner_batch` draws what `rb.sample()` draws from a twin buffer (same recipe
+    seed, same rows, same priorities): the same indices, rows and importance weights; and
+    `write_priorities` leaves the sum tree as `update_tensordict_priority` does, so the
+    next draws agree too. A uniform buffer has no weights and nothing to write."""
+    cfg = _cfg(prioritized, capacity=300, batch=64)
+    data = random_transitions(250, 6, 5, torch.Generator().manual_seed(3), done_fraction=0.2)
+    rb, twin = make_replay_buffer(cfg), make_replay_buffer(cfg)
+    rb.extend(data.clone())
+    twin.extend(data.clone())
+    for draw in range(3):
+        a, b = rb.sample(), sample_learner_batch(twin)
+        assert torch.equal(a["index"], b.index)
+        assert torch.equal(a["observation"], b.observation)
+        assert torch.equal(a["action"], b.action)
+        assert torch.equal(a["next", "observation"], b.next_observation)
+        assert torch.equal(a["next", "reward"], b.reward)
+        assert torch.equal(a["next", "terminated"], b.terminated)
+        assert b.terminated.any() and not b.terminated.all()  # rows, not a constant
+        if prioritized:
+            assert torch.equal(a["priority_weight"], b.weight)
+            assert b.weight.shape == (64,)
+            assert draw == 0 or b.weight.min() < 1.0  # priorities written: unequal weights
+        else:
+            assert b.weight is None
+        td_error = torch.rand(64, generator=torch.Generator().manual_seed(draw)) * 3
+        a["td_error"] = td_error
+        rb.update_tensordict_priority(a)
+        write_priorities(twin, b.index, td_error)
+    # the priorities written alike: the next draw is the same too
+    a, b = rb.sample(), sample_learner_batch(twin)
+    assert torch.equal(a["index"], b.index)
+    if prioritized:
+        assert torch.equal(a["priority_weight"], b.weight)

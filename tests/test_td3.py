@@ -22,6 +22,7 @@ from pegrl.agents.td3 import (
     make_critic,
     make_loss,
 )
+from pegrl.collection.replay import LearnerBatch
 from pegrl.config import RecipeConfig, load_recipe
 
 SMALL = ["train.network.actor_hidden=[16,16]", "train.network.critic_hidden=[16,16]"]
@@ -436,6 +437,84 @@ def test_actor_loss_equals_torchrls_with_one_critic_evaluated(weighted: bool) ->
     ref_loss.backward()
     for a, b in zip(actor.parameters(), ref_actor.parameters(), strict=True):
         torch.testing.assert_close(a.grad, b.grad, rtol=1e-5, atol=1e-7)
+
+
+@pytest.mark.parametrize(
+    "extra",
+    [
+        [],  # eq. 13, linear critics
+        ["train.loss.normalized_return=false"],  # TorchRL's TD(0) target
+        ["train.network.critic_tanh=true"],  # the squashed critics (_CatThen)
+        ["train.loss.loss_function=l2"],
+    ],
+)
+@pytest.mark.parametrize("weighted", [False, True])
+def test_value_loss_tensors_equal_torchrls(extra: list[str], weighted: bool) -> None:
+    """PegrlTD3Loss.value_loss_tensors is TorchRL's TD3Loss.value_loss to the bit: on one
+    batch (plain, terminated and truncated rows), the same parameters and the smoothing
+    noise drawn from one seed, the same loss, target (eq. 13 or TD(0)), twin-min next
+    value, predictions, delta^2 and gradients of both critics. Another seed moves the
+    next value (the noise is drawn and used); the target critics are set apart from the
+    online ones and from each other, and each is the min on some rows."""
+    cfg = _cfg(*extra)
+    _, loss = _build(cfg)
+    g = torch.Generator().manual_seed(4)
+    loss.target_qvalue_network_params.apply(
+        lambda x: x.data.add_(0.3 * torch.randn(x.shape, generator=g))
+    )
+    batch = _batch([0.2, -1.0, -0.4, 0.7, 0.1], [False, True, False, False, False],
+                   [False, False, True, False, False])  # fmt: skip
+    if weighted:
+        batch["priority_weight"] = torch.tensor([0.5, 1.0, 2.0, 0.25, 1.5])
+    critic = list(loss.qvalue_network_params.values(True, True))
+
+    torch.manual_seed(11)
+    ref_loss, ref = TD3Loss.value_loss(loss, batch.clone())
+    ref_grads = torch.autograd.grad(ref_loss, critic)
+    torch.manual_seed(11)
+    ours_loss, ours = loss.value_loss_tensors(LearnerBatch.from_tensordict(batch))
+    grads = torch.autograd.grad(ours_loss, critic)
+
+    assert torch.equal(ours_loss, ref_loss)
+    assert ours.keys() == ref.keys()
+    for key in ref:  # td_error, next_state_value, pred_value, target_value
+        assert torch.equal(ours[key], ref[key]), key
+    assert all(torch.equal(a, b) for a, b in zip(grads, ref_grads, strict=True))
+    next_q = ref["next_state_value"]
+    assert ours["pred_value"].shape == (2, 5) and next_q.shape == (5,)
+    assert ours["target_value"][1] == -1.0  # terminated: y = r
+    # the twin min, by TorchRL's modules: each target critic on (s', a' + the same noise)
+    torch.manual_seed(11)
+    noise = (torch.randn(5, ACT) * loss.policy_noise).clamp(-loss.noise_clip, loss.noise_clip)
+    nxt = batch["next"].select("observation").clone()
+    with loss.target_actor_network_params.to_module(loss.actor_network):
+        nxt["action"] = (loss.actor_network(nxt)["action"] + noise).clamp(-1.0, 1.0)
+    q = []
+    for params in loss.target_qvalue_network_params.unbind(0):
+        with params.to_module(loss.qvalue_network):
+            q.append(loss.qvalue_network(nxt.clone())["state_action_value"].squeeze(-1))
+    torch.testing.assert_close(next_q, torch.minimum(*q), rtol=0, atol=1e-6)
+    assert (q[0] < q[1]).any() and (q[1] < q[0]).any()  # either critic is the min somewhere
+    torch.manual_seed(12)
+    _, other = loss.value_loss_tensors(LearnerBatch.from_tensordict(batch))
+    assert not torch.equal(other["next_state_value"], next_q)
+
+
+def test_functional_calls_leave_the_networks_their_own_tensors() -> None:
+    """The target and detached parameters go into the networks for a call only: after the
+    losses, the actor module (shared with the collector's weight hand-off) holds its own
+    parameters again, and its output is the online actor's."""
+    cfg = _cfg()
+    actor, loss = _build(cfg)
+    loss.target_actor_network_params.apply(lambda x: x.data.add_(0.5))
+    own = [id(t) for t in (*actor.parameters(), *actor.buffers())]
+    obs = TensorDict({"observation": torch.randn(3, OBS)}, [3])
+    before = actor(obs.clone())["action"]
+    batch = LearnerBatch.from_tensordict(_batch(REWARD, TERMINATED, TRUNCATED))
+    loss.value_loss_tensors(batch)
+    loss.actor_loss_tensors(batch.observation)
+    assert [id(t) for t in (*actor.parameters(), *actor.buffers())] == own
+    assert torch.equal(actor(obs.clone())["action"], before)
 
 
 def test_plain_reference_update_is_td3() -> None:
