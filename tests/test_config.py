@@ -89,6 +89,7 @@ def test_overrides_as_strings_or_mapping_agree() -> None:
         ("train.collector.ray_address=''", "train.collector.ray_address"),
         ("train.device=tpu", "train.device"),
         ("train.cuda_graph=true train.device=cpu", "train.cuda_graph"),
+        ("train.compile=true train.cuda_graph=true train.device=cuda", "train.compile"),
         ("env.history=0", "env.history"),
         ("env.history=17", "env.history"),
         ("train.loss.guide_bc_schedule=linear", "train.loss.guide_bc_schedule"),

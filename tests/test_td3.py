@@ -517,6 +517,32 @@ def test_functional_calls_leave_the_networks_their_own_tensors() -> None:
     assert torch.equal(actor(obs.clone())["action"], before)
 
 
+@pytest.mark.slow
+def test_compiled_update_follows_the_eager_one() -> None:
+    """`train.compile`: the torch.compile'd critic and actor steps compute the eager
+    update's numbers up to rounding (no smoothing noise here: Inductor draws its own):
+    four updates (two actor steps with the anchor) from the same weights give the same
+    figures and weights to 1e-5."""
+    extra = ["train.loss.policy_noise=0", "train.loss.actor_warmup_updates=0"]
+    runs = []
+    torch._dynamo.utils.counters.clear()
+    for compiled in (False, True):
+        cfg, loss, guide = _bc_only(*extra, f"train.compile={str(compiled).lower()}")
+        updater = TD3Updater(cfg, loss, guide)
+        batch = LearnerBatch.from_tensordict(_batch(REWARD, TERMINATED, TRUNCATED))
+        figures = [updater.step(batch)[1] for _ in range(4)]
+        runs.append((figures, loss.state_dict()))
+    (eager, eager_state), (compiled, compiled_state) = runs
+    assert torch._dynamo.utils.counters["stats"]["unique_graphs"] >= 2  # both steps compiled
+    assert [f.keys() for f in eager] == [f.keys() for f in compiled]
+    assert eager[0]["loss_qvalue"] > 0 and eager[-1]["actor_updated"] == 1.0
+    for a, b in zip(eager, compiled, strict=True):
+        for key in a:
+            torch.testing.assert_close(b[key], a[key], rtol=1e-5, atol=1e-6)
+    for key, value in eager_state.items():
+        torch.testing.assert_close(compiled_state[key], value, rtol=1e-5, atol=1e-6)
+
+
 def test_plain_reference_update_is_td3() -> None:
     """The benchmark's plain PyTorch reference does TD3's work: with tau = 1 and a critic
     step on a terminal batch, the critics move towards the reward; the actor and the

@@ -10,8 +10,16 @@ Typical use (the training loop, `pegrl.train`, whose `make_updater` does the las
     loss = make_loss(cfg, actor, critics, action_spec)   # targets = copies of current nets
     guide = GuidePolicy(cfg.phase, cfg) if cfg.train.loss.guide_bc else None
     updater = TD3Updater(cfg, loss, guide)                # a guide adds the TD3+BC anchor
+    figures = updater.update_from(replay)                 # sample, step, write priorities
+
+or, on a TensorDict batch from `replay.sample()`:
+
     metrics = updater.update(batch)                       # writes batch["td_error"]
     replay.update_tensordict_priority(batch)
+
+The hot path (`TD3Updater.step`, `PegrlTD3Loss.value_loss_tensors` / `actor_loss_tensors`)
+runs on plain tensors (`pegrl.collection.replay.LearnerBatch`) with TorchRL's modules,
+parameters and formulas; the TensorDict methods give the same numbers.
 
 The actor module passed to `make_loss` shares its parameters with the loss, so every
 update changes that module in place. The collector does not act with it: `pegrl.train`
@@ -23,7 +31,6 @@ from __future__ import annotations
 
 import copy
 from collections.abc import Sequence
-from dataclasses import dataclass
 from typing import Any
 
 import torch
@@ -240,12 +247,13 @@ class PegrlTD3Loss(TD3Loss):
         self, observation: torch.Tensor, weight: torch.Tensor | None = None
     ) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
         """-mean(w * Q1(s, pi(s))) and {"state_action_value_actor": Q1 [B], "action": pi(s)}."""
-        action = self._call(self.actor_network, self.actor_network_params, observation)
         # Q1 with its parameters detached: the actor step must not move the critic.
-        q1 = self._twin_params(self._cached_detach_qvalue_network_params)[0]
-        q = self._call(self.qvalue_network, q1, observation, action).squeeze(-1)
-        loss = self._reduce_loss(-q, weights=self._weight(weight))
-        return loss, {"state_action_value_actor": q.detach(), "action": action}
+        return self._actor_loss(
+            observation,
+            weight,
+            self._tensors(self.actor_network_params),
+            self._tensors(self._cached_detach_qvalue_network_params),
+        )
 
     def value_loss_tensors(
         self, batch: LearnerBatch
@@ -254,21 +262,53 @@ class PegrlTD3Loss(TD3Loss):
         y = target(r, terminated, min_j Q'_j(s', clamp(mu'(s') + clip(noise)))) (eq. 13 or
         TD(0), from the loss's value estimator), and its metadata: td_error (delta^2, [2, B]),
         next_state_value, pred_value ([2, B]), target_value."""
+        return self._value_loss(
+            batch,
+            self._tensors(self.target_actor_network_params),
+            self._tensors(self.target_qvalue_network_params),
+            self._tensors(self.qvalue_network_params),
+        )
+
+    def compile_tensor_losses(self) -> None:
+        """`train.compile`: run both tensor losses (forward and backward) through
+        `torch.compile` from now on. They are pure functions of the batch and the
+        parameters (`_actor_loss`, `_value_loss`), so the graphs are traced once."""
+        self._actor_loss = torch.compile(self._actor_loss)
+        self._value_loss = torch.compile(self._value_loss)
+
+    def _actor_loss(
+        self,
+        observation: torch.Tensor,
+        weight: torch.Tensor | None,
+        actor: dict[str, torch.Tensor],
+        critics: dict[str, torch.Tensor],
+    ) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
+        """`actor_loss_tensors` on explicit parameters (`critics` stacked [2, ...])."""
+        action = self._call(self.actor_network, actor, observation)
+        q1 = {name: stacked[0] for name, stacked in critics.items()}
+        q = self._call(self.qvalue_network, q1, observation, action).squeeze(-1)
+        loss = self._reduce_loss(-q, weights=self._weight(weight))
+        return loss, {"state_action_value_actor": q.detach(), "action": action}
+
+    def _value_loss(
+        self,
+        batch: LearnerBatch,
+        target_actor: dict[str, torch.Tensor],
+        target_critics: dict[str, torch.Tensor],
+        critics: dict[str, torch.Tensor],
+    ) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
+        """`value_loss_tensors` on explicit parameters (the critics' stacked [2, ...])."""
         weight = self._weight(batch.weight)
         # drawn first, as TorchRL does (the same global generator, the same draw)
         noise = (torch.randn_like(batch.action) * self.policy_noise).clamp(
             -self.noise_clip, self.noise_clip
         )
         with torch.no_grad():
-            next_action = self._call(
-                self.actor_network, self.target_actor_network_params, batch.next_observation
-            )
+            next_action = self._call(self.actor_network, target_actor, batch.next_observation)
             next_action = (next_action + noise).clamp(self.min_action, self.max_action)
-            next_q1q2 = self._twin_q(
-                self.target_qvalue_network_params, batch.next_observation, next_action
-            )
+            next_q1q2 = self._twin_q(target_critics, batch.next_observation, next_action)
         next_value = next_q1q2.min(0)[0]
-        current = self._twin_q(self.qvalue_network_params, batch.observation, batch.action)
+        current = self._twin_q(critics, batch.observation, batch.action)
         target = self.target_value(batch.reward, batch.terminated, next_value.unsqueeze(-1))
         target = target.squeeze(-1)
         td_error = (current - target).pow(2)
@@ -306,43 +346,29 @@ class PegrlTD3Loss(TD3Loss):
         return weight if self.use_prioritized_weights in (True, "auto") else None
 
     def _twin_q(
-        self, params: TensorDictBase, observation: torch.Tensor, action: torch.Tensor
+        self, critics: dict[str, torch.Tensor], observation: torch.Tensor, action: torch.Tensor
     ) -> torch.Tensor:
-        """[2, B]: each critic on (s, a) with its slice of the stacked parameters."""
+        """[2, B]: each critic on (s, a) with its slice of the stacked [2, ...] parameters."""
+        slices = {name: stacked.unbind(0) for name, stacked in critics.items()}
         q = [
-            self._call(self.qvalue_network, p, observation, action)
-            for p in self._twin_params(params)
+            self._call(
+                self.qvalue_network, {n: s[j] for n, s in slices.items()}, observation, action
+            )
+            for j in range(2)
         ]
         return torch.stack(q).squeeze(-1)
 
-    def _twin_params(self, params: TensorDictBase) -> list[dict[str, torch.Tensor]]:
-        """The stacked [2, ...] critic parameters as one {name: tensor} per critic. Slices
-        of tensors that need no gradient (target, detached) are views that follow the
-        in-place target updates: kept; the online ones are cut anew for each graph."""
-        entry = self._leaves(params)
-        if entry.twins is not None:
-            return entry.twins
-        names = list(entry.tensors)
-        slices = [leaf.unbind(0) for leaf in entry.leaves]
-        twins = [dict(zip(names, [s[j] for s in slices], strict=True)) for j in range(2)]
-        if not any(leaf.requires_grad for leaf in entry.leaves):
-            entry.twins = twins
-        return twins
-
     def _call(
-        self,
-        module: TensorDictModule,
-        params: TensorDictBase | dict[str, torch.Tensor],
-        *inputs: torch.Tensor,
+        self, module: TensorDictModule, params: dict[str, torch.Tensor], *inputs: torch.Tensor
     ) -> torch.Tensor:
         """`module`'s network (a TensorDictModule's inner module) on `inputs`, with `params`
-        in place of its own tensors for the call: what `torch.func.functional_call` does
-        (it writes each tensor into its submodule's `_parameters` / `_buffers` entry and
-        puts the module's own back after), with the entries looked up once per network
-        instead of on every call (that search cost about 10 us a call here)."""
-        if not isinstance(params, dict):
-            params = self._leaves(params).tensors
+        in place of its own tensors for the call: `torch.func.functional_call`, which
+        writes each tensor into its submodule's `_parameters` / `_buffers` entry and puts
+        the module's own back after. Eager, the entries are looked up once per network
+        (`_slots`) instead of on every call (that search cost about 10 us a call here)."""
         net = module.module
+        if torch.compiler.is_compiling():
+            return torch.func.functional_call(net, params, inputs, tie_weights=False)
         slots = self._slots(net, params)
         own = [entries[name] for entries, name, _ in slots]
         try:
@@ -374,37 +400,20 @@ class PegrlTD3Loss(TD3Loss):
         cache[id(net)] = (net, params.keys(), slots)
         return slots
 
-    def _leaves(self, params: TensorDictBase) -> _Leaves:
-        """`params`'s tensors by name (`_Leaves`), kept per TensorDict: walking a nested
-        TensorDict costs more than a small layer's matmul. Reused while its first tensor
-        is still the same object (in-place updates keep it: Adam, the soft update,
-        `load_state_dict`; `.to(device)` replaces it, and the entry is rebuilt)."""
-        cache = self.__dict__.setdefault("_leaves_cache", {})
-        entry = cache.get(id(params))
-        fresh = entry is not None and entry.params is params
-        if fresh and params.get(entry.first_key) is entry.leaves[0]:
-            return entry
+    def _tensors(self, params: TensorDictBase) -> dict[str, torch.Tensor]:
+        """`params`'s tensors by name relative to a TensorDictModule's inner module
+        ("0.weight" for the key ("module", "0", "weight")), kept per TensorDict: walking a
+        nested TensorDict costs more than a small layer's matmul. Reused while its first
+        tensor is still the same object (in-place updates keep it: Adam, the soft update,
+        `load_state_dict`; `.to(device)` replaces it, and the dict is rebuilt)."""
+        cache = self.__dict__.setdefault("_tensors_cache", {})
+        hit = cache.get(id(params))
+        if hit is not None and hit[0] is params and params.get(hit[1]) is hit[2]:
+            return hit[3]
         keys = list(params.keys(True, True))
-        leaves = [params.get(key) for key in keys]
-        names = [".".join(key[1:]) for key in keys]
-        entry = _Leaves(params, keys[0], leaves, dict(zip(names, leaves, strict=True)))
-        cache[id(params)] = entry
-        return entry
-
-
-@dataclass
-class _Leaves:
-    """A parameter TensorDict of the loss as `PegrlTD3Loss._call` takes it."""
-
-    params: TensorDictBase
-    first_key: tuple[str, ...]
-    leaves: list[torch.Tensor]
-    """the tensors, in the TensorDict's order"""
-    tensors: dict[str, torch.Tensor]
-    """by name relative to a TensorDictModule's inner module: "0.weight" for the key
-    ("module", "0", "weight")"""
-    twins: list[dict[str, torch.Tensor]] | None = None
-    """per-critic {name: slice} of stacked parameters that need no gradient (`_twin_params`)"""
+        tensors = {".".join(key[1:]): params.get(key) for key in keys}
+        cache[id(params)] = (params, keys[0], params.get(keys[0]), tensors)
+        return tensors
 
 
 def make_loss(
@@ -493,16 +502,19 @@ def guide_anchor_scale(cfg: RecipeConfig, epsilon: float) -> float:
 
 
 class TD3Updater:
-    """One TD3 learner step per `update` call (method §6):
+    """One TD3 learner step per `step` / `update` / `update_from` call (method §6):
 
-    - critic step: Adam on both critics, loss `TD3Loss.value_loss` (priority weighted when
-      the batch carries `priority_weight` from the prioritised buffer);
-    - every `policy_delay`-th call: actor step (Adam, `TD3Loss.actor_loss`) followed by the
-      soft target update `SoftUpdate(loss, tau)` of actor and critic targets (eq. 16).
+    - critic step: Adam on both critics, loss `TD3Loss.value_loss` (its tensor path
+      `PegrlTD3Loss.value_loss_tensors`; priority weighted when the batch carries the
+      prioritised buffer's importance weights);
+    - every `policy_delay`-th call: actor step (Adam, `PegrlTD3Loss.actor_loss_tensors`)
+      followed by the soft target update of `SoftUpdate(loss, tau)` on actor and critic
+      targets (eq. 16).
 
-    `update` writes `td_error` (shape [B]: max over the two critics of |Q_j(s, a) - y|, the
-    proportional priority of Schaul et al.) into the batch for
-    `replay.update_tensordict_priority(batch)`.
+    The batch's new priorities are `td_error` (shape [B]: max over the two critics of
+    |Q_j(s, a) - y|, the proportional priority of Schaul et al.): `step` returns them,
+    `update` writes them into its TensorDict batch for
+    `replay.update_tensordict_priority(batch)`, `update_from` writes them to the buffer.
     """
 
     def __init__(self, cfg: RecipeConfig, loss: TD3Loss, guide: Any | None = None) -> None:
@@ -514,7 +526,7 @@ class TD3Updater:
         captured in a CUDA graph (TensorDict's `CudaGraphModule`, with capturable Adam), and
         replayed on every later batch of the same shape; what stays in Python (the update
         counter, the delayed actor, the guide's numpy law, the target update) runs outside
-        the graphs."""
+        the graphs. `train.compile`: the two losses through `torch.compile`."""
         lc = cfg.train.loss
         self.guide = guide
         self.bc_alpha = float(lc.guide_bc_alpha)
@@ -549,6 +561,10 @@ class TD3Updater:
         """Critic steps done so far (the actor steps on every policy_delay-th)."""
         self._flags = torch.tensor([0.0, 1.0], device=loss.min_action.device).unbind(0)
         """actor_updated's two values, made once (a figure, not a new tensor per step)."""
+        if cfg.train.compile:
+            # the losses' forward and backward graphs; zero_grad, backward and the fused
+            # Adam step break torch.compile's graphs, so they stay eager
+            loss.compile_tensor_losses()
         self._critic_step: Any = self._critic_step_eager
         self._actor_step: Any = self._actor_step_eager
         if graphs:

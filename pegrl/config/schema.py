@@ -615,6 +615,12 @@ class TrainConfig:
     cuda_graph: bool = False
     """Capture the TD3 update in CUDA graphs (TensorDict's CudaGraphModule): fewer kernel
     launches per update on a GPU. Needs the learner on cuda."""
+    compile: bool = False
+    """torch.compile the TD3 update's critic and actor losses, forward and backward
+    (TorchInductor; some 30 s of compilation at the first updates). Not bit-identical to the eager
+    update (fused kernels round differently, the smoothing noise comes from Inductor's
+    generator), so off by default; measured in docs/results.md, "Learner speed". Not
+    with train.cuda_graph."""
 
 
 @dataclass

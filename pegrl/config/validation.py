@@ -213,6 +213,8 @@ def _check_train(cfg: RecipeConfig) -> None:
     _one_of("train.device", t.device, DEVICES)
     if t.cuda_graph and t.device == "cpu":
         raise PegrlError("train.cuda_graph=true needs train.device cuda (or auto on a GPU)")
+    if t.compile and t.cuda_graph:
+        raise PegrlError("train.compile=true and train.cuda_graph=true: choose one")
     for key, widths in (("actor_hidden", n.actor_hidden), ("critic_hidden", n.critic_hidden)):
         if not widths or any(w < 1 for w in widths):
             raise PegrlError(f"train.network.{key} needs one or more widths >= 1, got {widths}")
