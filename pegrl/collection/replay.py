@@ -133,8 +133,8 @@ def sample_learner_batch(rb: ReplayBuffer, batch_size: int | None = None) -> Lea
     TensorDict: the indices index the storage's tensors of the `LearnerBatch` fields only.
 
     Why not `rb.sample()`: it gathers all nine `REPLAY_KEYS` into a new nested TensorDict
-    and writes `index` and `priority_weight` into it, 0.5 ms at batch 256 against 0.1 ms for
-    the draw itself (docs/results.md, "Learner speed")."""
+    and writes `index` and `priority_weight` into it: 0.5 ms at batch 256, against 0.16 ms
+    this way, 0.06-0.1 ms of which is the draw (docs/results.md, "Learner speed")."""
     batch_size = rb.batch_size if batch_size is None else batch_size
     index, info = rb.sampler.sample(rb.storage, batch_size)
     # LazyTensorStorage keeps its rows in one preallocated TensorDict; the indices are < len

@@ -29,6 +29,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "--repeats", type=positive_int, default=3, help="timed rounds (threads; default 3)"
     )
     p.add_argument(
+        "--clock",
+        choices=["wall", "cpu"],
+        default="wall",
+        help="learner: wall (elapsed seconds, for a quiet machine) or cpu (this process's "
+        "CPU seconds, steadier while other processes load the machine; default wall)",
+    )
+    p.add_argument(
         "--workers",
         type=positive_int,
         nargs="+",
@@ -66,7 +73,9 @@ def run(args: argparse.Namespace) -> int:
             _print_collector,
         ),
         "learner": (
-            lambda: bench_learner.bench_learner(for_phase(recipe, args.phase), updates=args.steps),
+            lambda: bench_learner.bench_learner(
+                for_phase(recipe, args.phase), updates=args.steps, clock=args.clock
+            ),
             _print_learner,
         ),
     }
