@@ -248,6 +248,26 @@ def test_guide_bc_descent_weight_scales_the_vz_axis() -> None:
     assert got == pytest.approx(want, rel=1e-5)
 
 
+def test_guide_bc_anchor_by_hand_with_a_per_sample_weight() -> None:
+    """The anchor on hand-made actions: c * mean_b v_b sum_i w_i (pi_i - guide_i)^2 with
+    w_vz = 0.25, v = (1, 0, 2) (a per-sample weight, e.g. a filter) or v = 1 (None), and
+    the total lambda * loss_q + anchor with lambda = alpha / mean|Q|."""
+    cfg, loss, guide = _bc_only(
+        "train.loss.guide_bc_descent_weight=0.25", "train.loss.guide_bc_alpha=2.5"
+    )
+    updater = TD3Updater(cfg, loss, guide)
+    pi = torch.zeros(3, ACT)
+    target = torch.tensor([[1.0, 0, 2, 0, 0], [0, 3, 0, 0, 0], [0, 0, 0, 1, 1]])
+    d2 = [1.0 + 0.25 * 4, 9.0, 2.0]  # sum_i w_i (pi_i - guide_i)^2 per sample
+    q = torch.tensor([0.5, -1.0, 1.5])  # mean |Q| = 1: lambda = 2.5
+    loss_q = torch.tensor(-0.3)
+    total, bc = updater._guide_bc_loss(loss_q, q, pi, target)
+    assert float(bc) == pytest.approx(sum(d2) / 3)
+    assert float(total) == pytest.approx(2.5 * -0.3 + sum(d2) / 3)
+    _, weighted = updater._guide_bc_loss(loss_q, q, pi, target, torch.tensor([1.0, 0.0, 2.0]))
+    assert float(weighted) == pytest.approx((d2[0] + 2 * d2[2]) / 3)
+
+
 def test_epsilon_schedule_halves_the_anchor_with_epsilon() -> None:
     """`guide_bc_schedule: epsilon`: once the annealer halves epsilon (3 passed tests), the
     anchor's weight is epsilon / epsilon0 = 1/2, and the anchor term of the actor loss on

@@ -662,16 +662,24 @@ class TD3Updater:
         self.anchor_scale.fill_(float(scale))
 
     def _guide_bc_loss(
-        self, loss_q: torch.Tensor, q: torch.Tensor, pi: torch.Tensor, guide: torch.Tensor
+        self,
+        loss_q: torch.Tensor,
+        q: torch.Tensor,
+        pi: torch.Tensor,
+        guide: torch.Tensor,
+        sample_weight: torch.Tensor | None = None,
     ) -> tuple[torch.Tensor, torch.Tensor]:
-        """TD3+BC: lambda * (-Q) + c * sum_i w_i (pi_i(s) - guide_i(s))^2, with
-        lambda = alpha / mean|Q(s, pi(s))|, w_vz = `guide_bc_descent_weight`, others 1,
-        c the anchor scale (`set_anchor_scale`, 1 unless scheduled). `loss_q` is TD3's
-        actor loss -mean(w Q), `q` = Q1(s, pi(s)) [B], `pi` the actor's actions and `guide`
-        the guide's [B, act_dim]. Returns the loss and the weighted anchor term
-        c * sum_i w_i (...)^2."""
+        """TD3+BC: lambda * (-Q) + c * mean_b [v_b sum_i w_i (pi_i(s_b) - guide_i(s_b))^2],
+        with lambda = alpha / mean|Q(s, pi(s))|, w_vz = `guide_bc_descent_weight`, others 1,
+        c the anchor scale (`set_anchor_scale`, 1 unless scheduled) and v an optional
+        per-sample weight [B] (None: 1 for every sample). `loss_q` is TD3's actor loss
+        -mean(w Q), `q` = Q1(s, pi(s)) [B], `pi` the actor's actions and `guide` the
+        guide's [B, act_dim]. Returns the loss and the weighted anchor term c * mean(...)."""
         lam = self.bc_alpha / q.abs().mean().clamp_min(1e-6)
-        bc = self.anchor_scale * (self.bc_weights * (pi - guide) ** 2).sum(-1).mean()
+        per_sample = (self.bc_weights * (pi - guide) ** 2).sum(-1)
+        if sample_weight is not None:
+            per_sample = sample_weight * per_sample
+        bc = self.anchor_scale * per_sample.mean()
         return lam * loss_q + bc, bc.detach()
 
     def state_dict(self) -> dict[str, Any]:
