@@ -262,8 +262,45 @@ class SearchGuideConfig:
 
 
 @dataclass
+class RimGuideConfig:
+    """Gains of the `rim` insert guide law (`pegrl.sim.guide.rim_insert_action`, method §5):
+    eq. 10 plus a lateral correction from the torque while the rim rests on the chamfer, a
+    slow entry into the bore and a faster rotational compliance inside it. SI units."""
+
+    rim_z: float | None = None
+    """Tip height above which the rim may rest on the chamfer or the rounded edge, m; None:
+    where the edge fillet meets the straight bore (goal_depth - chamfer_depth -
+    edge_fillet, 26.2 mm at the defaults). Above it, with Fz > min_force, the law moves the
+    peg away from the side the torque puts the contact on."""
+    min_force: float = 2.0
+    """Fz, N, above which the torque is read as the rim's contact (below it there is no
+    contact to locate, and T / Fz is noise)."""
+    lateral_gain: float = 20.0
+    """Lateral speed per metre of contact offset, 1/s: v_xy = -lateral_gain c, with
+    c = (-Ty, Tx) / Fz the contact point relative to the tip centre (T = r x F for a
+    vertical contact force). Must be >= 0."""
+    entry_z: float | None = None
+    """Tip height down to which the entry into the bore is slow, m; None: 2 mm below the
+    bore's top edge (24.5 mm at the defaults). Between entry_z and rim_z,
+    vz = entry_descent + kz5 Fz."""
+    entry_descent: float = -0.01
+    """Constant descent in the bore entry, m/s (< 0: down); slower than b2, so that the
+    rotational compliance rights a tilted peg before two-point contact wedges it."""
+    angular_gain: float = 10.0
+    """wx, wy per unit Tx, Ty below rim_z, rad/s/(N m) (eq. 10's kx6, ky6 there; zero
+    above rim_z, where the torque says where the rim rests, not how the peg is tilted).
+    Must be >= 0."""
+
+
+@dataclass
 class InsertGuideConfig:
     """Hole-insert guide gains, eq. 10 (same units as the search guide)."""
+
+    law: str = "paper"
+    """Which insert guide law acts (`pegrl.sim.guide.INSERT_GUIDE_LAWS`): `paper`, eq. 10
+    with these gains; `rim`, eq. 10 with the torque-driven chamfer correction of
+    `insert.guide.rim` (docs/robustness.md, "The best scripted controller"). Guided
+    exploration, pretraining and every evaluation of the guide use the law selected here."""
 
     kx5: float = 0.004
     """vx per unit Fx, m/s/N (eq. 10; > 0 complies with the contact)."""
@@ -277,6 +314,8 @@ class InsertGuideConfig:
     """wx per unit Tx, rad/s/(N m) (eq. 10)."""
     ky6: float = 0.3
     """wy per unit Ty, rad/s/(N m) (eq. 10)."""
+    rim: RimGuideConfig = field(default_factory=RimGuideConfig)
+    """Gains of the `rim` law (used only when law is `rim`)."""
 
 
 @dataclass
@@ -674,17 +713,27 @@ def _lookup(cfg: Any, dotted: str) -> Any:
     return node
 
 
+RIM_ENTRY_DEPTH = 0.002
+"""Depth below the bore's top edge down to which the `rim` guide law enters slowly, m (the
+default of `insert.guide.rim.entry_z`)."""
+
+
 def _derived_values(cfg: RecipeConfig) -> dict[str, Any]:
     """The geometry-tied defaults: the task frame's origin is the insertion goal, so the top
     face of the hole plate (the chamfer top, where insertion starts and search hands over)
-    sits at z = goal_depth, which is also the insert stroke."""
-    top = cfg.sim.geometry.goal_depth
+    sits at z = goal_depth, which is also the insert stroke; the `rim` guide law's heights
+    follow the bore's top edge (goal_depth - chamfer_depth)."""
+    g = cfg.sim.geometry
+    top = g.goal_depth
+    bore_top = top - g.chamfer_depth  # where the straight bore starts
     return {
         "search.success_z": top,
         "search.reward.depth_max": top,
         "insert.start_z": top,
         "insert.reward.depth_max": top,
         "insert.observation_scale": [1.0 / top, 0.02, 0.02, 0.02, 0.5, 0.5],
+        "insert.guide.rim.rim_z": bore_top - g.edge_fillet,
+        "insert.guide.rim.entry_z": bore_top - RIM_ENTRY_DEPTH,
     }
 
 

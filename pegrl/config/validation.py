@@ -26,6 +26,9 @@ DEVICES = ("auto", "cpu", "cuda")
 """`train.device` values (auto: cuda when torch.cuda.is_available())."""
 GUIDE_BC_SCHEDULES = ("constant", "epsilon")
 """`train.loss.guide_bc_schedule` values (`pegrl.agents.td3.TD3Updater.set_anchor_scale`)."""
+INSERT_GUIDE_LAWS = ("paper", "rim")
+"""`insert.guide.law` values (`pegrl.sim.guide.insert_guide_action`): `paper`, eq. 10;
+`rim`, eq. 10 with the torque-driven chamfer correction of `insert.guide.rim`."""
 MAX_HISTORY = 16
 """The longest `env.history` (a stack of 16 insert frames is 96 inputs; replay memory grows
 with it, since every transition stores both stacks)."""
@@ -189,6 +192,40 @@ def _check_phases(cfg: RecipeConfig) -> None:
         )
 
 
+def _check_insert_guide(cfg: RecipeConfig) -> None:
+    guide = cfg.insert.guide
+    _one_of("insert.guide.law", guide.law, INSERT_GUIDE_LAWS)
+    rim = guide.rim
+    gains = {
+        "insert.guide.rim.rim_z": rim.rim_z,
+        "insert.guide.rim.entry_z": rim.entry_z,
+        "insert.guide.rim.min_force": rim.min_force,
+        "insert.guide.rim.lateral_gain": rim.lateral_gain,
+        "insert.guide.rim.entry_descent": rim.entry_descent,
+        "insert.guide.rim.angular_gain": rim.angular_gain,
+    }
+    for key, value in gains.items():
+        if not (isinstance(value, (int, float)) and math.isfinite(value)):
+            raise PegrlError(f"{key} must be a finite number, got {value!r}")
+    _at_least(
+        {
+            "insert.guide.rim.min_force": rim.min_force,
+            "insert.guide.rim.lateral_gain": rim.lateral_gain,
+            "insert.guide.rim.angular_gain": rim.angular_gain,
+        },
+        0.0,
+    )
+    if not rim.entry_descent < 0:
+        raise PegrlError(
+            f"insert.guide.rim.entry_descent must be < 0 (down), got {rim.entry_descent}"
+        )
+    if not rim.entry_z < rim.rim_z:
+        raise PegrlError(
+            f"insert.guide.rim.entry_z ({rim.entry_z}) must lie below "
+            f"insert.guide.rim.rim_z ({rim.rim_z})"
+        )
+
+
 def _check_env(cfg: RecipeConfig) -> None:
     if cfg.env.deadband < 0:
         raise PegrlError(f"env.deadband must be >= 0, got {cfg.env.deadband}")
@@ -307,6 +344,7 @@ def validate(cfg: RecipeConfig) -> RecipeConfig:
     _check_geometry(cfg)
     _check_physics(cfg)
     _check_phases(cfg)
+    _check_insert_guide(cfg)
     _check_randomize(cfg)
     _check_env(cfg)
     _check_train(cfg)

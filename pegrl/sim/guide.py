@@ -15,6 +15,9 @@ from __future__ import annotations
 import numpy as np
 
 from pegrl.config import ControlConfig, InsertGuideConfig, SearchGuideConfig
+from pegrl.config.validation import INSERT_GUIDE_LAWS
+from pegrl.errors import PegrlError
+
 
 
 def search_guide_action(
@@ -55,6 +58,27 @@ def search_orientation_hold(
 def insert_guide_action(
     observation: np.ndarray, gains: InsertGuideConfig, control: ControlConfig
 ) -> np.ndarray:
+    """The insert guide's action from [pz, Fx, Fy, Fz, Tx, Ty] by the law `gains.law`
+    selects (`INSERT_GUIDE_LAWS`): the one entry point of guided collection, pretraining
+    and every evaluation of the guide (method §5)."""
+    if gains.law == "paper":
+        return paper_insert_action(observation, gains, control)
+    if gains.law == "rim":
+        return rim_insert_action(observation, gains, control)
+    raise PegrlError(
+        f"insert.guide.law must be one of {', '.join(INSERT_GUIDE_LAWS)}, got {gains.law!r}"
+    )
+
+
+def _normalised(v: np.ndarray, w: np.ndarray, control: ControlConfig) -> np.ndarray:
+    """[v / max_linear_speed, w / max_angular_speed] clipped to [-1, 1]."""
+    action = np.concatenate([v / control.max_linear_speed, w / control.max_angular_speed], axis=-1)
+    return np.clip(action, -1.0, 1.0)
+
+
+def paper_insert_action(
+    observation: np.ndarray, gains: InsertGuideConfig, control: ControlConfig
+) -> np.ndarray:
     """Eq. 10: [vx, vy, vz, wx, wy] from [pz, Fx, Fy, Fz, Tx, Ty].
 
     `vz = b2 + kz5 Fz`: with kz5 = 0 this is eq. 10 as printed; kz5 > 0 slows the push as
@@ -63,9 +87,53 @@ def insert_guide_action(
     obs = np.asarray(observation, dtype=float)
     fx, fy, fz, tx, ty = obs[..., 1], obs[..., 2], obs[..., 3], obs[..., 4], obs[..., 5]
     vz = gains.b2 + gains.kz5 * fz
-    lin = np.stack([gains.kx5 * fx, gains.ky5 * fy, vz], axis=-1)
-    ang = np.stack([gains.kx6 * tx, gains.ky6 * ty], axis=-1)
-    action = np.concatenate(
-        [lin / control.max_linear_speed, ang / control.max_angular_speed], axis=-1
+    v = np.stack([gains.kx5 * fx, gains.ky5 * fy, vz], axis=-1)
+    w = np.stack([gains.kx6 * tx, gains.ky6 * ty], axis=-1)
+    return _normalised(v, w, control)
+
+
+def rim_contact_offset(observation: np.ndarray, min_force: float) -> tuple[np.ndarray, np.ndarray]:
+    """Where the contact sits relative to the tip centre, (cx, cy) in m, from the torque.
+
+    With the rim resting on the chamfer the contact force is nearly axial, F ~ (0, 0, Fz),
+    and applied at r = (cx, cy, 0) from the tip, so T = r x F = (cy Fz, -cx Fz, 0): hence
+    c = (-Ty, Tx) / Fz, the centroid of the rim's contact points. Zero where Fz <=
+    min_force (no contact to locate).
+    """
+    obs = np.asarray(observation, dtype=float)
+    fz, tx, ty = obs[..., 3], obs[..., 4], obs[..., 5]
+    touching = fz > min_force
+    fz_safe = np.where(touching, fz, 1.0)
+    return np.where(touching, -ty / fz_safe, 0.0), np.where(touching, tx / fz_safe, 0.0)
+
+
+def rim_insert_action(
+    observation: np.ndarray, gains: InsertGuideConfig, control: ControlConfig
+) -> np.ndarray:
+    """Eq. 10 with three changes by tip height pz (gains `gains.rim`, docs/robustness.md):
+
+    - on the chamfer (pz > rim_z): `v_xy = k5 F_xy - lateral_gain c`, c the contact
+      offset from the torque (`rim_contact_offset`): the peg moves away from the side it
+      rests on, which eq. 10 cannot do once friction holds the rim (F_xy ~ 0 in the
+      friction cone); no rotation (there the torque locates the contact, not a tilt);
+    - in the bore entry (entry_z < pz <= rim_z): `vz = entry_descent + kz5 Fz`, a slow
+      push, so that the rotation rights the peg before a two-point contact wedges it;
+    - below rim_z: `w = angular_gain T` instead of eq. 10's kx6, ky6.
+
+    Elsewhere (and for vz on the chamfer and below entry_z) it is eq. 10.
+    """
+    obs = np.asarray(observation, dtype=float)
+    rim = gains.rim
+    pz, fx, fy, fz = obs[..., 0], obs[..., 1], obs[..., 2], obs[..., 3]
+    torque = obs[..., 4:6]
+    on_chamfer = pz > rim.rim_z
+    cx, cy = rim_contact_offset(obs, rim.min_force)
+    lateral = np.where(on_chamfer, rim.lateral_gain, 0.0)
+    entering = ~on_chamfer & (pz > rim.entry_z)
+    descent = np.where(entering, rim.entry_descent, gains.b2)
+    v = np.stack(
+        [gains.kx5 * fx - lateral * cx, gains.ky5 * fy - lateral * cy, descent + gains.kz5 * fz],
+        axis=-1,
     )
-    return np.clip(action, -1.0, 1.0)
+    w = np.where(on_chamfer[..., None], 0.0, rim.angular_gain * torque)
+    return _normalised(v, w, control)

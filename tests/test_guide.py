@@ -1,0 +1,149 @@
+"""The insert guide laws (method §5): eq. 10 (`paper`) and the torque-driven `rim` law, on
+hand-made observations whose actions are computed by hand; the recipe key that selects the
+law, its validation, and that every user of the guide goes through the selected law."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+from tensordict import TensorDict
+
+from pegrl.config import load_recipe
+from pegrl.envs.guide_policy import GuidePolicy
+from pegrl.errors import PegrlError
+from pegrl.sim.guide import insert_guide_action, rim_contact_offset
+from pegrl.sim.phases import get_phase
+
+# Defaults: 50 mm/s and 0.2 rad/s per unit action; kx5 = ky5 = 0.004 m/s/N, b2 = -0.03 m/s,
+# kz5 = 0.001 m/s/N, kx6 = ky6 = 0.3 rad/s/(N m); rim: rim_z = 26.2 mm, entry_z = 24.5 mm,
+# min_force 2 N, lateral_gain 20 /s, entry_descent -0.01 m/s. angular_gain is set to 4 here
+# so that the hand computations do not follow its tuned default.
+RIM = ["insert.guide.law=rim", "insert.guide.rim.angular_gain=4.0"]
+
+
+def _act(overrides: list[str], obs: list[float]) -> np.ndarray:
+    cfg = load_recipe(None, overrides)
+    return insert_guide_action(np.array(obs), cfg.insert.guide, cfg.sim.control)
+
+
+def test_paper_law_is_eq_10_by_hand() -> None:
+    # Fx 5 N -> vx 0.02 m/s = 0.4; Fy -2.5 N -> -0.01 m/s = -0.2;
+    # vz = -0.03 + 0.001 * 20 = -0.01 m/s = -0.2; wx = 0.3 * 0.1 = 0.03 rad/s = 0.15;
+    # wy = 0.3 * -0.2 = -0.06 rad/s = -0.3. pz plays no part.
+    for pz in (0.027, 0.025, 0.01):
+        action = _act([], [pz, 5.0, -2.5, 20.0, 0.1, -0.2])
+        np.testing.assert_allclose(action, [0.4, -0.2, -0.2, 0.15, -0.3], atol=1e-12)
+
+
+def test_rim_contact_offset_is_where_the_rim_rests() -> None:
+    # A 20 N axial force at r = (12 mm, -5 mm, 0) from the tip: T = r x F = (ry Fz, -rx Fz).
+    r, fz = np.array([0.012, -0.005]), 20.0
+    torque = np.cross(np.array([r[0], r[1], 0.0]), np.array([0.0, 0.0, fz]))
+    obs = np.array([0.027, 0.0, 0.0, fz, torque[0], torque[1]])
+    cx, cy = rim_contact_offset(obs, min_force=2.0)
+    np.testing.assert_allclose([cx, cy], r, atol=1e-15)
+    # no contact to locate below min_force (and no division by a small or negative Fz)
+    for small in (1.5, 0.0, -3.0):
+        cx, cy = rim_contact_offset(np.array([0.027, 0.0, 0.0, small, 0.1, 0.1]), 2.0)
+        assert cx == 0.0 and cy == 0.0
+
+
+def test_rim_law_on_the_chamfer_moves_away_from_the_contact() -> None:
+    # pz 27 mm (> rim_z): Fz 20 N, T = (0.02, -0.02) N m -> c = (-Ty, Tx) / Fz = (1, 1) mm:
+    # the rim rests on the +x +y side, so the peg moves to -x -y:
+    # vx = 0.004 * 1 - 20 * 0.001 = -0.016 m/s = -0.32; vy = 0.004 * -1 - 0.02 = -0.024
+    # m/s = -0.48; vz = -0.03 + 0.02 = -0.01 m/s = -0.2; no rotation on the chamfer.
+    action = _act(RIM, [0.027, 1.0, -1.0, 20.0, 0.02, -0.02])
+    np.testing.assert_allclose(action, [-0.32, -0.48, -0.2, 0.0, 0.0], atol=1e-12)
+    # eq. 10 on the same observation: only the compliance and the rotation
+    paper = _act([], [0.027, 1.0, -1.0, 20.0, 0.02, -0.02])
+    np.testing.assert_allclose(paper, [0.08, -0.08, -0.2, 0.03, -0.03], atol=1e-12)
+    # Fz below min_force: eq. 10's lateral compliance alone (vx = 0.004 * 1 = 0.08)
+    light = _act(RIM, [0.027, 1.0, -1.0, 1.0, 0.02, -0.02])
+    np.testing.assert_allclose(light, [0.08, -0.08, -0.58, 0.0, 0.0], atol=1e-12)
+
+
+def test_rim_law_in_the_entry_and_the_bore() -> None:
+    obs = [0.0, 1.0, -1.0, 20.0, 0.01, -0.02]
+    # entry (24.5 mm < pz <= 26.2 mm): vz = -0.01 + 0.001 * 20 = 0.01 m/s = 0.2;
+    # w = 4 * T = (0.04, -0.08) rad/s = (0.2, -0.4); no torque-driven lateral term
+    obs[0] = 0.025
+    np.testing.assert_allclose(_act(RIM, obs), [0.08, -0.08, 0.2, 0.2, -0.4], atol=1e-12)
+    # deeper (pz <= entry_z): eq. 10's descent, vz = -0.03 + 0.02 = -0.01 m/s = -0.2
+    obs[0] = 0.01
+    np.testing.assert_allclose(_act(RIM, obs), [0.08, -0.08, -0.2, 0.2, -0.4], atol=1e-12)
+    # the boundaries: rim_z itself is the entry, entry_z itself is the bore
+    cfg = load_recipe(None, RIM)
+    rim = cfg.insert.guide.rim
+    assert (rim.rim_z, rim.entry_z) == pytest.approx((0.0262, 0.0245))
+    obs[0] = rim.rim_z
+    assert _act(RIM, obs)[2] == pytest.approx(0.2)
+    obs[0] = rim.entry_z
+    assert _act(RIM, obs)[2] == pytest.approx(-0.2)
+
+
+def test_rim_law_saturates_and_broadcasts() -> None:
+    rows = np.array(
+        [
+            [0.027, 1.0, -1.0, 20.0, 0.02, -0.02],
+            [0.025, 1.0, -1.0, 20.0, 0.01, -0.02],
+            [0.01, 1.0, -1.0, 20.0, 0.01, -0.02],
+            [0.027, 0.0, 0.0, 3.0, 1.0, 1.0],  # c = (-1/3, 1/3) m: saturated at +-1
+        ]
+    )
+    cfg = load_recipe(None, RIM)
+    batch = insert_guide_action(rows.reshape(2, 2, 6), cfg.insert.guide, cfg.sim.control)
+    assert batch.shape == (2, 2, 5)
+    for row, action in zip(rows, batch.reshape(4, 5), strict=True):
+        np.testing.assert_array_equal(action, _act(RIM, list(row)))
+    np.testing.assert_allclose(batch[1, 1], [1.0, -1.0, -0.54, 0.0, 0.0], atol=1e-12)
+
+
+def test_rim_heights_follow_the_geometry() -> None:
+    # bore top = goal_depth - chamfer_depth = 28.5 - 3 = 25.5 mm; rim_z = 25.5 - 0.3 mm
+    # (edge fillet); entry_z = 25.5 - 2 mm
+    cfg = load_recipe(None, ["sim.geometry.chamfer_depth=0.003"])
+    assert cfg.insert.guide.rim.rim_z == pytest.approx(0.0252)
+    assert cfg.insert.guide.rim.entry_z == pytest.approx(0.0235)
+    set_here = load_recipe(None, ["insert.guide.rim.rim_z=0.027"])
+    assert set_here.insert.guide.rim.rim_z == 0.027
+
+
+@pytest.mark.parametrize(
+    ("override", "key"),
+    [
+        ("insert.guide.law=spiral", "insert.guide.law"),
+        ("insert.guide.rim.lateral_gain=-1", "insert.guide.rim.lateral_gain"),
+        ("insert.guide.rim.angular_gain=-0.5", "insert.guide.rim.angular_gain"),
+        ("insert.guide.rim.min_force=-1", "insert.guide.rim.min_force"),
+        ("insert.guide.rim.entry_descent=0.0", "insert.guide.rim.entry_descent"),
+        ("insert.guide.rim.entry_z=0.03", "insert.guide.rim.entry_z"),
+    ],
+)
+def test_bad_law_or_gain_is_one_line_naming_the_key(override: str, key: str) -> None:
+    with pytest.raises(PegrlError) as err:
+        load_recipe(None, [override])
+    message = str(err.value)
+    assert key in message and "\n" not in message
+
+
+def test_unknown_law_at_call_time_is_one_line() -> None:
+    cfg = load_recipe()
+    cfg.insert.guide.law = "spiral"  # set past validation
+    with pytest.raises(PegrlError, match="insert.guide.law must be one of paper, rim"):
+        insert_guide_action(np.zeros(6), cfg.insert.guide, cfg.sim.control)
+
+
+def test_every_guide_user_acts_by_the_selected_law() -> None:
+    """The phase's guide action (pretraining labels) and the GuidePolicy module (guided
+    collection, the TD3+BC anchor, evaluation) both follow `insert.guide.law`."""
+    obs = np.array([0.027, 1.0, -1.0, 20.0, 0.02, -0.02])
+    expected = {"paper": [0.08, -0.08, -0.2, 0.03, -0.03], "rim": [-0.32, -0.48, -0.2, 0, 0]}
+    for law, action in expected.items():
+        cfg = load_recipe(None, [f"insert.guide.law={law}"])
+        np.testing.assert_allclose(get_phase("insert").guide_action(cfg, obs), action, atol=1e-12)
+        scale = np.asarray(cfg.insert.observation_scale)
+        td = TensorDict({"observation": torch.as_tensor(obs * scale, dtype=torch.float32)}, [])
+        module_action = GuidePolicy("insert", cfg)(td)["action"].numpy()
+        np.testing.assert_allclose(module_action, action, atol=1e-5)
