@@ -1,4 +1,5 @@
-"""Knowledge-driven guide controllers (method §5, paper eqs. 5 and 10).
+"""Knowledge-driven guide controllers (method §5, paper eqs. 5 and 10, and the insert
+guide's `rim` law beyond the paper).
 
 Pure numpy laws on observation vectors in physical units (method §2 order), broadcasting
 over leading dimensions; they return *normalised* actions in [-1, 1] (velocity divided by
@@ -8,6 +9,11 @@ collection and actor pretraining (method §6) can use them directly.
 Sign convention (docs/architecture.md): F and T are what the environment exerts on the
 peg, task frame. Moving along F complies with the contact, so force gains are > 0;
 position gains are < 0 (drive p to 0) and b1, b2 < 0 (descend).
+
+The insert guide has two laws (`insert.guide.law`): `paper`, eq. 10, and `rim`, eq. 10
+with a lateral correction from the torque while the rim rests on the chamfer, a slow bore
+entry and a faster rotational compliance (docs/robustness.md, "The best scripted
+controller", measures why and how well). `insert_guide_action` is the one entry point.
 """
 
 from __future__ import annotations
@@ -17,7 +23,6 @@ import numpy as np
 from pegrl.config import ControlConfig, InsertGuideConfig, SearchGuideConfig
 from pegrl.config.validation import INSERT_GUIDE_LAWS
 from pegrl.errors import PegrlError
-
 
 
 def search_guide_action(
