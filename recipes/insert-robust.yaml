@@ -20,3 +20,10 @@ sim:
     torque_bias: [0.0, 0.05]          # F/T torque bias magnitude, N m, direction uniform
 env:
   tare: true                          # zero the F/T reading at every episode start
+train:
+  loss:
+    # the TD3+BC anchor on vz stays loose (0.02) for a faster descent than the guide's, and
+    # weighs 1 where the actor descends slower than the guide: both ways loose, the actor's
+    # vz followed noise-level Q slopes up to a saturated withdrawal (HEIGHT aborts from
+    # ~8,000 frames on, seed 0; docs/results.md, "Why the robust recipe collapsed")
+    guide_bc_slower_weight: 1.0

@@ -53,6 +53,7 @@ __all__ = [
     "PegrlTD3Loss",
     "TD3Updater",
     "action_bounds",
+    "descent_anchor_weights",
     "guide_anchor_scale",
     "make_actor",
     "make_critic",
@@ -501,6 +502,27 @@ def guide_anchor_scale(cfg: RecipeConfig, epsilon: float) -> float:
     return 1.0
 
 
+def descent_anchor_weights(
+    weights: torch.Tensor,
+    pi: torch.Tensor,
+    guide: torch.Tensor,
+    axis: int,
+    slower_weight: float,
+) -> torch.Tensor:
+    """Per-transition TD3+BC anchor weights [B, A] with a one-sided descent weight:
+    `weights` on every axis, except on the descent axis where the actor descends slower than
+    the guide (pi_vz > guide_vz; descending is negative), which weighs `slower_weight`.
+
+    Why one-sided (docs/results.md, "Why the robust recipe collapsed"): the loose descent
+    weight is there so that the critic may make the descent faster than the guide's; the
+    other side lets Q slopes at the critic's noise level turn the descent into a stop or a
+    withdrawal, which tanh then saturates at vz = +1, where no gradient reaches the actor."""
+    slower = (pi[..., axis] > guide[..., axis]).detach()
+    out = weights.expand_as(pi).clone()
+    out[..., axis] = torch.where(slower, slower_weight, weights[axis])
+    return out
+
+
 class TD3Updater:
     """One TD3 learner step per `step` / `update` / `update_from` call (method §6):
 
@@ -535,6 +557,10 @@ class TD3Updater:
         # on the learner's device (`train.device`), where the loss's networks are
         self.bc_weights = torch.ones(spec.action_dim, device=loss.min_action.device)
         self.bc_weights[spec.descent_axis] = lc.guide_bc_descent_weight
+        self.descent_axis = int(spec.descent_axis)
+        self.bc_slower_weight = lc.guide_bc_slower_weight
+        """vz's anchor weight where pi descends slower than the guide (None: both sides
+        weigh `guide_bc_descent_weight`; `descent_anchor_weights`)."""
         self.anchor_scale = torch.ones((), device=loss.min_action.device)
         """The TD3+BC anchor's weight (`set_anchor_scale`); a tensor, so that a captured
         CUDA graph reads its current value."""
@@ -670,13 +696,20 @@ class TD3Updater:
         sample_weight: torch.Tensor | None = None,
     ) -> tuple[torch.Tensor, torch.Tensor]:
         """TD3+BC: lambda * (-Q) + c * mean_b [v_b sum_i w_i (pi_i(s_b) - guide_i(s_b))^2],
-        with lambda = alpha / mean|Q(s, pi(s))|, w_vz = `guide_bc_descent_weight`, others 1,
-        c the anchor scale (`set_anchor_scale`, 1 unless scheduled) and v an optional
-        per-sample weight [B] (None: 1 for every sample). `loss_q` is TD3's actor loss
-        -mean(w Q), `q` = Q1(s, pi(s)) [B], `pi` the actor's actions and `guide` the
-        guide's [B, act_dim]. Returns the loss and the weighted anchor term c * mean(...)."""
+        with lambda = alpha / mean|Q(s, pi(s))|, w_vz = `guide_bc_descent_weight` (or
+        `guide_bc_slower_weight` where pi descends slower than the guide,
+        `descent_anchor_weights`), others 1, c the anchor scale (`set_anchor_scale`, 1
+        unless scheduled) and v an optional per-sample weight [B] (None: 1 for every
+        sample). `loss_q` is TD3's actor loss -mean(w Q), `q` = Q1(s, pi(s)) [B], `pi` the
+        actor's actions and `guide` the guide's [B, act_dim]. Returns the loss and the
+        weighted anchor term c * mean(...)."""
         lam = self.bc_alpha / q.abs().mean().clamp_min(1e-6)
-        per_sample = (self.bc_weights * (pi - guide) ** 2).sum(-1)
+        weights = self.bc_weights
+        if self.bc_slower_weight is not None:
+            weights = descent_anchor_weights(
+                weights, pi, guide, self.descent_axis, float(self.bc_slower_weight)
+            )
+        per_sample = (weights * (pi - guide) ** 2).sum(-1)
         if sample_weight is not None:
             per_sample = sample_weight * per_sample
         bc = self.anchor_scale * per_sample.mean()

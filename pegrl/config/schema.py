@@ -482,6 +482,15 @@ class LossConfig:
     is about 0.01 per unit action (docs/results.md): with w = 1 the actor stays within
     ~0.02 of the guide's descent, with w = 0.02 the critic can speed it up while the
     guide's compliance (vx, vy, wx, wy) stays anchored."""
+    guide_bc_slower_weight: float | None = None
+    """Weight of vz in the TD3+BC anchor where the actor descends slower than the guide
+    (pi_vz(s) > guide_vz(s): a slower descent, a stop or a withdrawal); where it descends
+    faster, `guide_bc_descent_weight` holds. None = `guide_bc_descent_weight` both ways.
+    The loose vz weight exists to let the critic speed the descent up; both ways it also
+    lets noise-level Q slopes (~0.01 per unit vz at a 5 ms step) turn the descent around,
+    and once tanh saturates at vz = +1 no gradient brings it back (measured on the
+    randomised recipe: HEIGHT aborts from ~8,000 frames on; docs/results.md, "Why the
+    robust recipe collapsed"). 1 anchors the slower side like the other axes."""
     guide_bc_alpha: float = 1.0
     """alpha of the TD3+BC actor loss, the weight of the normalised Q term (their default
     2.5 let the actor collapse once, after ~15k updates at batch 1024; docs/results.md)."""

@@ -315,6 +315,8 @@ def _check_train(cfg: RecipeConfig) -> None:
     _within("train.replay.beta", r.beta, 0.0, 1.0)
     _within("train.guidance.epsilon", g.epsilon, 0.0, 1.0)
     _one_of("train.loss.guide_bc_schedule", lo.guide_bc_schedule, GUIDE_BC_SCHEDULES)
+    if lo.guide_bc_slower_weight is not None:
+        _at_least({"train.loss.guide_bc_slower_weight": lo.guide_bc_slower_weight}, 0)
     if lo.guide_bc_schedule == "epsilon" and g.epsilon == 0:
         raise PegrlError(
             "train.loss.guide_bc_schedule=epsilon needs train.guidance.epsilon > 0 "
