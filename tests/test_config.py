@@ -93,6 +93,7 @@ def test_overrides_as_strings_or_mapping_agree() -> None:
         ("env.history=0", "env.history"),
         ("env.history=17", "env.history"),
         ("train.loss.guide_bc_schedule=linear", "train.loss.guide_bc_schedule"),
+        ("train.loss.guide_bc_slower_weight=-0.5", "train.loss.guide_bc_slower_weight"),
         # the epsilon schedule divides by the initial epsilon
         (
             "train.loss.guide_bc_schedule=epsilon train.guidance.epsilon=0",

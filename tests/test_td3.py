@@ -17,6 +17,7 @@ from torchrl.objectives.value import TD0Estimator
 from pegrl.agents.td3 import (
     NormalizedTD0Estimator,
     TD3Updater,
+    descent_anchor_weights,
     guide_anchor_scale,
     make_actor,
     make_critic,
@@ -266,6 +267,52 @@ def test_guide_bc_anchor_by_hand_with_a_per_sample_weight() -> None:
     assert float(total) == pytest.approx(2.5 * -0.3 + sum(d2) / 3)
     _, weighted = updater._guide_bc_loss(loss_q, q, pi, target, torch.tensor([1.0, 0.0, 2.0]))
     assert float(weighted) == pytest.approx((d2[0] + 2 * d2[2]) / 3)
+
+
+def test_descent_anchor_weights_are_one_sided_on_vz() -> None:
+    """vz (axis 2) weighs the slower weight only where pi_vz > guide_vz (slower descent,
+    stop or withdrawal); equal or faster keeps the axis's own weight; other axes unchanged."""
+    weights = torch.tensor([1.0, 1.0, 0.02, 1.0, 1.0])
+    pi = torch.tensor([[0.0, 0.0, -0.9, 0.0, 0.0], [0.0, 0.0, 0.3, 0.0, 0.0],
+                       [0.0, 0.0, -0.6, 0.0, 0.0]])  # fmt: skip
+    guide = torch.full((3, 5), -0.6)
+    got = descent_anchor_weights(weights, pi, guide, 2, 1.0)
+    want = torch.tensor([[1.0, 1.0, 0.02, 1.0, 1.0], [1.0, 1.0, 1.0, 1.0, 1.0],
+                         [1.0, 1.0, 0.02, 1.0, 1.0]])  # fmt: skip
+    torch.testing.assert_close(got, want, atol=0, rtol=0)
+    assert weights.tolist() == pytest.approx([1.0, 1.0, 0.02, 1.0, 1.0])  # not modified
+
+
+def test_guide_bc_slower_weight_anchors_the_slower_side() -> None:
+    """`guide_bc_slower_weight`: the anchor is sum_i w_i (pi_i - guide_i)^2, batch mean,
+    with w_vz = 0.25 on rows where the actor descends faster than the guide and 1.0 where
+    slower, recomputed by hand from the actions before the actor step. The actor outputs
+    vz = -0.6 everywhere (zero weights, bias atanh(-0.6)) and the guide's vz = b2 + kz5 Fz
+    varies with the batch's random Fz, so both sides occur."""
+    cfg, loss, guide = _bc_only(
+        "train.loss.guide_bc_descent_weight=0.25", "train.loss.guide_bc_slower_weight=1.0"
+    )
+    params = loss.actor_network_params
+    layers = [k for k in params.keys(True, True) if k[-1] in ("weight", "bias")]
+    for k in layers:  # not the BoundedTanh's loc and scale
+        params.get(k).data.zero_()
+    params.get(layers[-1]).data[2] = math.atanh(-0.6)
+    batch = _batch([0.0] * 64, [False] * 64, [False] * 64)
+    obs = batch.select("observation").clone()
+    with torch.no_grad():
+        pi = loss.actor_network(obs.clone())["action"]
+        g = guide(obs.clone())["action"]
+    torch.testing.assert_close(pi[:, 2], torch.full((64,), -0.6))
+    slower = pi[:, 2] > g[:, 2]
+    assert 0 < int(slower.sum()) < 64
+    d2 = (pi - g) ** 2
+    w_vz = torch.where(slower, 1.0, 0.25)
+    want = (d2[:, [0, 1, 3, 4]].sum(-1) + w_vz * d2[:, 2]).mean().item()
+    got = TD3Updater(cfg, loss, guide).update(batch.clone())["loss_actor_bc"]
+    assert got == pytest.approx(want, rel=1e-5)
+    # the same batch with the loose weight both ways (the default None) is smaller
+    both = (d2[:, [0, 1, 3, 4]].sum(-1) + 0.25 * d2[:, 2]).mean().item()
+    assert both < want
 
 
 def test_epsilon_schedule_halves_the_anchor_with_epsilon() -> None:
