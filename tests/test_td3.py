@@ -283,6 +283,21 @@ def test_descent_anchor_weights_are_one_sided_on_vz() -> None:
     assert weights.tolist() == pytest.approx([1.0, 1.0, 0.02, 1.0, 1.0])  # not modified
 
 
+def test_guide_bc_slower_weight_by_hand() -> None:
+    """The one-sided anchor on hand-made actions (guide vz = -0.6 on every row): vz weighs
+    0.25 where pi descends faster (row 0: pi_vz = -1) and 1.0 where slower (row 1: +0.4,
+    a withdrawal) or equal (row 2: -0.6, no vz term)."""
+    cfg, loss, guide = _bc_only(
+        "train.loss.guide_bc_descent_weight=0.25", "train.loss.guide_bc_slower_weight=1.0"
+    )
+    updater = TD3Updater(cfg, loss, guide)
+    target = torch.tensor([[0.0, 0, -0.6, 0, 0], [0, 0, -0.6, 0, 0], [0, 0, -0.6, 1, 0]])
+    pi = torch.tensor([[0.0, 0, -1.0, 0, 0], [0, 0, 0.4, 0, 0], [0, 0, -0.6, 0, 0]])
+    d2 = [0.25 * 0.4**2, 1.0 * 1.0**2, 1.0]  # sum_i w_i (pi_i - guide_i)^2 per sample
+    _, bc = updater._guide_bc_loss(torch.tensor(0.0), torch.ones(3), pi, target)
+    assert float(bc) == pytest.approx(sum(d2) / 3)
+
+
 def test_guide_bc_slower_weight_anchors_the_slower_side() -> None:
     """`guide_bc_slower_weight`: the anchor is sum_i w_i (pi_i - guide_i)^2, batch mean,
     with w_vz = 0.25 on rows where the actor descends faster than the guide and 1.0 where
