@@ -105,6 +105,12 @@ insert:
     kz5: 0.001                  # DEVIATION: eq. 10 has vz = b2; this term: force aborts 4-8/10 -> 0-1/10
     kx6: 0.3
     ky6: 0.3
+    law: paper                  # eq. 10 as above; `rim` (pegrl's torque-located chamfer law) is not the paper's
+    rim:                        # unused with law: paper (written out so that a new default cannot move the recipe)
+      min_force: 2.0
+      lateral_gain: 20.0
+      entry_descent: -0.01
+      angular_gain: 10.0
 env:
   deadband: 0.0005              # NOT GIVEN (Fig. 1's a); search only: insert observes no px, py
 train:
@@ -128,6 +134,7 @@ train:
     guide_bc_alpha: 1.0         # DEVIATION in the anchor: TD3+BC's 2.5 collapsed once after ~15k updates
     guide_bc_descent_weight: 0.02  # DEVIATION in the anchor: with 1 the actor kept the guide's speed
     guide_bc_schedule: constant # DEVIATION in the anchor (the paper has none): a fixed weight
+    guide_bc_slower_weight: null  # the anchor on vz is symmetric here (the one-sided one is recipes/insert-robust.yaml's)
     actor_lr: 0.0001            # NOT GIVEN
     critic_lr: 0.0003           # NOT GIVEN
     # DEVIATION, not measured: eq. 14 is a squared error. With the normalised return every
