@@ -4,7 +4,10 @@
 # tared at every episode start, as a cell zeroes its wrist sensor before an insertion.
 # The ranges cover the robustness conditions pegrl evaluates on (friction up to 0.3,
 # clearance 0.0125 to 0.1 mm, holder stiffness x0.5 to x2, 3 deg tilt, 1.5 mm offset,
-# 1 N / 0.05 N m bias). Everything else is recipes/insert.yaml.
+# 1 N / 0.05 N m bias). The teacher is the rim law (insert.guide.law: rim, method §5):
+# the paper's eq. 10 hangs on the chamfer edge at high friction (69 % over these scenes),
+# the rim law completes 97 %, and its student 96 % in 0.71x its steps (docs/robustness.md,
+# "Learning over randomised scenes"). Everything else is recipes/insert.yaml.
 # Train: `pegrl train recipes/insert-robust.yaml [key=value ...]`.
 base: insert.yaml
 name: insert-robust
@@ -18,6 +21,9 @@ sim:
     start_lateral: [0.0, 0.0015]      # insert start offset magnitude, m, direction uniform
     force_bias: [0.0, 1.0]            # F/T force bias magnitude, N, direction uniform
     torque_bias: [0.0, 0.05]          # F/T torque bias magnitude, N m, direction uniform
+insert:
+  guide:
+    law: rim                          # pretraining labels, guided exploration and the anchor
 env:
   tare: true                          # zero the F/T reading at every episode start
 train:
