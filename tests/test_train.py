@@ -173,6 +173,20 @@ def test_eval_cli_actor_and_guide_on_same_seeds(smoke_run, capsys):
 
 
 @pytest.mark.slow
+def test_the_checkpoint_holds_the_trained_critics(smoke_run):
+    """state["critic"] is the critics TD3 trained (TorchRL's loss holds them as stacked
+    copies), not the pretrained modules the loss was built from."""
+    state = load_checkpoint(smoke_run.run_dir / CHECKPOINT_FILE)
+    loss = state["updater"]["loss"]
+    stacked = {k.removeprefix("qvalue_network_params."): v for k, v in loss.items()
+               if k.startswith("qvalue_network_params.")}  # fmt: skip
+    assert stacked and set(state["critic"]) == {f"{j}.{k}" for j in (0, 1) for k in stacked}
+    for key, value in stacked.items():
+        for j in (0, 1):
+            torch.testing.assert_close(state["critic"][f"{j}.{key}"], value[j], rtol=0, atol=0)
+
+
+@pytest.mark.slow
 def test_a_complete_run_exports_its_actor_as_a_policy_folder(smoke_run, capsys):
     """RUN/policy/ (the `pegrl export` format, what results/ keeps) plays exactly as the
     run folder: the same actor and transform chain on the same seeds."""

@@ -99,12 +99,27 @@ class TrainState:
             "config": to_dict(self.cfg),
             "counters": dataclasses.asdict(self.counters),
             "actor": self.actor.state_dict(),
-            "critic": self.critic.state_dict(),
+            "critic": self.critic_state_dict(),
             "updater": self.updater.state_dict() if self.updater is not None else None,
             "annealer": self.annealer.state_dict(),
             "selection": self.selection.state_dict(),
             "rng": {**rng_state(), "explore": self.explore_generator.get_state()},
             "replay": replay_state(self.replay),
+        }
+
+    def critic_state_dict(self) -> dict[str, torch.Tensor]:
+        """The twin critics as they are now, as `self.critic.state_dict()` keys them
+        ("<j>.<param>"). Once the updater is built, the learning critics are TorchRL's
+        copies in the loss (`qvalue_network_params`, stacked [2, ...]): the modules in
+        `self.critic` keep the pretrained weights, and a checkpoint of theirs would hand
+        any reader the critics of before RL."""
+        if self.updater is None:
+            return self.critic.state_dict()
+        params = self.updater.loss.qvalue_network_params
+        return {
+            f"{j}.{key}": value.detach().clone()
+            for j in range(len(self.critic))
+            for key, value in params[j].flatten_keys(".").items()
         }
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
