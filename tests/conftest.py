@@ -20,3 +20,13 @@ def one_torch_thread():
     torch.set_num_threads(1)
     yield
     torch.set_num_threads(n)
+
+
+@pytest.fixture(scope="module")
+def local_ray():
+    """One local Ray instance of two CPUs for a module's Ray tests (the collectors, `--ray
+    auto` and `Placement(ray=...)` join it); the tests skip without the ray package."""
+    ray = pytest.importorskip("ray", reason="needs the ray package (pegrl[ray])")
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    yield
+    ray.shutdown()

@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import csv
 import functools
-import importlib.util
 import json
 import sys
 import time
@@ -45,19 +44,6 @@ conditions:
   - name: friction-0.2
     overrides: {sim.contact.friction: 0.2}
 """
-needs_ray = pytest.mark.skipif(
-    importlib.util.find_spec("ray") is None, reason="needs the ray package (pegrl[ray])"
-)
-
-
-@pytest.fixture(scope="module")
-def local_ray():
-    """One local Ray instance of two CPUs; `--ray auto` and `Placement(ray=...)` join it."""
-    import ray
-
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
-    yield
-    ray.shutdown()
 
 
 def test_placement_options_are_checked_in_one_line() -> None:
@@ -121,7 +107,6 @@ def test_the_ray_runtime_env_leads_with_this_pegrl(monkeypatch) -> None:
 
 
 @pytest.mark.slow
-@needs_ray
 def test_a_ray_task_that_raises_is_one_line_naming_the_unit(local_ray) -> None:
     with pytest.raises(PegrlError) as err:
         dispatch(int, ["3", "x"], ["three", "unit x"], RAY, desc="test", progress=False)
@@ -157,7 +142,6 @@ def _learning(run: Path) -> list[tuple[str, ...]]:
 
 
 @pytest.mark.slow
-@needs_ray
 def test_an_ablation_pair_on_ray_trains_what_it_trains_here(local_ray, tmp_path) -> None:
     recipes = _tiny_variants(tmp_path / "recipes")
     finals, curves = {}, {}
@@ -191,7 +175,6 @@ def _grid_cells(tmp_path: Path) -> tuple[list[Cell], str]:
 
 
 @pytest.mark.slow
-@needs_ray
 def test_a_grid_on_ray_plays_the_episodes_it_plays_here(local_ray, tmp_path) -> None:
     cells, path = _grid_cells(tmp_path)
     play = functools.partial(play_cell, episodes=2, seed=31)
@@ -223,7 +206,6 @@ def _written(out: Path) -> dict[str, str]:
 
 
 @pytest.mark.slow
-@needs_ray
 def test_a_noise_sweep_on_ray_or_local_workers_equals_this_process(local_ray, tmp_path) -> None:
     assert _sweep(tmp_path / "here") == 0
     assert _sweep(tmp_path / "ray", "--ray", "auto") == 0
@@ -239,7 +221,6 @@ def test_a_noise_sweep_on_ray_or_local_workers_equals_this_process(local_ray, tm
 
 
 @pytest.mark.slow
-@needs_ray
 def test_a_setting_that_fails_on_ray_is_one_line_and_exit_2(local_ray, tmp_path, capsys) -> None:
     # without the sensor-noise transform a force-noise setting cannot be built: the
     # setting's unit raises in its Ray task, after the noise-free one ran

@@ -21,7 +21,6 @@
 from __future__ import annotations
 
 import copy
-import importlib.util
 import os
 import signal
 import sys
@@ -51,19 +50,6 @@ from pegrl.train.workers import worker_tag, worker_weights
 SMOKE = "recipes/smoke.yaml"
 WORKERS = ["train.collector.workers=2", "train.collector.sync=true"]
 RAY = ["train.collector.workers=2", "train.collector.backend=ray", "train.logger.backend=none"]
-needs_ray = pytest.mark.skipif(
-    importlib.util.find_spec("ray") is None, reason="needs the ray package (pegrl[ray])"
-)
-
-
-@pytest.fixture(scope="module")
-def local_ray():
-    """One local Ray instance of two CPUs for the Ray tests; the collectors join it."""
-    import ray
-
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
-    yield
-    ray.shutdown()
 
 
 def _explore(cfg):
@@ -212,7 +198,6 @@ def _collector_pids() -> list[int]:
 
 
 @pytest.mark.slow
-@needs_ray
 def test_ray_workers_collect_what_local_workers_collect(local_ray) -> None:
     cfg = load_recipe(SMOKE, [*RAY, "train.collector.sync=true"])
     local = load_recipe(SMOKE, ["train.collector.workers=2", "train.collector.sync=true"])
@@ -225,7 +210,6 @@ def test_ray_workers_collect_what_local_workers_collect(local_ray) -> None:
 
 
 @pytest.mark.slow
-@needs_ray
 def test_two_ray_workers_train(local_ray, tmp_path) -> None:
     cfg = load_recipe(SMOKE, [*RAY, "name=ray", "train.collector.total_frames=480"])
     result = train(cfg, tmp_path, progress=False)
@@ -254,7 +238,6 @@ def _kill_a_worker_after(path: Path, frames: int, done: threading.Event, killed:
 
 
 @pytest.mark.slow
-@needs_ray
 def test_a_killed_ray_worker_is_reported_and_the_run_resumes(local_ray, tmp_path) -> None:
     cfg = load_recipe(SMOKE, [*RAY, "name=kill", "train.collector.total_frames=720"])
     run = tmp_path / "kill"
