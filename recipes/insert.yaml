@@ -18,7 +18,7 @@ train:
     batch_size: 1024
     prioritized: true
   collector:
-    total_frames: 36000       # ~200 episodes of the guide's ~180 steps; 16-19 min on 2 cores
+    total_frames: 36000       # ~200 episodes of the guide's ~180 steps; ~12 min on 2 cores
     frames_per_batch: 450     # one full-length episode
     init_random_frames: 2000
     updates_per_batch: 0      # 0 = UTD 1
