@@ -194,8 +194,9 @@ def pretrain(
     generator: torch.Generator,
     on_step: StepHook | None = None,
 ) -> dict[str, list[float]]:
-    """Both pretrainings with the real guide (`pegrl.sim.guide.guide_action`) and the real
-    reward / success tests, each skipped when `pretrain.actor` / `pretrain.critic` is off.
+    """Both pretrainings with the real guide (the phase's `guide_action`: eq. 5, or the
+    recipe's insert law) and the real reward / success tests, each skipped when
+    `pretrain.actor` / `pretrain.critic` is off.
     `on_step()` runs before every step of either (progress; it may raise to stop).
     Returns {"actor": losses, "critic": losses} (an empty list for a skipped part)."""
     spec = get_phase(phase)
