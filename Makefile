@@ -38,8 +38,11 @@ lint: $(STAMP)
 	$(BIN)/ruff check pegrl tests
 	$(BIN)/ruff format --check pegrl tests
 
+# The shipped insert agent (models/insert): the robust recipe, randomised scenes with the
+# rim law as teacher; INSERT_RECIPE=recipes/insert.yaml trains on the paper's one scene.
+INSERT_RECIPE ?= recipes/insert-robust.yaml
 train-insert: $(STAMP)
-	$(BIN)/pegrl train recipes/insert.yaml $(ARGS)
+	$(BIN)/pegrl train $(INSERT_RECIPE) $(ARGS)
 
 train-search: $(STAMP)
 	$(BIN)/pegrl train recipes/search.yaml $(ARGS)
@@ -106,9 +109,10 @@ results/guide-insert/robustness/guide.json: $(STAMP)
 		--noise $(ROBUST_NOISE)
 	$(BIN)/pegrl results collect runs/guide-insert
 
-# The `make train-insert` run against the guide, with and without noise, on the guide's 100
-# seeds (the report's learned-vs-guide table; skipped when its JSON exists).
-# Kept in results/insert (it needs runs/insert, the run folder, for the evaluation).
+# The paper-scene insert run (runs/insert: `make train-insert INSERT_RECIPE=recipes/insert.yaml`)
+# against the guide, with and without noise, on the guide's 100 seeds (the report's
+# learned-vs-guide table; skipped when its JSON exists). Kept in results/insert (it needs
+# runs/insert, the run folder, for the evaluation).
 main-robustness: results/insert/robustness/actor.json
 
 results/insert/robustness/actor.json: $(STAMP)

@@ -26,6 +26,7 @@ from pegrl.exporting import (
     load_torchscript,
     raw_observations,
 )
+from pegrl.envs.transforms import SensorTare
 from pegrl.policies import load_policy, models_dir
 from pegrl.runs import save_checkpoint
 from pegrl.sim.phases import get_phase
@@ -34,11 +35,15 @@ N_OBS = 1000
 
 
 def _reference_actions(phase: str, obs: np.ndarray) -> np.ndarray:
-    """pegrl's own path: the policy's TorchRL transform chain, then its actor module."""
+    """pegrl's own path: the policy's TorchRL transform chain, then its actor module. The
+    exported controller takes the F/T reading as the cell delivers it, tared (a tare is a
+    reset-time step of the cell, not of the controller), so `obs` stands for tared readings
+    and the chain's SensorTare (a policy trained with env.tare) is left out here too."""
     policy = load_policy("pretrained", phase)
     td = TensorDict({"observation": torch.from_numpy(obs)}, batch_size=[len(obs)])
+    chain = [t for t in policy.transforms() if not isinstance(t, SensorTare)]
     with torch.no_grad():
-        td = Compose(*policy.transforms())(td)
+        td = Compose(*chain)(td)
         return policy.module(td)["action"].numpy()
 
 

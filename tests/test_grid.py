@@ -231,3 +231,39 @@ def test_grid_of_the_guide_alone(tmp_path):
     result = json.loads((out / "grid.json").read_text())
     assert result["controllers"] == ["guide"] and result["seed"] == GRID_SEED
     assert set(result["conditions"][0]["results"]) == {"guide"}
+
+
+def test_grid_of_one_column_plays_it_alone_on_the_same_seeds(tmp_path, capsys, monkeypatch):
+    # --controllers policy: the policy column only, the same figures as that column of the
+    # full grid (each cell is decided by its seeds), and resuming it as a full grid refused
+    path = _write(tmp_path, "episodes: 2\nseed: 31\nconditions: [{name: nominal}]\n")
+    played = []
+    real = grid_module.play_cell
+
+    def spy(cell, *args, **kwargs):
+        played.append(cell.controller)
+        return real(cell, *args, **kwargs)
+
+    monkeypatch.setattr(grid_module, "play_cell", spy)
+    full, alone = tmp_path / "full", tmp_path / "alone"
+    base = ["eval", "models/insert", "--grid", path, SHORT]
+    assert main([*base, "--out", str(full)]) == 0
+    assert main([*base, "--out", str(alone), "--controllers", "policy"]) == 0
+    assert played == ["policy", "guide", "policy"]
+    one = json.loads((alone / "grid.json").read_text())
+    both = json.loads((full / "grid.json").read_text())
+    assert one["controllers"] == ["policy"]
+    assert one["conditions"][0]["results"] == {"policy": both["conditions"][0]["results"]["policy"]}
+    assert (
+        sum(line.startswith("| nominal |") for line in (alone / "grid.md").read_text().splitlines())
+        == 1
+    )
+    capsys.readouterr()
+    assert main([*base, "--out", str(alone), "--resume"]) == 2
+    assert "has controllers ['policy'], this run ['policy', 'guide']" in capsys.readouterr().err
+    # the guide has no policy column; --controllers needs --grid
+    argv = ["eval", "guide", "--phase", "insert", "--grid", path, "--out", str(tmp_path / "g")]
+    assert main([*argv, "--controllers", "policy"]) == 2
+    assert "--controllers: 'policy' is not a controller of this grid" in capsys.readouterr().err
+    assert main(["eval", "models/insert", "--controllers", "policy"]) == 2
+    assert "--controllers goes with --grid FILE" in capsys.readouterr().err

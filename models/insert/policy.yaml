@@ -1,23 +1,23 @@
 format: 1
 phase: insert
 seed: 0
-commit: c1d48c3ada00d65c8dc682ee43ef5db3c8b933dc
-run: insert
+commit: 4760f5ea67c49e736fb756faa8b475aedb46d036
+run: robust-rim-s0
 frames: 36000
 updates: 34200
 evaluation:
   episodes: 100
   seed: 10000
-  success_rate: 0.97
-  wilson_low: 0.9154806357094722
-  mean_steps: 163.17525773195877
-  p95_steps: 232.0
-  peak_force_n: 50.317721544528794
-  mean_abs_force_n: 3.8338958625386192
-  mean_reward_per_step: -0.15341665462761314
-actor_sha256: f0afc930b38c1939499291275f6ce0fd7447fce7b9786caa2eb8139a2b869beb
+  success_rate: 0.96
+  wilson_low: 0.9016292856411207
+  mean_steps: 153.53125
+  p95_steps: 163.75
+  peak_force_n: 55.048067837908135
+  mean_abs_force_n: 3.645227657452418
+  mean_reward_per_step: -0.10994540198062008
+actor_sha256: 6415d85a9d4484453309360061219a004b8fbf035bd1a9e4cc5a16f181f562a3
 recipe:
-  name: insert
+  name: robust-rim-s0
   phase: insert
   seed: 0
   sim:
@@ -72,6 +72,32 @@ recipe:
     control:
       max_linear_speed: 0.05
       max_angular_speed: 0.2
+      yaw_hold_gain: -5.0
+    randomize:
+      friction:
+      - 0.02
+      - 0.35
+      clearance:
+      - 1.0e-05
+      - 0.0001
+      holder_stiffness_scale:
+      - 0.5
+      - 2.0
+      peg_mass:
+      - 0.16
+      - 0.24
+      start_tilt_deg:
+      - 0.0
+      - 3.0
+      start_lateral:
+      - 0.0
+      - 0.0015
+      force_bias:
+      - 0.0
+      - 1.0
+      torque_bias:
+      - 0.0
+      - 0.05
   search:
     control_period: 0.05
     max_steps: 20
@@ -128,12 +154,20 @@ recipe:
       position_max: 0.015
       depth_max: 0.0285
     guide:
+      law: rim
       kx5: 0.004
       ky5: 0.004
       b2: -0.03
       kz5: 0.001
       kx6: 0.3
       ky6: 0.3
+      rim:
+        rim_z: 0.0262
+        min_force: 2.0
+        lateral_gain: 20.0
+        entry_z: 0.0245
+        entry_descent: -0.01
+        angular_gain: 10.0
     observation_scale:
     - 35.08771929824561
     - 0.02
@@ -164,6 +198,8 @@ recipe:
       gaussian_std: 0.0
       uniform_half_width: 0.0
       bias: 0.0
+    tare: true
+    history: 1
   train:
     network:
       actor_hidden:
@@ -184,7 +220,9 @@ recipe:
       actor_warmup_updates: 2000
       guide_bc: true
       guide_bc_descent_weight: 0.02
+      guide_bc_slower_weight: 1.0
       guide_bc_alpha: 1.0
+      guide_bc_schedule: constant
       actor_lr: 0.0001
       critic_lr: 0.0003
       loss_function: smooth_l1
@@ -201,6 +239,9 @@ recipe:
       updates_per_batch: 0
       exploration_std: 0.1
       sync: false
+      workers: 1
+      backend: local
+      ray_address: null
     guidance:
       epsilon: 0.5
       threshold: 5
@@ -216,12 +257,20 @@ recipe:
       lr: 0.001
       done_reward: 0.7
       insert_z_margin: 0.001
+      threads: 1
     logger:
-      backend: wandb
+      backend: csv
       project: pegrl
       log_every: 1
     eval:
       episodes: 100
       seed: 10000
+      threads: 1
+    selection:
+      every_frames: 0
+      episodes: 20
+      seed: 20000
     checkpoint_every: 20
     threads: 1
+    device: auto
+    cuda_graph: false

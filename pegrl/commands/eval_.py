@@ -56,6 +56,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help="--grid / --noise: grid cells (condition x controller) or noise "
                    "settings N at a time, in local worker processes")  # fmt: skip
     add_ray_arg(p, "--grid / --noise: every grid cell or noise setting a task of one CPU")
+    p.add_argument("--controllers", nargs="+", choices=["policy", "guide"], default=None,
+                   help="--grid: play only these columns (default: the policy and the guide)")  # fmt: skip
     p.add_argument("--resume", action="store_true",
                    help="--grid: skip the conditions in --out DIR/grid.json")  # fmt: skip
     p.add_argument("--force", action="store_true",
@@ -82,7 +84,7 @@ ROBUSTNESS_OPTIONS = ("noise", "noise_sweep", "out")
 """Options that make `pegrl eval` a robustness evaluation."""
 NOT_WITH_GRID = ("noise", "noise_sweep", "guide", "video", "per_episode", "json")
 """Options of the other modes, refused with --grid (a grid runs the guide itself)."""
-GRID_ONLY = ("resume", "force")
+GRID_ONLY = ("resume", "force", "controllers")
 """Options only --grid takes."""
 
 
@@ -247,7 +249,7 @@ def run_grid(args: argparse.Namespace) -> int:
     given = [k for k in NOT_WITH_GRID if getattr(args, k, None)]
     if given:
         raise PegrlError(f"--{given[0].replace('_', '-')} does not go with --grid")
-    from pegrl.evaluation.grid import condition_policies, load_grid
+    from pegrl.evaluation.grid import condition_policies, controllers_of, load_grid
 
     grid = load_grid(args.grid).with_run(args.episodes, args.seed)
     from pegrl.dispatch import placement_of
@@ -261,6 +263,7 @@ def run_grid(args: argparse.Namespace) -> int:
     src, recipe = _source(args)
     policy = load_one(src, args.phase, recipe, overrides_of(args))
     condition_policies(grid, policy)  # every condition's overrides, before the folder
+    controllers_of(policy, args.controllers)
     out = _grid_out(args)
 
     from pegrl.evaluation.grid import run_grid as evaluate_grid
@@ -270,6 +273,7 @@ def run_grid(args: argparse.Namespace) -> int:
     result = evaluate_grid(
         grid, policy, out, resume=args.resume,
         on_condition=lambda r: write_grid_outputs(r, out), placement=placement,
+        controllers=args.controllers,
     )  # fmt: skip
     print(
         f"pegrl: {len(result['conditions'])} condition(s) x {len(result['controllers'])} "

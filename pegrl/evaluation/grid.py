@@ -205,9 +205,25 @@ def condition_policies(grid: Grid, policy: LoadedPolicy) -> list[tuple[Condition
     return out
 
 
-def controllers_of(policy: LoadedPolicy) -> tuple[str, ...]:
-    """The grid's columns: the policy and the guide (the guide alone for SRC `guide`)."""
-    return ("guide",) if policy.kind == "guide" else ("policy", "guide")
+CONTROLLERS = ("policy", "guide")
+"""The grid's columns, in order: the learned policy and the recipe's guide law."""
+
+
+def controllers_of(policy: LoadedPolicy, only: Sequence[str] | None = None) -> tuple[str, ...]:
+    """The grid's columns: the policy and the guide (the guide alone for SRC `guide`), or
+    those of them named in `only` (`--controllers`: e.g. the policy alone, when the guide's
+    cells of the same grid, seeds and recipe are already in another result); a name that
+    is not a column, or the policy of SRC `guide`, is a one-line `PegrlError`."""
+    columns = ("guide",) if policy.kind == "guide" else CONTROLLERS
+    if only is None:
+        return columns
+    for name in only:
+        if name not in columns:
+            raise PegrlError(
+                f"--controllers: {name!r} is not a controller of this grid "
+                f"(choose from {', '.join(columns)})"
+            )
+    return tuple(c for c in columns if c in only)
 
 
 def grid_summary(records: Sequence[EpisodeRecord]) -> dict[str, Any]:
@@ -252,18 +268,20 @@ def play_cell(cell: Cell, episodes: int, seed: int) -> list[EpisodeRecord]:
         env.close()
 
 
-def _header(grid: Grid, policy: LoadedPolicy) -> dict[str, Any]:
+def _header(grid: Grid, policy: LoadedPolicy, controllers: Sequence[str]) -> dict[str, Any]:
     """What a resumed grid must share with the file it continues."""
     return {
         "source": policy.source,
         "phase": policy.phase,
         "episodes": grid.episodes,
         "seed": grid.seed,
-        "controllers": list(controllers_of(policy)),
+        "controllers": list(controllers),
     }
 
 
-def read_previous(path: Path, grid: Grid, policy: LoadedPolicy) -> dict[str, dict[str, Any]]:
+def read_previous(
+    path: Path, grid: Grid, policy: LoadedPolicy, controllers: Sequence[str]
+) -> dict[str, dict[str, Any]]:
     """The conditions an earlier run of this grid left in `path`, by name; a one-line
     `PegrlError` when it ran another source, phase, episodes or seed, or a condition of the
     same name with other overrides."""
@@ -272,7 +290,7 @@ def read_previous(path: Path, grid: Grid, policy: LoadedPolicy) -> dict[str, dic
         done = {c["name"]: c for c in data["conditions"]}
     except (OSError, ValueError, KeyError, TypeError):
         raise PegrlError(f"--resume: {path} is not a grid result") from None
-    for key, value in _header(grid, policy).items():
+    for key, value in _header(grid, policy, controllers).items():
         if data.get(key) != value:
             raise PegrlError(
                 f"--resume: {path} has {key} {data.get(key)!r}, this run {value!r} "
@@ -297,19 +315,22 @@ def run_grid(
     progress: bool | None = None,
     on_condition: Callable[[dict[str, Any]], None] | None = None,
     placement: Placement = HERE,
+    controllers: Sequence[str] | None = None,
 ) -> dict[str, Any]:
-    """Every condition of `grid` for `policy` and the guide; the result (also written to
+    """Every condition of `grid` for `policy` and the guide (or the `controllers` named,
+    `controllers_of`); the result (also written to
     `out_dir/GRID_JSON` once all of a condition's cells are in, atomically, then
     `on_condition(result)`) lists the conditions in the grid's order. `resume` keeps the
     conditions an earlier run wrote there (`read_previous`). The cells (condition x
     controller, `play_cell`) run where `placement` says (`pegrl.dispatch`: this process,
     local workers, Ray tasks), with one progress display over the cells."""
     pairs = condition_policies(grid, policy)  # every condition checked before any episode
+    controllers = controllers_of(policy, controllers)
     path = Path(out_dir) / GRID_JSON
-    done = read_previous(path, grid, policy) if resume and path.is_file() else {}
+    done = read_previous(path, grid, policy, controllers) if resume and path.is_file() else {}
     result: dict[str, Any] = {
         "grid": grid.path,
-        **_header(grid, policy),
+        **_header(grid, policy, controllers),
         "policy": policy.describe(),
         "conditions": [],
     }
@@ -324,7 +345,6 @@ def run_grid(
             on_condition(result)
 
     todo = [(c, p) for c, p in pairs if c.name not in done]
-    controllers = controllers_of(policy)
     cells = [Cell(c.name, k, p) for c, p in todo for k in controllers]
     figures: dict[str, dict[str, Any]] = {c.name: {} for c, _ in todo}
 
