@@ -18,6 +18,7 @@ from torchrl.envs.transforms import Compose
 
 from pegrl.cli import main
 from pegrl.config import save_recipe
+from pegrl.envs.transforms import SensorTare
 from pegrl.exporting import (
     CONTROLLER_FILE,
     ONNX_FILE,
@@ -26,7 +27,6 @@ from pegrl.exporting import (
     load_torchscript,
     raw_observations,
 )
-from pegrl.envs.transforms import SensorTare
 from pegrl.policies import load_policy, models_dir
 from pegrl.runs import save_checkpoint
 from pegrl.sim.phases import get_phase

@@ -1,25 +1,25 @@
 format: 1
 phase: insert
-seed: 0
-commit: 4760f5ea67c49e736fb756faa8b475aedb46d036
-run: robust-rim-s0
+seed: 1
+commit: a5283ec5d985cb76a06702cb784368e6090c927a
+run: robust-rim-s1
 frames: 36000
 updates: 34200
 evaluation:
   episodes: 100
   seed: 10000
-  success_rate: 0.96
-  wilson_low: 0.9016292856411207
-  mean_steps: 153.53125
-  p95_steps: 163.75
-  peak_force_n: 55.048067837908135
-  mean_abs_force_n: 3.645227657452418
-  mean_reward_per_step: -0.10994540198062008
-actor_sha256: 6415d85a9d4484453309360061219a004b8fbf035bd1a9e4cc5a16f181f562a3
+  success_rate: 0.97
+  wilson_low: 0.9154806357094722
+  mean_steps: 158.05154639175257
+  p95_steps: 176.2
+  peak_force_n: 43.988038740081194
+  mean_abs_force_n: 3.913498726943984
+  mean_reward_per_step: -0.1197464213333361
+actor_sha256: 69869fa7a01f5693127fabb2a20a8caab483e3f6c11196b33547895203632718
 recipe:
-  name: robust-rim-s0
+  name: robust-rim-s1
   phase: insert
-  seed: 0
+  seed: 1
   sim:
     geometry:
       peg_diameter: 0.02495
@@ -274,3 +274,4 @@ recipe:
     threads: 1
     device: auto
     cuda_graph: false
+    compile: false

@@ -57,7 +57,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    "settings N at a time, in local worker processes")  # fmt: skip
     add_ray_arg(p, "--grid / --noise: every grid cell or noise setting a task of one CPU")
     p.add_argument("--controllers", nargs="+", choices=["policy", "guide"], default=None,
-                   help="--grid: play only these columns (default: the policy and the guide)")  # fmt: skip
+                   help="--grid: play only these columns (default: both)")  # fmt: skip
     p.add_argument("--resume", action="store_true",
                    help="--grid: skip the conditions in --out DIR/grid.json")  # fmt: skip
     p.add_argument("--force", action="store_true",
