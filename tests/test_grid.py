@@ -267,3 +267,63 @@ def test_grid_of_one_column_plays_it_alone_on_the_same_seeds(tmp_path, capsys, m
     assert "--controllers: 'policy' is not a controller of this grid" in capsys.readouterr().err
     assert main(["eval", "models/insert", "--controllers", "policy"]) == 2
     assert "--controllers goes with --grid FILE" in capsys.readouterr().err
+
+
+def _figures(rate: float, steps: float, peak: float) -> dict:
+    """One cell's figures as `grid_summary` writes them (what the table and map read)."""
+    low, high = wilson_interval(round(rate * 4), 4)
+    return {"success_rate": rate, "wilson_low": low, "wilson_high": high, "mean_steps": steps,
+            "peak_force_n": peak, "peak_force_mean_n": peak / 2, "aborts": {}, "truncated": 0}  # fmt: skip
+
+
+def _grid_result(source: str, controllers: list[str], cells: dict, seed: int = 31) -> dict:
+    return {
+        "grid": "g.yaml", "source": source, "phase": "insert", "episodes": 4, "seed": seed,
+        "controllers": controllers,
+        "conditions": [
+            {"name": name, "overrides": over, "results": dict(zip(controllers, figs, strict=True))}
+            for name, (over, figs) in cells.items()
+        ],
+    }  # fmt: skip
+
+
+def test_grids_side_by_side_label_columns_on_the_shared_conditions(tmp_path, capsys):
+    fr = ["sim.contact.friction=0.3"]
+    ref = _grid_result("ref", ["policy", "guide"], {
+        "nominal": ([], [_figures(1.0, 150, 30), _figures(1.0, 210, 28)]),
+        "friction-0.3": (fr, [_figures(0.75, 190, 50), _figures(1.0, 250, 40)]),
+        "tilt": (["insert.start_tilt_deg=3.0"], [_figures(1.0, 155, 33), _figures(1.0, 219, 30)]),
+    })  # fmt: skip
+    abl = _grid_result("abl", ["policy"], {
+        "friction-0.3": (fr, [_figures(0.25, 200, 55)]),
+        "nominal": ([], [_figures(1.0, 148, 31)]),
+    })  # fmt: skip
+    for name, result in (("ref", ref), ("abl", abl)):
+        (tmp_path / name).mkdir()
+        (tmp_path / name / "grid.json").write_text(json.dumps(result))
+    out = tmp_path / "both"
+    argv = ["results", "grids", f"full={tmp_path / 'ref'}", f"no-friction={tmp_path / 'abl'}"]
+    assert main([*argv, "--out", str(out)]) == 0
+    merged = json.loads((out / "grid.json").read_text())
+    # the shared conditions in the first grid's order; columns label + controller
+    assert [c["name"] for c in merged["conditions"]] == ["nominal", "friction-0.3"]
+    assert merged["controllers"] == ["full policy", "full guide", "no-friction"]
+    row = merged["conditions"][1]["results"]
+    assert [row[k]["success_rate"] for k in merged["controllers"]] == [0.75, 1.0, 0.25]
+    table = (out / "grid.md").read_text()
+    # 1 of 4 successes: Wilson 95 % [4.6, 69.9] % (z = 1.96, by hand)
+    assert "| friction-0.3 | no-friction | 25.0 % [4.6, 69.9] | 200 | 27.5 / 55.0 |" in table
+    assert (out / "grid.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    capsys.readouterr()
+    # other seeds, other overrides under one name, a missing file: one line each
+    (tmp_path / "abl" / "grid.json").write_text(json.dumps({**abl, "seed": 32}))
+    assert main([*argv, "--out", str(out)]) == 2
+    assert "grid 'no-friction' has seed 32, grid 'full' 31" in capsys.readouterr().err
+    abl["conditions"][0]["overrides"] = ["sim.contact.friction=0.2"]
+    (tmp_path / "abl" / "grid.json").write_text(json.dumps(abl))
+    assert main([*argv, "--out", str(out)]) == 2
+    assert "condition 'friction-0.3' ran other overrides" in capsys.readouterr().err
+    assert main(["results", "grids", f"x={tmp_path / 'none'}", "--out", str(out)]) == 2
+    assert "is not a grid result" in capsys.readouterr().err
+    assert main(["results", "grids", "nolabel", "--out", str(out)]) == 2
+    assert "'nolabel' is not LABEL=DIR" in capsys.readouterr().err

@@ -1,4 +1,5 @@
-"""`pegrl results collect RUN...`: a finished run's small files into results/<run>/."""
+"""`pegrl results collect RUN...`: a finished run's small files into results/<run>/;
+`pegrl results grids LABEL=DIR... --out DIR`: grid results side by side."""
 
 from __future__ import annotations
 
@@ -12,20 +13,68 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         description="Copy each finished run's resolved recipe, run record, metrics, final "
         "evaluation and noise evaluations (never its checkpoint or replay) into "
         "--results-dir/<run>/, atomically; a copy of another run is replaced only with "
-        "--force. `pegrl ablations` does this for every run it finishes.",
+        "--force. `pegrl ablations` does this for every run it finishes. `grids`: several "
+        "grid results (`pegrl eval SRC --grid`) as one table and heat map, a column per "
+        "input and controller, on the conditions they share.",
     )
-    p.add_argument("action", choices=["collect"], help="collect: copy the runs' small files")
-    p.add_argument("runs", nargs="+", metavar="RUN", help="run folders (runs/<name>)")
+    p.add_argument("action", choices=["collect", "grids"],
+                   help="collect: copy the runs' small files; grids: compare grid results")  # fmt: skip
+    p.add_argument("runs", nargs="+", metavar="RUN",
+                   help="collect: run folders (runs/<name>); grids: LABEL=DIR, DIR holding "
+                   "grid.json")  # fmt: skip
+    p.add_argument("--out", default=None, metavar="DIR",
+                   help="grids: the folder of the merged grid.json, grid.md, grid.png")  # fmt: skip
     p.add_argument("--results-dir", default="results", metavar="DIR", help="the results folder")
     p.add_argument("--force", action="store_true", help="replace a copy of another run")
 
 
 def run(args: argparse.Namespace) -> int:
-    """Collect every run or stop at the first that cannot be (a one-line error, exit 2)."""
+    """Collect every run or stop at the first that cannot be (a one-line error, exit 2);
+    or merge grid results."""
     from pegrl.io import writable_dir
+
+    if args.action == "grids":
+        return merge_grid_dirs(args.runs, args.out)
+    if args.out is not None:
+        from pegrl.errors import PegrlError
+
+        raise PegrlError("--out goes with `pegrl results grids`")
     from pegrl.results import collect_run
 
     writable_dir(args.results_dir, "--results-dir")
     for run_dir in args.runs:
         print(f"pegrl: {collect_run(run_dir, args.results_dir, force=args.force).describe()}")
+    return 0
+
+
+def merge_grid_dirs(items: list[str], out: str | None) -> int:
+    """`LABEL=DIR` grid results merged (`pegrl.report.grid.merge_grids`) into `out`."""
+    import json
+    from pathlib import Path
+
+    from pegrl.errors import PegrlError
+    from pegrl.evaluation.grid import GRID_JSON
+    from pegrl.io import atomic_write_json, writable_dir
+    from pegrl.report.grid import merge_grids, write_grid_outputs
+
+    if out is None:
+        raise PegrlError("grids: --out DIR is required")
+    labelled: dict[str, dict] = {}
+    for item in items:
+        label, sep, folder = item.partition("=")
+        if not sep or not label or not folder:
+            raise PegrlError(f"grids: {item!r} is not LABEL=DIR")
+        if label in labelled:
+            raise PegrlError(f"grids: label {label!r} given twice")
+        path = Path(folder) / GRID_JSON
+        try:
+            labelled[label] = json.loads(path.read_text())
+        except (OSError, ValueError):
+            raise PegrlError(f"grids: {path} is not a grid result") from None
+    merged = merge_grids(labelled)
+    writable_dir(out, "--out")
+    atomic_write_json(Path(out) / GRID_JSON, merged)
+    write_grid_outputs(merged, out)
+    print(f"pegrl: {len(merged['conditions'])} condition(s) x {len(merged['controllers'])} "
+          f"column(s) in {out}/ (grid.json, grid.md, grid.png)")  # fmt: skip
     return 0

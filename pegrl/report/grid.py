@@ -11,6 +11,7 @@ from typing import Any
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from pegrl.errors import PegrlError
 from pegrl.io import atomic_write_bytes, atomic_write_text
 
 GRID_MD = "grid.md"
@@ -89,7 +90,9 @@ def draw_grid_heatmap(result: dict[str, Any]) -> bytes:
                 dark = shade > 0.6 if cmap == "magma_r" else not 0.2 < shade < 0.85
                 ax.text(j, i, text(i, j), ha="center", va="center", fontsize=8,
                         color="white" if dark else "black")  # fmt: skip
-        ax.set_xticks(range(len(controllers)), controllers)
+        long = max(len(c) for c in controllers) > 8  # merged grids: labelled columns
+        ax.set_xticks(range(len(controllers)), controllers, rotation=35 if long else 0,
+                      ha="right" if long else "center", fontsize=8)  # fmt: skip
         ax.set_yticks(range(len(names)), names)
         ax.set_title(title, fontsize=9)
         fig.colorbar(image, ax=ax, fraction=0.08, pad=0.03)
@@ -106,3 +109,54 @@ def write_grid_outputs(result: dict[str, Any], out_dir: str | Path) -> tuple[Pat
     atomic_write_text(md, grid_markdown(result))
     atomic_write_bytes(png, draw_grid_heatmap(result))
     return md, png
+
+
+def merge_grids(labelled: dict[str, dict[str, Any]]) -> dict[str, Any]:
+    """Several grid results side by side, as one result `grid_markdown` and
+    `draw_grid_heatmap` draw: its columns are each input's controllers, named by the
+    input's label (`label`, or `label controller` where an input has several). Every input
+    must have played the same episodes from the same seed, and a condition of one name the
+    same overrides (else a one-line `PegrlError` naming the label); the merged conditions
+    are those all inputs hold, in the first input's order. An ablation's grid (the policy
+    alone, `--controllers policy`) beside its reference is the use."""
+    if not labelled:
+        raise PegrlError("merge_grids: no grid results given")
+    (first_label, first), *rest = labelled.items()
+    for label, result in rest:
+        for key in ("episodes", "seed", "phase"):
+            if result.get(key) != first.get(key):
+                raise PegrlError(
+                    f"grid {label!r} has {key} {result.get(key)!r}, grid {first_label!r} "
+                    f"{first.get(key)!r}: grids compared side by side must match"
+                )
+    by_name = [{c["name"]: c for c in r["conditions"]} for r in labelled.values()]
+    names = [c["name"] for c in first["conditions"] if all(c["name"] in d for d in by_name)]
+    if not names:
+        raise PegrlError("the grids given share no condition")
+    columns: list[str] = []
+    for label, result in labelled.items():
+        keys = result["controllers"]
+        columns += [label if len(keys) == 1 else f"{label} {k}" for k in keys]
+    conditions = []
+    for name in names:
+        overrides = by_name[0][name]["overrides"]
+        results: dict[str, Any] = {}
+        for (label, result), table in zip(labelled.items(), by_name, strict=True):
+            if table[name]["overrides"] != overrides:
+                raise PegrlError(
+                    f"grid {label!r}: condition {name!r} ran other overrides "
+                    f"({table[name]['overrides']!r}) than grid {first_label!r} ({overrides!r})"
+                )
+            keys = result["controllers"]
+            for k in keys:
+                results[label if len(keys) == 1 else f"{label} {k}"] = table[name]["results"][k]
+        conditions.append({"name": name, "overrides": overrides, "results": results})
+    return {
+        "grid": first["grid"],
+        "source": ", ".join(f"{label}: {r['source']}" for label, r in labelled.items()),
+        "phase": first["phase"],
+        "episodes": first["episodes"],
+        "seed": first["seed"],
+        "controllers": columns,
+        "conditions": conditions,
+    }
