@@ -272,8 +272,9 @@ def test_grid_of_one_column_plays_it_alone_on_the_same_seeds(tmp_path, capsys, m
 def _figures(rate: float, steps: float, peak: float) -> dict:
     """One cell's figures as `grid_summary` writes them (what the table and map read)."""
     low, high = wilson_interval(round(rate * 4), 4)
-    return {"success_rate": rate, "wilson_low": low, "wilson_high": high, "mean_steps": steps,
-            "peak_force_n": peak, "peak_force_mean_n": peak / 2, "aborts": {}, "truncated": 0}  # fmt: skip
+    return {"success_rate": rate, "wilson_low": low, "wilson_high": high,
+            "mean_steps": steps, "peak_force_n": peak, "peak_force_mean_n": peak / 2,
+            "aborts": {}, "truncated": 0}  # fmt: skip
 
 
 def _grid_result(source: str, controllers: list[str], cells: dict, seed: int = 31) -> dict:

@@ -18,7 +18,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "input and controller, on the conditions they share.",
     )
     p.add_argument("action", choices=["collect", "grids"],
-                   help="collect: copy the runs' small files; grids: compare grid results")  # fmt: skip
+                   help="collect: copy runs' small files; grids: compare grid results")  # fmt: skip
     p.add_argument("runs", nargs="+", metavar="RUN",
                    help="collect: run folders (runs/<name>); grids: LABEL=DIR, DIR holding "
                    "grid.json")  # fmt: skip
