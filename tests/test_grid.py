@@ -248,7 +248,9 @@ def test_grid_of_one_column_plays_it_alone_on_the_same_seeds(tmp_path, capsys, m
     full, alone = tmp_path / "full", tmp_path / "alone"
     base = ["eval", "models/insert", "--grid", path, SHORT]
     assert main([*base, "--out", str(full)]) == 0
-    assert main([*base, "--out", str(alone), "--controllers", "policy"]) == 0
+    # overrides may follow the option (it takes one comma-separated argument)
+    assert main(["eval", "models/insert", "--grid", path, "--out", str(alone),
+                 "--controllers", "policy", SHORT]) == 0  # fmt: skip
     assert played == ["policy", "guide", "policy"]
     one = json.loads((alone / "grid.json").read_text())
     both = json.loads((full / "grid.json").read_text())

@@ -56,8 +56,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help="--grid / --noise: grid cells (condition x controller) or noise "
                    "settings N at a time, in local worker processes")  # fmt: skip
     add_ray_arg(p, "--grid / --noise: every grid cell or noise setting a task of one CPU")
-    p.add_argument("--controllers", nargs="+", choices=["policy", "guide"], default=None,
-                   help="--grid: play only these columns (default: both)")  # fmt: skip
+    p.add_argument("--controllers", type=comma_list, default=None, metavar="NAMES",
+                   help="--grid: only these columns, e.g. policy (default: policy,guide)")  # fmt: skip
     p.add_argument("--resume", action="store_true",
                    help="--grid: skip the conditions in --out DIR/grid.json")  # fmt: skip
     p.add_argument("--force", action="store_true",
@@ -71,6 +71,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "a guide, runs/model-<folder name> for a policy folder); with --grid, the folder of "
         "grid.json, grid.md and grid.png (required)",
     )
+
+
+def comma_list(text: str) -> list[str]:
+    """`a,b` -> ["a", "b"] (one argument, so that key=value overrides may follow it)."""
+    return [t for t in text.split(",") if t]
 
 
 SUMMARY_KEYS = (
