@@ -57,7 +57,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    "settings N at a time, in local worker processes")  # fmt: skip
     add_ray_arg(p, "--grid / --noise: every grid cell or noise setting a task of one CPU")
     p.add_argument("--controllers", type=comma_list, default=None, metavar="NAMES",
-                   help="--grid: only these columns, e.g. policy (default: policy,guide)")  # fmt: skip
+                   help="--grid: only these columns, e.g. policy (default: both)")  # fmt: skip
     p.add_argument("--resume", action="store_true",
                    help="--grid: skip the conditions in --out DIR/grid.json")  # fmt: skip
     p.add_argument("--force", action="store_true",
