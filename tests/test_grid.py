@@ -328,5 +328,11 @@ def test_grids_side_by_side_label_columns_on_the_shared_conditions(tmp_path, cap
     assert "condition 'friction-0.3' ran other overrides" in capsys.readouterr().err
     assert main(["results", "grids", f"x={tmp_path / 'none'}", "--out", str(out)]) == 2
     assert "is not a grid result" in capsys.readouterr().err
+    # LABEL=DIR:guide picks that column alone
+    argv = ["results", "grids", f"rim={tmp_path / 'ref'}:guide", f"full={tmp_path / 'ref'}:policy"]
+    assert main([*argv, "--out", str(out)]) == 0
+    merged = json.loads((out / "grid.json").read_text())
+    assert merged["controllers"] == ["rim", "full"] and len(merged["conditions"]) == 3
+    assert merged["conditions"][1]["results"]["rim"]["success_rate"] == 1.0
     assert main(["results", "grids", "nolabel", "--out", str(out)]) == 2
     assert "'nolabel' is not LABEL=DIR" in capsys.readouterr().err

@@ -21,7 +21,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help="collect: copy runs' small files; grids: compare grid results")  # fmt: skip
     p.add_argument("runs", nargs="+", metavar="RUN",
                    help="collect: run folders (runs/<name>); grids: LABEL=DIR, DIR holding "
-                   "grid.json")  # fmt: skip
+                   "grid.json, or LABEL=DIR:policy|guide for that column alone")  # fmt: skip
     p.add_argument("--out", default=None, metavar="DIR",
                    help="grids: the folder of the merged grid.json, grid.md, grid.png")  # fmt: skip
     p.add_argument("--results-dir", default="results", metavar="DIR", help="the results folder")
@@ -66,11 +66,18 @@ def merge_grid_dirs(items: list[str], out: str | None) -> int:
             raise PegrlError(f"grids: {item!r} is not LABEL=DIR")
         if label in labelled:
             raise PegrlError(f"grids: label {label!r} given twice")
+        head, _, column = folder.rpartition(":")
+        folder, column = (head, column) if head and column in ("policy", "guide") else (folder, "")
         path = Path(folder) / GRID_JSON
         try:
-            labelled[label] = json.loads(path.read_text())
+            result = json.loads(path.read_text())
         except (OSError, ValueError):
             raise PegrlError(f"grids: {path} is not a grid result") from None
+        if column:  # LABEL=DIR:policy|guide: that column of the grid alone
+            if column not in result.get("controllers", []):
+                raise PegrlError(f"grids: {path} has no {column!r} column")
+            result["controllers"] = [column]
+        labelled[label] = result
     merged = merge_grids(labelled)
     writable_dir(out, "--out")
     atomic_write_json(Path(out) / GRID_JSON, merged)

@@ -40,6 +40,10 @@ def grid_markdown(result: dict[str, Any]) -> str:
         f"{result['episodes']} episodes per condition and controller, episode i from seed "
         f"{result['seed']} + i for every controller.",
         "",
+    ]
+    if "sources" in result:  # merged grids (merge_grids): where each column came from
+        lines += [f"- {label}: `{src}`" for label, src in result["sources"].items()] + [""]
+    lines += [
         "| condition | controller | success [Wilson 95 %] | mean steps (successes) | "
         "peak step-mean \\|F\\| mean / max, N | aborts | truncated | overrides |",
         "|---|---|---|---|---|---|---|---|",
@@ -153,7 +157,8 @@ def merge_grids(labelled: dict[str, dict[str, Any]]) -> dict[str, Any]:
         conditions.append({"name": name, "overrides": overrides, "results": results})
     return {
         "grid": first["grid"],
-        "source": ", ".join(f"{label}: {r['source']}" for label, r in labelled.items()),
+        "source": " | ".join(labelled),  # the heat map's title: the labels, not the paths
+        "sources": {label: r["source"] for label, r in labelled.items()},
         "phase": first["phase"],
         "episodes": first["episodes"],
         "seed": first["seed"],
