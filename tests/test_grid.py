@@ -334,5 +334,9 @@ def test_grids_side_by_side_label_columns_on_the_shared_conditions(tmp_path, cap
     merged = json.loads((out / "grid.json").read_text())
     assert merged["controllers"] == ["rim", "full"] and len(merged["conditions"]) == 3
     assert merged["conditions"][1]["results"]["rim"]["success_rate"] == 1.0
+    # a merge replaces a merge, never a grid that episodes produced
+    assert main([*argv, "--out", str(tmp_path / "ref")]) == 2
+    assert "is an evaluated grid, not a merge" in capsys.readouterr().err
+    assert json.loads((tmp_path / "ref" / "grid.json").read_text()) == ref
     assert main(["results", "grids", "nolabel", "--out", str(out)]) == 2
     assert "'nolabel' is not LABEL=DIR" in capsys.readouterr().err
