@@ -267,6 +267,8 @@ def test_grid_of_one_column_plays_it_alone_on_the_same_seeds(tmp_path, capsys, m
     argv = ["eval", "guide", "--phase", "insert", "--grid", path, "--out", str(tmp_path / "g")]
     assert main([*argv, "--controllers", "policy"]) == 2
     assert "--controllers: 'policy' is not a controller of this grid" in capsys.readouterr().err
+    assert main([*argv, "--controllers", ","]) == 2
+    assert "--controllers: name at least one of guide" in capsys.readouterr().err
     assert main(["eval", "models/insert", "--controllers", "policy"]) == 2
     assert "--controllers goes with --grid FILE" in capsys.readouterr().err
 

@@ -80,9 +80,15 @@ def merge_grid_dirs(items: list[str], out: str | None) -> int:
         labelled[label] = result
     merged = merge_grids(labelled)
     target = Path(out) / GRID_JSON
-    if target.is_file() and "sources" not in json.loads(target.read_text() or "{}"):
-        # a merge is rebuilt from its inputs; a grid that episodes produced is not
-        raise PegrlError(f"grids: {target} is an evaluated grid, not a merge: choose another --out")
+    if target.is_file():  # a merge is rebuilt from its inputs; a grid that episodes produced is not
+        try:
+            merged_before = "sources" in json.loads(target.read_text())
+        except ValueError:
+            merged_before = False
+        if not merged_before:
+            raise PegrlError(
+                f"grids: {target} is an evaluated grid, not a merge: choose another --out"
+            )
     writable_dir(out, "--out")
     atomic_write_json(Path(out) / GRID_JSON, merged)
     write_grid_outputs(merged, out)

@@ -217,6 +217,8 @@ def controllers_of(policy: LoadedPolicy, only: Sequence[str] | None = None) -> t
     columns = ("guide",) if policy.kind == "guide" else CONTROLLERS
     if only is None:
         return columns
+    if not only:
+        raise PegrlError(f"--controllers: name at least one of {', '.join(columns)}")
     for name in only:
         if name not in columns:
             raise PegrlError(
