@@ -46,6 +46,12 @@ def positive_int(text: str) -> int:
     return value
 
 
+def comma_list(text: str) -> list[str]:
+    """argparse type: `a,b` -> ["a", "b"] (one argument, so that key=value overrides may
+    follow the option; empty items dropped)."""
+    return [t for t in text.split(",") if t]
+
+
 def seed_int(text: str) -> int:
     """argparse type: a seed, an integer in [0, 2**31) (NumPy's generators take no negative
     seed; episode i of a command runs from seed + i)."""

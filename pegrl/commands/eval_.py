@@ -7,7 +7,14 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from pegrl.commands._args import SRC_HELP, add_ray_arg, add_recipe_args, add_seed, positive_int
+from pegrl.commands._args import (
+    SRC_HELP,
+    add_ray_arg,
+    add_recipe_args,
+    add_seed,
+    comma_list,
+    positive_int,
+)
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -71,11 +78,6 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "a guide, runs/model-<folder name> for a policy folder); with --grid, the folder of "
         "grid.json, grid.md and grid.png (required)",
     )
-
-
-def comma_list(text: str) -> list[str]:
-    """`a,b` -> ["a", "b"] (one argument, so that key=value overrides may follow it)."""
-    return [t for t in text.split(",") if t]
 
 
 SUMMARY_KEYS = (
