@@ -286,6 +286,14 @@ class RimGuideConfig:
     entry_descent: float = -0.01
     """Constant descent in the bore entry, m/s (< 0: down); slower than b2, so that the
     rotational compliance rights a tilted peg before two-point contact wedges it."""
+    bore_descent: float | None = None
+    """Constant descent below entry_z, m/s (< 0: down), where the bore guides the peg and
+    the contact force is small; None: eq. 10's b2, as on the chamfer. A faster value
+    shortens the stroke without pushing harder on the chamfer, where the force peaks."""
+    bore_force_gain: float | None = None
+    """Force-limiting term below entry_z, m/s/N: vz = bore_descent + bore_force_gain Fz, so
+    a peg jammed in the bore settles at |Fz| = -bore_descent / bore_force_gain; None: kz5.
+    Must be >= 0."""
     angular_gain: float = 10.0
     """wx, wy per unit Tx, Ty below rim_z, rad/s/(N m) (eq. 10's kx6, ky6 there; zero
     above rim_z, where the torque says where the rim rests, not how the peg is tilted).

@@ -215,10 +215,18 @@ def _check_insert_guide(cfg: RecipeConfig) -> None:
         },
         0.0,
     )
-    if not rim.entry_descent < 0:
-        raise PegrlError(
-            f"insert.guide.rim.entry_descent must be < 0 (down), got {rim.entry_descent}"
-        )
+    descents = {"insert.guide.rim.entry_descent": rim.entry_descent}
+    if rim.bore_descent is not None:
+        descents["insert.guide.rim.bore_descent"] = rim.bore_descent
+    for key, value in descents.items():
+        if not (isinstance(value, (int, float)) and math.isfinite(value) and value < 0):
+            raise PegrlError(f"{key} must be a finite number < 0 (down), got {value!r}")
+    if rim.bore_force_gain is not None:
+        gain = rim.bore_force_gain
+        if not (isinstance(gain, (int, float)) and math.isfinite(gain) and gain >= 0):
+            raise PegrlError(
+                f"insert.guide.rim.bore_force_gain must be a finite number >= 0, got {gain!r}"
+            )
     if not rim.entry_z < rim.rim_z:
         raise PegrlError(
             f"insert.guide.rim.entry_z ({rim.entry_z}) must lie below "

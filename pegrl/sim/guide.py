@@ -123,9 +123,10 @@ def rim_insert_action(
       friction cone); no rotation (there the torque locates the contact, not a tilt);
     - in the bore entry (entry_z < pz <= rim_z): `vz = entry_descent + kz5 Fz`, a slow
       push, so that the rotation rights the peg before a two-point contact wedges it;
+    - below entry_z: `vz = bore_descent + bore_force_gain Fz` (None: eq. 10's b2, kz5);
     - below rim_z: `w = angular_gain T` instead of eq. 10's kx6, ky6.
 
-    Elsewhere (and for vz on the chamfer and below entry_z) it is eq. 10.
+    Elsewhere (and for vz on the chamfer) it is eq. 10.
     """
     obs = np.asarray(observation, dtype=float)
     rim = gains.rim
@@ -135,9 +136,13 @@ def rim_insert_action(
     cx, cy = rim_contact_offset(obs, rim.min_force)
     lateral = np.where(on_chamfer, rim.lateral_gain, 0.0)
     entering = ~on_chamfer & (pz > rim.entry_z)
-    descent = np.where(entering, rim.entry_descent, gains.b2)
+    in_bore = pz <= rim.entry_z
+    bore = gains.b2 if rim.bore_descent is None else rim.bore_descent
+    bore_kz = gains.kz5 if rim.bore_force_gain is None else rim.bore_force_gain
+    descent = np.where(entering, rim.entry_descent, np.where(in_bore, bore, gains.b2))
+    kz = np.where(in_bore, bore_kz, gains.kz5)
     v = np.stack(
-        [gains.kx5 * fx - lateral * cx, gains.ky5 * fy - lateral * cy, descent + gains.kz5 * fz],
+        [gains.kx5 * fx - lateral * cx, gains.ky5 * fy - lateral * cy, descent + kz * fz],
         axis=-1,
     )
     w = np.where(on_chamfer[..., None], 0.0, rim.angular_gain * torque)

@@ -110,6 +110,8 @@ insert:
       min_force: 2.0
       lateral_gain: 20.0
       entry_descent: -0.01
+      bore_descent: null        # eq. 10's b2 and kz5 below the bore entry
+      bore_force_gain: null
       angular_gain: 10.0
 env:
   deadband: 0.0005              # NOT GIVEN (Fig. 1's a); search only: insert observes no px, py
