@@ -83,6 +83,25 @@ def test_rim_law_in_the_entry_and_the_bore() -> None:
     assert _act(RIM, obs)[2] == pytest.approx(-0.2)
 
 
+def test_rim_law_bore_descent_and_force_gain_act_below_the_entry_only() -> None:
+    fast = [*RIM, "insert.guide.rim.bore_descent=-0.05", "insert.guide.rim.bore_force_gain=0.002"]
+    obs = [0.01, 1.0, -1.0, 20.0, 0.01, -0.02]
+    # bore (pz <= entry_z): vz = -0.05 + 0.002 * 20 = -0.01 m/s = -0.2; the rest unchanged
+    np.testing.assert_allclose(_act(fast, obs), [0.08, -0.08, -0.2, 0.2, -0.4], atol=1e-12)
+    # free in the bore (Fz 0): the full -0.05 m/s = -1 where eq. 10 gives -0.03 = -0.6
+    assert _act(fast, [0.01, 0.0, 0.0, 0.0, 0.0, 0.0])[2] == pytest.approx(-1.0)
+    assert _act(RIM, [0.01, 0.0, 0.0, 0.0, 0.0, 0.0])[2] == pytest.approx(-0.6)
+    # a jam settles where vz = 0: |Fz| = 0.05 / 0.002 = 25 N
+    assert _act(fast, [0.01, 0.0, 0.0, 25.0, 0.0, 0.0])[2] == pytest.approx(0.0, abs=1e-12)
+    # bore_descent alone keeps kz5: -0.05 + 0.001 * 20 = -0.03 m/s = -0.6
+    alone = [*RIM, "insert.guide.rim.bore_descent=-0.05"]
+    assert _act(alone, obs)[2] == pytest.approx(-0.6)
+    # the chamfer (27 mm) and the entry (25 mm) do not see them
+    for pz in (0.027, 0.025):
+        row = [pz, 1.0, -1.0, 20.0, 0.02, -0.02]
+        np.testing.assert_array_equal(_act(fast, row), _act(RIM, row))
+
+
 def test_rim_law_saturates_and_broadcasts() -> None:
     rows = np.array(
         [
@@ -119,6 +138,8 @@ def test_rim_heights_follow_the_geometry() -> None:
         ("insert.guide.rim.min_force=-1", "insert.guide.rim.min_force"),
         ("insert.guide.rim.entry_descent=0.0", "insert.guide.rim.entry_descent"),
         ("insert.guide.rim.entry_z=0.03", "insert.guide.rim.entry_z"),
+        ("insert.guide.rim.bore_descent=0.01", "insert.guide.rim.bore_descent"),
+        ("insert.guide.rim.bore_force_gain=-0.001", "insert.guide.rim.bore_force_gain"),
     ],
 )
 def test_bad_law_or_gain_is_one_line_naming_the_key(override: str, key: str) -> None:
