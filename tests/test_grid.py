@@ -175,6 +175,9 @@ def test_grid_plays_the_policy_and_the_guide_on_eval_seeds_and_resumes(
         31,
         ["policy", "guide"],
     )
+    # the command line's override is in the file and in the table's head
+    assert result["command_overrides"] == [SHORT]
+    assert f"overrides: `{SHORT}`" in (out / "grid.md").read_text()
     # each cell is `pegrl eval` (and `pegrl eval --guide`) of the condition's recipe on
     # seeds 31, 32: the same figures, computed the one way
     shipped = load_policy("models/insert", "insert")
@@ -218,6 +221,9 @@ def test_grid_plays_the_policy_and_the_guide_on_eval_seeds_and_resumes(
     # resuming with other episodes is refused; --force starts again
     assert main([*argv, "--resume", "--episodes", "3"]) == 2
     assert "has episodes 2, this run 3" in capsys.readouterr().err
+    # and with other command-line overrides
+    assert main([*argv, "--resume", "sim.contact.friction=0.1"]) == 2
+    assert "has command_overrides ['insert.max_steps=12'], this run" in capsys.readouterr().err
     assert main([*argv, "--force", "--episodes", "1"]) == 0
     assert json.loads((out / "grid.json").read_text())["episodes"] == 1
 
@@ -303,6 +309,7 @@ def test_grids_side_by_side_label_columns_on_the_shared_conditions(tmp_path, cap
         "friction-0.3": (fr, [_figures(0.25, 200, 55)]),
         "nominal": ([], [_figures(1.0, 148, 31)]),
     })  # fmt: skip
+    abl["command_overrides"] = ["sim.randomize.friction=null"]  # ref: a file without the key
     for name, result in (("ref", ref), ("abl", abl)):
         (tmp_path / name).mkdir()
         (tmp_path / name / "grid.json").write_text(json.dumps(result))
@@ -315,6 +322,8 @@ def test_grids_side_by_side_label_columns_on_the_shared_conditions(tmp_path, cap
     assert merged["controllers"] == ["full policy", "full guide", "no-friction"]
     row = merged["conditions"][1]["results"]
     assert [row[k]["success_rate"] for k in merged["controllers"]] == [0.75, 1.0, 0.25]
+    # each column's source with the command line's overrides it ran under
+    assert merged["sources"] == {"full": "ref", "no-friction": "abl sim.randomize.friction=null"}
     table = (out / "grid.md").read_text()
     # 1 of 4 successes: Wilson 95 % [4.6, 69.9] % (z = 1.96, by hand)
     assert "| friction-0.3 | no-friction | 25.0 % [4.6, 69.9] | 200 | 27.5 / 55.0 |" in table

@@ -268,7 +268,8 @@ def run_grid(args: argparse.Namespace) -> int:
     from pegrl.commands._policy import load_one
 
     src, recipe = _source(args)
-    policy = load_one(src, args.phase, recipe, overrides_of(args))
+    overrides = overrides_of(args)
+    policy = load_one(src, args.phase, recipe, overrides)
     condition_policies(grid, policy)  # every condition's overrides, before the folder
     controllers_of(policy, args.controllers)
     out = _grid_out(args)
@@ -280,7 +281,7 @@ def run_grid(args: argparse.Namespace) -> int:
     result = evaluate_grid(
         grid, policy, out, resume=args.resume,
         on_condition=lambda r: write_grid_outputs(r, out), placement=placement,
-        controllers=args.controllers,
+        controllers=args.controllers, overrides=overrides,
     )  # fmt: skip
     print(
         f"pegrl: {len(result['conditions'])} condition(s) x {len(result['controllers'])} "

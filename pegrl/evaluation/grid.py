@@ -270,19 +270,28 @@ def play_cell(cell: Cell, episodes: int, seed: int) -> list[EpisodeRecord]:
         env.close()
 
 
-def _header(grid: Grid, policy: LoadedPolicy, controllers: Sequence[str]) -> dict[str, Any]:
-    """What a resumed grid must share with the file it continues."""
+def _header(
+    grid: Grid, policy: LoadedPolicy, controllers: Sequence[str], overrides: Sequence[str]
+) -> dict[str, Any]:
+    """What a resumed grid must share with the file it continues. `command_overrides`: the
+    command line's `key=value`s, applied under every condition's own (a grid of a guide
+    variant or of a scene without randomisation says so in its file)."""
     return {
         "source": policy.source,
         "phase": policy.phase,
         "episodes": grid.episodes,
         "seed": grid.seed,
         "controllers": list(controllers),
+        "command_overrides": list(overrides),
     }
 
 
 def read_previous(
-    path: Path, grid: Grid, policy: LoadedPolicy, controllers: Sequence[str]
+    path: Path,
+    grid: Grid,
+    policy: LoadedPolicy,
+    controllers: Sequence[str],
+    overrides: Sequence[str] = (),
 ) -> dict[str, dict[str, Any]]:
     """The conditions an earlier run of this grid left in `path`, by name; a one-line
     `PegrlError` when it ran another source, phase, episodes or seed, or a condition of the
@@ -292,8 +301,9 @@ def read_previous(
         done = {c["name"]: c for c in data["conditions"]}
     except (OSError, ValueError, KeyError, TypeError):
         raise PegrlError(f"--resume: {path} is not a grid result") from None
-    for key, value in _header(grid, policy, controllers).items():
-        if data.get(key) != value:
+    for key, value in _header(grid, policy, controllers, overrides).items():
+        # a file written before command_overrides were recorded ran none it knows of
+        if data.get(key, [] if key == "command_overrides" else None) != value:
             raise PegrlError(
                 f"--resume: {path} has {key} {data.get(key)!r}, this run {value!r} "
                 "(use another --out, or --force to start again)"
@@ -318,6 +328,7 @@ def run_grid(
     on_condition: Callable[[dict[str, Any]], None] | None = None,
     placement: Placement = HERE,
     controllers: Sequence[str] | None = None,
+    overrides: Sequence[str] = (),
 ) -> dict[str, Any]:
     """Every condition of `grid` for `policy` and the guide (or the `controllers` named,
     `controllers_of`); the result (also written to
@@ -325,14 +336,20 @@ def run_grid(
     `on_condition(result)`) lists the conditions in the grid's order. `resume` keeps the
     conditions an earlier run wrote there (`read_previous`). The cells (condition x
     controller, `play_cell`) run where `placement` says (`pegrl.dispatch`: this process,
-    local workers, Ray tasks), with one progress display over the cells."""
+    local workers, Ray tasks), with one progress display over the cells. `overrides`: the
+    command line's `key=value`s, already applied to `policy`, written down as the file's
+    `command_overrides` (and a resume with others is refused)."""
     pairs = condition_policies(grid, policy)  # every condition checked before any episode
     controllers = controllers_of(policy, controllers)
     path = Path(out_dir) / GRID_JSON
-    done = read_previous(path, grid, policy, controllers) if resume and path.is_file() else {}
+    done = (
+        read_previous(path, grid, policy, controllers, overrides)
+        if resume and path.is_file()
+        else {}
+    )
     result: dict[str, Any] = {
         "grid": grid.path,
-        **_header(grid, policy, controllers),
+        **_header(grid, policy, controllers, overrides),
         "policy": policy.describe(),
         "conditions": [],
     }

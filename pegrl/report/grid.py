@@ -41,6 +41,9 @@ def grid_markdown(result: dict[str, Any]) -> str:
         f"{result['seed']} + i for every controller.",
         "",
     ]
+    if result.get("command_overrides"):
+        overrides = ", ".join(f"`{o}`" for o in result["command_overrides"])
+        lines += [f"Every cell also ran the command line's overrides: {overrides}.", ""]
     if "sources" in result:  # merged grids (merge_grids): where each column came from
         lines += [f"- {label}: `{src}`" for label, src in result["sources"].items()] + [""]
     lines += [
@@ -158,7 +161,11 @@ def merge_grids(labelled: dict[str, dict[str, Any]]) -> dict[str, Any]:
     return {
         "grid": first["grid"],
         "source": " | ".join(labelled),  # the heat map's title: the labels, not the paths
-        "sources": {label: r["source"] for label, r in labelled.items()},
+        # where each column came from, with the command line's overrides it ran under
+        "sources": {
+            label: " ".join([r["source"], *r.get("command_overrides", [])])
+            for label, r in labelled.items()
+        },
         "phase": first["phase"],
         "episodes": first["episodes"],
         "seed": first["seed"],
