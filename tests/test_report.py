@@ -287,13 +287,16 @@ def test_ablation_plan_skip_resume_restart(tmp_path: Path, capsys):
 
 
 def test_ablation_plan_errors(tmp_path: Path, capsys):
+    # an empty results/: the repository's own (where abl-full-s0 is committed) would skip
+    # the run before its folder is read
+    results = tmp_path / "no-results"
     with pytest.raises(PegrlError, match="unknown ablation variant 'nope'"):
-        plan(["nope"], runs_dir=tmp_path)
+        plan(["nope"], runs_dir=tmp_path, results_dir=results)
     wrong = tmp_path / "abl-full-s0"
     _cfg(wrong, "abl-full-s0", 7)
     (wrong / "checkpoint.pt").write_bytes(b"x")
     with pytest.raises(PegrlError, match="seed 7, expected 'abl-full-s0' seed 0"):
-        plan(["full"], seeds=[0], runs_dir=tmp_path)
+        plan(["full"], seeds=[0], runs_dir=tmp_path, results_dir=results)
     assert main(["ablations", "--seeds", "0", "--set", "seed=3", "--dry-run"]) == 2
     assert "set by the driver" in capsys.readouterr().err
 
