@@ -45,7 +45,7 @@ from pegrl.train.factories import (
     make_env,
     make_exploration_policy,
 )
-from pegrl.train.workers import worker_tag, worker_weights
+from pegrl.train.workers import worker_lost, worker_tag, worker_weights
 
 SMOKE = "recipes/smoke.yaml"
 WORKERS = ["train.collector.workers=2", "train.collector.sync=true"]
@@ -260,6 +260,20 @@ def test_a_killed_ray_worker_is_reported_and_the_run_resumes(local_ray, tmp_path
     second = resume(run, progress=False)
     assert second.status == "complete" and second.counters.frames == 720
     assert second.counters.resumes == 1
+
+
+def test_worker_lost_reads_each_way_a_worker_dies() -> None:
+    # the messages as TorchRL, Ray and gloo raise them (the gloo one from a CI run where the
+    # worker was killed while TorchRL's Ray scheme sent it the weights)
+    gloo = RuntimeError(
+        "[/__w/pytorch/pytorch/third_party/gloo/gloo/transport/tcp/pair.cc:561] Connection "
+        "closed by peer [127.0.0.1]:52419. This is typically caused by a remote worker crashing."
+    )
+    assert worker_lost(gloo)
+    assert worker_lost(RuntimeError("At least one process failed. Check for more infos."))
+    assert worker_lost(type("RayActorError", (Exception,), {})("The actor died"))
+    assert not worker_lost(RuntimeError("Connection closed by peer"))  # not gloo's
+    assert not worker_lost(RuntimeError("CUDA out of memory"))
 
 
 @pytest.mark.slow

@@ -165,9 +165,14 @@ def _ray_collector(
 
 
 def worker_lost(exc: BaseException) -> bool:
-    """Whether `exc` says a collector worker died: a Ray actor gone (`RayActorError`), or
-    a local worker process that exited (TorchRL's health check)."""
-    if "At least one process failed" in str(exc):  # torchrl._utils._check_for_faulty_process
+    """Whether `exc` says a collector worker died: a Ray actor gone (`RayActorError`), a
+    local worker process that exited (TorchRL's health check), or the weight sync to a Ray
+    worker cut off mid-send (gloo's transport error, raised when the worker dies while
+    TorchRL's Ray scheme sends it the weights)."""
+    text = str(exc)
+    if "At least one process failed" in text:  # torchrl._utils._check_for_faulty_process
+        return True
+    if "gloo" in text and "Connection closed by peer" in text:  # torchrl/weight_update/_ray.py
         return True
     return any(cls.__name__ in ("RayActorError", "ActorDiedError") for cls in type(exc).__mro__)
 
