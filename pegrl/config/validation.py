@@ -204,29 +204,21 @@ def _check_insert_guide(cfg: RecipeConfig) -> None:
         "insert.guide.rim.entry_descent": rim.entry_descent,
         "insert.guide.rim.angular_gain": rim.angular_gain,
     }
+    optional = {  # None: eq. 10's b2 and kz5 below the bore entry
+        "insert.guide.rim.bore_descent": rim.bore_descent,
+        "insert.guide.rim.bore_force_gain": rim.bore_force_gain,
+    }
+    gains.update({key: value for key, value in optional.items() if value is not None})
     for key, value in gains.items():
         if not (isinstance(value, (int, float)) and math.isfinite(value)):
             raise PegrlError(f"{key} must be a finite number, got {value!r}")
+    non_negative = ("min_force", "lateral_gain", "angular_gain", "bore_force_gain")
     _at_least(
-        {
-            "insert.guide.rim.min_force": rim.min_force,
-            "insert.guide.rim.lateral_gain": rim.lateral_gain,
-            "insert.guide.rim.angular_gain": rim.angular_gain,
-        },
-        0.0,
+        {k: gains[k] for k in (f"insert.guide.rim.{n}" for n in non_negative) if k in gains}, 0.0
     )
-    descents = {"insert.guide.rim.entry_descent": rim.entry_descent}
-    if rim.bore_descent is not None:
-        descents["insert.guide.rim.bore_descent"] = rim.bore_descent
-    for key, value in descents.items():
-        if not (isinstance(value, (int, float)) and math.isfinite(value) and value < 0):
-            raise PegrlError(f"{key} must be a finite number < 0 (down), got {value!r}")
-    if rim.bore_force_gain is not None:
-        gain = rim.bore_force_gain
-        if not (isinstance(gain, (int, float)) and math.isfinite(gain) and gain >= 0):
-            raise PegrlError(
-                f"insert.guide.rim.bore_force_gain must be a finite number >= 0, got {gain!r}"
-            )
+    for key in ("insert.guide.rim.entry_descent", "insert.guide.rim.bore_descent"):
+        if key in gains and not gains[key] < 0:
+            raise PegrlError(f"{key} must be < 0 (down), got {gains[key]}")
     if not rim.entry_z < rim.rim_z:
         raise PegrlError(
             f"insert.guide.rim.entry_z ({rim.entry_z}) must lie below "
