@@ -291,7 +291,7 @@ def read_previous(
     grid: Grid,
     policy: LoadedPolicy,
     controllers: Sequence[str],
-    overrides: Sequence[str] = (),
+    overrides: Sequence[str],
 ) -> dict[str, dict[str, Any]]:
     """The conditions an earlier run of this grid left in `path`, by name; a one-line
     `PegrlError` when it ran another source, phase, episodes or seed, or a condition of the
