@@ -102,6 +102,24 @@ def test_rim_law_bore_descent_and_force_gain_act_below_the_entry_only() -> None:
         np.testing.assert_array_equal(_act(fast, row), _act(RIM, row))
 
 
+def test_rim_law_bore_fast_z_keeps_b2_in_the_upper_bore() -> None:
+    # entry_z = 24.5 mm (default); the fast descent only below 23.5 mm
+    fast = [*RIM, "insert.guide.rim.bore_descent=-0.05", "insert.guide.rim.bore_force_gain=0.002"]
+    slow_top = [*fast, "insert.guide.rim.bore_fast_z=0.0235"]
+    upper = [0.024, 0.0, 0.0, 5.0, 0.0, 0.0]
+    # upper bore: b2 + bore_force_gain Fz = -0.03 + 0.002 * 5 = -0.02 m/s = -0.4 (kz5 would
+    # give -0.025 = -0.5); without bore_fast_z the fast -0.05 + 0.01 = -0.04 = -0.8
+    assert _act(slow_top, upper)[2] == pytest.approx(-0.4)
+    assert _act(fast, upper)[2] == pytest.approx(-0.8)
+    # below bore_fast_z, and exactly at it, the fast descent
+    for pz in (0.023, 0.0235):
+        assert _act(slow_top, [pz, 0.0, 0.0, 5.0, 0.0, 0.0])[2] == pytest.approx(-0.8)
+    # the entry (25 mm) and the chamfer (27 mm) do not see it
+    for pz in (0.027, 0.025):
+        row = [pz, 1.0, -1.0, 20.0, 0.02, -0.02]
+        np.testing.assert_array_equal(_act(slow_top, row), _act(RIM, row))
+
+
 def test_rim_law_saturates_and_broadcasts() -> None:
     rows = np.array(
         [
@@ -140,6 +158,8 @@ def test_rim_heights_follow_the_geometry() -> None:
         ("insert.guide.rim.entry_z=0.03", "insert.guide.rim.entry_z"),
         ("insert.guide.rim.bore_descent=0.01", "insert.guide.rim.bore_descent"),
         ("insert.guide.rim.bore_force_gain=-0.001", "insert.guide.rim.bore_force_gain"),
+        ("insert.guide.rim.bore_fast_z=0.025", "insert.guide.rim.bore_fast_z"),
+        ("insert.guide.rim.bore_fast_z=.nan", "insert.guide.rim.bore_fast_z"),
     ],
 )
 def test_bad_law_or_gain_is_one_line_naming_the_key(override: str, key: str) -> None:

@@ -294,6 +294,13 @@ class RimGuideConfig:
     """Force-limiting term below entry_z, m/s/N: vz = bore_descent + bore_force_gain Fz, so
     a peg jammed in the bore settles at |Fz| = -bore_descent / bore_force_gain; None: kz5.
     Must be >= 0."""
+    bore_fast_z: float | None = None
+    """Tip height below which the bore descends at bore_descent, m; None: entry_z (the whole
+    bore below the entry). Between entry_z and bore_fast_z the descent is eq. 10's b2 (with
+    bore_force_gain): at high friction the peg sticks and slips in the first millimetre
+    below the entry, and a fast descent there lurches into the next stick at > 50 N when
+    the peg slips free (docs/robustness.md, "A slow upper bore"). Must not lie above
+    entry_z."""
     angular_gain: float = 10.0
     """wx, wy per unit Tx, Ty below rim_z, rad/s/(N m) (eq. 10's kx6, ky6 there; zero
     above rim_z, where the torque says where the rim rests, not how the peg is tilted).

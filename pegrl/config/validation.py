@@ -207,6 +207,7 @@ def _check_insert_guide(cfg: RecipeConfig) -> None:
     optional = {  # None: eq. 10's b2 and kz5 below the bore entry
         "insert.guide.rim.bore_descent": rim.bore_descent,
         "insert.guide.rim.bore_force_gain": rim.bore_force_gain,
+        "insert.guide.rim.bore_fast_z": rim.bore_fast_z,
     }
     gains.update({key: value for key, value in optional.items() if value is not None})
     for key, value in gains.items():
@@ -223,6 +224,11 @@ def _check_insert_guide(cfg: RecipeConfig) -> None:
         raise PegrlError(
             f"insert.guide.rim.entry_z ({rim.entry_z}) must lie below "
             f"insert.guide.rim.rim_z ({rim.rim_z})"
+        )
+    if rim.bore_fast_z is not None and not rim.bore_fast_z <= rim.entry_z:
+        raise PegrlError(
+            f"insert.guide.rim.bore_fast_z ({rim.bore_fast_z}) must not lie above "
+            f"insert.guide.rim.entry_z ({rim.entry_z})"
         )
 
 

@@ -123,7 +123,9 @@ def rim_insert_action(
       friction cone); no rotation (there the torque locates the contact, not a tilt);
     - in the bore entry (entry_z < pz <= rim_z): `vz = entry_descent + kz5 Fz`, a slow
       push, so that the rotation rights the peg before a two-point contact wedges it;
-    - below entry_z: `vz = bore_descent + bore_force_gain Fz` (None: eq. 10's b2, kz5);
+    - below entry_z: `vz = d + bore_force_gain Fz` (None: kz5), d = bore_descent below
+      bore_fast_z (None: entry_z) and eq. 10's b2 above it, b2 also for an unset
+      bore_descent: a fast descent only where the peg no longer sticks and slips;
     - below rim_z: `w = angular_gain T` instead of eq. 10's kx6, ky6.
 
     Elsewhere (and for vz on the chamfer) it is eq. 10.
@@ -139,6 +141,8 @@ def rim_insert_action(
     in_bore = pz <= rim.entry_z
     bore = gains.b2 if rim.bore_descent is None else rim.bore_descent
     bore_kz = gains.kz5 if rim.bore_force_gain is None else rim.bore_force_gain
+    fast_z = rim.entry_z if rim.bore_fast_z is None else rim.bore_fast_z
+    bore = np.where(pz > fast_z, gains.b2, bore)
     descent = np.where(entering, rim.entry_descent, np.where(in_bore, bore, gains.b2))
     kz = np.where(in_bore, bore_kz, gains.kz5)
     v = np.stack(

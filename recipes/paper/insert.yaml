@@ -112,6 +112,7 @@ insert:
       entry_descent: -0.01
       bore_descent: null        # eq. 10's b2 and kz5 below the bore entry
       bore_force_gain: null
+      bore_fast_z: null
       angular_gain: 10.0
 env:
   deadband: 0.0005              # NOT GIVEN (Fig. 1's a); search only: insert observes no px, py
