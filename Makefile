@@ -38,9 +38,10 @@ lint: $(STAMP)
 	$(BIN)/ruff check pegrl tests
 	$(BIN)/ruff format --check pegrl tests
 
-# The shipped insert agent (models/insert): the robust recipe, randomised scenes with the
-# rim law as teacher; INSERT_RECIPE=recipes/insert.yaml trains on the paper's one scene.
-INSERT_RECIPE ?= recipes/insert-robust.yaml
+# The shipped insert agent (models/insert): randomised scenes with the rim law as teacher,
+# fast in the bore below its first millimetre (recipes/insert-fast.yaml, over
+# recipes/insert-robust.yaml); INSERT_RECIPE=recipes/insert.yaml trains on the paper's one scene.
+INSERT_RECIPE ?= recipes/insert-fast.yaml
 train-insert: $(STAMP)
 	$(BIN)/pegrl train $(INSERT_RECIPE) $(ARGS)
 

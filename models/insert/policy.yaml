@@ -1,23 +1,23 @@
 format: 1
 phase: insert
 seed: 1
-commit: a5283ec5d985cb76a06702cb784368e6090c927a
-run: robust-rim-s1
+commit: ad1b6ba7e583d64df7b588d1aba2b23cb2b8e90d
+run: slowtop-bc02-s1
 frames: 36000
 updates: 34200
 evaluation:
   episodes: 100
   seed: 10000
-  success_rate: 0.97
-  wilson_low: 0.9154806357094722
-  mean_steps: 158.05154639175257
-  p95_steps: 176.2
-  peak_force_n: 43.988038740081194
-  mean_abs_force_n: 3.913498726943984
-  mean_reward_per_step: -0.1197464213333361
-actor_sha256: 69869fa7a01f5693127fabb2a20a8caab483e3f6c11196b33547895203632718
+  success_rate: 0.91
+  wilson_low: 0.8377378714728368
+  mean_steps: 149.53846153846155
+  p95_steps: 185.0
+  peak_force_n: 48.51026858174952
+  mean_abs_force_n: 4.948927631560344
+  mean_reward_per_step: -0.16463781237621494
+actor_sha256: c6ae9d44fafb917505e306af14222bc4e3e18d3ca75fa1e443f2a7df7dc419e6
 recipe:
-  name: robust-rim-s1
+  name: slowtop-bc02-s1
   phase: insert
   seed: 1
   sim:
@@ -76,7 +76,7 @@ recipe:
     randomize:
       friction:
       - 0.02
-      - 0.35
+      - 0.45
       clearance:
       - 1.0e-05
       - 0.0001
@@ -88,7 +88,7 @@ recipe:
       - 0.24
       start_tilt_deg:
       - 0.0
-      - 3.0
+      - 3.5
       start_lateral:
       - 0.0
       - 0.0015
@@ -167,6 +167,9 @@ recipe:
         lateral_gain: 20.0
         entry_z: 0.0245
         entry_descent: -0.01
+        bore_descent: -0.05
+        bore_force_gain: 0.003
+        bore_fast_z: 0.0235
         angular_gain: 10.0
     observation_scale:
     - 35.08771929824561
@@ -219,7 +222,7 @@ recipe:
       policy_delay: 2
       actor_warmup_updates: 2000
       guide_bc: true
-      guide_bc_descent_weight: 0.02
+      guide_bc_descent_weight: 0.2
       guide_bc_slower_weight: 1.0
       guide_bc_alpha: 1.0
       guide_bc_schedule: constant
