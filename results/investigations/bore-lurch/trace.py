@@ -1,0 +1,42 @@
+"""Where the fast rim law's friction-0.3 force aborts happen (docs/robustness.md, "A slow
+upper bore"): the guide alone on recipes/insert-fast.yaml, randomisation off, friction 0.3,
+30 screen episodes (seeds 600000+i); for each failure, the tip height and the last six
+(pz mm, Fz N, commanded vz / full speed) before it.
+
+    python results/investigations/bore-lurch/trace.py insert.guide.rim.bore_fast_z=null
+    python results/investigations/bore-lurch/trace.py          # bore_fast_z as the recipe sets it
+"""
+
+import sys
+
+import numpy as np
+
+from pegrl.config.recipes import load_recipe
+from pegrl.sim.phases import AbortReason, get_phase
+from pegrl.sim.tasks import make_composer_env
+
+FACTORS = ("friction", "clearance", "holder_stiffness_scale", "peg_mass", "start_tilt_deg",
+           "start_lateral", "force_bias", "torque_bias")  # fmt: skip
+SEED, EPISODES = 600000, 30
+
+overrides = [f"sim.randomize.{f}=null" for f in FACTORS] + ["sim.contact.friction=0.3"]
+cfg = load_recipe("recipes/insert-fast.yaml", overrides + sys.argv[1:])
+env = make_composer_env(cfg, "insert", seed=SEED)
+phase = get_phase("insert")
+steps = []
+for i in range(EPISODES):
+    env.random_state.seed(SEED + i)  # as ComposerEnv.set_seed(SEED + i)
+    ts, history = env.reset(), []
+    while not ts.last():
+        obs = ts.observation["observation"]
+        action = phase.guide_action(cfg, obs)
+        history.append((obs[0] * 1000, obs[3], action[2]))
+        ts = env.step(action)
+    task = env.task
+    if task.success:
+        steps.append(task.steps)
+        continue
+    last = " ".join(f"({p:.2f}, {f:.0f}, {v:+.2f})" for p, f, v in history[-6:])
+    print(f"seed {SEED + i}: {AbortReason(task.abort_reason).name} at step {task.steps}, "
+          f"pz {history[-1][0]:.2f} mm; last six: {last}")  # fmt: skip
+print(f"success {len(steps)}/{EPISODES}, mean steps {np.mean(steps):.1f}")
