@@ -204,7 +204,7 @@ def _check_insert_guide(cfg: RecipeConfig) -> None:
         "insert.guide.rim.entry_descent": rim.entry_descent,
         "insert.guide.rim.angular_gain": rim.angular_gain,
     }
-    optional = {  # None: eq. 10's b2 and kz5 below the bore entry
+    optional = {  # None: eq. 10's b2 and kz5 below the bore entry, entry_z for bore_fast_z
         "insert.guide.rim.bore_descent": rim.bore_descent,
         "insert.guide.rim.bore_force_gain": rim.bore_force_gain,
         "insert.guide.rim.bore_fast_z": rim.bore_fast_z,
