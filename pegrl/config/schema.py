@@ -287,9 +287,10 @@ class RimGuideConfig:
     """Constant descent in the bore entry, m/s (< 0: down); slower than b2, so that the
     rotational compliance rights a tilted peg before two-point contact wedges it."""
     bore_descent: float | None = None
-    """Constant descent below entry_z, m/s (< 0: down), where the bore guides the peg and
-    the contact force is small; None: eq. 10's b2, as on the chamfer. A faster value
-    shortens the stroke without pushing harder on the chamfer, where the force peaks."""
+    """Constant descent below bore_fast_z (unset: entry_z), m/s (< 0: down), where the bore
+    guides the peg and the contact force is small; None: eq. 10's b2, as on the chamfer. A
+    faster value shortens the stroke without pushing harder on the chamfer, where the force
+    peaks."""
     bore_force_gain: float | None = None
     """Force-limiting term below entry_z, m/s/N: vz = bore_descent + bore_force_gain Fz, so
     a peg jammed in the bore settles at |Fz| = -bore_descent / bore_force_gain; None: kz5.

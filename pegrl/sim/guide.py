@@ -141,9 +141,8 @@ def rim_insert_action(
     in_bore = pz <= rim.entry_z
     bore = gains.b2 if rim.bore_descent is None else rim.bore_descent
     bore_kz = gains.kz5 if rim.bore_force_gain is None else rim.bore_force_gain
-    fast_z = rim.entry_z if rim.bore_fast_z is None else rim.bore_fast_z
-    bore = np.where(pz > fast_z, gains.b2, bore)
-    descent = np.where(entering, rim.entry_descent, np.where(in_bore, bore, gains.b2))
+    fast_z = rim.entry_z if rim.bore_fast_z is None else rim.bore_fast_z  # <= entry_z
+    descent = np.where(entering, rim.entry_descent, np.where(pz <= fast_z, bore, gains.b2))
     kz = np.where(in_bore, bore_kz, gains.kz5)
     v = np.stack(
         [gains.kx5 * fx - lateral * cx, gains.ky5 * fy - lateral * cy, descent + kz * fz],
