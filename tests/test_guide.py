@@ -120,6 +120,26 @@ def test_rim_law_bore_fast_z_keeps_b2_in_the_upper_bore() -> None:
         np.testing.assert_array_equal(_act(slow_top, row), _act(RIM, row))
 
 
+def test_rim_law_approach_descent_acts_above_the_chamfer_before_contact_only() -> None:
+    fast = [*RIM, "insert.guide.rim.approach_descent=-0.05"]
+    # free above the chamfer (pz 28 mm > rim_z, Fz 1 N <= min_force 2 N): vz = -0.05 +
+    # kz5 1 = -0.049 m/s = -0.98, where eq. 10's b2 gives -0.03 + 0.001 = -0.029 = -0.58
+    free = [0.028, 0.0, 0.0, 1.0, 0.0, 0.0]
+    assert _act(fast, free)[2] == pytest.approx(-0.98)
+    assert _act(RIM, free)[2] == pytest.approx(-0.58)
+    # touching (Fz 20 N > min_force): b2 again, -0.03 + 0.02 = -0.01 m/s = -0.2, and the
+    # lateral correction of the chamfer as without it
+    row = [0.027, 1.0, -1.0, 20.0, 0.02, -0.02]
+    np.testing.assert_array_equal(_act(fast, row), _act(RIM, row))
+    # exactly min_force is no contact yet
+    assert _act(fast, [0.028, 0.0, 0.0, 2.0, 0.0, 0.0])[2] == pytest.approx(-0.96)
+    # the entry (25 mm) and the bore (10 mm), free or not, do not see it
+    for pz in (0.025, 0.01):
+        for fz in (0.0, 20.0):
+            row = [pz, 0.0, 0.0, fz, 0.0, 0.0]
+            np.testing.assert_array_equal(_act(fast, row), _act(RIM, row))
+
+
 def test_rim_law_saturates_and_broadcasts() -> None:
     rows = np.array(
         [
@@ -160,6 +180,8 @@ def test_rim_heights_follow_the_geometry() -> None:
         ("insert.guide.rim.bore_force_gain=-0.001", "insert.guide.rim.bore_force_gain"),
         ("insert.guide.rim.bore_fast_z=0.025", "insert.guide.rim.bore_fast_z"),
         ("insert.guide.rim.bore_fast_z=.nan", "insert.guide.rim.bore_fast_z"),
+        ("insert.guide.rim.approach_descent=0.01", "insert.guide.rim.approach_descent"),
+        ("insert.guide.rim.approach_descent=.inf", "insert.guide.rim.approach_descent"),
     ],
 )
 def test_bad_law_or_gain_is_one_line_naming_the_key(override: str, key: str) -> None:

@@ -279,6 +279,11 @@ class RimGuideConfig:
     """Lateral speed per metre of contact offset, 1/s: v_xy = -lateral_gain c, with
     c = (-Ty, Tx) / Fz the contact point relative to the tip centre (T = r x F for a
     vertical contact force). Must be >= 0."""
+    approach_descent: float | None = None
+    """Constant descent above rim_z while the rim touches nothing (Fz <= min_force), m/s
+    (< 0: down); None: eq. 10's b2. The tip starts in free space above the chamfer, where
+    no force limits the speed: a value at the tool-speed cap shortens the approach, and
+    the first contact (Fz > min_force) hands vz back to eq. 10's b2 + kz5 Fz."""
     entry_z: float | None = None
     """Tip height down to which the entry into the bore is slow, m; None: 2 mm below the
     bore's top edge (24.5 mm at the defaults). Between entry_z and rim_z,

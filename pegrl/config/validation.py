@@ -204,10 +204,11 @@ def _check_insert_guide(cfg: RecipeConfig) -> None:
         "insert.guide.rim.entry_descent": rim.entry_descent,
         "insert.guide.rim.angular_gain": rim.angular_gain,
     }
-    optional = {  # None: eq. 10's b2 and kz5 below the bore entry, entry_z for bore_fast_z
+    optional = {  # None: eq. 10's b2 and kz5 (bore, approach), entry_z for bore_fast_z
         "insert.guide.rim.bore_descent": rim.bore_descent,
         "insert.guide.rim.bore_force_gain": rim.bore_force_gain,
         "insert.guide.rim.bore_fast_z": rim.bore_fast_z,
+        "insert.guide.rim.approach_descent": rim.approach_descent,
     }
     gains.update({key: value for key, value in optional.items() if value is not None})
     for key, value in gains.items():
@@ -217,7 +218,8 @@ def _check_insert_guide(cfg: RecipeConfig) -> None:
     _at_least(
         {k: gains[k] for k in (f"insert.guide.rim.{n}" for n in non_negative) if k in gains}, 0.0
     )
-    for key in ("insert.guide.rim.entry_descent", "insert.guide.rim.bore_descent"):
+    descents = ("entry_descent", "bore_descent", "approach_descent")
+    for key in (f"insert.guide.rim.{name}" for name in descents):
         if key in gains and not gains[key] < 0:
             raise PegrlError(f"{key} must be < 0 (down), got {gains[key]}")
     if not rim.entry_z < rim.rim_z:

@@ -121,6 +121,8 @@ def rim_insert_action(
       offset from the torque (`rim_contact_offset`): the peg moves away from the side it
       rests on, which eq. 10 cannot do once friction holds the rim (F_xy ~ 0 in the
       friction cone); no rotation (there the torque locates the contact, not a tilt);
+      before the first contact (Fz <= min_force) vz descends at approach_descent (None:
+      b2), in free space;
     - in the bore entry (entry_z < pz <= rim_z): `vz = entry_descent + kz5 Fz`, a slow
       push, so that the rotation rights the peg before a two-point contact wedges it;
     - below entry_z: `vz = d + bore_force_gain Fz` (None: kz5), d = bore_descent below
@@ -128,7 +130,7 @@ def rim_insert_action(
       bore_descent: a fast descent only where the peg no longer sticks and slips;
     - below rim_z: `w = angular_gain T` instead of eq. 10's kx6, ky6.
 
-    Elsewhere (and for vz on the chamfer) it is eq. 10.
+    Elsewhere (and for vz on the chamfer once the rim touches it) it is eq. 10.
     """
     obs = np.asarray(observation, dtype=float)
     rim = gains.rim
@@ -142,7 +144,11 @@ def rim_insert_action(
     bore = gains.b2 if rim.bore_descent is None else rim.bore_descent
     bore_kz = gains.kz5 if rim.bore_force_gain is None else rim.bore_force_gain
     fast_z = rim.entry_z if rim.bore_fast_z is None else rim.bore_fast_z  # <= entry_z
-    descent = np.where(entering, rim.entry_descent, np.where(pz <= fast_z, bore, gains.b2))
+    approach = gains.b2 if rim.approach_descent is None else rim.approach_descent
+    chamfer = np.where(fz > rim.min_force, gains.b2, approach)
+    descent = np.select(
+        [on_chamfer, entering, pz <= fast_z], [chamfer, rim.entry_descent, bore], gains.b2
+    )
     kz = np.where(in_bore, bore_kz, gains.kz5)
     v = np.stack(
         [gains.kx5 * fx - lateral * cx, gains.ky5 * fy - lateral * cy, descent + kz * fz],

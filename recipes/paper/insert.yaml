@@ -113,6 +113,7 @@ insert:
       bore_descent: null        # eq. 10's b2 and kz5 below the bore entry
       bore_force_gain: null
       bore_fast_z: null
+      approach_descent: null    # eq. 10's b2 before the first contact too
       angular_gain: 10.0
 env:
   deadband: 0.0005              # NOT GIVEN (Fig. 1's a); search only: insert observes no px, py

@@ -1,0 +1,56 @@
+"""Where an insert controller spends its steps, by tip height (docs/robustness.md, "Where
+the steps go"): the nominal scene with randomisation off, episodes from seeds 500000+i,
+the mean number of agent steps (5 ms each) the tip spends in each height band. At the
+50 mm/s tool-speed cap a step moves the tip 0.25 mm, so a band of h mm takes at least
+4 h steps (the 28.5 mm stroke: 114).
+
+    python results/investigations/steps-by-height/trace.py models/insert 20
+    python results/investigations/steps-by-height/trace.py guide:recipes/paper/insert.yaml 20
+    python results/investigations/steps-by-height/trace.py guide:recipes/insert-fast.yaml 20 \
+        [key=value ...]
+"""
+
+import sys
+
+import numpy as np
+
+from pegrl.evaluation.episodes import composer_env_of, rollout_episode
+from pegrl.policies import load_guide, load_policy
+
+FACTORS = ("friction", "clearance", "holder_stiffness_scale", "peg_mass", "start_tilt_deg",
+           "start_lateral", "force_bias", "torque_bias")  # fmt: skip
+SEED = 500000
+# tip height bands, m: free space and the chamfer's contact, the chamfer foot and the rim
+# law's slow entry (26.5 -> 24.5 mm), the first bore millimetre (insert-fast's eq. 10 b2),
+# the rest of the bore
+EDGES = (np.inf, 0.0265, 0.0245, 0.0235, 0.0)
+
+src, episodes, extra = sys.argv[1], int(sys.argv[2]), sys.argv[3:]
+overrides = [f"sim.randomize.{f}=null" for f in FACTORS] + extra
+if src.startswith("guide:"):
+    policy = load_guide("insert", src.removeprefix("guide:")).with_overrides(overrides)
+else:
+    policy = load_policy(src, "insert").with_overrides(overrides)
+env = policy.make_env(seed=SEED)
+in_band, total, successes = np.zeros(len(EDGES) - 1), [], 0
+heights: list[float] = []
+
+
+def record(env_, _td) -> None:
+    composer = composer_env_of(env_)
+    heights.append(float(composer.task.state(composer.physics).position[2]))
+
+
+for i in range(episodes):
+    heights.clear()
+    td = rollout_episode(env, policy.module, SEED + i, 450, record)
+    pz = np.array(heights[:-1])  # the height each step starts from
+    for b in range(len(EDGES) - 1):
+        in_band[b] += np.sum((pz <= EDGES[b]) & (pz > EDGES[b + 1]))
+    total.append(td.shape[-1])
+    successes += bool(td["next", "success"][-1].any())
+print(f"{src}: {successes}/{episodes} inserted, {np.mean(total):.1f} steps per episode")
+for b in range(len(EDGES) - 1):
+    top = "start" if np.isinf(EDGES[b]) else f"{EDGES[b] * 1000:.1f}"
+    floor = "" if np.isinf(EDGES[b]) else f" (cap floor {4 * (EDGES[b] - EDGES[b + 1]) * 1000:.0f})"
+    print(f"  {top} -> {EDGES[b + 1] * 1000:.1f} mm: {in_band[b] / episodes:.1f} steps{floor}")
