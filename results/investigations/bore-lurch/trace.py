@@ -8,15 +8,16 @@ upper bore"): the guide alone on recipes/insert-fast.yaml, randomisation off, fr
 """
 
 import sys
+from dataclasses import fields
 
 import numpy as np
 
+from pegrl.config import RandomizeConfig
 from pegrl.config.recipes import load_recipe
 from pegrl.sim.phases import AbortReason, get_phase
 from pegrl.sim.tasks import make_composer_env
 
-FACTORS = ("friction", "clearance", "holder_stiffness_scale", "peg_mass", "start_tilt_deg",
-           "start_lateral", "force_bias", "torque_bias")  # fmt: skip
+FACTORS = tuple(f.name for f in fields(RandomizeConfig))  # every per-episode draw, off
 SEED, EPISODES = 600000, 30
 
 overrides = [f"sim.randomize.{f}=null" for f in FACTORS] + ["sim.contact.friction=0.3"]

@@ -11,14 +11,15 @@ the mean number of agent steps (5 ms each) the tip spends in each height band. A
 """
 
 import sys
+from dataclasses import fields
 
 import numpy as np
 
+from pegrl.config import RandomizeConfig
 from pegrl.evaluation.episodes import composer_env_of, rollout_episode
 from pegrl.policies import load_guide, load_policy
 
-FACTORS = ("friction", "clearance", "holder_stiffness_scale", "peg_mass", "start_tilt_deg",
-           "start_lateral", "force_bias", "torque_bias")  # fmt: skip
+FACTORS = tuple(f.name for f in fields(RandomizeConfig))  # every per-episode draw, off
 SEED = 500000
 # tip height bands, m: free space and the chamfer's contact, the chamfer foot and the rim
 # law's slow entry (26.5 -> 24.5 mm), the first bore millimetre (insert-fast's eq. 10 b2),
