@@ -7,7 +7,8 @@
 # anchor on a faster-than-guide descent weighs 0.2 instead of the robust recipe's 0.02, so
 # that the student keeps the slow millimetre too (at 0.02 it did not: 70 % at friction 0.3).
 # Seed 1: 200 of 200 nominal insertions in 141 steps (0.67x the paper guide's 212;
-# recipes/insert-robust.yaml's: 151), 95 % at friction 0.3 (93 %).
+# recipes/insert-robust.yaml's: 151), 95 % at friction 0.3 (93 %); seed 0: 141 steps, 77 % at
+# friction 0.3 (docs/robustness.md, "A second seed of the recipe").
 # Train: `pegrl train recipes/insert-fast.yaml [key=value ...]`.
 base: insert-robust.yaml
 name: insert-fast
