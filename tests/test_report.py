@@ -216,6 +216,30 @@ def test_short_no_guidance_runs_bound_the_window_rate(tmp_path: Path):
     assert r.measured.startswith(">= 3.2 % (n=1)") and r.holds == NOT_RUN
 
 
+def test_a_bias_setting_is_reported_but_not_judged_by_the_papers_noise_claim(tmp_path: Path):
+    """The paper's noise claim (method §7) covers Gaussian and uniform noise: a constant bias
+    (alone or in a `+` setting) gets its figures and "n/a", never a verdict, even where the
+    Gaussian criterion would fail (here: fluctuation x0.5, success 50 %)."""
+    runs = tmp_path / "runs"
+    full = _write_run(runs, "abl-full-s0", [(2700, 1.0, 10, -0.1, 200.0)],
+                      final={"success_rate": 1.0, "mean_steps": 100.0})  # fmt: skip
+    base = {"success_rate": 1.0, "peak_force_n": 40.0, "force_fluctuation_n": 2.0,
+            "trace_success": True, "episodes": 20}  # fmt: skip
+    worse = {**base, "success_rate": 0.5, "force_fluctuation_n": 1.0}
+    _write_robustness(full, [{**base, "setting": "none"},
+                             {**worse, "setting": "bias-control-0.1"},
+                             {**worse, "setting": "gaussian-force-1+bias-torque-0.05"},
+                             {**worse, "setting": "uniform-ft-1"}])  # fmt: skip
+    rows = {r.experiment: r for r in _build(runs, tmp_path / "r.md").rows}
+    for name in ("noise bias-control-0.1", "noise gaussian-force-1+bias-torque-0.05"):
+        r = rows[name]
+        assert r.holds == "n/a" and r.claim.startswith("(no paper claim")
+        # 1.0 / 2.0 and 40 / 40: the figures are still there
+        assert "fluctuation x0.50 (n=1)" in r.measured and "success 50.0 % (n=1)" in r.measured
+    r = rows["noise uniform-ft-1"]  # the same figures on a paper setting: decided
+    assert r.holds == "does not hold" and r.claim.startswith("forces fluctuate more")
+
+
 def test_report_compares_the_main_run_with_the_guide_on_the_same_seeds(tmp_path: Path):
     runs = tmp_path / "runs"
 

@@ -386,6 +386,16 @@ class OwnAblation(Claim):
 
 
 NOISE_CLAIM = "forces fluctuate more, peak about unchanged, task still completed"
+BIAS_CLAIM = "(no paper claim: a constant bias, pegrl's own test)"
+PAPER_NOISE_KINDS = ("gaussian", "uniform")
+"""The noise kinds of the paper's noise claim (method §7: Gaussian and uniform)."""
+
+
+def paper_noise_setting(setting: str) -> bool:
+    """Whether a noise setting's label (`kind-target-level`, several joined by `+`, as
+    `pegrl eval --noise` names them) is one the paper's noise claim covers: every part
+    Gaussian or uniform."""
+    return all(part.split("-", 1)[0] in PAPER_NOISE_KINDS for part in setting.split("+"))
 
 
 class NoiseClaim(Claim):
@@ -408,6 +418,13 @@ class NoiseClaim(Claim):
         self.experiment = f"noise {setting}"
         self.figure_key = f"forces-{setting}"
         self.variants = ("full",)
+        self.in_paper = paper_noise_setting(setting)
+        if not self.in_paper:
+            # the paper's noise tests (method §7) are Gaussian and uniform; a constant bias
+            # is pegrl's own test: its figures are reported, nothing is decided
+            self.claim = BIAS_CLAIM
+            self.paper = "-"
+            self.criterion = "-"
 
     def measure(self, ev: Evidence) -> ClaimRow:
         fl, pk, sc, short, counts = [], [], [], [], []
@@ -437,6 +454,8 @@ class NoiseClaim(Claim):
         )
         if counts:
             measured += f"; {min(counts)}-{max(counts)} episodes per setting"
+        if not self.in_paper:
+            return self.row(ev, measured, "n/a" if sc else NOT_RUN)
         return self.row(ev, measured, verdict(ok), short)
 
 
