@@ -110,15 +110,16 @@ results/guide-insert/robustness/guide.json: $(STAMP)
 		--noise $(ROBUST_NOISE)
 	$(BIN)/pegrl results collect runs/guide-insert
 
-# The paper-scene insert run (runs/insert: `make train-insert INSERT_RECIPE=recipes/insert.yaml`)
-# against the guide, with and without noise, on the guide's 100 seeds (the report's
-# learned-vs-guide table; skipped when its JSON exists). Kept in results/insert (it needs
-# runs/insert, the run folder, for the evaluation).
-main-robustness: results/insert/robustness/actor.json
+# The learned-vs-guide table of the report: the matrix's full-method seed 0 (its exported
+# actor, results/$(MAIN_RUN)/policy: no run folder needed, so any machine can redo it) and
+# the guide on the same 100 seeds, with and without noise; kept in results/main-insert
+# (skipped when its JSON is there; delete it to redo it). ~1 h here on one core.
+MAIN_RUN ?= abl-full-s0
+main-robustness: results/main-insert/robustness/actor.json
 
-results/insert/robustness/actor.json: $(STAMP)
-	$(BIN)/pegrl eval runs/insert --episodes 100 --noise $(ROBUST_NOISE)
-	$(BIN)/pegrl results collect runs/insert
+results/main-insert/robustness/actor.json: $(STAMP)
+	$(BIN)/pegrl eval results/$(MAIN_RUN)/policy --episodes 100 --out results/main-insert \
+		--noise $(ROBUST_NOISE)
 
 # Noise robustness of each finished full-method run (Figs. 9-10), then its copy in results/
 # refreshed; runs whose results/ copy has robustness/actor.json are skipped unless FORCE=1.

@@ -243,19 +243,20 @@ def test_a_bias_setting_is_reported_but_not_judged_by_the_papers_noise_claim(tmp
 def test_report_compares_the_main_run_with_the_guide_on_the_same_seeds(tmp_path: Path):
     runs = tmp_path / "runs"
 
-    def write(path: Path, settings: list[tuple]) -> None:
+    def write(path: Path, settings: list[tuple], source: str) -> None:
         path.parent.mkdir(parents=True)
         keys = ("setting", "success_rate", "mean_steps", "peak_force_n", "rms_force_n")
         same = {"seed": 10000, "episodes": 100}
         rows = [{**dict(zip(keys, v, strict=True)), **same} for v in settings]
-        path.write_text(json.dumps({"settings": rows}))
+        path.write_text(json.dumps({"source": source, "settings": rows}))
 
     write(
-        runs / "insert" / "robustness" / "actor.json",
+        runs / "main-insert" / "robustness" / "actor.json",
         [("none", 0.97, 160.0, 50.0, 4.0), ("gaussian-ft-1", 0.95, 170.0, 52.0, 5.0)],
+        "results/abl-full-s0/policy",
     )
-    write(runs / "guide-insert" / "robustness" / "guide.json",
-          [("none", 0.97, 200.0, 60.0, 4.5), ("gaussian-ft-1", 0.9, 250.0, 61.0, 6.0)])  # fmt: skip
+    guide_rows = [("none", 0.97, 200.0, 60.0, 4.5), ("gaussian-ft-1", 0.9, 250.0, 61.0, 6.0)]
+    write(runs / "guide-insert" / "robustness" / "guide.json", guide_rows, "guide")
     text = _build(runs, tmp_path / "r.md").path.read_text()
     # steps ratio 160 / 200 = 0.80 and 170 / 250 = 0.68
     assert "| none | 97% | 97% | 160.0 | 200.0 | 0.80 | 50.0 / 4.00 | 60.0 / 4.50 |" in text
@@ -263,6 +264,7 @@ def test_report_compares_the_main_run_with_the_guide_on_the_same_seeds(tmp_path:
         "| gaussian-ft-1 | 95% | 90% | 170.0 | 250.0 | 0.68 | 52.0 / 5.00 | 61.0 / 6.00 |" in text
     )
     assert "same 100 seeds from 10000" in text
+    assert "(policy `results/abl-full-s0/policy`, deterministic actor)" in text
     # guide on other seeds: no table
     guide = runs / "guide-insert" / "robustness" / "guide.json"
     guide.write_text(guide.read_text().replace("10000", "0"))

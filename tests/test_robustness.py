@@ -155,3 +155,59 @@ def test_guide_robustness_eval_writes_traces(tmp_path, capsys):
     merged = json.loads((folder / "guide.json").read_text())
     assert [s["setting"] for s in merged["settings"]] == [*labels, "bias-ft-1"]
     assert merged["settings"][0]["episodes"] == 1  # none: replaced by the newer result
+
+
+def _guide_noise(out, episodes: int, *noise: str, resume: bool = False) -> list[str]:
+    """argv of a short guide robustness evaluation of the smoke recipe into `out`."""
+    argv = ["eval", SMOKE, "--guide", "--episodes", str(episodes), "--set",
+            "insert.max_steps=5", "--noise", *noise, "--out", str(out), "--json"]  # fmt: skip
+    return [*argv, "--resume"] if resume else argv
+
+
+def test_resume_skips_the_settings_done_on_the_same_seeds_and_episodes(tmp_path, capsys):
+    folder = tmp_path / "robustness"
+    assert main(_guide_noise(tmp_path, 1, "bias:ft:1")) == 0
+    capsys.readouterr()
+    first = json.loads((folder / "guide.json").read_text())["settings"]
+    stamps = {p.name: p.stat().st_mtime_ns for p in folder.glob("*.csv")}
+    assert sorted(stamps) == ["guide-bias-ft-1.csv", "guide-none.csv"]
+
+    assert main(_guide_noise(tmp_path, 1, "bias:ft:1", "gaussian:ft:2", resume=True)) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert result["resumed"] == ["none", "bias-ft-1"]
+    assert [s["setting"] for s in result["settings"]] == ["none", "bias-ft-1", "gaussian-ft-2"]
+    assert result["settings"][:2] == first  # kept as they were, not evaluated again
+    assert {p.name: p.stat().st_mtime_ns for p in folder.glob("guide-[bn]*.csv")} == stamps
+
+    # other episodes: evaluated again, even with --resume
+    assert main(_guide_noise(tmp_path, 2, "bias:ft:1", resume=True)) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert result["resumed"] == []
+    assert [s["episodes"] for s in result["settings"]] == [2, 2, 1]  # gaussian-ft-2 kept
+
+
+def test_an_interrupted_noise_evaluation_keeps_the_settings_it_finished(
+    tmp_path, capsys, monkeypatch
+):
+    import pegrl.evaluation.robustness as robustness
+
+    real = robustness.evaluate_setting
+
+    def interrupted(cfg, setting, **kw):
+        if setting.label == "gaussian-ft-2":
+            raise KeyboardInterrupt
+        return real(cfg, setting, **kw)
+
+    monkeypatch.setattr(robustness, "evaluate_setting", interrupted)
+    assert main(_guide_noise(tmp_path, 1, "bias:ft:1", "gaussian:ft:2")) == 130  # Ctrl-C
+    kept = json.loads((tmp_path / "robustness" / "guide.json").read_text())["settings"]
+    assert [s["setting"] for s in kept] == ["none", "bias-ft-1"]
+    monkeypatch.setattr(robustness, "evaluate_setting", real)
+    capsys.readouterr()
+    assert main(_guide_noise(tmp_path, 1, "bias:ft:1", "gaussian:ft:2", resume=True)) == 0
+    assert json.loads(capsys.readouterr().out)["resumed"] == ["none", "bias-ft-1"]
+
+
+def test_resume_without_a_grid_or_noise_is_refused(capsys):
+    assert main(["eval", SMOKE, "--guide", "--episodes", "1", "--resume"]) == 2
+    assert "--resume goes with --grid FILE or --noise" in capsys.readouterr().err

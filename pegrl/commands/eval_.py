@@ -66,7 +66,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--controllers", type=comma_list, default=None, metavar="NAMES",
                    help="--grid: only these columns, e.g. policy (default: both)")  # fmt: skip
     p.add_argument("--resume", action="store_true",
-                   help="--grid: skip the conditions in --out DIR/grid.json")  # fmt: skip
+                   help="--grid: skip the conditions in --out DIR/grid.json; --noise: skip "
+                   "the settings in --out DIR/robustness/<policy>.json evaluated on the "
+                   "same seeds and episodes")  # fmt: skip
     p.add_argument("--force", action="store_true",
                    help="--grid: replace the results in --out DIR")  # fmt: skip
     add_recipe_args(p, set_alias=True)
@@ -91,7 +93,7 @@ ROBUSTNESS_OPTIONS = ("noise", "noise_sweep", "out")
 """Options that make `pegrl eval` a robustness evaluation."""
 NOT_WITH_GRID = ("noise", "noise_sweep", "guide", "video", "per_episode", "json")
 """Options of the other modes, refused with --grid (a grid runs the guide itself)."""
-GRID_ONLY = ("resume", "force", "controllers")
+GRID_ONLY = ("force", "controllers")
 """Options only --grid takes."""
 
 
@@ -142,6 +144,8 @@ def run(args: argparse.Namespace) -> int:
         raise PegrlError(f"--{given[0]} goes with --grid FILE")
     if any(getattr(args, k, None) for k in ROBUSTNESS_OPTIONS):
         return run_robustness(args)
+    if args.resume:
+        raise PegrlError("--resume goes with --grid FILE or --noise / --noise-sweep")
     if args.jobs != 1 or args.ray is not None:
         option = "--ray" if args.ray is not None else "--jobs"
         raise PegrlError(f"{option} goes with --grid or --noise / --noise-sweep")
@@ -190,7 +194,8 @@ def _default_out(args: argparse.Namespace, cfg: Any) -> Path:
 
 def run_robustness(args: argparse.Namespace) -> int:
     """`pegrl eval SRC [--guide] [--noise ...] [--noise-sweep ...] [key=value ...]
-    [--out DIR] [--jobs N | --ray ADDRESS]`: every noise setting, its trace and the merged JSON."""
+    [--out DIR] [--jobs N | --ray ADDRESS] [--resume]`: every noise setting, its trace and
+    the merged JSON."""
     from pegrl.errors import PegrlError
     from pegrl.evaluation.robustness import build_settings
     from pegrl.io import writable_dir
@@ -216,12 +221,13 @@ def run_robustness(args: argparse.Namespace) -> int:
     episodes = cfg.train.eval.episodes if args.episodes is None else args.episodes
     result = evaluate_settings(
         cfg, actor, settings, episodes, seed, out_dir, str(args.src), progress=not args.json,
-        placement=placement,
+        placement=placement, resume=args.resume,
     )  # fmt: skip
     if args.json:
         write_json(result)
     else:
-        print(f"pegrl: {len(settings)} setting(s) written to {result['path']}")
+        kept = f" ({len(result['resumed'])} kept from before)" if result["resumed"] else ""
+        print(f"pegrl: {len(settings)} setting(s){kept} written to {result['path']}")
     return 0
 
 

@@ -35,8 +35,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--main-run",
         default=None,
-        help="run compared with the guide on the same seeds (default: insert in "
-        "--results-dir, else in --runs-dir)",
+        help="evaluation folder (robustness/actor.json) compared with the guide on the "
+        "same seeds (default: main-insert in --results-dir, else in --runs-dir; `make "
+        "main-robustness` writes it)",
     )
     p.add_argument(
         "--notes",

@@ -317,12 +317,16 @@ def run_robustness(
     source: str,
     progress: bool = True,
     placement: Placement = HERE,
+    resume: bool = False,
 ) -> dict[str, Any]:
     """Evaluate every setting where `placement` says (`pegrl.dispatch`: this process, local
-    workers, Ray tasks; one unit per setting), write one trace per setting as it comes
-    back and the merged JSON (`out_dir`/robustness/<policy>.json, merged by setting with an
-    earlier file); `progress` prints one line per setting on stderr and shows the settings
-    done (`pegrl.progress.Progress`: a bar on a terminal, a log line every 30 s otherwise)."""
+    workers, Ray tasks; one unit per setting), write one trace per setting and the merged
+    JSON (`out_dir`/robustness/<policy>.json, merged by setting with an earlier file) as
+    each setting comes back, so that an interrupted evaluation keeps what it finished;
+    with `resume`, settings the JSON already holds on the same `seed` and `episodes` are
+    not evaluated again (listed under "resumed" in the result). `progress` prints one line
+    per setting on stderr and shows the settings done (`pegrl.progress.Progress`: a bar on
+    a terminal, a log line every 30 s otherwise)."""
     policy = "guide" if actor is None else "actor"
     folder = Path(out_dir) / ROBUSTNESS_DIR
     folder.mkdir(parents=True, exist_ok=True)
@@ -333,33 +337,52 @@ def run_robustness(
             previous = {s["setting"]: s for s in json.loads(json_path.read_text())["settings"]}
         except (ValueError, KeyError, TypeError):
             previous = {}
+    resumed = [
+        s.label
+        for s in settings
+        if resume
+        and s.label in previous
+        and (previous[s.label].get("seed"), previous[s.label].get("episodes")) == (seed, episodes)
+    ]
+    todo = [s for s in settings if s.label not in resumed]
+
+    before = list(previous)  # an earlier file's settings keep their places
+
+    def write() -> dict[str, Any]:
+        # new settings after those, in the settings' order, whatever ended first
+        labels = [*before, *(s.label for s in settings if s.label in previous)]
+        result = {
+            "policy": policy,
+            "source": source,
+            "phase": cfg.phase,
+            "units": UNITS,
+            "settings": [previous[k] for k in dict.fromkeys(labels)],
+        }
+        atomic_write_json(json_path, result)
+        return result
 
     def gather(i: int, evaluated: tuple[dict[str, Any], list[list[float]]]) -> dict[str, Any]:
         summary, rows = evaluated
-        trace = folder / f"{policy}-{settings[i].label}.csv"
+        trace = folder / f"{policy}-{todo[i].label}.csv"
         write_trace(trace, rows)
         summary["trace"] = trace.name
+        previous[todo[i].label] = summary
+        write()
         if progress:
             print(format_setting(summary), file=sys.stderr, flush=True)
         return {"success_rate": summary["success_rate"]}
 
     evaluate = functools.partial(evaluate_setting, cfg, actor=actor, episodes=episodes, seed=seed)
-    names = [f"setting {s.label}" for s in settings]
+    names = [f"setting {s.label}" for s in todo]
     evaluated = dispatch(
-        evaluate, settings, names, placement, desc="robustness", unit="setting",
+        evaluate, todo, names, placement, desc="robustness", unit="setting",
         on_result=gather, progress=None if progress else False,
     )  # fmt: skip
-    for setting, (summary, _) in zip(settings, evaluated, strict=True):
-        previous[setting.label] = summary  # in the settings' order, whatever ended first
-    result = {
-        "policy": policy,
-        "source": source,
-        "phase": cfg.phase,
-        "units": UNITS,
-        "settings": list(previous.values()),
-    }
-    atomic_write_json(json_path, result)
+    for setting, (summary, _) in zip(todo, evaluated, strict=True):
+        previous[setting.label] = summary
+    result = write()
     result["path"] = str(json_path)
+    result["resumed"] = resumed
     return result
 
 

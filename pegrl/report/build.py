@@ -19,6 +19,7 @@ from pegrl.report.data import (
     read_budgets,
     read_launch_log,
     read_settings,
+    read_source,
     recipe_budget,
     robustness_results,
 )
@@ -90,10 +91,10 @@ def build_report(
     `results_dir` wins where both hold a run. Each variant's runs are checked against the
     budget of its recipe in `recipes_dir`. An existing `out` is replaced only when every
     run of the matrix is there at its budget, or with `force` (`check_replace`), and then
-    before any figure is drawn. `main_run` (default `insert` in results/, else runs/, the
-    `make train-insert` run) is compared with the guide on the same seeds, with and without
-    noise. `notes` (a markdown file, e.g. docs/report-notes.md) is quoted as the
-    Discussion section."""
+    before any figure is drawn. `main_run` (default `main-insert` in results/, else runs/:
+    `make main-robustness`, the matrix's full-method seed 0 on the guide's seeds) is
+    compared with the guide on the same seeds, with and without noise. `notes` (a markdown
+    file, e.g. docs/report-notes.md) is quoted as the Discussion section."""
     runs_dir, results_dir, out = Path(runs_dir), Path(results_dir), Path(out)
     fig_dir = Path(figures_dir) if figures_dir else out.parent / "figures"
     guide_path = (
@@ -102,7 +103,7 @@ def build_report(
         else _first_file(results_dir / DEFAULT_GUIDE_JSON, runs_dir / DEFAULT_GUIDE_JSON)
     )
     if main_run is None:
-        main_run = _first_file(results_dir / "insert", runs_dir / "insert")
+        main_run = _first_file(results_dir / "main-insert", runs_dir / "main-insert")
     main_run = Path(main_run)
     runs = {v: find_runs([results_dir, runs_dir], v) for v in VARIANTS}
     recipes = {v: recipe_budget(Path(recipes_dir) / f"{v}.yaml") for v in VARIANTS}
@@ -135,7 +136,11 @@ def build_report(
     evidence = Evidence(runs, guide_steps, robustness, figure_links(drawn, link), recipes)
     rows = claim_rows(evidence)
     comparison = comparison_lines(
-        read_settings(main_run / ROBUSTNESS_JSON), read_settings(guide_path), main_run, guide_path
+        read_settings(main_run / ROBUSTNESS_JSON),
+        read_settings(guide_path),
+        main_run,
+        guide_path,
+        read_source(main_run / ROBUSTNESS_JSON),
     )
     md = [
         *header([results_dir, runs_dir], time.strftime("%Y-%m-%d %H:%M"), reduced, missing),

@@ -238,6 +238,15 @@ def read_settings(path: Path) -> dict[str, dict[str, Any]]:
         raise PegrlError(f"{path}: not a robustness result (pegrl eval --noise)") from None
 
 
+def read_source(path: Path) -> str | None:
+    """The policy source a robustness JSON names (`pegrl eval SRC --noise`), if any."""
+    try:
+        source = json.loads(path.read_text()).get("source")
+    except (OSError, ValueError, AttributeError):
+        return None
+    return str(source) if source else None
+
+
 def read_trace(path: str | Path) -> dict[str, np.ndarray]:
     """A force-trace CSV (`TRACE_COLUMNS`) as {column: float array}.
 

@@ -150,18 +150,21 @@ def comparison_lines(
     guide: dict[str, dict[str, Any]],
     main_run: Path,
     guide_path: Path,
+    source: str | None = None,
 ) -> list[str]:
     """Markdown table: the main run's actor against the guide, setting by setting, on the
     seeds both robustness JSONs share (`make main-robustness`, `make guide-eval`); a note
     when either is missing or their seeds differ. `actor` and `guide` map setting labels
-    to results (`pegrl.report.data.read_settings`)."""
+    to results (`pegrl.report.data.read_settings`); `source` is the policy the actor's
+    JSON names."""
     if "none" not in actor or "none" not in guide:
         return [f"{NOT_RUN} (needs `{main_run}/robustness/actor.json` and `{guide_path}`)"]
     a0, g0 = actor["none"], guide["none"]
     if (a0["seed"], a0["episodes"]) != (g0["seed"], g0["episodes"]):
         return [f"{NOT_RUN}: actor and guide were evaluated on different seeds"]
     lines = [
-        f"`{main_run}` (deterministic actor) and the guide on the same {a0['episodes']} "
+        f"`{main_run}` ({f'policy `{source}`, ' if source else ''}deterministic actor) "
+        "and the guide on the same {a0['episodes']} "
         f"seeds from {a0['seed']}; steps ratio = actor / guide mean steps (paper: about "
         "0.25, a quarter of the guide's).",
         "",
