@@ -164,7 +164,7 @@ def comparison_lines(
         return [f"{NOT_RUN}: actor and guide were evaluated on different seeds"]
     lines = [
         f"`{main_run}` ({f'policy `{source}`, ' if source else ''}deterministic actor) "
-        "and the guide on the same {a0['episodes']} "
+        f"and the guide on the same {a0['episodes']} "
         f"seeds from {a0['seed']}; steps ratio = actor / guide mean steps (paper: about "
         "0.25, a quarter of the guide's).",
         "",
