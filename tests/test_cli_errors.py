@@ -89,7 +89,12 @@ CASES = [
     ),  # fmt: skip
     ([*TRAIN, "--runs-dir", "{plain}/runs"], "{plain}/runs", None),
     (["report", "--runs-dir", "{runs}", "--out", "{plain}/r.md"], "--out {plain}/r.md", None),
-    (["report", "--runs-dir", "{runs}", "--out", "{report}"], "--force", None),
+    # an empty results folder: the matrix is missing, so an existing report is kept
+    (
+        ["report", "--results-dir", "{runs}", "--runs-dir", "{runs}", "--out", "{report}"],
+        "--force",
+        None,
+    ),  # fmt: skip
     (["report", "--runs-dir", "{plain}/none", "--out", "{runs}/r.md"], "--runs-dir", None),
     # rendering backends that cannot work here
     (
@@ -140,7 +145,8 @@ def test_bad_input_is_one_line_naming_the_value(files, argv, named, env):
 def test_report_replaces_an_existing_file_with_force(files, tmp_path):
     out = tmp_path / "report.md"
     out.write_text("old\n")
-    proc = _pegrl(["report", "--runs-dir", files["runs"], "--out", str(out), "--force"])
+    empty = ["--results-dir", files["runs"], "--runs-dir", files["runs"]]
+    proc = _pegrl(["report", *empty, "--out", str(out), "--force"])
     assert proc.returncode == 0, proc.stderr
     assert out.read_text() != "old\n" and out.read_text().startswith("#")
 
