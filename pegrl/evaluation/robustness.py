@@ -345,7 +345,6 @@ def run_robustness(
         and (previous[s.label].get("seed"), previous[s.label].get("episodes")) == (seed, episodes)
     ]
     todo = [s for s in settings if s.label not in resumed]
-
     before = list(previous)  # an earlier file's settings keep their places
 
     def write() -> dict[str, Any]:
@@ -374,12 +373,11 @@ def run_robustness(
 
     evaluate = functools.partial(evaluate_setting, cfg, actor=actor, episodes=episodes, seed=seed)
     names = [f"setting {s.label}" for s in todo]
-    evaluated = dispatch(
+    # gather stores and writes every setting as it ends
+    dispatch(
         evaluate, todo, names, placement, desc="robustness", unit="setting",
         on_result=gather, progress=None if progress else False,
     )  # fmt: skip
-    for setting, (summary, _) in zip(todo, evaluated, strict=True):
-        previous[setting.label] = summary
     result = write()
     result["path"] = str(json_path)
     result["resumed"] = resumed
