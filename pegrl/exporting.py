@@ -126,6 +126,12 @@ def controller_policy(policy: LoadedPolicy) -> ControllerPolicy:
             f"{policy.source}: a policy with env.history={policy.cfg.env.history} cannot be "
             "exported (the exported controller takes one observation, not a history)"
         )
+    if policy.cfg.train.network.memory != "none":
+        raise PegrlError(
+            f"{policy.source}: a policy with train.network.memory={policy.cfg.train.network.memory} "
+            "cannot be exported (the exported controller takes one observation and keeps no "
+            "hidden state)"
+        )
     steps, _ = observation_steps(policy)
     network = policy.module.module  # the TensorDictModule's nn.Module (MLP + bounded tanh)
     module = ControllerPolicy(steps, network).eval()

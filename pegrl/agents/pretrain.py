@@ -21,6 +21,7 @@ import torch
 from tensordict import TensorDict
 from tensordict.nn import TensorDictModule
 
+from pegrl.agents.td3 import learner_actor
 from pegrl.config import RecipeConfig
 from pegrl.envs.transforms import network_scale
 from pegrl.sim.phases import get_phase
@@ -35,6 +36,7 @@ __all__ = [
     "pretrain_critic",
     "sample_states",
     "state_ranges",
+    "still_slice",
 ]
 
 StepHook = Callable[[], None]
@@ -75,6 +77,20 @@ def network_observation(cfg: RecipeConfig, phase: str, states: torch.Tensor) -> 
         states = states * torch.as_tensor(scale, dtype=torch.float64)
     obs = states.to(torch.float32)
     return obs if cfg.env.history == 1 else torch.cat([obs] * cfg.env.history, dim=-1)
+
+
+def still_slice(cfg: RecipeConfig, obs: torch.Tensor) -> torch.Tensor:
+    """The networks' input for observations [n, D]: themselves, or for a recurrent learner
+    (`train.network.memory`) a still slice [n, slice_len, D], each state repeated (the
+    memory's analogue of the still history above: the labels hold at every step of it)."""
+    if cfg.train.network.memory == "none":
+        return obs
+    return obs.unsqueeze(-2).expand(-1, cfg.train.replay.slice_len, -1)
+
+
+def _per_step(label: torch.Tensor, out: torch.Tensor) -> torch.Tensor:
+    """A label [n, k] broadcast to a sequence output [n, T, k] (unchanged for [n, k])."""
+    return label.unsqueeze(-2).expand_as(out) if out.dim() == label.dim() + 1 else label
 
 
 # --------------------------------------------------------------------------------------
@@ -129,8 +145,9 @@ def pretrain_actor(
     for idx in _minibatches(len(obs), pc.batch_size, pc.steps, generator):
         if on_step is not None:
             on_step()
-        out = actor(TensorDict({"observation": obs[idx]}, [len(idx)]))["action"]
-        loss = torch.nn.functional.mse_loss(out, target[idx])
+        out = actor(TensorDict({"observation": still_slice(cfg, obs[idx])}, [len(idx)]))
+        out = out["action"]
+        loss = torch.nn.functional.mse_loss(out, _per_step(target[idx], out))
         optim.zero_grad(set_to_none=True)
         loss.backward()
         optim.step()
@@ -161,29 +178,31 @@ def pretrain_critic(
     target = torch.where(done, torch.tensor(pc.done_reward), reward.reshape(done.shape))
     target = target.reshape(-1, 1)
     obs = network_observation(cfg, phase, states)
-    action_dim = _critic_input_width(critics[0]) - obs.shape[-1]
+    action_dim = get_phase(phase).action_dim
     actions = torch.rand(len(obs), action_dim, generator=generator) * 2.0 - 1.0
+    trained = cfg.train.replay.slice_len - cfg.train.replay.burn_in
     optims = [torch.optim.Adam(c.parameters(), lr=pc.lr) for c in critics]
     losses: list[float] = []
     for idx in _minibatches(len(obs), pc.batch_size, pc.steps, generator):
         if on_step is not None:
             on_step()
-        td = TensorDict({"observation": obs[idx], "action": actions[idx]}, [len(idx)])
+        action = actions[idx]
+        if cfg.train.network.memory != "none":
+            # the same action at each of the slice's trained steps
+            action = action.unsqueeze(-2).expand(-1, trained, -1)
+        td = TensorDict(
+            {"observation": still_slice(cfg, obs[idx]), "action": action}, [len(idx)]
+        )
         step_losses = []
         for c, optim in zip(critics, optims, strict=True):
             q = c(td.clone(False))["state_action_value"]
-            loss = torch.nn.functional.mse_loss(q, target[idx])
+            loss = torch.nn.functional.mse_loss(q, _per_step(target[idx], q))
             optim.zero_grad(set_to_none=True)
             loss.backward()
             optim.step()
             step_losses.append(float(loss.detach()))
         losses.append(sum(step_losses) / len(step_losses))
     return losses
-
-
-def _critic_input_width(critic: TensorDictModule) -> int:
-    first = next(m for m in critic.modules() if isinstance(m, torch.nn.Linear))
-    return int(first.in_features)
 
 
 def pretrain(
@@ -204,7 +223,12 @@ def pretrain(
     out: dict[str, list[float]] = {"actor": [], "critic": []}
     if pc.actor:
         out["actor"] = pretrain_actor(
-            cfg, phase, actor, lambda s: spec.guide_action(cfg, s), generator, on_step
+            cfg,
+            phase,
+            learner_actor(actor),
+            lambda s: spec.guide_action(cfg, s),
+            generator,
+            on_step,
         )
     if pc.critic:
         out["critic"] = pretrain_critic(

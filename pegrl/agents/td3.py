@@ -35,7 +35,7 @@ from typing import Any
 
 import torch
 from tensordict import TensorDict, TensorDictBase
-from tensordict.nn import CudaGraphModule, TensorDictModule
+from tensordict.nn import CudaGraphModule, TensorDictModule, TensorDictModuleBase
 from torch import nn
 from torchrl.data import Bounded, Composite, TensorSpec
 from torchrl.modules import MLP
@@ -44,6 +44,7 @@ from torchrl.objectives.utils import distance_loss
 from torchrl.objectives.value import TD0Estimator
 from torchrl.objectives.value.functional import td0_return_estimate
 
+from pegrl.agents.memory import RecurrentActor, SequenceActor, SequenceCritic
 from pegrl.collection.replay import LearnerBatch, sample_learner_batch, write_priorities
 from pegrl.config import RecipeConfig
 from pegrl.sim.phases import get_phase
@@ -55,6 +56,7 @@ __all__ = [
     "action_bounds",
     "descent_anchor_weights",
     "guide_anchor_scale",
+    "learner_actor",
     "make_actor",
     "make_critic",
     "make_loss",
@@ -94,18 +96,36 @@ def make_actor(cfg: RecipeConfig, obs_dim: int, action_spec: TensorSpec) -> Tens
     `cfg.train.network.actor_hidden`) with a tanh output bounded to the action spec.
 
     in_keys ["observation"] (the scaled observation), out_keys ["action"].
+
+    With `train.network.memory: gru` a `RecurrentActor` (pegrl.agents.memory): a GRU of
+    `memory_hidden` units over the observations, the MLP on cat(observation, memory);
+    in_keys then add the hidden state and `is_init` (the env's `memory_transforms`).
     """
     low, high = action_bounds(action_spec)
+    net_cfg = cfg.train.network
+    memory = net_cfg.memory_hidden if net_cfg.memory == "gru" else 0
     net = nn.Sequential(
         MLP(
-            in_features=obs_dim,
+            in_features=obs_dim + memory,
             out_features=int(low.numel()),
-            num_cells=list(cfg.train.network.actor_hidden),
+            num_cells=list(net_cfg.actor_hidden),
             activation_class=nn.ReLU,
         ),
         BoundedTanh(low, high),
     )
+    if memory:
+        gru = nn.GRU(obs_dim, memory, batch_first=True)
+        return RecurrentActor(SequenceActor(gru, net, cfg.train.replay.burn_in))
     return TensorDictModule(net, in_keys=["observation"], out_keys=["action"])
+
+
+def learner_actor(actor: TensorDictModuleBase) -> TensorDictModule:
+    """The module the TD3 loss and the actor's pretraining train: the actor itself, or for
+    a `RecurrentActor` its slice unroll (`SequenceActor`, the same weights) as a
+    TensorDictModule `observation [B, L, D]` -> `action [B, L - burn_in, A]`."""
+    if isinstance(actor, RecurrentActor):
+        return TensorDictModule(actor.sequence, in_keys=["observation"], out_keys=["action"])
+    return actor
 
 
 def make_critic(cfg: RecipeConfig, obs_dim: int, action_dim: int) -> TensorDictModule:
@@ -121,8 +141,22 @@ def make_critic(cfg: RecipeConfig, obs_dim: int, action_dim: int) -> TensorDictM
     targets far outside (-1, 1) and is never squashed).
 
     in_keys ["observation", "action"], out_keys ["state_action_value"].
+
+    With `train.network.memory: gru` a `SequenceCritic` (pegrl.agents.memory): its own GRU
+    over the observation slice [B, L, D], the MLP on cat(observation, memory, action) for
+    the slice's last T steps' actions [B, T, A].
     """
     net_cfg = cfg.train.network
+    if net_cfg.memory == "gru":
+        critic = SequenceCritic(
+            obs_dim, action_dim, net_cfg.memory_hidden, list(net_cfg.critic_hidden)
+        )
+        module: nn.Module = critic
+        if net_cfg.critic_tanh and cfg.train.loss.normalized_return:
+            module = _ThenTanh(critic)
+        return TensorDictModule(
+            module, in_keys=["observation", "action"], out_keys=["state_action_value"]
+        )
     mlp = MLP(
         in_features=obs_dim + action_dim,
         out_features=1,
@@ -135,6 +169,17 @@ def make_critic(cfg: RecipeConfig, obs_dim: int, action_dim: int) -> TensorDictM
     return TensorDictModule(
         module, in_keys=["observation", "action"], out_keys=["state_action_value"]
     )
+
+
+class _ThenTanh(nn.Module):
+    """tanh of a two-input network's output (`network.critic_tanh` on a sequence critic)."""
+
+    def __init__(self, net: nn.Module) -> None:
+        super().__init__()
+        self.net = net
+
+    def forward(self, *inputs: torch.Tensor) -> torch.Tensor:
+        return torch.tanh(self.net(*inputs))
 
 
 class _CatThen(nn.Module):
@@ -419,7 +464,7 @@ class PegrlTD3Loss(TD3Loss):
 
 def make_loss(
     cfg: RecipeConfig,
-    actor: TensorDictModule,
+    actor: TensorDictModuleBase,
     critic: TensorDictModule | Sequence[TensorDictModule],
     action_spec: TensorSpec,
 ) -> TD3Loss:
@@ -432,6 +477,8 @@ def make_loss(
     a list of two critic modules (e.g. both pretrained). Passing a list also keeps TorchRL
     from re-drawing the second critic's weights as `uniform(min, max)` of the first.
     The target networks are copies of the networks as they are now: pretrain first.
+    A `RecurrentActor` enters the loss as its slice unroll (`learner_actor`), the same
+    weights: the batches are then slices (`LearnerBatch`, [B, L, ...]).
     """
     lc = cfg.train.loss
     if isinstance(critic, TensorDictModule):
@@ -446,7 +493,7 @@ def make_loss(
     if len(critics) != 2:
         raise ValueError(f"TD3 needs exactly 2 critics, got {len(critics)}")
     loss = PegrlTD3Loss(
-        actor,
+        learner_actor(actor),
         critics,
         action_spec=action_spec,
         num_qvalue_nets=2,
@@ -564,6 +611,8 @@ class TD3Updater:
         self.anchor_scale = torch.ones((), device=loss.min_action.device)
         """The TD3+BC anchor's weight (`set_anchor_scale`); a tensor, so that a captured
         CUDA graph reads its current value."""
+        self.burn_in = int(cfg.train.replay.burn_in) if cfg.train.network.memory != "none" else 0
+        """Steps of each sampled slice that only warm the GRUs up (a recurrent learner)."""
         self.policy_delay = int(lc.policy_delay)
         self.actor_warmup_updates = int(lc.actor_warmup_updates)
         self.actor_params = list(loss.actor_network_params.values(True, True))
@@ -645,12 +694,13 @@ class TD3Updater:
             if self.num_updates > self.actor_warmup_updates:
                 guide_action = batch.observation  # a placeholder of the same device
                 if self.guide is not None:
-                    # the guide is a numpy law: evaluated here, outside any CUDA graph
-                    obs = TensorDict(
-                        observation=batch.observation, batch_size=batch.reward.shape[:1]
-                    )
+                    # the guide is a numpy law: evaluated here, outside any CUDA graph,
+                    # on the observations the batch's actions were taken in
+                    acted = batch.acted_observation()
+                    flat = acted.reshape(-1, acted.shape[-1])
+                    obs = TensorDict(observation=flat, batch_size=flat.shape[:1])
                     with torch.no_grad():
-                        guide_action = self.guide(obs)["action"]
+                        guide_action = self.guide(obs)["action"].reshape(batch.action.shape)
                 critic.update(self._actor_step(batch.observation, batch.weight, guide_action))
                 critic["actor_updated"] = self._flags[1]
             self._soft_update()
@@ -675,7 +725,7 @@ class TD3Updater:
         `replay` (`sample_learner_batch`), then the batch's new priorities written back
         (`write_priorities`: prioritised buffers; a uniform one has nothing to write).
         Returns `step`'s figures, 0-d tensors."""
-        batch = sample_learner_batch(replay)
+        batch = sample_learner_batch(replay, burn_in=self.burn_in)
         td_error, out = self.step(batch)
         write_priorities(replay, batch.index, td_error)
         return out

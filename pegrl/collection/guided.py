@@ -30,7 +30,8 @@ class GuidedExplorationPolicy(TensorDictModuleBase):
             normal per action entry, whatever epsilon is.
         low, high: the action bounds the noisy action is clipped to ([-1, 1]).
 
-    Writes `action` (float32, [..., action_dim]) and `guided` (bool, [..., 1]).
+    Writes `action` (float32, [..., action_dim]) and `guided` (bool, [..., 1]), and a
+    recurrent actor's other outputs (its next hidden state) whoever acted.
     Runs without gradients: what it writes is data, not part of a loss.
     """
 
@@ -56,8 +57,11 @@ class GuidedExplorationPolicy(TensorDictModuleBase):
         self.observation_key = observation_key
         self.action_key = action_key
         self.guided_key = guided_key
-        self.in_keys = [observation_key]
-        self.out_keys = [action_key, guided_key]
+        # a recurrent actor also reads its hidden state and `is_init`, and writes its next
+        # hidden state: those go with the step whoever acts (the GRU sees every step)
+        self.in_keys = list(dict.fromkeys([observation_key, *actor.in_keys]))
+        self.actor_extra_out = [k for k in actor.out_keys if k != action_key]
+        self.out_keys = [action_key, guided_key, *self.actor_extra_out]
         # A buffer, not a float: the collectors' weight sync (TorchRL's weight-update
         # schemes, `TensorDict.from_module`) carries it to every worker with the actor.
         self.register_buffer("epsilon", torch.zeros((), dtype=torch.float64))
@@ -78,7 +82,10 @@ class GuidedExplorationPolicy(TensorDictModuleBase):
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
         batch = tensordict.batch_size
         source = tensordict.select(self.observation_key)
-        actor_action = self.actor(source.clone(False)).get(self.action_key)
+        acted = self.actor(tensordict.select(*self.actor.in_keys, strict=False))
+        actor_action = acted.get(self.action_key)
+        for key in self.actor_extra_out:
+            tensordict.set(key, acted.get(key))
         dtype, device = actor_action.dtype, actor_action.device
         # Draw in a fixed order and amount, so that the stream depends on the seed only.
         u = torch.rand((*batch, 1), generator=self.generator, dtype=torch.float64)

@@ -13,7 +13,12 @@ from torchrl.data import (
     TensorDictPrioritizedReplayBuffer,
     TensorDictReplayBuffer,
 )
-from torchrl.data.replay_buffers import PrioritizedSampler, RandomSampler
+from torchrl.data.replay_buffers import (
+    PrioritizedSampler,
+    PrioritizedSliceSampler,
+    RandomSampler,
+    SliceSampler,
+)
 
 from pegrl.config import RecipeConfig
 from pegrl.seeding import replay_seed
@@ -21,10 +26,12 @@ from pegrl.seeding import replay_seed
 __all__ = [
     "PRIORITY_KEY",
     "REPLAY_KEYS",
+    "TRAJ_KEY",
     "LearnerBatch",
     "load_replay_state",
     "make_replay_buffer",
     "random_transitions",
+    "replay_keys",
     "replay_state",
     "sample_learner_batch",
     "write_priorities",
@@ -45,6 +52,17 @@ REPLAY_KEYS = (
 `success` for analysis (the raw force/torque/reward-term channels stay out of the buffer
 and out of the checkpoints; the reward terms are logged as `reward/<name>` instead)."""
 
+TRAJ_KEY = ("collector", "traj_ids")
+"""The collector's trajectory id of each step: what the slice sampler of a recurrent
+learner (`train.network.memory`) cuts trajectories by."""
+
+
+def replay_keys(cfg: RecipeConfig) -> tuple:
+    """What the run's buffer keeps of each step: `REPLAY_KEYS`, plus `TRAJ_KEY` when the
+    learner samples trajectory slices (`train.network.memory` other than none)."""
+    return REPLAY_KEYS + ((TRAJ_KEY,) if cfg.train.network.memory != "none" else ())
+
+
 PRIORITY_KEY = "td_error"
 """Where TD3Updater writes |delta| and where the prioritised buffer reads priorities."""
 
@@ -59,6 +77,11 @@ def make_replay_buffer(
     - storage: `LazyTensorStorage(cfg.train.replay.capacity, device=device)` (the learner's
       device: sampled batches are there already), written round-robin, so once full the
       oldest transition is overwritten first (FIFO);
+    - with `train.network.memory` (a recurrent learner): slices of `replay.slice_len`
+      consecutive steps of one trajectory (`TRAJ_KEY`), TorchRL's `PrioritizedSliceSampler`
+      (slice starts drawn by priority, Schaul et al. on the start transition) or
+      `SliceSampler` (uniform), whole slices only (`strict_length`); `sample()` then gives
+      `batch_size / slice_len` slices, flattened;
     - `cfg.train.replay.prioritized`: `TensorDictPrioritizedReplayBuffer(alpha, beta,
       priority_key="td_error")` (Schaul et al. proportional PER with TorchRL's sum tree;
       samples carry `index` and `priority_weight`, which TD3Loss uses as importance
@@ -73,6 +96,24 @@ def make_replay_buffer(
     if generator is None:
         generator = torch.Generator().manual_seed(replay_seed(cfg.seed))
     storage = LazyTensorStorage(rc.capacity, device=device)
+    if cfg.train.network.memory != "none":
+        slices = {"slice_len": rc.slice_len, "traj_key": TRAJ_KEY, "strict_length": True}
+        # cache_values: the trajectory bounds are found once per extend, not per sample
+        sampler = (
+            PrioritizedSliceSampler(
+                max_capacity=rc.capacity, alpha=rc.alpha, beta=rc.beta, **slices,
+                cache_values=True,
+            )
+            if rc.prioritized
+            else SliceSampler(**slices, cache_values=True)
+        )
+        return TensorDictReplayBuffer(
+            storage=storage,
+            sampler=sampler,
+            priority_key=PRIORITY_KEY,
+            batch_size=rc.batch_size,
+            generator=generator,
+        )
     if rc.prioritized:
         return TensorDictPrioritizedReplayBuffer(
             alpha=rc.alpha,
@@ -110,6 +151,14 @@ class LearnerBatch(NamedTuple):
     index: torch.Tensor | None = None
     """[B] storage indices, where `write_priorities` puts the new priorities"""
 
+    def acted_observation(self) -> torch.Tensor:
+        """The observations the batch's actions were taken in: `observation` itself, or for
+        a slice batch (observation [B, L, D], action [B, T, A], T = L - burn_in) its last
+        T steps."""
+        if self.observation.dim() == self.action.dim() == 3:
+            return self.observation[:, -self.action.shape[1] :]
+        return self.observation
+
     @classmethod
     def from_tensordict(cls, batch: TensorDictBase) -> LearnerBatch:
         """The entries of a TensorDict in TorchRL's layout (what `ReplayBuffer.sample` returns:
@@ -127,22 +176,31 @@ class LearnerBatch(NamedTuple):
         )
 
 
-def sample_learner_batch(rb: ReplayBuffer, batch_size: int | None = None) -> LearnerBatch:
+def sample_learner_batch(
+    rb: ReplayBuffer, batch_size: int | None = None, burn_in: int = 0
+) -> LearnerBatch:
     """The same draw as `rb.sample()` (TorchRL's sampler: the prioritised sum tree and its
     importance weights, or uniform; the buffer's generator), without building the sampled
     TensorDict: the indices index the storage's tensors of the `LearnerBatch` fields only.
 
     Why not `rb.sample()`: it gathers all nine `REPLAY_KEYS` into a new nested TensorDict
     and writes `index` and `priority_weight` into it: 0.5 ms at batch 256, against 0.16 ms
-    this way, 0.06-0.1 ms of which is the draw (docs/results.md, "Learner speed")."""
+    this way, 0.06-0.1 ms of which is the draw (docs/results.md, "Learner speed").
+
+    A slice sampler's draw (a recurrent learner) becomes a slice batch (`_slice_batch`),
+    its first `burn_in` steps only in the observations."""
     batch_size = rb.batch_size if batch_size is None else batch_size
     index, info = rb.sampler.sample(rb.storage, batch_size)
+    if isinstance(index, tuple):  # a slice sampler's, one tensor per storage dim (one here)
+        (index,) = index
     # LazyTensorStorage keeps its rows in one preallocated TensorDict; the indices are < len
     data = rb.storage._storage
     nxt = data.get("next")
     device = data.device
     index = index.to(device) if device is not None else index
     weight = info.get("priority_weight")
+    if isinstance(rb.sampler, SliceSampler):
+        return _slice_batch(data, index, weight, rb.sampler.slice_len, burn_in)
 
     def rows(tensor: torch.Tensor) -> torch.Tensor:
         return tensor.index_select(0, index)  # a third of `tensor[index]`'s time
@@ -158,12 +216,45 @@ def sample_learner_batch(rb: ReplayBuffer, batch_size: int | None = None) -> Lea
     )
 
 
+def _slice_batch(
+    data: TensorDictBase,
+    index: torch.Tensor,
+    weight: Any,
+    slice_len: int,
+    burn_in: int,
+) -> LearnerBatch:
+    """A slice sampler's draw (`index`: whole slices of `slice_len` consecutive rows, one
+    after another) as a `LearnerBatch` of B = len(index) / slice_len slices: observation
+    and next_observation [B, L, D] (the GRUs' inputs, burn-in included), and for the
+    L - `burn_in` steps the losses use: action, reward, terminated [B, T, ...], the
+    importance weights [B, T] and the storage indices [B, T] their priorities go to."""
+    index = index.reshape(-1, slice_len)
+    nxt = data.get("next")
+    trained = index[:, burn_in:]
+
+    def rows(tensor: torch.Tensor, at: torch.Tensor) -> torch.Tensor:
+        return tensor.index_select(0, at.reshape(-1)).reshape(*at.shape, *tensor.shape[1:])
+
+    w = None
+    if weight is not None:
+        w = torch.as_tensor(weight, device=index.device).reshape(index.shape)[:, burn_in:]
+    return LearnerBatch(
+        observation=rows(data.get("observation"), index),
+        action=rows(data.get("action"), trained),
+        next_observation=rows(nxt.get("observation"), index),
+        reward=rows(nxt.get("reward"), trained),
+        terminated=rows(nxt.get("terminated"), trained),
+        weight=w,
+        index=trained,
+    )
+
+
 def write_priorities(rb: ReplayBuffer, index: torch.Tensor, priority: torch.Tensor) -> None:
     """`rb.update_priority(index, priority)` for a prioritised buffer (TorchRL's sum/min tree
     update, the same as `update_tensordict_priority` on a batch carrying `index` and the
     [B] priorities); nothing for a uniform one."""
-    if isinstance(rb.sampler, PrioritizedSampler):
-        rb.update_priority(index, priority)
+    if isinstance(rb.sampler, PrioritizedSampler):  # PrioritizedSliceSampler is one
+        rb.update_priority(index.reshape(-1), priority.reshape(-1))
 
 
 def replay_state(rb: ReplayBuffer) -> dict[str, Any]:

@@ -462,6 +462,13 @@ class NetworkConfig:
     """Squash the critic output with tanh (only with loss.normalized_return; the plain-TD3
     ablation is never squashed). Off by default: abort targets are exactly -1, where tanh
     saturates (see pegrl.agents.td3.make_critic)."""
+    memory: str = "none"
+    """none | gru. gru: the actor and each critic read the observation history through
+    a GRU of `memory_hidden` units (TorchRL's GRUModule when acting; trained on trajectory
+    slices of `train.replay.slice_len` steps, pegrl.agents.memory). Not with
+    `env.history > 1` (one memory at a time)."""
+    memory_hidden: int = 64
+    """Hidden units of each GRU (`memory: gru`)."""
 
 
 @dataclass
@@ -540,6 +547,12 @@ class ReplayConfig:
     """Prioritisation exponent (0 = uniform; Schaul et al. 2016)."""
     beta: float = 0.4
     """Importance-sampling exponent of the prioritised sampler."""
+    slice_len: int = 16
+    """`train.network.memory: gru`: steps of one trajectory per sampled slice (TorchRL's
+    SliceSampler); batch_size is then slices x slice_len rows. Unused without memory."""
+    burn_in: int = 8
+    """`train.network.memory: gru`: the first steps of each slice only warm the GRUs up
+    from zero (R2D2's burn-in); the losses use the other slice_len - burn_in."""
 
 
 @dataclass

@@ -29,6 +29,9 @@ GUIDE_BC_SCHEDULES = ("constant", "epsilon")
 INSERT_GUIDE_LAWS = ("paper", "rim")
 """`insert.guide.law` values (`pegrl.sim.guide.insert_guide_action`): `paper`, eq. 10;
 `rim`, eq. 10 with the torque-driven chamfer correction of `insert.guide.rim`."""
+MEMORY_KINDS = ("none", "gru")
+"""`train.network.memory` values (pegrl.agents.memory)."""
+
 MAX_HISTORY = 16
 """The longest `env.history` (a stack of 16 insert frames is 96 inputs; replay memory grows
 with it, since every transition stores both stacks)."""
@@ -312,6 +315,7 @@ def _check_train(cfg: RecipeConfig) -> None:
             "train.pretrain.lr": p.lr,
         }
     )
+    _check_memory(cfg)
     if c.total_frames < c.init_random_frames:
         raise PegrlError(
             f"train.collector.total_frames ({c.total_frames}) is below "
@@ -329,6 +333,37 @@ def _check_train(cfg: RecipeConfig) -> None:
         raise PegrlError(
             "train.loss.guide_bc_schedule=epsilon needs train.guidance.epsilon > 0 "
             "(the anchor's weight is epsilon over it)"
+        )
+
+
+def _check_memory(cfg: RecipeConfig) -> None:
+    """`train.network.memory` and the slices its learner samples (pegrl.agents.memory)."""
+    n, r = cfg.train.network, cfg.train.replay
+    _one_of("train.network.memory", n.memory, MEMORY_KINDS)
+    if n.memory == "none":
+        return
+    if cfg.env.history > 1:
+        raise PegrlError(
+            f"train.network.memory={n.memory} and env.history={cfg.env.history}: choose one "
+            "memory (the GRU reads the single frames)"
+        )
+    _at_least({"train.network.memory_hidden": n.memory_hidden, "train.replay.slice_len": r.slice_len}, 1)
+    _at_least({"train.replay.burn_in": r.burn_in}, 0)
+    if not r.burn_in < r.slice_len:
+        raise PegrlError(
+            f"train.replay.burn_in ({r.burn_in}) must be below train.replay.slice_len "
+            f"({r.slice_len}): the losses use the steps after the burn-in"
+        )
+    if r.batch_size % r.slice_len:
+        raise PegrlError(
+            f"train.replay.batch_size ({r.batch_size}) must be a multiple of "
+            f"train.replay.slice_len ({r.slice_len}) with train.network.memory={n.memory} "
+            "(a batch is whole slices)"
+        )
+    if cfg.train.cuda_graph or cfg.train.compile:
+        raise PegrlError(
+            f"train.network.memory={n.memory} runs eager: train.cuda_graph and train.compile "
+            "are for the memoryless networks"
         )
 
 

@@ -59,6 +59,7 @@ from tensordict import TensorDictBase
 from torchrl.data import Bounded, Composite, TensorSpec, Unbounded
 from torchrl.envs.transforms import CatFrames, Transform
 
+from pegrl.agents.memory import memory_transforms
 from pegrl.errors import PegrlError
 from pegrl.sim.phases import PHASE_SPECS, get_phase
 
@@ -613,6 +614,9 @@ def build_transforms(cfg: RecipeConfig, phase: str) -> list[Transform]:
     if cfg.env.history > 1:
         # last, after the scale: every frame of the stack is what the memoryless policy sees
         out.append(CatFrames(cfg.env.history, dim=-1, in_keys=[OBSERVATION_KEY]))
+    if cfg.train.network.memory != "none":
+        # the recurrent actor's hidden state and episode-start flag (pegrl.agents.memory)
+        out.extend(memory_transforms(cfg.train.network.memory_hidden))
     return out
 
 

@@ -60,7 +60,7 @@ from tensordict.nn import TensorDictModule
 from pegrl.agents.pretrain import pretrain
 from pegrl.agents.td3 import guide_anchor_scale
 from pegrl.collection.annealing import run_annealing_test
-from pegrl.collection.replay import REPLAY_KEYS
+from pegrl.collection.replay import replay_keys
 from pegrl.config import RecipeConfig
 from pegrl.errors import PegrlError
 from pegrl.evaluation.episodes import evaluate_policy, run_episodes, summarize
@@ -121,6 +121,7 @@ class Trainer:
         cc = cfg.train.collector
         self.updates_per_batch = cc.updates_per_batch or cc.frames_per_batch
         self.reward_terms = get_phase(cfg.phase).reward_term_names
+        self.replay_keys = replay_keys(cfg)
         self.test_env = make_env(cfg, "test")
         self.state = TrainState(cfg, self.test_env)
         # The collector acts with its own copy of the actor (pegrl.train.collector).
@@ -339,7 +340,7 @@ class Trainer:
         c = self.counters
         stats = self._episodes.add(batch)
         n = batch.numel()
-        self.state.replay.extend(batch.select(*REPLAY_KEYS, strict=False).reshape(-1))
+        self.state.replay.extend(batch.select(*self.replay_keys, strict=False).reshape(-1))
         c.frames += n
         c.episodes += int(stats.pop("n"))
         c.batches += 1

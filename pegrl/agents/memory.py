@@ -1,0 +1,152 @@
+"""Recurrent memory for the TD3 agent (`train.network.memory: gru`): a GRU actor and GRU
+critics that read the observation history, trained on trajectory slices.
+
+Why: the insert observation `[pz, F, T]` has no angles, and a tilted peg that wedges in
+the bore's first millimetre gives a wrench that no longer says which way it leans
+(docs/robustness.md, "What is out of reach for an observation-only scripted controller").
+The contact torques before the wedge locked do; a memory can keep them.
+
+The layout is TorchRL's for recurrent policies:
+
+- **Acting** (collector, tests, evaluation): the actor is a `RecurrentActor`, a
+  `TensorDictSequential` of TorchRL's `GRUModule` (reads `observation`, the hidden state
+  `memory_state` and `is_init`; writes `memory` and `("next", "memory_state")`) and the
+  head (an MLP on `cat(observation, memory)` with the bounded tanh). The env carries the
+  hidden state from step to step: `memory_transforms` appends a `TensorDictPrimer` for
+  `memory_state` (zeros at reset) and an `InitTracker` (`is_init` on the first step).
+- **Learning**: the replay buffer samples slices of `train.replay.slice_len` consecutive
+  steps of one trajectory (TorchRL's `SliceSampler` / `PrioritizedSliceSampler` on the
+  collector's `("collector", "traj_ids")`, `pegrl.collection.replay`). The networks are
+  unrolled over each slice from a zero state; the first `train.replay.burn_in` steps
+  only warm the state up and the loss sees the rest (R2D2's burn-in, Kapturowski et al.
+  2019). `SequenceActor` and `SequenceCritic` are those unrolls: `[B, L, obs]` in,
+  `[B, L - burn_in, ...]` out, so TorchRL's TD3 loss (`PegrlTD3Loss`) runs on them
+  unchanged, its reductions over `[B, L - burn_in]` instead of `[B]`.
+- Actor and critics have separate GRUs (Ni et al. 2022, "Recurrent model-free RL can be a
+  strong baseline for many POMDPs": a shared encoder destabilises TD3), each trained by
+  its own loss; the target networks are copies of each, GRU included.
+
+`SequenceActor` and the `RecurrentActor` that acts with it share one `nn.GRU` and one head:
+an update of the learner's actor is the acting actor's update.
+"""
+
+from __future__ import annotations
+
+import torch
+from tensordict.nn import TensorDictModule, TensorDictSequential
+from torch import nn
+from torchrl.data import Unbounded
+from torchrl.envs.transforms import InitTracker, TensorDictPrimer, Transform
+from torchrl.modules import MLP, GRUModule
+
+__all__ = [
+    "MEMORY_KEY",
+    "MEMORY_STATE_KEY",
+    "RecurrentActor",
+    "SequenceActor",
+    "SequenceCritic",
+    "memory_transforms",
+]
+
+MEMORY_STATE_KEY = "memory_state"
+"""The actor's GRU hidden state in the env's TensorDict, [..., num_layers=1, hidden]."""
+MEMORY_KEY = "memory"
+"""The GRU's output at the current step, the head's second input."""
+
+
+class SequenceActor(nn.Module):
+    """mu(o_1..o_t): a GRU over the observations, then an MLP head on
+    `cat(o_t, h_t)` with the bounded tanh of the memoryless actor.
+
+    forward(observation [..., L, obs_dim]) -> action [..., L - burn_in, act_dim]: the GRU
+    starts from zero at the slice's first step; the first `burn_in` outputs are dropped.
+    """
+
+    def __init__(self, gru: nn.GRU, head: nn.Module, burn_in: int) -> None:
+        super().__init__()
+        self.gru = gru
+        self.head = head
+        self.burn_in = int(burn_in)
+
+    def forward(self, observation: torch.Tensor) -> torch.Tensor:
+        memory = unroll(self.gru, observation)
+        k = self.burn_in
+        return self.head(torch.cat([observation[..., k:, :], memory[..., k:, :]], -1))
+
+
+class SequenceCritic(nn.Module):
+    """Q(o_1..o_t, a_t): a GRU over the observations, then an MLP on `cat(o_t, h_t, a_t)`.
+
+    forward(observation [..., L, obs_dim], action [..., T, act_dim]) -> [..., T, 1], T <= L:
+    the action of each of the slice's last T steps (T = L - burn_in in training)."""
+
+    def __init__(self, obs_dim: int, action_dim: int, hidden: int, mlp: list[int]) -> None:
+        super().__init__()
+        self.gru = nn.GRU(obs_dim, hidden, batch_first=True)
+        self.mlp = MLP(
+            in_features=obs_dim + hidden + action_dim,
+            out_features=1,
+            num_cells=mlp,
+            activation_class=nn.ReLU,
+        )
+        self.action_dim = int(action_dim)
+
+    def forward(self, observation: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
+        memory = unroll(self.gru, observation)
+        t = action.shape[-2]
+        return self.mlp(torch.cat([observation[..., -t:, :], memory[..., -t:, :], action], -1))
+
+
+def unroll(gru: nn.GRU, observation: torch.Tensor) -> torch.Tensor:
+    """The GRU's outputs over `observation` [..., L, D] from a zero state: [..., L, hidden]
+    (leading dims flattened for the batch-first GRU and restored)."""
+    lead = observation.shape[:-2]
+    flat = observation.reshape(-1, *observation.shape[-2:])
+    out, _ = gru(flat)
+    return out.reshape(*lead, *out.shape[-2:])
+
+
+class _Head(nn.Module):
+    """The actor head on two inputs (TensorDictModule passes observation and memory)."""
+
+    def __init__(self, net: nn.Module) -> None:
+        super().__init__()
+        self.net = net
+
+    def forward(self, observation: torch.Tensor, memory: torch.Tensor) -> torch.Tensor:
+        return self.net(torch.cat([observation, memory], -1))
+
+
+class RecurrentActor(TensorDictSequential):
+    """The acting actor of `train.network.memory: gru`: TorchRL's `GRUModule` (one step at a
+    time, the hidden state read from and written to the env's TensorDict) then the head.
+    `sequence` is the learner's view of the same weights (`SequenceActor`)."""
+
+    def __init__(self, sequence: SequenceActor) -> None:
+        gru = GRUModule(
+            gru=sequence.gru,
+            in_keys=["observation", MEMORY_STATE_KEY, "is_init"],
+            out_keys=[MEMORY_KEY, ("next", MEMORY_STATE_KEY)],
+        )
+        head = TensorDictModule(
+            _Head(sequence.head), in_keys=["observation", MEMORY_KEY], out_keys=["action"]
+        )
+        super().__init__(gru, head)
+        # not a submodule: its GRU and head are the two modules above (no second copy of
+        # the weights in state_dict); deepcopy keeps the sharing through its memo
+        self.__dict__["sequence"] = sequence
+
+    @property
+    def hidden_size(self) -> int:
+        return int(self.sequence.gru.hidden_size)
+
+
+def memory_transforms(hidden: int) -> list[Transform]:
+    """What an env needs for a `RecurrentActor`: a `TensorDictPrimer` of `memory_state`
+    ([1, hidden] zeros at every reset, as `GRUModule.make_tensordict_primer` makes it) and
+    an `InitTracker` (`is_init`: true on an episode's first step, where the GRU restarts
+    from zero)."""
+    primer = TensorDictPrimer(
+        {MEMORY_STATE_KEY: Unbounded(shape=(1, int(hidden)))}, expand_specs=True
+    )
+    return [InitTracker(), primer]

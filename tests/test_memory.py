@@ -1,0 +1,229 @@
+"""Recurrent memory (`train.network.memory: gru`, pegrl.agents.memory): the actor that acts
+one step at a time (TorchRL's GRUModule, its hidden state carried by the env's primer and
+reset by InitTracker) computes exactly what the learner's slice unroll computes over the
+same observations; the replay buffer samples whole slices of one trajectory; the learner
+trains the acting actor's own weights; pretraining sees still slices; bad settings are
+one-line errors; a recurrent policy evaluates and refuses to export."""
+
+from __future__ import annotations
+
+import pytest
+import torch
+from tensordict import TensorDict
+from torchrl.envs.transforms import InitTracker, TensorDictPrimer
+from torchrl.envs.utils import check_env_specs
+
+from pegrl.agents.memory import MEMORY_STATE_KEY, RecurrentActor, SequenceActor, unroll
+from pegrl.agents.pretrain import still_slice
+from pegrl.agents.td3 import TD3Updater, learner_actor, make_actor, make_critic, make_loss
+from pegrl.collection.guided import GuidedExplorationPolicy
+from pegrl.collection.replay import (
+    TRAJ_KEY,
+    make_replay_buffer,
+    replay_keys,
+    sample_learner_batch,
+)
+from pegrl.config import load_recipe, with_overrides
+from pegrl.envs.factory import make_env
+from pegrl.envs.guide_policy import GuidePolicy
+from pegrl.errors import PegrlError
+from pegrl.evaluation.episodes import rollout_episode
+
+GRU = {
+    "train.network.memory": "gru",
+    "train.network.memory_hidden": 8,
+    "train.network.actor_hidden": [16],
+    "train.network.critic_hidden": [16],
+    "train.replay.slice_len": 6,
+    "train.replay.burn_in": 2,
+    "train.replay.batch_size": 24,
+}
+
+
+def _cfg(**extra):
+    return with_overrides(load_recipe("recipes/smoke.yaml"), {**GRU, **extra})
+
+
+def _env(cfg, seed: int = 3):
+    return make_env("insert", recipe=cfg, seed=seed)
+
+
+def test_the_env_carries_a_zero_hidden_state_and_is_init_at_reset() -> None:
+    cfg = _cfg()
+    env = _env(cfg)
+    assert [type(t) for t in env.transform][-2:] == [InitTracker, TensorDictPrimer]
+    td = env.reset()
+    assert td[MEMORY_STATE_KEY].shape == torch.Size([1, 8])
+    assert torch.equal(td[MEMORY_STATE_KEY], torch.zeros(1, 8))
+    assert bool(td["is_init"])
+    check_env_specs(env, seed=0)
+    # no memory, no extra entries
+    assert MEMORY_STATE_KEY not in make_env("insert", seed=0).reset()
+
+
+def test_acting_step_by_step_equals_the_learners_unroll_over_the_episode() -> None:
+    """The episode's actions, taken one step at a time with the hidden state in the env's
+    TensorDict, are mu(o_1..o_t) of the slice unroll from a zero state over the same
+    observations: acting and learning are one function. A second episode starts from zero
+    again (is_init), so its actions do not depend on the first episode."""
+    torch.manual_seed(0)
+    cfg = _cfg()
+    env = _env(cfg)
+    actor = make_actor(cfg, 6, env.action_spec)
+    assert isinstance(actor, RecurrentActor)
+    seq = actor.sequence
+    for episode_seed in (5, 6):
+        td = rollout_episode(env, actor, episode_seed, 40)
+        obs, actions = td["observation"], td["action"]
+        assert len(obs) == 40
+        memory = unroll(seq.gru, obs.unsqueeze(0))[0]
+        expected = seq.head(torch.cat([obs, memory], -1))
+        torch.testing.assert_close(actions, expected, rtol=1e-5, atol=1e-6)
+        # the state the env carries into step t is the GRU's output after step t - 1
+        torch.testing.assert_close(td[MEMORY_STATE_KEY][1:, 0], memory[:-1], rtol=1e-5, atol=1e-6)
+        assert torch.equal(td[MEMORY_STATE_KEY][0], torch.zeros(1, 8))
+    # memory matters: the same observations fed one at a time without the carried state
+    # give other actions
+    stateless = seq.head(torch.cat([obs, unroll(seq.gru, obs.unsqueeze(1))[:, 0]], -1))
+    assert not torch.allclose(stateless[5:], actions[5:], atol=1e-4)
+
+
+def test_the_sequence_actor_drops_the_burn_in_and_the_critic_scores_the_last_steps() -> None:
+    cfg = _cfg()
+    env = _env(cfg)
+    actor = learner_actor(make_actor(cfg, 6, env.action_spec))
+    critic = make_critic(cfg, 6, 5)
+    obs = torch.randn(4, 6, 6)  # 4 slices of slice_len 6
+    action = actor(TensorDict(observation=obs, batch_size=[4]))["action"]
+    assert action.shape == torch.Size([4, 4, 5])  # slice_len - burn_in = 4 steps
+    # the burn-in steps change the memory, so they change the actions after them
+    other = obs.clone()
+    other[:, 0] += 1.0
+    moved = actor(TensorDict(observation=other, batch_size=[4]))["action"]
+    assert not torch.allclose(moved, action)
+    q = critic(TensorDict(observation=obs, action=action, batch_size=[4]))["state_action_value"]
+    assert q.shape == torch.Size([4, 4, 1])
+
+
+def _collect(cfg, frames: int, seed: int = 0):
+    """`frames` steps of guided exploration (epsilon 0.5) with a recurrent actor, as the
+    training loop stores them."""
+    from torchrl.collectors import Collector
+
+    env = _env(cfg, seed)
+    actor = make_actor(cfg, 6, env.action_spec)
+    policy = GuidedExplorationPolicy(
+        actor, GuidePolicy("insert", cfg), 0.5, 0.1, torch.Generator().manual_seed(seed)
+    )
+    collector = Collector(
+        env, policy, frames_per_batch=frames, total_frames=frames, reset_at_each_iter=False,
+        auto_register_policy_transforms=False,
+    )
+    batch = next(iter(collector))
+    collector.shutdown()
+    return actor, batch
+
+
+def test_guided_steps_advance_the_memory_too() -> None:
+    """Where the guide acts the actor still reads the observation: the carried state is the
+    GRU's over every step, guided or not."""
+    cfg = _cfg()
+    actor, batch = _collect(cfg, 60)
+    assert bool(batch["guided"].any()) and bool((~batch["guided"]).any())
+    first = int(torch.nonzero(batch["next", "done"].squeeze(-1))[0]) + 1 if bool(
+        batch["next", "done"].any()
+    ) else len(batch)
+    obs = batch["observation"][:first]
+    memory = unroll(actor.sequence.gru, obs.unsqueeze(0))[0]
+    torch.testing.assert_close(batch["next", MEMORY_STATE_KEY][:first, 0], memory, rtol=1e-5, atol=1e-6)
+
+
+def test_slices_are_consecutive_steps_of_one_trajectory() -> None:
+    """Every sampled slice: one trajectory id, next_observation(t) = observation(t + 1),
+    no episode end before its last step; the batch holds batch_size / slice_len slices and
+    the trained part is the slice after the burn-in."""
+    cfg = _cfg(**{"train.replay.capacity": 1000})
+    _, batch = _collect(cfg, 300)
+    assert TRAJ_KEY in replay_keys(cfg)
+    rb = make_replay_buffer(cfg)
+    rb.extend(batch.select(*replay_keys(cfg), strict=False).reshape(-1))
+    data = rb.storage._storage
+    for _ in range(5):
+        b = sample_learner_batch(rb, burn_in=2)
+        assert b.observation.shape == torch.Size([4, 6, 6])
+        assert b.action.shape == torch.Size([4, 4, 5])
+        assert b.reward.shape == b.terminated.shape == torch.Size([4, 4, 1])
+        assert b.weight.shape == b.index.shape == torch.Size([4, 4])
+        torch.testing.assert_close(b.next_observation[:, :-1], b.observation[:, 1:])
+        starts = b.index[:, 0] - 2
+        for s, idx in zip(starts.tolist(), b.index, strict=True):
+            rows = torch.arange(s, s + 6)
+            assert torch.equal(rows[2:], idx)
+            traj = data.get(TRAJ_KEY)[rows]
+            assert bool((traj == traj[0]).all())
+            assert not bool(data.get(("next", "done"))[rows[:-1]].any())
+        torch.testing.assert_close(b.acted_observation(), b.observation[:, 2:])
+
+
+def test_an_update_trains_the_acting_actors_own_weights() -> None:
+    """The TD3 update changes the RecurrentActor the collector copies from (the loss holds
+    its weights, not a copy), and the priorities of the trained steps are written."""
+    torch.manual_seed(0)
+    cfg = _cfg(**{"train.loss.actor_warmup_updates": 0, "train.loss.policy_delay": 1})
+    actor, batch = _collect(cfg, 300)
+    critics = [make_critic(cfg, 6, 5) for _ in range(2)]
+    env = _env(cfg)
+    loss = make_loss(cfg, actor, critics, env.action_spec)
+    updater = TD3Updater(cfg, loss, GuidePolicy("insert", cfg))
+    rb = make_replay_buffer(cfg)
+    rb.extend(batch.select(*replay_keys(cfg), strict=False).reshape(-1))
+    before = {k: v.detach().clone() for k, v in actor.state_dict().items()}
+    out = updater.update_from(rb)
+    assert float(out["actor_updated"]) == 1.0
+    after = actor.state_dict()
+    assert any(not torch.equal(before[k], after[k]) for k in before if "gru" in k)
+    assert any(not torch.equal(before[k], after[k]) for k in before if "gru" not in k)
+    sampler = rb.sampler
+    written = sampler._sum_tree[torch.arange(len(rb))]
+    assert len(set(written.tolist())) > 1  # no longer all at the insertion maximum
+
+
+def test_pretraining_shows_still_slices() -> None:
+    cfg = _cfg()
+    obs = torch.randn(3, 6)
+    s = still_slice(cfg, obs)
+    assert s.shape == torch.Size([3, 6, 6])
+    assert torch.equal(s[:, 4], obs)
+    plain = load_recipe("recipes/smoke.yaml")
+    assert still_slice(plain, obs) is obs
+
+
+@pytest.mark.parametrize(
+    ("overrides", "message"),
+    [
+        ({"train.network.memory": "lstm"}, "train.network.memory"),
+        ({"train.replay.burn_in": 6}, "burn_in (6) must be below train.replay.slice_len (6)"),
+        ({"train.replay.batch_size": 25}, "must be a multiple of train.replay.slice_len"),
+        ({"env.history": 3}, "choose one memory"),
+        ({"train.compile": True}, "runs eager"),
+    ],
+)
+def test_bad_memory_settings_are_one_line_errors(overrides, message) -> None:
+    with pytest.raises(PegrlError, match=message.replace("(", r"\(").replace(")", r"\)")) as err:
+        _cfg(**overrides)
+    assert "\n" not in str(err.value)
+
+
+def test_a_recurrent_actor_is_not_a_sequence_view_of_another() -> None:
+    """state_dict holds each weight once (the sequence view is not a second submodule) and a
+    deep copy shares nothing with the original but keeps its own view consistent."""
+    import copy
+
+    cfg = _cfg()
+    actor = make_actor(cfg, 6, _env(cfg).action_spec)
+    names = list(actor.state_dict())
+    assert not any(n.startswith("sequence") for n in names)
+    twin = copy.deepcopy(actor)
+    assert twin.sequence.gru is twin.module[0].gru
+    assert twin.sequence.gru is not actor.sequence.gru
+    assert isinstance(twin.sequence, SequenceActor)
