@@ -126,9 +126,10 @@ def controller_policy(policy: LoadedPolicy) -> ControllerPolicy:
             f"{policy.source}: a policy with env.history={policy.cfg.env.history} cannot be "
             "exported (the exported controller takes one observation, not a history)"
         )
-    if policy.cfg.train.network.memory != "none":
+    memory = policy.cfg.train.network.memory
+    if memory != "none":
         raise PegrlError(
-            f"{policy.source}: a policy with train.network.memory={policy.cfg.train.network.memory} "
+            f"{policy.source}: a policy with train.network.memory={memory} "
             "cannot be exported (the exported controller takes one observation and keeps no "
             "hidden state)"
         )

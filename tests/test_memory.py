@@ -116,7 +116,11 @@ def _collect(cfg, frames: int, seed: int = 0):
         actor, GuidePolicy("insert", cfg), 0.5, 0.1, torch.Generator().manual_seed(seed)
     )
     collector = Collector(
-        env, policy, frames_per_batch=frames, total_frames=frames, reset_at_each_iter=False,
+        env,
+        policy,
+        frames_per_batch=frames,
+        total_frames=frames,
+        reset_at_each_iter=False,
         auto_register_policy_transforms=False,
     )
     batch = next(iter(collector))
@@ -130,12 +134,16 @@ def test_guided_steps_advance_the_memory_too() -> None:
     cfg = _cfg()
     actor, batch = _collect(cfg, 60)
     assert bool(batch["guided"].any()) and bool((~batch["guided"]).any())
-    first = int(torch.nonzero(batch["next", "done"].squeeze(-1))[0]) + 1 if bool(
-        batch["next", "done"].any()
-    ) else len(batch)
+    first = (
+        int(torch.nonzero(batch["next", "done"].squeeze(-1))[0]) + 1
+        if bool(batch["next", "done"].any())
+        else len(batch)
+    )
     obs = batch["observation"][:first]
     memory = unroll(actor.sequence.gru, obs.unsqueeze(0))[0]
-    torch.testing.assert_close(batch["next", MEMORY_STATE_KEY][:first, 0], memory, rtol=1e-5, atol=1e-6)
+    torch.testing.assert_close(
+        batch["next", MEMORY_STATE_KEY][:first, 0], memory, rtol=1e-5, atol=1e-6
+    )
 
 
 def test_slices_are_consecutive_steps_of_one_trajectory() -> None:
@@ -227,3 +235,56 @@ def test_a_recurrent_actor_is_not_a_sequence_view_of_another() -> None:
     assert twin.sequence.gru is twin.module[0].gru
     assert twin.sequence.gru is not actor.sequence.gru
     assert isinstance(twin.sequence, SequenceActor)
+
+
+SHORT = [f"{k}={v}" for k, v in GRU.items() if k != "train.network.actor_hidden"
+         and k != "train.network.critic_hidden"] + [
+    "train.collector.sync=true", "train.logger.backend=none", "train.eval.episodes=1",
+]  # fmt: skip
+
+
+@pytest.mark.slow
+def test_sync_mode_same_seed_gives_identical_recurrent_runs(tmp_path) -> None:
+    from pegrl.runs import read_metrics
+    from pegrl.train import train
+
+    logs = []
+    for name in ("a", "b"):
+        cfg = load_recipe("recipes/smoke.yaml", [*SHORT, "train.collector.total_frames=360",
+                                                 f"name={name}"])  # fmt: skip
+        assert train(cfg, tmp_path, progress=False).status == "complete"
+        rows = read_metrics(tmp_path / name / "metrics.csv")
+        logs.append([(r["step"], r["key"], repr(r["value"])) for r in rows
+                     if not r["key"].startswith("time/")])  # fmt: skip
+    losses = [r for r in logs[0] if r[1] in ("train/loss_qvalue", "train/loss_actor")]
+    assert len(losses) >= 4
+    assert logs[0] == logs[1]
+
+
+@pytest.mark.slow
+def test_a_recurrent_run_resumes_with_its_slices(tmp_path) -> None:
+    """A finished recurrent run extended with more frames: the replay buffer (its slice
+    sampler's priorities included) comes back from the checkpoint, the run trains on and
+    its policy evaluates with the memory."""
+    from pegrl.exporting import export_policy
+    from pegrl.policies import load_policy
+    from pegrl.runs import CHECKPOINT_FILE, load_checkpoint
+    from pegrl.train import resume, train
+
+    cfg = load_recipe("recipes/smoke.yaml", [*SHORT, "train.collector.total_frames=300",
+                                             "name=r"])  # fmt: skip
+    first = train(cfg, tmp_path, progress=False)
+    assert first.status == "complete"
+    state = load_checkpoint(tmp_path / "r" / CHECKPOINT_FILE)
+    assert state["replay"]["len"] == 300
+    assert TRAJ_KEY in state["replay"]["data"].keys(True)
+    second = resume(tmp_path / "r", progress=False, overrides=["train.collector.total_frames=480"])
+    assert second.status == "complete"
+    assert second.counters.frames == 480
+    assert second.counters.updates > first.counters.updates
+    assert load_checkpoint(tmp_path / "r" / CHECKPOINT_FILE)["replay"]["len"] == 480
+    policy = load_policy(str(tmp_path / "r"), "insert")
+    assert isinstance(policy.module, RecurrentActor)
+    with pytest.raises(PegrlError, match="memory=gru cannot be exported"):
+        export_policy(tmp_path / "r", tmp_path / "onnx", "onnx")
+    assert not (tmp_path / "onnx").exists()

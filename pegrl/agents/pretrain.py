@@ -190,9 +190,7 @@ def pretrain_critic(
         if cfg.train.network.memory != "none":
             # the same action at each of the slice's trained steps
             action = action.unsqueeze(-2).expand(-1, trained, -1)
-        td = TensorDict(
-            {"observation": still_slice(cfg, obs[idx]), "action": action}, [len(idx)]
-        )
+        td = TensorDict({"observation": still_slice(cfg, obs[idx]), "action": action}, [len(idx)])
         step_losses = []
         for c, optim in zip(critics, optims, strict=True):
             q = c(td.clone(False))["state_action_value"]

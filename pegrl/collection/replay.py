@@ -101,7 +101,10 @@ def make_replay_buffer(
         # cache_values: the trajectory bounds are found once per extend, not per sample
         sampler = (
             PrioritizedSliceSampler(
-                max_capacity=rc.capacity, alpha=rc.alpha, beta=rc.beta, **slices,
+                max_capacity=rc.capacity,
+                alpha=rc.alpha,
+                beta=rc.beta,
+                **slices,
                 cache_values=True,
             )
             if rc.prioritized

@@ -347,7 +347,9 @@ def _check_memory(cfg: RecipeConfig) -> None:
             f"train.network.memory={n.memory} and env.history={cfg.env.history}: choose one "
             "memory (the GRU reads the single frames)"
         )
-    _at_least({"train.network.memory_hidden": n.memory_hidden, "train.replay.slice_len": r.slice_len}, 1)
+    _at_least(
+        {"train.network.memory_hidden": n.memory_hidden, "train.replay.slice_len": r.slice_len}, 1
+    )
     _at_least({"train.replay.burn_in": r.burn_in}, 0)
     if not r.burn_in < r.slice_len:
         raise PegrlError(

@@ -38,7 +38,9 @@ chain after the sensor noise and before the scale. With `env.history: N > 1` (a 
 TorchRL's `CatFrames(N, dim=-1)` ends the chain: the observation becomes the last N
 processed observations, oldest first, the current one in the last `channels` entries
 (`current_frame`); at reset every slot holds the reset observation (CatFrames' "same"
-padding).
+padding). With `train.network.memory: gru` the chain ends with what a recurrent actor
+needs from the env (`pegrl.agents.memory.memory_transforms`): an `InitTracker` and a
+`TensorDictPrimer` of the actor's hidden state; the observation itself is unchanged.
 
 A noise transform whose values are all zero changes nothing and is left out (each
 transform costs tens of microseconds per step), so the default recipe, which has no
