@@ -1,5 +1,5 @@
 # The shipped insert recipe (recipes/insert-fast.yaml) with a recurrent memory: the actor
-# and each critic read the observation history through a GRU of 64 units (TorchRL's
+# and each critic read the observation history through a GRU of 32 units (TorchRL's
 # GRUModule when acting), trained on slices of 16 consecutive steps of one trajectory, the
 # first 8 of which only warm the GRUs up (pegrl.agents.memory). Why: a peg that wedges
 # tilted in the bore's first millimetre gives a wrench that no longer says which way it
@@ -12,7 +12,7 @@ name: insert-memory
 train:
   network:
     memory: gru
-    memory_hidden: 64
+    memory_hidden: 32
   replay:
     slice_len: 16
     burn_in: 8
