@@ -22,6 +22,7 @@ from pegrl.collection.replay import (
     make_replay_buffer,
     replay_keys,
     sample_learner_batch,
+    trajectory_segments,
 )
 from pegrl.config import load_recipe, with_overrides
 from pegrl.envs.factory import make_env
@@ -173,6 +174,16 @@ def test_slices_are_consecutive_steps_of_one_trajectory() -> None:
         torch.testing.assert_close(b.acted_observation(), b.observation[:, 2:])
 
 
+def test_trajectory_segments_start_at_each_worker_and_after_each_episode_end() -> None:
+    """By hand: two workers of 4 steps, worker 0's episode ends at its step 2, worker 1's
+    at its step 0; from id 10: w0 [10, 10, 10, 11], w1 [12, 13, 13, 13]."""
+    done = torch.tensor([[0, 0, 1, 0], [1, 0, 0, 0]], dtype=torch.bool).unsqueeze(-1)
+    ids = trajectory_segments(done, 10)
+    assert ids.tolist() == [[10, 10, 10, 11], [12, 13, 13, 13]]
+    # one worker: a [T, 1] batch
+    assert trajectory_segments(done[0], 0).tolist() == [0, 0, 0, 1]
+
+
 def test_an_update_trains_the_acting_actors_own_weights() -> None:
     """The TD3 update changes the RecurrentActor the collector copies from (the loss holds
     its weights, not a copy), and the priorities of the trained steps are written."""
@@ -282,7 +293,14 @@ def test_a_recurrent_run_resumes_with_its_slices(tmp_path) -> None:
     assert second.status == "complete"
     assert second.counters.frames == 480
     assert second.counters.updates > first.counters.updates
-    assert load_checkpoint(tmp_path / "r" / CHECKPOINT_FILE)["replay"]["len"] == 480
+    replay = load_checkpoint(tmp_path / "r" / CHECKPOINT_FILE)["replay"]
+    assert replay["len"] == 480
+    # the ids count up through both sessions (the resumed one starts above the stored
+    # ones) and a segment never runs past an episode's end
+    ids, done = replay["data"][TRAJ_KEY], replay["data"]["next", "done"].squeeze(-1)
+    assert bool((ids[1:] >= ids[:-1]).all())
+    assert bool((ids[1:][done[:-1]] > ids[:-1][done[:-1]]).all())
+    assert ids[300] > ids[299]  # the second session's first step starts a new segment
     policy = load_policy(str(tmp_path / "r"), "insert")
     assert isinstance(policy.module, RecurrentActor)
     with pytest.raises(PegrlError, match="memory=gru cannot be exported"):

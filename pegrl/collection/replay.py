@@ -30,10 +30,12 @@ __all__ = [
     "LearnerBatch",
     "load_replay_state",
     "make_replay_buffer",
+    "next_segment",
     "random_transitions",
     "replay_keys",
     "replay_state",
     "sample_learner_batch",
+    "trajectory_segments",
     "write_priorities",
 ]
 
@@ -53,8 +55,36 @@ REPLAY_KEYS = (
 and out of the checkpoints; the reward terms are logged as `reward/<name>` instead)."""
 
 TRAJ_KEY = ("collector", "traj_ids")
-"""The collector's trajectory id of each step: what the slice sampler of a recurrent
-learner (`train.network.memory`) cuts trajectories by."""
+"""The trajectory id of each stored step: what the slice sampler of a recurrent learner
+(`train.network.memory`) cuts trajectories by. The training loop writes its own ids there
+(`trajectory_segments`), whatever the collector wrote."""
+
+
+def trajectory_segments(done: torch.Tensor, first: int) -> torch.Tensor:
+    """Ids for a collector batch's steps, shaped like `done` without its last dim: a new id
+    at every worker's first step of the batch and after every step that ends an episode,
+    counting up from `first`.
+
+    Why not the collector's own `traj_ids`: each worker's steps are contiguous in the
+    buffer (the batch is stored worker by worker), but the next worker's follow them, and
+    Ray workers count their trajectories each on its own, so two workers' trajectories
+    can meet in storage under one id; a resumed run's collector counts from 0 again. A
+    slice then could run from one trajectory into another. These ids cannot: an episode
+    that spans two batches becomes two segments (a slice never crosses a batch's end),
+    and `first` is above every id already stored."""
+    d = done.reshape(-1, done.shape[-2]) if done.dim() > 2 else done.reshape(1, -1)
+    starts = torch.ones_like(d, dtype=torch.long)
+    starts[:, 1:] = d[:, :-1].long()
+    ids = first - 1 + starts.reshape(-1).cumsum(0)
+    return ids.reshape(done.shape[:-1])
+
+
+def next_segment(rb: ReplayBuffer) -> int:
+    """The first free trajectory id of `rb`: one above the largest stored (0 when empty)."""
+    n = len(rb)
+    if not n:
+        return 0
+    return int(rb.storage._storage.get(TRAJ_KEY)[:n].max()) + 1
 
 
 def replay_keys(cfg: RecipeConfig) -> tuple:

@@ -60,7 +60,7 @@ from tensordict.nn import TensorDictModule
 from pegrl.agents.pretrain import pretrain
 from pegrl.agents.td3 import guide_anchor_scale
 from pegrl.collection.annealing import run_annealing_test
-from pegrl.collection.replay import replay_keys
+from pegrl.collection.replay import TRAJ_KEY, next_segment, replay_keys, trajectory_segments
 from pegrl.config import RecipeConfig
 from pegrl.errors import PegrlError
 from pegrl.evaluation.episodes import evaluate_policy, run_episodes, summarize
@@ -340,6 +340,10 @@ class Trainer:
         c = self.counters
         stats = self._episodes.add(batch)
         n = batch.numel()
+        if self.cfg.train.network.memory != "none":
+            # trajectory ids the slice sampler can trust (pegrl.collection.replay)
+            first = next_segment(self.state.replay)
+            batch.set(TRAJ_KEY, trajectory_segments(batch["next", "done"], first))
         self.state.replay.extend(batch.select(*self.replay_keys, strict=False).reshape(-1))
         c.frames += n
         c.episodes += int(stats.pop("n"))
