@@ -18,8 +18,8 @@ from pegrl.report.data import (
     load_guide_steps,
     read_budgets,
     read_launch_log,
+    read_robustness,
     read_settings,
-    read_source,
     recipe_budget,
     robustness_results,
 )
@@ -135,12 +135,9 @@ def build_report(
     )
     evidence = Evidence(runs, guide_steps, robustness, figure_links(drawn, link), recipes)
     rows = claim_rows(evidence)
+    main_settings, main_source = read_robustness(main_run / ROBUSTNESS_JSON)
     comparison = comparison_lines(
-        read_settings(main_run / ROBUSTNESS_JSON),
-        read_settings(guide_path),
-        main_run,
-        guide_path,
-        read_source(main_run / ROBUSTNESS_JSON),
+        main_settings, read_settings(guide_path), main_run, guide_path, main_source
     )
     md = [
         *header([results_dir, runs_dir], time.strftime("%Y-%m-%d %H:%M"), reduced, missing),

@@ -230,21 +230,21 @@ def robustness_results(runs: list[Run]) -> list[RobustnessResult]:
 
 def read_settings(path: Path) -> dict[str, dict[str, Any]]:
     """setting label -> result of a robustness JSON (`pegrl eval ... --noise`); {} if none."""
+    return read_robustness(path)[0]
+
+
+def read_robustness(path: Path) -> tuple[dict[str, dict[str, Any]], str | None]:
+    """A robustness JSON (`pegrl eval SRC --noise`) read once: its settings (setting label
+    -> result; {} if there is no file) and the policy source it names (None if none)."""
     if not path.is_file():
-        return {}
+        return {}, None
     try:
-        return {s["setting"]: s for s in json.loads(path.read_text())["settings"]}
+        data = json.loads(path.read_text())
+        settings = {s["setting"]: s for s in data["settings"]}
     except (ValueError, KeyError, TypeError):
         raise PegrlError(f"{path}: not a robustness result (pegrl eval --noise)") from None
-
-
-def read_source(path: Path) -> str | None:
-    """The policy source a robustness JSON names (`pegrl eval SRC --noise`), if any."""
-    try:
-        source = json.loads(path.read_text()).get("source")
-    except (OSError, ValueError, AttributeError):
-        return None
-    return str(source) if source else None
+    source = data.get("source")
+    return settings, str(source) if source else None
 
 
 def read_trace(path: str | Path) -> dict[str, np.ndarray]:

@@ -119,7 +119,9 @@ def figures_section(
     links = figure_links(drawn, link)
     md = ["## Figures", ""]
     for variant in VARIANTS.values():
-        what = f"- {variant.title} (paper {variant.paper_figure})"
+        # pegrl's own ablations reproduce no figure of the paper ("none"): no bracket
+        figure = "" if variant.paper_figure == "none" else f" (paper {variant.paper_figure})"
+        what = f"- {variant.title}{figure}"
         if variant.name in drawn.by_key:
             md.append(f"{what}: ![{variant.name}]({link(drawn.by_key[variant.name])})")
         else:
