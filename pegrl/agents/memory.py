@@ -16,10 +16,10 @@ The layout is TorchRL's for recurrent policies:
   `memory_state` (zeros at reset) and an `InitTracker` (`is_init` on the first step).
 - **Learning**: the replay buffer samples slices of `train.replay.slice_len` consecutive
   steps of one trajectory (TorchRL's `SliceSampler` / `PrioritizedSliceSampler` on the
-  collector's `("collector", "traj_ids")`, `pegrl.collection.replay`). The networks are
-  unrolled over each slice from a zero state; the first `train.replay.burn_in` steps
-  only warm the state up and the loss sees the rest (R2D2's burn-in, Kapturowski et al.
-  2019). `SequenceActor` and `SequenceCritic` are those unrolls: `[B, L, obs]` in,
+  trajectory ids the training loop stores, `pegrl.collection.replay.trajectory_segments`).
+  The networks are unrolled over each slice from a zero state; the first
+  `train.replay.burn_in` steps only warm the state up and the loss sees the rest (R2D2's
+  burn-in, Kapturowski et al. 2019). `SequenceActor` and `SequenceCritic` are those unrolls: `[B, L, obs]` in,
   `[B, L - burn_in, ...]` out, so TorchRL's TD3 loss (`PegrlTD3Loss`) runs on them
   unchanged, its reductions over `[B, L - burn_in]` instead of `[B]`.
 - Actor and critics have separate GRUs (Ni et al. 2022, "Recurrent model-free RL can be a
@@ -89,7 +89,6 @@ class SequenceCritic(nn.Module):
             num_cells=mlp,
             activation_class=nn.ReLU,
         )
-        self.action_dim = int(action_dim)
 
     def forward(self, observation: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
         memory = unroll(self.gru, observation)
@@ -135,10 +134,6 @@ class RecurrentActor(TensorDictSequential):
         # not a submodule: its GRU and head are the two modules above (no second copy of
         # the weights in state_dict); deepcopy keeps the sharing through its memo
         self.__dict__["sequence"] = sequence
-
-    @property
-    def hidden_size(self) -> int:
-        return int(self.sequence.gru.hidden_size)
 
 
 def memory_transforms(hidden: int) -> list[Transform]:
