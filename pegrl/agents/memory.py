@@ -19,9 +19,10 @@ The layout is TorchRL's for recurrent policies:
   trajectory ids the training loop stores, `pegrl.collection.replay.trajectory_segments`).
   The networks are unrolled over each slice from a zero state; the first
   `train.replay.burn_in` steps only warm the state up and the loss sees the rest (R2D2's
-  burn-in, Kapturowski et al. 2019). `SequenceActor` and `SequenceCritic` are those unrolls: `[B, L, obs]` in,
-  `[B, L - burn_in, ...]` out, so TorchRL's TD3 loss (`PegrlTD3Loss`) runs on them
-  unchanged, its reductions over `[B, L - burn_in]` instead of `[B]`.
+  burn-in, Kapturowski et al. 2019). `SequenceActor` and `SequenceCritic` are those
+  unrolls: `[B, L, obs]` in, `[B, L - burn_in, ...]` out, so TorchRL's TD3 loss
+  (`PegrlTD3Loss`) runs on them unchanged, its reductions over `[B, L - burn_in]`
+  instead of `[B]`.
 - Actor and critics have separate GRUs (Ni et al. 2022, "Recurrent model-free RL can be a
   strong baseline for many POMDPs": a shared encoder destabilises TD3), each trained by
   its own loss; the target networks are copies of each, GRU included.

@@ -467,8 +467,9 @@ class NetworkConfig:
     a GRU of `memory_hidden` units (TorchRL's GRUModule when acting; trained on trajectory
     slices of `train.replay.slice_len` steps, pegrl.agents.memory). Not with
     `env.history > 1` (one memory at a time)."""
-    memory_hidden: int = 64
-    """Hidden units of each GRU (`memory: gru`)."""
+    memory_hidden: int = 32
+    """Hidden units of each GRU (`memory: gru`). 32: with 64 the GRUs' backward over the
+    slices halved the learner's updates per second again (docs/robustness.md, "Memory")."""
 
 
 @dataclass
