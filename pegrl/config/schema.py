@@ -469,7 +469,8 @@ class NetworkConfig:
     `env.history > 1` (one memory at a time)."""
     memory_hidden: int = 32
     """Hidden units of each GRU (`memory: gru`). 32: with 64 the GRUs' backward over the
-    slices halved the learner's updates per second again (docs/robustness.md, "Memory")."""
+    slices dominates the update (6 updates/s beside another training, against about 8
+    with 32; docs/robustness.md, "Memory: a recurrent policy")."""
 
 
 @dataclass
