@@ -13,7 +13,7 @@ from tensordict import TensorDict
 from torchrl.envs.transforms import InitTracker, TensorDictPrimer
 from torchrl.envs.utils import check_env_specs
 
-from pegrl.agents.memory import MEMORY_STATE_KEY, RecurrentActor, SequenceActor, unroll
+from pegrl.agents.memory import RecurrentActor, SequenceActor, unroll
 from pegrl.agents.pretrain import still_slice
 from pegrl.agents.td3 import TD3Updater, learner_actor, make_actor, make_critic, make_loss
 from pegrl.collection.guided import GuidedExplorationPolicy
@@ -27,6 +27,7 @@ from pegrl.collection.replay import (
 from pegrl.config import load_recipe, with_overrides
 from pegrl.envs.factory import make_env
 from pegrl.envs.guide_policy import GuidePolicy
+from pegrl.envs.transforms import MEMORY_STATE_KEY
 from pegrl.errors import PegrlError
 from pegrl.evaluation.episodes import rollout_episode
 

@@ -12,7 +12,8 @@ The layout is TorchRL's for recurrent policies:
   `TensorDictSequential` of TorchRL's `GRUModule` (reads `observation`, the hidden state
   `memory_state` and `is_init`; writes `memory` and `("next", "memory_state")`) and the
   head (an MLP on `cat(observation, memory)` with the bounded tanh). The env carries the
-  hidden state from step to step: `memory_transforms` appends a `TensorDictPrimer` for
+  hidden state from step to step: `pegrl.envs.transforms.memory_transforms` appends a
+  `TensorDictPrimer` for
   `memory_state` (zeros at reset) and an `InitTracker` (`is_init` on the first step).
 - **Learning**: the replay buffer samples slices of `train.replay.slice_len` consecutive
   steps of one trajectory (TorchRL's `SliceSampler` / `PrioritizedSliceSampler` on the
@@ -36,23 +37,16 @@ from __future__ import annotations
 import torch
 from tensordict.nn import TensorDictModule, TensorDictSequential
 from torch import nn
-from torchrl.data import Unbounded
-from torchrl.envs.transforms import InitTracker, TensorDictPrimer, Transform
 from torchrl.modules import MLP, GRUModule
 
+from pegrl.envs.transforms import MEMORY_KEY, MEMORY_STATE_KEY
+
 __all__ = [
-    "MEMORY_KEY",
-    "MEMORY_STATE_KEY",
     "RecurrentActor",
     "SequenceActor",
     "SequenceCritic",
-    "memory_transforms",
+    "unroll",
 ]
-
-MEMORY_STATE_KEY = "memory_state"
-"""The actor's GRU hidden state in the env's TensorDict, [..., num_layers=1, hidden]."""
-MEMORY_KEY = "memory"
-"""The GRU's output at the current step, the head's second input."""
 
 
 class SequenceActor(nn.Module):
@@ -135,14 +129,3 @@ class RecurrentActor(TensorDictSequential):
         # not a submodule: its GRU and head are the two modules above (no second copy of
         # the weights in state_dict); deepcopy keeps the sharing through its memo
         self.__dict__["sequence"] = sequence
-
-
-def memory_transforms(hidden: int) -> list[Transform]:
-    """What an env needs for a `RecurrentActor`: a `TensorDictPrimer` of `memory_state`
-    ([1, hidden] zeros at every reset, as `GRUModule.make_tensordict_primer` makes it) and
-    an `InitTracker` (`is_init`: true on an episode's first step, where the GRU restarts
-    from zero)."""
-    primer = TensorDictPrimer(
-        {MEMORY_STATE_KEY: Unbounded(shape=(1, int(hidden)))}, expand_specs=True
-    )
-    return [InitTracker(), primer]

@@ -39,7 +39,7 @@ TorchRL's `CatFrames(N, dim=-1)` ends the chain: the observation becomes the las
 processed observations, oldest first, the current one in the last `channels` entries
 (`current_frame`); at reset every slot holds the reset observation (CatFrames' "same"
 padding). With `train.network.memory: gru` the chain ends with what a recurrent actor
-needs from the env (`pegrl.agents.memory.memory_transforms`): an `InitTracker` and a
+needs from the env (`memory_transforms`): an `InitTracker` and a
 `TensorDictPrimer` of the actor's hidden state; the observation itself is unchanged.
 
 A noise transform whose values are all zero changes nothing and is left out (each
@@ -59,9 +59,8 @@ import numpy as np
 import torch
 from tensordict import TensorDictBase
 from torchrl.data import Bounded, Composite, TensorSpec, Unbounded
-from torchrl.envs.transforms import CatFrames, Transform
+from torchrl.envs.transforms import CatFrames, InitTracker, TensorDictPrimer, Transform
 
-from pegrl.agents.memory import memory_transforms
 from pegrl.errors import PegrlError
 from pegrl.sim.phases import PHASE_SPECS, get_phase
 
@@ -620,6 +619,25 @@ def build_transforms(cfg: RecipeConfig, phase: str) -> list[Transform]:
         # the recurrent actor's hidden state and episode-start flag (pegrl.agents.memory)
         out.extend(memory_transforms(cfg.train.network.memory_hidden))
     return out
+
+
+MEMORY_STATE_KEY = "memory_state"
+"""A recurrent actor's GRU hidden state in the env's TensorDict, [..., 1, hidden]
+(pegrl.agents.memory)."""
+MEMORY_KEY = "memory"
+"""The recurrent actor's GRU output at the current step, its head's second input."""
+
+
+def memory_transforms(hidden: int) -> list[Transform]:
+    """What an env needs for a recurrent actor (`train.network.memory`,
+    pegrl.agents.memory.RecurrentActor): an `InitTracker` (`is_init`: true on an episode's
+    first step, where the GRU restarts from zero) and a `TensorDictPrimer` of
+    `MEMORY_STATE_KEY` ([1, hidden] zeros at every reset, as
+    `GRUModule.make_tensordict_primer` makes it)."""
+    primer = TensorDictPrimer(
+        {MEMORY_STATE_KEY: Unbounded(shape=(1, int(hidden)))}, expand_specs=True
+    )
+    return [InitTracker(), primer]
 
 
 def current_frame(observation: torch.Tensor, channels: int) -> torch.Tensor:
