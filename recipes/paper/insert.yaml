@@ -122,6 +122,8 @@ train:
     actor_hidden: [256, 256]    # NOT GIVEN: TD3's (Fujimoto et al. 2018)
     critic_hidden: [256, 256]
     critic_tanh: false
+    memory: none                # the paper's networks are memoryless (memory is its first future direction)
+    memory_hidden: 32           # unused without memory
   loss:
     gamma: 0.99                 # the plain-TD3 target's discount (the no-normret variant)
     normalized_return: true     # eq. 13
@@ -151,6 +153,8 @@ train:
     prioritized: true           # DEVIATION: the paper samples at random (the uniform-replay variant)
     alpha: 0.6
     beta: 0.4
+    slice_len: 16               # unused without memory (trajectory slices of a recurrent learner)
+    burn_in: 8
   collector:
     total_frames: 36000         # the experiment's budget; the no-guidance window is 25,000 steps
     frames_per_batch: 450       # one full-length episode
