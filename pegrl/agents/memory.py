@@ -13,8 +13,8 @@ The layout is TorchRL's for recurrent policies:
   `memory_state` and `is_init`; writes `memory` and `("next", "memory_state")`) and the
   head (an MLP on `cat(observation, memory)` with the bounded tanh). The env carries the
   hidden state from step to step: `pegrl.envs.transforms.memory_transforms` appends a
-  `TensorDictPrimer` for
-  `memory_state` (zeros at reset) and an `InitTracker` (`is_init` on the first step).
+  `TensorDictPrimer` for `memory_state` (zeros at reset) and an `InitTracker` (`is_init`
+  on the first step).
 - **Learning**: the replay buffer samples slices of `train.replay.slice_len` consecutive
   steps of one trajectory (TorchRL's `SliceSampler` / `PrioritizedSliceSampler` on the
   trajectory ids the training loop stores, `pegrl.collection.replay.trajectory_segments`).
