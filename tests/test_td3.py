@@ -526,7 +526,7 @@ def test_actor_loss_equals_torchrls_with_one_critic_evaluated(weighted: bool) ->
     [
         [],  # eq. 13, linear critics
         ["train.loss.normalized_return=false"],  # TorchRL's TD(0) target
-        ["train.network.critic_tanh=true"],  # the squashed critics (_CatThen)
+        ["train.network.critic_tanh=true"],  # the squashed critics (CatThen)
         ["train.loss.loss_function=l2"],
     ],
 )

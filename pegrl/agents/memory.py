@@ -39,6 +39,7 @@ from tensordict.nn import TensorDictModule, TensorDictSequential
 from torch import nn
 from torchrl.modules import MLP, GRUModule
 
+from pegrl.agents.layers import CatThen
 from pegrl.envs.transforms import MEMORY_KEY, MEMORY_STATE_KEY
 
 __all__ = [
@@ -100,17 +101,6 @@ def unroll(gru: nn.GRU, observation: torch.Tensor) -> torch.Tensor:
     return out.reshape(*lead, *out.shape[-2:])
 
 
-class _Head(nn.Module):
-    """The actor head on two inputs (TensorDictModule passes observation and memory)."""
-
-    def __init__(self, net: nn.Module) -> None:
-        super().__init__()
-        self.net = net
-
-    def forward(self, observation: torch.Tensor, memory: torch.Tensor) -> torch.Tensor:
-        return self.net(torch.cat([observation, memory], -1))
-
-
 class RecurrentActor(TensorDictSequential):
     """The acting actor of `train.network.memory: gru`: TorchRL's `GRUModule` (one step at a
     time, the hidden state read from and written to the env's TensorDict) then the head.
@@ -123,7 +113,7 @@ class RecurrentActor(TensorDictSequential):
             out_keys=[MEMORY_KEY, ("next", MEMORY_STATE_KEY)],
         )
         head = TensorDictModule(
-            _Head(sequence.head), in_keys=["observation", MEMORY_KEY], out_keys=["action"]
+            CatThen(sequence.head), in_keys=["observation", MEMORY_KEY], out_keys=["action"]
         )
         super().__init__(gru, head)
         # not a submodule: its GRU and head are the two modules above (no second copy of

@@ -44,6 +44,7 @@ from torchrl.objectives.utils import distance_loss
 from torchrl.objectives.value import TD0Estimator
 from torchrl.objectives.value.functional import td0_return_estimate
 
+from pegrl.agents.layers import CatThen, ThenTanh
 from pegrl.agents.memory import RecurrentActor, SequenceActor, SequenceCritic
 from pegrl.collection.replay import LearnerBatch, sample_learner_batch, write_priorities
 from pegrl.config import RecipeConfig
@@ -153,7 +154,7 @@ def make_critic(cfg: RecipeConfig, obs_dim: int, action_dim: int) -> TensorDictM
         )
         module: nn.Module = critic
         if net_cfg.critic_tanh and cfg.train.loss.normalized_return:
-            module = _ThenTanh(critic)
+            module = ThenTanh(critic)
         return TensorDictModule(
             module, in_keys=["observation", "action"], out_keys=["state_action_value"]
         )
@@ -165,32 +166,10 @@ def make_critic(cfg: RecipeConfig, obs_dim: int, action_dim: int) -> TensorDictM
     )
     module: nn.Module = mlp
     if net_cfg.critic_tanh and cfg.train.loss.normalized_return:
-        module = _CatThen(nn.Sequential(mlp, nn.Tanh()))
+        module = CatThen(nn.Sequential(mlp, nn.Tanh()))
     return TensorDictModule(
         module, in_keys=["observation", "action"], out_keys=["state_action_value"]
     )
-
-
-class _ThenTanh(nn.Module):
-    """tanh of a two-input network's output (`network.critic_tanh` on a sequence critic)."""
-
-    def __init__(self, net: nn.Module) -> None:
-        super().__init__()
-        self.net = net
-
-    def forward(self, *inputs: torch.Tensor) -> torch.Tensor:
-        return torch.tanh(self.net(*inputs))
-
-
-class _CatThen(nn.Module):
-    """Concatenate the inputs along the last dim, then apply `net` (MLP does this itself)."""
-
-    def __init__(self, net: nn.Module) -> None:
-        super().__init__()
-        self.net = net
-
-    def forward(self, *inputs: torch.Tensor) -> torch.Tensor:
-        return self.net(torch.cat(inputs, -1))
 
 
 def _reinitialised_copy(module: nn.Module) -> nn.Module:
