@@ -214,6 +214,9 @@ def test_pretraining_shows_still_slices() -> None:
     s = still_slice(cfg, obs)
     assert s.shape == torch.Size([3, 6, 6])
     assert torch.equal(s[:, 4], obs)
+    actions = torch.randn(3, 2)
+    a = still_slice(cfg, actions, 2)  # a critic's actions: the trained steps only
+    assert a.shape == torch.Size([3, 2, 2]) and torch.equal(a[:, 1], actions)
     plain = load_recipe("recipes/smoke.yaml")
     assert still_slice(plain, obs) is obs
 

@@ -79,13 +79,16 @@ def network_observation(cfg: RecipeConfig, phase: str, states: torch.Tensor) -> 
     return obs if cfg.env.history == 1 else torch.cat([obs] * cfg.env.history, dim=-1)
 
 
-def still_slice(cfg: RecipeConfig, obs: torch.Tensor) -> torch.Tensor:
-    """The networks' input for observations [n, D]: themselves, or for a recurrent learner
-    (`train.network.memory`) a still slice [n, slice_len, D], each state repeated (the
-    memory's analogue of the still history above: the labels hold at every step of it)."""
+def still_slice(cfg: RecipeConfig, x: torch.Tensor, length: int | None = None) -> torch.Tensor:
+    """The networks' input for rows [n, D] (observations, or a critic's actions): themselves,
+    or for a recurrent learner (`train.network.memory`) a still slice [n, length, D], each
+    row repeated (the memory's analogue of the still history above: the labels hold at
+    every step of it). `length` defaults to `train.replay.slice_len` (the observations); a
+    critic's actions cover only the trained steps, slice_len - burn_in."""
     if cfg.train.network.memory == "none":
-        return obs
-    return obs.unsqueeze(-2).expand(-1, cfg.train.replay.slice_len, -1)
+        return x
+    n = cfg.train.replay.slice_len if length is None else int(length)
+    return x.unsqueeze(-2).expand(-1, n, -1)
 
 
 def _per_step(label: torch.Tensor, out: torch.Tensor) -> torch.Tensor:
@@ -186,11 +189,13 @@ def pretrain_critic(
     for idx in _minibatches(len(obs), pc.batch_size, pc.steps, generator):
         if on_step is not None:
             on_step()
-        action = actions[idx]
-        if cfg.train.network.memory != "none":
-            # the same action at each of the slice's trained steps
-            action = action.unsqueeze(-2).expand(-1, trained, -1)
-        td = TensorDict({"observation": still_slice(cfg, obs[idx]), "action": action}, [len(idx)])
+        td = TensorDict(
+            {
+                "observation": still_slice(cfg, obs[idx]),
+                "action": still_slice(cfg, actions[idx], trained),
+            },
+            [len(idx)],
+        )
         step_losses = []
         for c, optim in zip(critics, optims, strict=True):
             q = c(td.clone(False))["state_action_value"]
