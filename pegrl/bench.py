@@ -54,6 +54,8 @@ from pegrl.envs.factory import make_base_env, make_batched_env, make_env
 from pegrl.evaluation.episodes import run_episodes
 from pegrl.exporting import (
     INPUT_NAME,
+    STATE_INPUT_NAME,
+    controller_inputs,
     controller_policy,
     load_torchscript,
     raw_observations,
@@ -424,7 +426,8 @@ def bench_inference(
     seed: int = 0,
     warmup: int = 200,
 ) -> dict[str, Any]:
-    """p50 / p99 latency of one `(1, obs_dim)` call of the exported actor per runtime.
+    """p50 / p99 latency of one `(1, obs_dim)` call of the exported actor per runtime (a
+    recurrent one with its `(1, 1, hidden)` state as the second input).
 
     `recipe`: unused (the policy `src` carries the recipe that defines its inputs); taken
     so that every bench has one signature."""
@@ -433,27 +436,26 @@ def bench_inference(
     check_phase(phase)
     module = controller_policy(load_policy(src, phase))
     obs = raw_observations(phase, calls, seed)
-    singles = [torch.from_numpy(obs[i : i + 1]) for i in range(calls)]
+    singles = [controller_inputs(module, torch.from_numpy(obs[i : i + 1])) for i in range(calls)]
     threads = torch.get_num_threads()
     torch.set_num_threads(1)
     try:
         with tempfile.TemporaryDirectory() as tmp:
             onnx_path, ts_path = Path(tmp) / "a.onnx", Path(tmp) / "a.pt"
-            write_onnx(module, singles[0], onnx_path)
-            write_torchscript(module, singles[0], ts_path)
+            write_onnx(module, singles[0][0], onnx_path)
+            write_torchscript(module, singles[0][0], ts_path)
             scripted = load_torchscript(ts_path)
             opts = ort.SessionOptions()
             opts.intra_op_num_threads = opts.inter_op_num_threads = 1
             session = ort.InferenceSession(str(onnx_path), opts, providers=["CPUExecutionProvider"])
         with torch.inference_mode():
             times = {
-                "torch_eager": _latencies_us(module, singles, warmup),
-                "torchscript": _latencies_us(scripted, singles, warmup),
+                "torch_eager": _latencies_us(lambda x: module(*x), singles, warmup),
+                "torchscript": _latencies_us(lambda x: scripted(*x), singles, warmup),
             }
-        arrays = [x.numpy() for x in singles]
-        times["onnxruntime"] = _latencies_us(
-            lambda x: session.run(None, {INPUT_NAME: x}), arrays, warmup
-        )
+        names = [INPUT_NAME, STATE_INPUT_NAME][: len(singles[0])]
+        feeds = [dict(zip(names, (t.numpy() for t in x), strict=True)) for x in singles]
+        times["onnxruntime"] = _latencies_us(lambda f: session.run(None, f), feeds, warmup)
     finally:
         torch.set_num_threads(threads)
     return {

@@ -24,6 +24,15 @@ phase's action names; the commanded tool twist is the action times
 `sim.control.max_linear_speed` (m/s, vx vy vz) and `max_angular_speed` (rad/s, insert's
 wx wy), once per `control_period` (both written into controller.yaml).
 
+**A recurrent policy** (`train.network.memory: gru`) carries its GRU's hidden state
+through the episode, so its controller has a second input and a second output:
+`memory_state` float32 `(batch, 1, hidden)` in, `next_memory_state` of the same shape out
+(TorchRL's `GRUModule` layout, one layer). Feed zeros on an episode's first step (what the
+training env's primer and `is_init` do) and the previous call's `next_memory_state` on
+every later one; `RecurrentControllerPolicy` computes exactly what the acting
+`RecurrentActor` does one step at a time. controller.yaml describes the state under
+`memory`.
+
 `export_policy` never overwrites: a file it would write that already exists is a
 `PegrlError` unless `force=True` (the tracked `models/<phase>` folders included).
 """
@@ -55,6 +64,8 @@ TORCHSCRIPT_FILE = "actor.torchscript.pt"
 CONTROLLER_FILE = "controller.yaml"
 ONNX_OPSET = 17
 INPUT_NAME, OUTPUT_NAME = "observation", "action"
+STATE_INPUT_NAME, STATE_OUTPUT_NAME = "memory_state", "next_memory_state"
+"""The hidden state's names in a recurrent controller (`RecurrentControllerPolicy`)."""
 OUTPUT_FILES: dict[str, tuple[str, ...]] = {
     "policy": (MODEL_FILE, META_FILE),
     "onnx": (ONNX_FILE, CONTROLLER_FILE),
@@ -98,6 +109,31 @@ class ControllerPolicy(nn.Module):
         return self.network(self.observation_steps(observation))
 
 
+class RecurrentControllerPolicy(nn.Module):
+    """One control step of a recurrent policy: (raw SI observation (batch, obs_dim), GRU
+    state (batch, 1, hidden)) -> (normalised action (batch, action_dim), next GRU state).
+
+    The observation transforms, one step of the actor's GRU from the given state, then the
+    head on cat(observation, GRU output): `RecurrentActor`'s acting step
+    (pegrl.agents.memory), with the state passed in and out instead of carried in the
+    env's TensorDict. A zero state is the GRU's state at an episode's start."""
+
+    def __init__(self, observation_steps: list[nn.Module], gru: nn.GRU, head: nn.Module) -> None:
+        super().__init__()
+        self.observation_steps = nn.Sequential(*observation_steps)
+        self.gru = gru
+        self.head = head
+
+    def forward(
+        self, observation: torch.Tensor, memory_state: torch.Tensor
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        x = self.observation_steps(observation)
+        # nn.GRU (batch_first) wants the state as (layers, batch, hidden)
+        out, state = self.gru(x.unsqueeze(1), memory_state.transpose(0, 1).contiguous())
+        action = self.head(torch.cat([x, out[:, 0]], -1))
+        return action, state.transpose(0, 1)
+
+
 def observation_steps(policy: LoadedPolicy) -> tuple[list[nn.Module], list[str]]:
     """The policy's deterministic observation transforms as plain modules, in chain order,
     and their names (for controller.yaml)."""
@@ -116,8 +152,9 @@ def observation_steps(policy: LoadedPolicy) -> tuple[list[nn.Module], list[str]]
     return steps, names
 
 
-def controller_policy(policy: LoadedPolicy) -> ControllerPolicy:
-    """The exportable module of a trained policy (a run, a policy folder, `pretrained`)."""
+def controller_policy(policy: LoadedPolicy) -> ControllerPolicy | RecurrentControllerPolicy:
+    """The exportable module of a trained policy (a run, a policy folder, `pretrained`):
+    `RecurrentControllerPolicy` for a recurrent one, `ControllerPolicy` otherwise."""
     if policy.kind == "guide":
         raise PegrlError("the guide is a control law, not a network: export a trained policy")
     if policy.cfg.env.history > 1:
@@ -126,19 +163,28 @@ def controller_policy(policy: LoadedPolicy) -> ControllerPolicy:
             f"{policy.source}: a policy with env.history={policy.cfg.env.history} cannot be "
             "exported (the exported controller takes one observation, not a history)"
         )
-    memory = policy.cfg.train.network.memory
-    if memory != "none":
-        raise PegrlError(
-            f"{policy.source}: a policy with train.network.memory={memory} "
-            "cannot be exported (the exported controller takes one observation and keeps no "
-            "hidden state)"
-        )
     steps, _ = observation_steps(policy)
-    network = policy.module.module  # the TensorDictModule's nn.Module (MLP + bounded tanh)
-    module = ControllerPolicy(steps, network).eval()
+    module: nn.Module
+    if is_recurrent(policy):
+        sequence = policy.module.sequence  # RecurrentActor's learner view: its GRU and head
+        module = RecurrentControllerPolicy(steps, sequence.gru, sequence.head)
+    else:
+        network = policy.module.module  # the TensorDictModule's nn.Module (MLP + bounded tanh)
+        module = ControllerPolicy(steps, network)
+    module.eval()
     for p in module.parameters():
         p.requires_grad_(False)
     return module
+
+
+def is_recurrent(policy: LoadedPolicy) -> bool:
+    """Whether the policy keeps a hidden state (`train.network.memory` other than none)."""
+    return policy.cfg.train.network.memory != "none"
+
+
+def state_shape(policy: LoadedPolicy) -> tuple[int, int]:
+    """(layers, hidden) of a recurrent policy's state, per batch row."""
+    return 1, int(policy.cfg.train.network.memory_hidden)
 
 
 def describe_controller(policy: LoadedPolicy, fmt: str, file: str) -> dict[str, Any]:
@@ -149,7 +195,7 @@ def describe_controller(policy: LoadedPolicy, fmt: str, file: str) -> dict[str, 
     units = {"px": "m", "py": "m", "pz": "m", "Fx": "N", "Fy": "N", "Fz": "N"}
     units |= {"Tx": "N m", "Ty": "N m"}
     control = cfg.sim.control
-    return {
+    meta: dict[str, Any] = {
         "format": fmt,
         "file": file,
         "phase": policy.phase,
@@ -184,6 +230,17 @@ def describe_controller(policy: LoadedPolicy, fmt: str, file: str) -> dict[str, 
         "source": policy.describe(),
         "commit": policy.meta.get("commit") or git_commit(),
     }
+    if is_recurrent(policy):
+        meta["memory"] = {
+            "kind": str(cfg.train.network.memory),
+            "input": STATE_INPUT_NAME,
+            "output": STATE_OUTPUT_NAME,
+            "shape": ["batch", *state_shape(policy)],
+            "dtype": "float32",
+            "note": f"zeros on an episode's first step; afterwards feed the previous call's "
+            f"{STATE_OUTPUT_NAME} (a fresh zero state for every insertion)",
+        }
+    return meta
 
 
 def _check_out(out: Path, fmt: str, force: bool) -> None:
@@ -197,40 +254,72 @@ def _check_out(out: Path, fmt: str, force: bool) -> None:
         )
 
 
+def controller_inputs(
+    module: ControllerPolicy | RecurrentControllerPolicy, observation: torch.Tensor
+) -> tuple[torch.Tensor, ...]:
+    """The exported module's inputs for a batch of observations: the observation, and for
+    a recurrent controller a zero hidden state (an episode's first step)."""
+    if isinstance(module, RecurrentControllerPolicy):
+        state = torch.zeros(len(observation), module.gru.num_layers, module.gru.hidden_size)
+        return observation, state
+    return (observation,)
+
+
 def _sample_input(policy: LoadedPolicy) -> torch.Tensor:
     return torch.zeros(2, get_phase(policy.phase).obs_dim)
 
 
-def write_onnx(module: ControllerPolicy, example: torch.Tensor, path: Path) -> None:
-    """ONNX (opset `ONNX_OPSET`) with a dynamic batch axis.
+def _ignore_gru_trace_warnings() -> None:
+    """nn.GRU's input-size checks warn under tracing (they are constants of the trace,
+    true for every batch), and the ONNX exporter warns that a GRU traced at batch > 1
+    needs its initial state as an input, which the recurrent controller has
+    (tests/test_export_formats.py runs it at another batch size)."""
+    warnings.simplefilter("ignore", torch.jit.TracerWarning)
+    warnings.filterwarnings("ignore", message="Exporting a model to ONNX with a batch_size")
 
-    torch's TorchScript-based exporter (`dynamo=False`): this MLP needs no graph capture,
-    and it spares the `onnxscript` dependency of the torch.export-based one."""
+
+def write_onnx(
+    module: ControllerPolicy | RecurrentControllerPolicy, example: torch.Tensor, path: Path
+) -> None:
+    """ONNX (opset `ONNX_OPSET`) with a dynamic batch axis; a recurrent controller has
+    the hidden state as a second input and output (`STATE_INPUT_NAME`, `STATE_OUTPUT_NAME`).
+
+    torch's TorchScript-based exporter (`dynamo=False`): these small networks need no graph
+    capture, and it spares the `onnxscript` dependency of the torch.export-based one."""
+    inputs = controller_inputs(module, example)
+    names_in, names_out = [INPUT_NAME], [OUTPUT_NAME]
+    if len(inputs) == 2:
+        names_in, names_out = [INPUT_NAME, STATE_INPUT_NAME], [OUTPUT_NAME, STATE_OUTPUT_NAME]
     buf = io.BytesIO()
     with warnings.catch_warnings():
         # torch 2.14 marks the TorchScript-based exporter deprecated; it is what runs here
         warnings.simplefilter("ignore", DeprecationWarning)
+        _ignore_gru_trace_warnings()
         torch.onnx.export(
             module,
-            (example,),
+            inputs,
             buf,
             dynamo=False,
-            input_names=[INPUT_NAME],
-            output_names=[OUTPUT_NAME],
-            dynamic_axes={INPUT_NAME: {0: "batch"}, OUTPUT_NAME: {0: "batch"}},
+            input_names=names_in,
+            output_names=names_out,
+            dynamic_axes={name: {0: "batch"} for name in names_in + names_out},
             opset_version=ONNX_OPSET,
         )
     atomic_write_bytes(path, buf.getvalue())
 
 
-def write_torchscript(module: ControllerPolicy, example: torch.Tensor, path: Path) -> None:
-    """TorchScript by tracing (the module has no data-dependent control flow)."""
+def write_torchscript(
+    module: ControllerPolicy | RecurrentControllerPolicy, example: torch.Tensor, path: Path
+) -> None:
+    """TorchScript by tracing (the module has no data-dependent control flow); a recurrent
+    controller is `module(observation, memory_state) -> (action, next_memory_state)`."""
     buf = io.BytesIO()
     with warnings.catch_warnings():
         # torch 2.14 marks TorchScript deprecated (for torch.export); it still runs, and it
         # is what a libtorch controller loads
         warnings.simplefilter("ignore", FutureWarning)
-        torch.jit.save(torch.jit.trace(module, (example,)), buf)
+        _ignore_gru_trace_warnings()
+        torch.jit.save(torch.jit.trace(module, controller_inputs(module, example)), buf)
     atomic_write_bytes(path, buf.getvalue())
 
 

@@ -144,3 +144,90 @@ def test_the_guide_is_not_exportable(tmp_path: Path, capsys) -> None:
     args = ["export", "guide", "--phase", "insert", "--format", "onnx", "--out", str(tmp_path)]
     assert main(args) == 2
     assert "the guide is a control law, not a network" in capsys.readouterr().err
+
+
+GRU_RECIPE = {
+    "train.network.memory": "gru",
+    "train.network.memory_hidden": 8,
+    "train.network.actor_hidden": [16],
+    "train.network.critic_hidden": [16],
+    "train.replay.slice_len": 6,
+    "train.replay.burn_in": 2,
+    "train.replay.batch_size": 24,
+}
+STEPS, BATCH = 30, 3
+
+
+def _recurrent_run(tmp_path: Path) -> Path:
+    """A run folder holding a freshly initialised recurrent insert actor (seeded)."""
+    from pegrl.config import load_recipe, with_overrides
+    from pegrl.policies import build_actor
+
+    cfg = with_overrides(load_recipe("recipes/smoke.yaml"), {**GRU_RECIPE, "phase": "insert"})
+    torch.manual_seed(0)
+    actor = build_actor(cfg, "insert")
+    run = tmp_path / "runs" / "gru"
+    run.mkdir(parents=True)
+    save_recipe(cfg, run / "config.yaml")
+    save_checkpoint(run / "checkpoint.pt", {"actor": actor.state_dict(), "counters": {}})
+    return run
+
+
+def _recurrent_reference(run: Path, raw: np.ndarray) -> np.ndarray:
+    """pegrl's acting path over `raw` [T, B, obs]: the policy's observation transforms
+    (TorchRL modules, tare left out as above), then its RecurrentActor one step at a time
+    with the hidden state carried in the TensorDict, is_init on the first step."""
+    from pegrl.envs.transforms import MEMORY_STATE_KEY, Deadband, ObservationScale
+
+    policy = load_policy(str(run), "insert")
+    chain = Compose(*[t for t in policy.transforms() if isinstance(t, Deadband | ObservationScale)])
+    state = torch.zeros(raw.shape[1], 1, GRU_RECIPE["train.network.memory_hidden"])
+    actions = []
+    with torch.no_grad():
+        for t, obs in enumerate(raw):
+            td = TensorDict({"observation": torch.from_numpy(obs)}, batch_size=[len(obs)])
+            td = chain(td)
+            td["is_init"] = torch.full((len(obs), 1), t == 0)
+            td[MEMORY_STATE_KEY] = state
+            td = policy.module(td)
+            actions.append(td["action"].numpy())
+            state = td["next", MEMORY_STATE_KEY]
+    return np.stack(actions)
+
+
+def test_a_recurrent_policy_exports_with_its_hidden_state_in_and_out(tmp_path: Path) -> None:
+    """ONNX and TorchScript of a GRU actor, called once per step with the previous call's
+    state (zeros first), give the acting RecurrentActor's actions over a sequence; the
+    state is a real input (a zero state at every step acts otherwise) and controller.yaml
+    names it."""
+    run = _recurrent_run(tmp_path)
+    onnx_path = export_policy(run, tmp_path / "ctrl", "onnx")
+    ts_path = export_policy(run, tmp_path / "ctrl", "torchscript", force=True)
+    raw = raw_observations("insert", STEPS * BATCH, seed=2).reshape(STEPS, BATCH, -1)
+    expected = _recurrent_reference(run, raw)
+
+    session = ort.InferenceSession(str(onnx_path), providers=["CPUExecutionProvider"])
+    assert [i.name for i in session.get_inputs()] == ["observation", "memory_state"]
+    assert [o.name for o in session.get_outputs()] == ["action", "next_memory_state"]
+    scripted = load_torchscript(ts_path)
+    zero = np.zeros((BATCH, 1, 8), np.float32)
+    state_onnx, state_ts = zero, torch.from_numpy(zero)
+    got_onnx, got_ts, stateless = [], [], []
+    for obs in raw:
+        action, state_onnx = session.run(None, {"observation": obs, "memory_state": state_onnx})
+        got_onnx.append(action)
+        with torch.no_grad():
+            action_ts, state_ts = scripted(torch.from_numpy(obs), state_ts)
+        got_ts.append(action_ts.numpy())
+        stateless.append(session.run(["action"], {"observation": obs, "memory_state": zero})[0])
+    np.testing.assert_allclose(np.stack(got_onnx), expected, rtol=0, atol=1e-5)
+    np.testing.assert_allclose(np.stack(got_ts), expected, rtol=0, atol=1e-5)
+    assert state_onnx.shape == (BATCH, 1, 8)
+    # step 0 starts from zero either way; later steps depend on the carried state
+    np.testing.assert_allclose(stateless[0], expected[0], rtol=0, atol=1e-5)
+    assert np.abs(np.stack(stateless[5:]) - expected[5:]).max() > 1e-3
+
+    meta = yaml.safe_load((tmp_path / "ctrl" / CONTROLLER_FILE).read_text())
+    assert meta["memory"]["input"] == "memory_state"
+    assert meta["memory"]["output"] == "next_memory_state"
+    assert meta["memory"]["shape"] == ["batch", 1, 8]

@@ -3,7 +3,7 @@ one step at a time (TorchRL's GRUModule, its hidden state carried by the env's p
 reset by InitTracker) computes exactly what the learner's slice unroll computes over the
 same observations; the replay buffer samples whole slices of one trajectory; the learner
 trains the acting actor's own weights; pretraining sees still slices; bad settings are
-one-line errors; a recurrent policy evaluates and refuses to export."""
+one-line errors; a recurrent policy evaluates and exports."""
 
 from __future__ import annotations
 
@@ -307,6 +307,5 @@ def test_a_recurrent_run_resumes_with_its_slices(tmp_path) -> None:
     assert ids[300] > ids[299]  # the second session's first step starts a new segment
     policy = load_policy(str(tmp_path / "r"), "insert")
     assert isinstance(policy.module, RecurrentActor)
-    with pytest.raises(PegrlError, match="memory=gru cannot be exported"):
-        export_policy(tmp_path / "r", tmp_path / "onnx", "onnx")
-    assert not (tmp_path / "onnx").exists()
+    # its controller takes the hidden state in and out (tests/test_export_formats.py)
+    assert export_policy(tmp_path / "r", tmp_path / "onnx", "onnx").is_file()

@@ -42,6 +42,14 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         default=[1, 2],
         help="collector worker counts (collector; default 1 2)",
     )
+    p.add_argument(
+        "--src",
+        default="pretrained",
+        metavar="SRC",
+        help="inference: the policy to export and time (a run folder, a policy folder such "
+        "as models/insert, or pretrained; default pretrained); a recurrent one is timed with "
+        "its hidden state in and out",
+    )
     add_recipe_args(p, recipe_help="recipe YAML of the timed scene (default: the defaults)")
 
 
@@ -59,7 +67,7 @@ def run(args: argparse.Namespace) -> int:
             _print_physics,
         ),
         "inference": (
-            lambda: bench.bench_inference(args.phase, args.steps, recipe=recipe),
+            lambda: bench.bench_inference(args.phase, args.steps, recipe=recipe, src=args.src),
             _print_inference,
         ),
         "threads": (
