@@ -140,6 +140,19 @@ def test_rim_law_approach_descent_acts_above_the_chamfer_before_contact_only() -
             np.testing.assert_array_equal(_act(fast, row), _act(RIM, row))
 
 
+def test_rim_law_approach_slow_z_slows_the_free_approach_before_the_chamfer() -> None:
+    fast = [*RIM, "insert.guide.rim.approach_descent=-0.05"]
+    slowing = [*fast, "insert.guide.rim.approach_slow_z=0.0275"]
+    # free at 28 mm, above approach_slow_z: the fast approach, -0.05 + 0.001 = -0.98
+    assert _act(slowing, [0.028, 0.0, 0.0, 1.0, 0.0, 0.0])[2] == pytest.approx(-0.98)
+    # free at 27.2 mm and exactly at 27.5 mm: b2 again, -0.03 + 0.001 = -0.58
+    for pz in (0.0272, 0.0275):
+        assert _act(slowing, [pz, 0.0, 0.0, 1.0, 0.0, 0.0])[2] == pytest.approx(-0.58)
+    # in contact, in the entry and in the bore it acts as without it
+    for row in ([0.028, 1.0, -1.0, 20.0, 0.02, -0.02], [0.025, 0.0, 0.0, 1.0, 0.0, 0.0]):
+        np.testing.assert_array_equal(_act(slowing, row), _act(fast, row))
+
+
 def test_rim_law_saturates_and_broadcasts() -> None:
     rows = np.array(
         [
@@ -182,6 +195,8 @@ def test_rim_heights_follow_the_geometry() -> None:
         ("insert.guide.rim.bore_fast_z=.nan", "insert.guide.rim.bore_fast_z"),
         ("insert.guide.rim.approach_descent=0.01", "insert.guide.rim.approach_descent"),
         ("insert.guide.rim.approach_descent=.inf", "insert.guide.rim.approach_descent"),
+        ("insert.guide.rim.approach_slow_z=0.026", "insert.guide.rim.approach_slow_z"),
+        ("insert.guide.rim.approach_slow_z=.nan", "insert.guide.rim.approach_slow_z"),
     ],
 )
 def test_bad_law_or_gain_is_one_line_naming_the_key(override: str, key: str) -> None:

@@ -284,6 +284,15 @@ class RimGuideConfig:
     (< 0: down); None: eq. 10's b2. The tip starts in free space above the chamfer, where
     no force limits the speed: a value at the tool-speed cap shortens the approach, and
     the first contact (Fz > min_force) hands vz back to eq. 10's b2 + kz5 Fz."""
+    approach_slow_z: float | None = None
+    """Tip height below which the approach is back at eq. 10's b2 before any contact, m;
+    None: approach_descent down to the first contact. The speed the rim meets the chamfer
+    with sets the force peak there (approach_descent at the cap alone: +7 N), so a fast
+    approach that slows down above the highest first contact keeps the time in free
+    space and the gentle first touch. Where the rim first touches: the chamfer's foot
+    (26.5 mm at the defaults) plus 0.27 mm per mm of lateral offset (the 15 deg chamfer)
+    plus r sin(tilt) (a tilt lowers the rim edge: 0.44 mm at 2 deg), 27.2 mm for the
+    nominal start's 1 mm and 2 deg. Must lie above rim_z."""
     entry_z: float | None = None
     """Tip height down to which the entry into the bore is slow, m; None: 2 mm below the
     bore's top edge (24.5 mm at the defaults). Between entry_z and rim_z,

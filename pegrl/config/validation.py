@@ -212,6 +212,7 @@ def _check_insert_guide(cfg: RecipeConfig) -> None:
         "insert.guide.rim.bore_force_gain": rim.bore_force_gain,
         "insert.guide.rim.bore_fast_z": rim.bore_fast_z,
         "insert.guide.rim.approach_descent": rim.approach_descent,
+        "insert.guide.rim.approach_slow_z": rim.approach_slow_z,
     }
     gains.update({key: value for key, value in optional.items() if value is not None})
     for key, value in gains.items():
@@ -228,6 +229,11 @@ def _check_insert_guide(cfg: RecipeConfig) -> None:
     if not rim.entry_z < rim.rim_z:
         raise PegrlError(
             f"insert.guide.rim.entry_z ({rim.entry_z}) must lie below "
+            f"insert.guide.rim.rim_z ({rim.rim_z})"
+        )
+    if rim.approach_slow_z is not None and not rim.approach_slow_z > rim.rim_z:
+        raise PegrlError(
+            f"insert.guide.rim.approach_slow_z ({rim.approach_slow_z}) must lie above "
             f"insert.guide.rim.rim_z ({rim.rim_z})"
         )
     if rim.bore_fast_z is not None and not rim.bore_fast_z <= rim.entry_z:

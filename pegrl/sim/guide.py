@@ -122,7 +122,7 @@ def rim_insert_action(
       rests on, which eq. 10 cannot do once friction holds the rim (F_xy ~ 0 in the
       friction cone); no rotation (there the torque locates the contact, not a tilt);
       before the first contact (Fz <= min_force) vz descends at approach_descent (None:
-      b2), in free space;
+      b2), in free space, and at b2 again below approach_slow_z (None: no slow-down);
     - in the bore entry (entry_z < pz <= rim_z): `vz = entry_descent + kz5 Fz`, a slow
       push, so that the rotation rights the peg before a two-point contact wedges it;
     - below entry_z: `vz = d + bore_force_gain Fz` (None: kz5), d = bore_descent below
@@ -145,6 +145,8 @@ def rim_insert_action(
     bore_kz = gains.kz5 if rim.bore_force_gain is None else rim.bore_force_gain
     fast_z = rim.entry_z if rim.bore_fast_z is None else rim.bore_fast_z  # <= entry_z
     approach = gains.b2 if rim.approach_descent is None else rim.approach_descent
+    if rim.approach_slow_z is not None:  # slow again before the highest first contact
+        approach = np.where(pz > rim.approach_slow_z, approach, gains.b2)
     chamfer = np.where(fz > rim.min_force, gains.b2, approach)
     descent = np.select(
         [on_chamfer, entering, pz <= fast_z], [chamfer, rim.entry_descent, bore], gains.b2
