@@ -32,6 +32,13 @@ from pegrl.runs import save_checkpoint
 from pegrl.sim.phases import get_phase
 
 N_OBS = 1000
+REPO = Path(__file__).resolve().parents[1]
+MEMORYLESS = {
+    "search": str(REPO / "models" / "search"),
+    "insert": str(REPO / "results" / "robust" / "slowtop-bc02-s1" / "policy"),
+}
+"""A memoryless trained actor per phase: the shipped search policy and the previous
+shipped insert policy (models/insert is recurrent: its export is tested further down)."""
 
 
 def _reference_actions(phase: str, obs: np.ndarray) -> np.ndarray:
@@ -39,7 +46,7 @@ def _reference_actions(phase: str, obs: np.ndarray) -> np.ndarray:
     exported controller takes the F/T reading as the cell delivers it, tared (a tare is a
     reset-time step of the cell, not of the controller), so `obs` stands for tared readings
     and the chain's SensorTare (a policy trained with env.tare) is left out here too."""
-    policy = load_policy("pretrained", phase)
+    policy = load_policy(MEMORYLESS[phase], phase)
     td = TensorDict({"observation": torch.from_numpy(obs)}, batch_size=[len(obs)])
     chain = [t for t in policy.transforms() if not isinstance(t, SensorTare)]
     with torch.no_grad():
@@ -51,8 +58,8 @@ def _reference_actions(phase: str, obs: np.ndarray) -> np.ndarray:
 def exported(request, tmp_path_factory):
     phase = request.param
     out = tmp_path_factory.mktemp(f"export-{phase}")
-    onnx_path = export_policy("pretrained", out, "onnx", phase=phase)
-    ts_path = export_policy("pretrained", out, "torchscript", phase=phase, force=True)
+    onnx_path = export_policy(MEMORYLESS[phase], out, "onnx", phase=phase)
+    ts_path = export_policy(MEMORYLESS[phase], out, "torchscript", phase=phase, force=True)
     obs = raw_observations(phase, N_OBS, seed=1)
     return phase, out, onnx_path, ts_path, obs, _reference_actions(phase, obs)
 
@@ -84,7 +91,7 @@ def test_the_observation_scale_is_inside_the_graph(exported) -> None:
     """The bare network on raw SI values acts differently: the export did not skip the
     scale, and controller.yaml says the input is raw."""
     phase, out, _, _, obs, expected = exported
-    net = load_policy("pretrained", phase).module.module
+    net = load_policy(MEMORYLESS[phase], phase).module.module
     with torch.no_grad():
         bare = net(torch.from_numpy(obs)).numpy()
     assert np.abs(bare - expected).max() > 0.05
@@ -173,15 +180,15 @@ def _recurrent_run(tmp_path: Path) -> Path:
     return run
 
 
-def _recurrent_reference(run: Path, raw: np.ndarray) -> np.ndarray:
+def _recurrent_reference(src: str, raw: np.ndarray) -> np.ndarray:
     """pegrl's acting path over `raw` [T, B, obs]: the policy's observation transforms
     (TorchRL modules, tare left out as above), then its RecurrentActor one step at a time
     with the hidden state carried in the TensorDict, is_init on the first step."""
     from pegrl.envs.transforms import MEMORY_STATE_KEY, Deadband, ObservationScale
 
-    policy = load_policy(str(run), "insert")
+    policy = load_policy(src, "insert")
     chain = Compose(*[t for t in policy.transforms() if isinstance(t, Deadband | ObservationScale)])
-    state = torch.zeros(raw.shape[1], 1, GRU_RECIPE["train.network.memory_hidden"])
+    state = torch.zeros(raw.shape[1], 1, policy.cfg.train.network.memory_hidden)
     actions = []
     with torch.no_grad():
         for t, obs in enumerate(raw):
@@ -195,22 +202,26 @@ def _recurrent_reference(run: Path, raw: np.ndarray) -> np.ndarray:
     return np.stack(actions)
 
 
-def test_a_recurrent_policy_exports_with_its_hidden_state_in_and_out(tmp_path: Path) -> None:
-    """ONNX and TorchScript of a GRU actor, called once per step with the previous call's
-    state (zeros first), give the acting RecurrentActor's actions over a sequence; the
-    state is a real input (a zero state at every step acts otherwise) and controller.yaml
-    names it."""
-    run = _recurrent_run(tmp_path)
-    onnx_path = export_policy(run, tmp_path / "ctrl", "onnx")
-    ts_path = export_policy(run, tmp_path / "ctrl", "torchscript", force=True)
+@pytest.mark.parametrize("shipped", [False, True], ids=["fresh-gru8", "models-insert"])
+def test_a_recurrent_policy_exports_with_its_hidden_state_in_and_out(
+    tmp_path: Path, shipped: bool
+) -> None:
+    """ONNX and TorchScript of a GRU actor (a freshly initialised one, and the shipped
+    models/insert), called once per step with the previous call's state (zeros first),
+    give the acting RecurrentActor's actions over a sequence; the state is a real input (a
+    zero state at every step acts otherwise) and controller.yaml names it."""
+    src = str(models_dir() / "insert") if shipped else str(_recurrent_run(tmp_path))
+    hidden = load_policy(src, "insert").cfg.train.network.memory_hidden
+    onnx_path = export_policy(src, tmp_path / "ctrl", "onnx")
+    ts_path = export_policy(src, tmp_path / "ctrl", "torchscript", force=True)
     raw = raw_observations("insert", STEPS * BATCH, seed=2).reshape(STEPS, BATCH, -1)
-    expected = _recurrent_reference(run, raw)
+    expected = _recurrent_reference(src, raw)
 
     session = ort.InferenceSession(str(onnx_path), providers=["CPUExecutionProvider"])
     assert [i.name for i in session.get_inputs()] == ["observation", "memory_state"]
     assert [o.name for o in session.get_outputs()] == ["action", "next_memory_state"]
     scripted = load_torchscript(ts_path)
-    zero = np.zeros((BATCH, 1, 8), np.float32)
+    zero = np.zeros((BATCH, 1, hidden), np.float32)
     state_onnx, state_ts = zero, torch.from_numpy(zero)
     got_onnx, got_ts, stateless = [], [], []
     for obs in raw:
@@ -222,7 +233,7 @@ def test_a_recurrent_policy_exports_with_its_hidden_state_in_and_out(tmp_path: P
         stateless.append(session.run(["action"], {"observation": obs, "memory_state": zero})[0])
     np.testing.assert_allclose(np.stack(got_onnx), expected, rtol=0, atol=1e-5)
     np.testing.assert_allclose(np.stack(got_ts), expected, rtol=0, atol=1e-5)
-    assert state_onnx.shape == (BATCH, 1, 8)
+    assert state_onnx.shape == (BATCH, 1, hidden)
     # step 0 starts from zero either way; later steps depend on the carried state
     np.testing.assert_allclose(stateless[0], expected[0], rtol=0, atol=1e-5)
     assert np.abs(np.stack(stateless[5:]) - expected[5:]).max() > 1e-3
@@ -230,4 +241,4 @@ def test_a_recurrent_policy_exports_with_its_hidden_state_in_and_out(tmp_path: P
     meta = yaml.safe_load((tmp_path / "ctrl" / CONTROLLER_FILE).read_text())
     assert meta["memory"]["input"] == "memory_state"
     assert meta["memory"]["output"] == "next_memory_state"
-    assert meta["memory"]["shape"] == ["batch", 1, 8]
+    assert meta["memory"]["shape"] == ["batch", 1, hidden]
