@@ -32,13 +32,8 @@ from pegrl.runs import save_checkpoint
 from pegrl.sim.phases import get_phase
 
 N_OBS = 1000
-REPO = Path(__file__).resolve().parents[1]
-MEMORYLESS = {
-    "search": str(REPO / "models" / "search"),
-    "insert": str(REPO / "results" / "robust" / "slowtop-bc02-s1" / "policy"),
-}
-"""A memoryless trained actor per phase: the shipped search policy and the previous
-shipped insert policy (models/insert is recurrent: its export is tested further down)."""
+TRAINED_GRU = Path(__file__).resolve().parents[1] / "results/robust/insert-memory-bc1-s1/policy"
+"""A trained recurrent insert actor (recipes/insert-memory.yaml's GRU, docs/robustness.md)."""
 
 
 def _reference_actions(phase: str, obs: np.ndarray) -> np.ndarray:
@@ -46,7 +41,7 @@ def _reference_actions(phase: str, obs: np.ndarray) -> np.ndarray:
     exported controller takes the F/T reading as the cell delivers it, tared (a tare is a
     reset-time step of the cell, not of the controller), so `obs` stands for tared readings
     and the chain's SensorTare (a policy trained with env.tare) is left out here too."""
-    policy = load_policy(MEMORYLESS[phase], phase)
+    policy = load_policy("pretrained", phase)
     td = TensorDict({"observation": torch.from_numpy(obs)}, batch_size=[len(obs)])
     chain = [t for t in policy.transforms() if not isinstance(t, SensorTare)]
     with torch.no_grad():
@@ -58,8 +53,8 @@ def _reference_actions(phase: str, obs: np.ndarray) -> np.ndarray:
 def exported(request, tmp_path_factory):
     phase = request.param
     out = tmp_path_factory.mktemp(f"export-{phase}")
-    onnx_path = export_policy(MEMORYLESS[phase], out, "onnx", phase=phase)
-    ts_path = export_policy(MEMORYLESS[phase], out, "torchscript", phase=phase, force=True)
+    onnx_path = export_policy("pretrained", out, "onnx", phase=phase)
+    ts_path = export_policy("pretrained", out, "torchscript", phase=phase, force=True)
     obs = raw_observations(phase, N_OBS, seed=1)
     return phase, out, onnx_path, ts_path, obs, _reference_actions(phase, obs)
 
@@ -91,7 +86,7 @@ def test_the_observation_scale_is_inside_the_graph(exported) -> None:
     """The bare network on raw SI values acts differently: the export did not skip the
     scale, and controller.yaml says the input is raw."""
     phase, out, _, _, obs, expected = exported
-    net = load_policy(MEMORYLESS[phase], phase).module.module
+    net = load_policy("pretrained", phase).module.module
     with torch.no_grad():
         bare = net(torch.from_numpy(obs)).numpy()
     assert np.abs(bare - expected).max() > 0.05
@@ -202,15 +197,16 @@ def _recurrent_reference(src: str, raw: np.ndarray) -> np.ndarray:
     return np.stack(actions)
 
 
-@pytest.mark.parametrize("shipped", [False, True], ids=["fresh-gru8", "models-insert"])
+@pytest.mark.parametrize("trained", [False, True], ids=["fresh-gru8", "trained-gru32"])
 def test_a_recurrent_policy_exports_with_its_hidden_state_in_and_out(
-    tmp_path: Path, shipped: bool
+    tmp_path: Path, trained: bool
 ) -> None:
-    """ONNX and TorchScript of a GRU actor (a freshly initialised one, and the shipped
-    models/insert), called once per step with the previous call's state (zeros first),
-    give the acting RecurrentActor's actions over a sequence; the state is a real input (a
-    zero state at every step acts otherwise) and controller.yaml names it."""
-    src = str(models_dir() / "insert") if shipped else str(_recurrent_run(tmp_path))
+    """ONNX and TorchScript of a GRU actor (a freshly initialised one, and a trained policy
+    folder of recipes/insert-memory.yaml), called once per step with the previous call's
+    state (zeros first), give the acting RecurrentActor's actions over a sequence; the
+    state is a real input (a zero state at every step acts otherwise) and controller.yaml
+    names it."""
+    src = str(TRAINED_GRU) if trained else str(_recurrent_run(tmp_path))
     hidden = load_policy(src, "insert").cfg.train.network.memory_hidden
     onnx_path = export_policy(src, tmp_path / "ctrl", "onnx")
     ts_path = export_policy(src, tmp_path / "ctrl", "torchscript", force=True)

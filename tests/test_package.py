@@ -75,7 +75,7 @@ def test_readme_example_runs(one_torch_thread, capsys):
     namespace: dict = {}
     exec(compile(code, "README.md", "exec"), namespace)
     record = namespace["record"]
-    # the shipped insert actor completes seed 0 (about 150 steps of its 450)
+    # the shipped insert actor completes seed 0 (130-odd steps of its 450)
     assert record.success is True
     assert 100 <= record.steps <= 250
     assert record.peak_force_n < 50.0
