@@ -14,6 +14,7 @@ import pytest
 import torch
 import yaml
 from tensordict import TensorDict
+from test_memory import GRU  # the small GRU settings of the memory tests
 from torchrl.envs.transforms import Compose
 
 from pegrl.cli import main
@@ -148,15 +149,6 @@ def test_the_guide_is_not_exportable(tmp_path: Path, capsys) -> None:
     assert "the guide is a control law, not a network" in capsys.readouterr().err
 
 
-GRU_RECIPE = {
-    "train.network.memory": "gru",
-    "train.network.memory_hidden": 8,
-    "train.network.actor_hidden": [16],
-    "train.network.critic_hidden": [16],
-    "train.replay.slice_len": 6,
-    "train.replay.burn_in": 2,
-    "train.replay.batch_size": 24,
-}
 STEPS, BATCH = 30, 3
 
 
@@ -165,7 +157,7 @@ def _recurrent_run(tmp_path: Path) -> Path:
     from pegrl.config import load_recipe, with_overrides
     from pegrl.policies import build_actor
 
-    cfg = with_overrides(load_recipe("recipes/smoke.yaml"), {**GRU_RECIPE, "phase": "insert"})
+    cfg = with_overrides(load_recipe("recipes/smoke.yaml"), {**GRU, "phase": "insert"})
     torch.manual_seed(0)
     actor = build_actor(cfg, "insert")
     run = tmp_path / "runs" / "gru"
