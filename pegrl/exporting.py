@@ -183,8 +183,9 @@ def is_recurrent(policy: LoadedPolicy) -> bool:
 
 
 def state_shape(policy: LoadedPolicy) -> tuple[int, int]:
-    """(layers, hidden) of a recurrent policy's state, per batch row."""
-    return 1, int(policy.cfg.train.network.memory_hidden)
+    """(layers, hidden) of a recurrent policy's state, per batch row: its actor's GRU's."""
+    gru = policy.module.sequence.gru
+    return gru.num_layers, gru.hidden_size
 
 
 def describe_controller(policy: LoadedPolicy, fmt: str, file: str) -> dict[str, Any]:
@@ -288,7 +289,7 @@ def write_onnx(
     capture, and it spares the `onnxscript` dependency of the torch.export-based one."""
     inputs = controller_inputs(module, example)
     names_in, names_out = [INPUT_NAME], [OUTPUT_NAME]
-    if len(inputs) == 2:
+    if isinstance(module, RecurrentControllerPolicy):
         names_in, names_out = [INPUT_NAME, STATE_INPUT_NAME], [OUTPUT_NAME, STATE_OUTPUT_NAME]
     buf = io.BytesIO()
     with warnings.catch_warnings():

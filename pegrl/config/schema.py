@@ -288,8 +288,10 @@ class RimGuideConfig:
     """Tip height below which the approach is back at eq. 10's b2 before any contact, m;
     None: approach_descent down to the first contact. The speed the rim meets the chamfer
     with sets the force peak there (approach_descent at the cap alone: +7 N), so a fast
-    approach that slows down above the highest first contact keeps the time in free
-    space and the gentle first touch. Where the rim first touches: the chamfer's foot
+    approach that slows down above the highest first contact was meant to keep the time in
+    free space and the gentle first touch; measured, it does not (+1.7 N at 28 mm, and
+    friction 0.3 loses episodes: docs/robustness.md, "Where the steps go"). Where the rim
+    first touches: the chamfer's foot
     (26.5 mm at the defaults) plus 0.27 mm per mm of lateral offset (the 15 deg chamfer)
     plus r sin(tilt) (a tilt lowers the rim edge: 0.44 mm at 2 deg), 27.2 mm for the
     nominal start's 1 mm and 2 deg. Must lie above rim_z."""
