@@ -49,6 +49,7 @@ import torch
 import yaml
 from torch import nn
 
+from pegrl.agents.memory import RecurrentActor
 from pegrl.config import RecipeLike, resolve_recipe
 from pegrl.envs.transforms import Deadband, ObservationScale
 from pegrl.errors import PegrlError
@@ -178,8 +179,9 @@ def controller_policy(policy: LoadedPolicy) -> ControllerPolicy | RecurrentContr
 
 
 def is_recurrent(policy: LoadedPolicy) -> bool:
-    """Whether the policy keeps a hidden state (`train.network.memory` other than none)."""
-    return policy.cfg.train.network.memory != "none"
+    """Whether the policy keeps a hidden state: its actor is a `RecurrentActor`
+    (`train.network.memory: gru`)."""
+    return isinstance(policy.module, RecurrentActor)
 
 
 def state_shape(policy: LoadedPolicy) -> tuple[int, int]:
