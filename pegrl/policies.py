@@ -39,6 +39,7 @@ import torch
 import yaml
 from torchrl.data import Bounded
 
+from pegrl.agents.memory import RecurrentActor
 from pegrl.agents.td3 import make_actor
 from pegrl.config import (
     RecipeConfig,
@@ -136,7 +137,8 @@ class LoadedPolicy:
         is rebuilt on the new recipe. A learned actor keeps what training fixed, its
         network, its observation history and its observation scaling (`network_scale`),
         while the scene (`sim.*`, the env noise, the start and abort rules) follows the
-        overrides: an override of `train.network.*`, of `env.history`, of `phase`, or of
+        overrides: an override of `train.network.*` (but `memory_window`, how a recurrent
+        actor acts: the actor is rebuilt on the same weights), of `env.history`, of `phase`, or of
         the scaling itself (`<phase>.observation_scale`, a chain without `scale`) is a
         one-line `PegrlError`; a scale the recipe derives from the geometry (insert's pz
         scale, 1 / goal_depth) stays the trained one.
@@ -146,7 +148,13 @@ class LoadedPolicy:
         cfg = with_overrides(self.cfg, overrides)
         if self.kind == "guide":
             return LoadedPolicy(self.phase, cfg, GuidePolicy(self.phase, cfg), "guide", self.source)
-        return replace(self, cfg=self._keep_trained_inputs(cfg, overrides))
+        cfg = self._keep_trained_inputs(cfg, overrides)
+        module = self.module
+        window = cfg.train.network.memory_window
+        if isinstance(module, RecurrentActor) and window != module.window:
+            # how far back the GRU reads when acting: the same weights, another acting step
+            module = RecurrentActor(module.sequence, window).eval()
+        return replace(self, cfg=cfg, module=module)
 
     def _keep_trained_inputs(
         self, cfg: RecipeConfig, overrides: Sequence[str] | Mapping[str, Any]
@@ -155,10 +163,12 @@ class LoadedPolicy:
         observation scaling this policy was trained with, or a `PegrlError` naming the
         override that would change them."""
         why = "its weights were trained with"
-        if cfg.train.network != self.cfg.train.network:
+        trained_net = self.cfg.train.network
+        # memory_window is how the GRU acts, not what it learned
+        if replace(cfg.train.network, memory_window=trained_net.memory_window) != trained_net:
             raise PegrlError(
                 f"{self.source}: train.network.* cannot be overridden for a learned policy "
-                "(its weights fix the network)"
+                "(its weights fix the network; train.network.memory_window may be)"
             )
         if cfg.env.history != self.cfg.env.history:
             raise PegrlError(

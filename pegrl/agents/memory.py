@@ -15,6 +15,12 @@ The layout is TorchRL's for recurrent policies:
   hidden state from step to step: `pegrl.envs.transforms.memory_transforms` appends a
   `TensorDictPrimer` for `memory_state` (zeros at reset) and an `InitTracker` (`is_init`
   on the first step).
+- **Acting on the trained horizon** (`train.network.memory_window: K`): instead of the
+  carried state, the env carries the episode's last K observations (`memory_window`,
+  [..., K, obs + 1], each row flagged 1 once observed, zeros at reset) and at every step
+  the GRU re-reads them from a zero state (`WindowedGRU`, `window_memory`): the state the
+  head sees is one of the ages the learner trains on, never one carried for hundreds of
+  steps (docs/robustness.md, "Acting on the trained horizon").
 - **Learning**: the replay buffer samples slices of `train.replay.slice_len` consecutive
   steps of one trajectory (TorchRL's `SliceSampler` / `PrioritizedSliceSampler` on the
   trajectory ids the training loop stores, `pegrl.collection.replay.trajectory_segments`).
@@ -35,18 +41,22 @@ an update of the learner's actor is the acting actor's update.
 from __future__ import annotations
 
 import torch
-from tensordict.nn import TensorDictModule, TensorDictSequential
+from tensordict import TensorDictBase
+from tensordict.nn import TensorDictModule, TensorDictModuleBase, TensorDictSequential
 from torch import nn
 from torchrl.modules import MLP, GRUModule
 
 from pegrl.agents.layers import CatThen
-from pegrl.envs.transforms import MEMORY_KEY, MEMORY_STATE_KEY
+from pegrl.envs.transforms import MEMORY_KEY, MEMORY_STATE_KEY, MEMORY_WINDOW_KEY
 
 __all__ = [
     "RecurrentActor",
     "SequenceActor",
     "SequenceCritic",
+    "WindowedGRU",
+    "push_window",
     "unroll",
+    "window_memory",
 ]
 
 
@@ -101,21 +111,92 @@ def unroll(gru: nn.GRU, observation: torch.Tensor) -> torch.Tensor:
     return out.reshape(*lead, *out.shape[-2:])
 
 
-class RecurrentActor(TensorDictSequential):
-    """The acting actor of `train.network.memory: gru`: TorchRL's `GRUModule` (one step at a
-    time, the hidden state read from and written to the env's TensorDict) then the head.
-    `sequence` is the learner's view of the same weights (`SequenceActor`)."""
+def window_memory(gru: nn.GRU, window: torch.Tensor, traceable: bool = False) -> torch.Tensor:
+    """The GRU's output after reading `window` [..., K, D + 1] from a zero state:
+    [..., hidden]. Each row is an observation (D) and a flag (1: observed in this
+    episode, 0: a row before the episode's first step). The unobserved rows come first
+    (the window fills from its end) and the state stays zero across them, so a window
+    with c observed rows gives `unroll(gru, its last c observations)[..., -1, :]`.
 
-    def __init__(self, sequence: SequenceActor) -> None:
-        gru = GRUModule(
-            gru=sequence.gru,
-            in_keys=["observation", MEMORY_STATE_KEY, "is_init"],
-            out_keys=[MEMORY_KEY, ("next", MEMORY_STATE_KEY)],
-        )
+    Where every window of the batch has the same number of observed rows (one env, or
+    envs in step) that is one GRU call; otherwise, or with `traceable` (the exported
+    controller, whose graph must not branch on the data), a masked step-by-step loop."""
+    x, observed = window[..., :-1], window[..., -1]
+    lead, (k, d) = window.shape[:-2], x.shape[-2:]
+    x, observed = x.reshape(-1, k, d), observed.reshape(-1, k)
+    if not traceable and x.shape[0]:
+        counts = observed.sum(-1)
+        if bool((counts == counts[0]).all()):
+            rows = int(counts[0])
+            if rows == 0:
+                return x.new_zeros(*lead, gru.hidden_size)
+            out, _ = gru(x[:, k - rows :])
+            return out[:, -1].reshape(*lead, gru.hidden_size)
+    h = x.new_zeros(1, x.shape[0], gru.hidden_size)
+    for i in range(k):
+        _, stepped = gru(x[:, i : i + 1], h)
+        h = torch.where(observed[:, i].reshape(1, -1, 1) > 0, stepped, h)
+    return h[0].reshape(*lead, gru.hidden_size)
+
+
+def push_window(window: torch.Tensor, observation: torch.Tensor) -> torch.Tensor:
+    """`window` [..., K, D + 1] with its oldest row dropped and `observation` [..., D]
+    appended as an observed row (flag 1)."""
+    row = torch.cat([observation, observation.new_ones(*observation.shape[:-1], 1)], -1)
+    return torch.cat([window[..., 1:, :], row.unsqueeze(-2)], -2)
+
+
+class WindowedGRU(TensorDictModuleBase):
+    """One acting step of `train.network.memory_window: K`, in the env's TensorDict:
+    reads `observation` [..., D], `MEMORY_WINDOW_KEY` [..., K, D + 1] and `is_init`;
+    writes `MEMORY_KEY` (the GRU's output) and `("next", MEMORY_WINDOW_KEY)`. The window is
+    emptied at an episode's first step (is_init), the observation pushed in, and the GRU
+    re-reads the window from zero (`window_memory`). Its GRU is the module's `gru`, as in
+    TorchRL's GRUModule, so both acting modes have the same state_dict."""
+
+    def __init__(self, gru: nn.GRU) -> None:
+        super().__init__()
+        self.gru = gru
+        self.in_keys = ["observation", MEMORY_WINDOW_KEY, "is_init"]
+        self.out_keys = [MEMORY_KEY, ("next", MEMORY_WINDOW_KEY)]
+
+    def step(
+        self, observation: torch.Tensor, window: torch.Tensor, is_init: torch.Tensor
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        """(memory, next window) of one step (is_init [..., 1])."""
+        window = torch.where(is_init.unsqueeze(-1), torch.zeros_like(window), window)
+        window = push_window(window, observation)
+        return window_memory(self.gru, window), window
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        memory, window = self.step(*(tensordict.get(k) for k in self.in_keys))
+        tensordict.set(MEMORY_KEY, memory)
+        tensordict.set(("next", MEMORY_WINDOW_KEY), window)
+        return tensordict
+
+
+class RecurrentActor(TensorDictSequential):
+    """The acting actor of `train.network.memory: gru`: the GRU step then the head.
+    `window` 0: TorchRL's `GRUModule` (one step at a time, the hidden state read from and
+    written to the env's TensorDict); K >= 1: `WindowedGRU` over the last K observations
+    (the env's `memory_window`). `sequence` is the learner's view of the same weights
+    (`SequenceActor`)."""
+
+    def __init__(self, sequence: SequenceActor, window: int = 0) -> None:
+        gru: TensorDictModuleBase
+        if window:
+            gru = WindowedGRU(sequence.gru)
+        else:
+            gru = GRUModule(
+                gru=sequence.gru,
+                in_keys=["observation", MEMORY_STATE_KEY, "is_init"],
+                out_keys=[MEMORY_KEY, ("next", MEMORY_STATE_KEY)],
+            )
         head = TensorDictModule(
             CatThen(sequence.head), in_keys=["observation", MEMORY_KEY], out_keys=["action"]
         )
         super().__init__(gru, head)
+        self.window = int(window)
         # not a submodule: its GRU and head are the two modules above (no second copy of
         # the weights in state_dict); deepcopy keeps the sharing through its memo
         self.__dict__["sequence"] = sequence

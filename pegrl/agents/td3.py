@@ -100,7 +100,8 @@ def make_actor(cfg: RecipeConfig, obs_dim: int, action_spec: TensorSpec) -> Tens
 
     With `train.network.memory: gru` a `RecurrentActor` (pegrl.agents.memory): a GRU of
     `memory_hidden` units over the observations, the MLP on cat(observation, memory);
-    in_keys then add the hidden state and `is_init` (the env's `memory_transforms`).
+    in_keys then add the hidden state (or, with `memory_window`, the observation window)
+    and `is_init` (the env's `memory_transforms`).
     """
     low, high = action_bounds(action_spec)
     net_cfg = cfg.train.network
@@ -116,7 +117,8 @@ def make_actor(cfg: RecipeConfig, obs_dim: int, action_spec: TensorSpec) -> Tens
     )
     if memory:
         gru = nn.GRU(obs_dim, memory, batch_first=True)
-        return RecurrentActor(SequenceActor(gru, net, cfg.train.replay.burn_in))
+        sequence = SequenceActor(gru, net, cfg.train.replay.burn_in)
+        return RecurrentActor(sequence, net_cfg.memory_window)
     return TensorDictModule(net, in_keys=["observation"], out_keys=["action"])
 
 

@@ -482,6 +482,14 @@ class NetworkConfig:
     """Hidden units of each GRU (`memory: gru`). 32: with 64 the GRUs' backward over the
     slices dominates the update (6 updates/s beside another training, against about 8
     with 32; docs/robustness.md, "Memory: a recurrent policy")."""
+    memory_window: int = 0
+    """How far back the acting GRU actor reads (`memory: gru`). 0: its state is carried
+    over the whole episode (TorchRL's GRUModule, one step at a time). K >= 1: at every step
+    the GRU re-reads the episode's last K observations from a zero state, the horizon the
+    learner trains it on (slices of `train.replay.slice_len` steps from zero); at most
+    slice_len. Why: a state carried for hundreds of steps is one the learner never saw,
+    and it can drift (docs/robustness.md, "Acting on the trained horizon"). An acting
+    setting, not a weight: a trained recurrent policy may be evaluated with another."""
 
 
 @dataclass

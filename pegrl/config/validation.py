@@ -347,6 +347,11 @@ def _check_memory(cfg: RecipeConfig) -> None:
     n, r = cfg.train.network, cfg.train.replay
     _one_of("train.network.memory", n.memory, MEMORY_KINDS)
     if n.memory == "none":
+        if n.memory_window:
+            raise PegrlError(
+                f"train.network.memory_window={n.memory_window} needs train.network.memory: "
+                "gru (a memoryless actor reads the current observation only)"
+            )
         return
     if cfg.env.history > 1:
         raise PegrlError(
@@ -361,6 +366,12 @@ def _check_memory(cfg: RecipeConfig) -> None:
         raise PegrlError(
             f"train.replay.burn_in ({r.burn_in}) must be below train.replay.slice_len "
             f"({r.slice_len}): the losses use the steps after the burn-in"
+        )
+    if not 0 <= n.memory_window <= r.slice_len:
+        raise PegrlError(
+            f"train.network.memory_window ({n.memory_window}) must be 0 (the carried state) "
+            f"or 1 to train.replay.slice_len ({r.slice_len}): the learner trains the GRU on "
+            "slices of slice_len steps from a zero state"
         )
     if r.batch_size % r.slice_len:
         raise PegrlError(

@@ -617,7 +617,8 @@ def build_transforms(cfg: RecipeConfig, phase: str) -> list[Transform]:
         out.append(CatFrames(cfg.env.history, dim=-1, in_keys=[OBSERVATION_KEY]))
     if cfg.train.network.memory != "none":
         # the recurrent actor's hidden state and episode-start flag (pegrl.agents.memory)
-        out.extend(memory_transforms(cfg.train.network.memory_hidden))
+        net = cfg.train.network
+        out.extend(memory_transforms(net.memory_hidden, net.memory_window, stacked_dim(cfg, phase)))
     return out
 
 
@@ -626,18 +627,23 @@ MEMORY_STATE_KEY = "memory_state"
 (pegrl.agents.memory)."""
 MEMORY_KEY = "memory"
 """The recurrent actor's GRU output at the current step, its head's second input."""
+MEMORY_WINDOW_KEY = "memory_window"
+"""With `train.network.memory_window: K`: the episode's last K observations in the env's
+TensorDict, [..., K, obs + 1] (each row's last entry 1 once observed; pegrl.agents.memory)."""
 
 
-def memory_transforms(hidden: int) -> list[Transform]:
+def memory_transforms(hidden: int, window: int = 0, obs_dim: int = 0) -> list[Transform]:
     """What an env needs for a recurrent actor (`train.network.memory`,
     pegrl.agents.memory.RecurrentActor): an `InitTracker` (`is_init`: true on an episode's
-    first step, where the GRU restarts from zero) and a `TensorDictPrimer` of
-    `MEMORY_STATE_KEY` ([1, hidden] zeros at every reset, as
-    `GRUModule.make_tensordict_primer` makes it)."""
-    primer = TensorDictPrimer(
-        {MEMORY_STATE_KEY: Unbounded(shape=(1, int(hidden)))}, expand_specs=True
-    )
-    return [InitTracker(), primer]
+    first step, where the GRU restarts from zero) and a `TensorDictPrimer` of what the actor
+    carries, zeros at every reset: `MEMORY_STATE_KEY` ([1, hidden], as
+    `GRUModule.make_tensordict_primer` makes it) or, with a `window` of K steps,
+    `MEMORY_WINDOW_KEY` ([K, obs_dim + 1])."""
+    if window:
+        spec = {MEMORY_WINDOW_KEY: Unbounded(shape=(int(window), int(obs_dim) + 1))}
+    else:
+        spec = {MEMORY_STATE_KEY: Unbounded(shape=(1, int(hidden)))}
+    return [InitTracker(), TensorDictPrimer(spec, expand_specs=True)]
 
 
 def current_frame(observation: torch.Tensor, channels: int) -> torch.Tensor:
