@@ -30,7 +30,9 @@ through the episode, so its controller has a second input and a second output:
 (TorchRL's `GRUModule` layout, one layer). Feed zeros on an episode's first step (what the
 training env's primer and `is_init` do) and the previous call's `next_memory_state` on
 every later one; `RecurrentControllerPolicy` computes exactly what the acting
-`RecurrentActor` does one step at a time. controller.yaml describes the state under
+`RecurrentActor` does one step at a time. With `train.network.memory_window: K` the state
+is the window of the last K observations instead, `(batch, K, obs_dim + 1)`, fed the same
+way (zeros first, then the previous output). controller.yaml describes the state under
 `memory`.
 
 `export_policy` never overwrites: a file it would write that already exists is a
@@ -49,7 +51,7 @@ import torch
 import yaml
 from torch import nn
 
-from pegrl.agents.memory import RecurrentActor
+from pegrl.agents.memory import RecurrentActor, push_window, window_memory
 from pegrl.config import RecipeLike, resolve_recipe
 from pegrl.envs.transforms import Deadband, ObservationScale
 from pegrl.errors import PegrlError
@@ -111,24 +113,41 @@ class ControllerPolicy(nn.Module):
 
 
 class RecurrentControllerPolicy(nn.Module):
-    """One control step of a recurrent policy: (raw SI observation (batch, obs_dim), GRU
-    state (batch, 1, hidden)) -> (normalised action (batch, action_dim), next GRU state).
+    """One control step of a recurrent policy: (raw SI observation (batch, obs_dim), state
+    (batch, *state_shape)) -> (normalised action (batch, action_dim), next state).
 
-    The observation transforms, one step of the actor's GRU from the given state, then the
-    head on cat(observation, GRU output): `RecurrentActor`'s acting step
-    (pegrl.agents.memory), with the state passed in and out instead of carried in the
-    env's TensorDict. A zero state is the GRU's state at an episode's start."""
+    The observation transforms, then `RecurrentActor`'s acting step (pegrl.agents.memory)
+    with the state passed in and out instead of carried in the env's TensorDict: with
+    `window` 0 the state is the GRU's hidden state (1, hidden), one GRU step from it; with
+    a window of K steps it is the last K transformed observations with their observed flag
+    (K, obs_dim + 1), the new observation pushed in and the GRU re-run over them from zero
+    (`window_memory`, its masked loop: the traced graph does not branch on the data). A
+    zero state is the state at an episode's start."""
 
-    def __init__(self, observation_steps: list[nn.Module], gru: nn.GRU, head: nn.Module) -> None:
+    def __init__(
+        self, observation_steps: list[nn.Module], gru: nn.GRU, head: nn.Module, window: int = 0
+    ) -> None:
         super().__init__()
         self.observation_steps = nn.Sequential(*observation_steps)
         self.gru = gru
         self.head = head
+        self.window = int(window)
+
+    @property
+    def state_shape(self) -> tuple[int, int]:
+        """The state's shape per batch row."""
+        if self.window:
+            return self.window, self.gru.input_size + 1
+        return self.gru.num_layers, self.gru.hidden_size
 
     def forward(
         self, observation: torch.Tensor, memory_state: torch.Tensor
     ) -> tuple[torch.Tensor, torch.Tensor]:
         x = self.observation_steps(observation)
+        if self.window:
+            state = push_window(memory_state, x)
+            memory = window_memory(self.gru, state, traceable=True)
+            return self.head(torch.cat([x, memory], -1)), state
         # nn.GRU (batch_first) wants the state as (layers, batch, hidden)
         out, state = self.gru(x.unsqueeze(1), memory_state.transpose(0, 1).contiguous())
         action = self.head(torch.cat([x, out[:, 0]], -1))
@@ -168,7 +187,9 @@ def controller_policy(policy: LoadedPolicy) -> ControllerPolicy | RecurrentContr
     module: nn.Module
     if is_recurrent(policy):
         sequence = policy.module.sequence  # RecurrentActor's learner view: its GRU and head
-        module = RecurrentControllerPolicy(steps, sequence.gru, sequence.head)
+        module = RecurrentControllerPolicy(
+            steps, sequence.gru, sequence.head, policy.module.window
+        )
     else:
         network = policy.module.module  # the TensorDictModule's nn.Module (MLP + bounded tanh)
         module = ControllerPolicy(steps, network)
@@ -185,8 +206,11 @@ def is_recurrent(policy: LoadedPolicy) -> bool:
 
 
 def state_shape(policy: LoadedPolicy) -> tuple[int, int]:
-    """(layers, hidden) of a recurrent policy's state, per batch row: its actor's GRU's."""
+    """A recurrent policy's exported state, per batch row: (layers, hidden) of its actor's
+    GRU, or with `memory_window` K (K, obs_dim + 1)."""
     gru = policy.module.sequence.gru
+    if policy.module.window:
+        return policy.module.window, gru.input_size + 1
     return gru.num_layers, gru.hidden_size
 
 
@@ -239,6 +263,7 @@ def describe_controller(policy: LoadedPolicy, fmt: str, file: str) -> dict[str, 
             "input": STATE_INPUT_NAME,
             "output": STATE_OUTPUT_NAME,
             "shape": ["batch", *state_shape(policy)],
+            "window": int(policy.module.window),
             "dtype": "float32",
             "note": f"zeros on an episode's first step; afterwards feed the previous call's "
             f"{STATE_OUTPUT_NAME} (a fresh zero state for every insertion)",
@@ -263,8 +288,7 @@ def controller_inputs(
     """The exported module's inputs for a batch of observations: the observation, and for
     a recurrent controller a zero hidden state (an episode's first step)."""
     if isinstance(module, RecurrentControllerPolicy):
-        state = torch.zeros(len(observation), module.gru.num_layers, module.gru.hidden_size)
-        return observation, state
+        return observation, torch.zeros(len(observation), *module.state_shape)
     return (observation,)
 
 

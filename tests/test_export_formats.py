@@ -14,7 +14,7 @@ import pytest
 import torch
 import yaml
 from tensordict import TensorDict
-from test_memory import GRU  # the small GRU settings of the memory tests
+from test_memory import GRU, TRAINED_GRU  # the memory tests' small GRU and trained policy
 from torchrl.envs.transforms import Compose
 
 from pegrl.cli import main
@@ -33,8 +33,6 @@ from pegrl.runs import save_checkpoint
 from pegrl.sim.phases import get_phase
 
 N_OBS = 1000
-TRAINED_GRU = Path(__file__).resolve().parents[1] / "results/robust/insert-memory-bc1-s1/policy"
-"""A trained recurrent insert actor (recipes/insert-memory.yaml's GRU, docs/robustness.md)."""
 
 
 def _reference_actions(phase: str, obs: np.ndarray) -> np.ndarray:
@@ -152,12 +150,16 @@ def test_the_guide_is_not_exportable(tmp_path: Path, capsys) -> None:
 STEPS, BATCH = 30, 3
 
 
-def _recurrent_run(tmp_path: Path) -> Path:
-    """A run folder holding a freshly initialised recurrent insert actor (seeded)."""
+def _recurrent_run(tmp_path: Path, window: int = 0) -> Path:
+    """A run folder holding a freshly initialised recurrent insert actor (seeded), acting
+    on a `window` of observations (0: the carried state)."""
     from pegrl.config import load_recipe, with_overrides
     from pegrl.policies import build_actor
 
-    cfg = with_overrides(load_recipe("recipes/smoke.yaml"), {**GRU, "phase": "insert"})
+    cfg = with_overrides(
+        load_recipe("recipes/smoke.yaml"),
+        {**GRU, "phase": "insert", "train.network.memory_window": window},
+    )
     torch.manual_seed(0)
     actor = build_actor(cfg, "insert")
     run = tmp_path / "runs" / "gru"
@@ -170,36 +172,51 @@ def _recurrent_run(tmp_path: Path) -> Path:
 def _recurrent_reference(src: str, raw: np.ndarray) -> np.ndarray:
     """pegrl's acting path over `raw` [T, B, obs]: the policy's observation transforms
     (TorchRL modules, tare left out as above), then its RecurrentActor one step at a time
-    with the hidden state carried in the TensorDict, is_init on the first step."""
-    from pegrl.envs.transforms import MEMORY_STATE_KEY, Deadband, ObservationScale
+    with its state (the hidden state or the observation window) carried in the
+    TensorDict, is_init on the first step."""
+    from pegrl.envs.transforms import (
+        MEMORY_STATE_KEY,
+        MEMORY_WINDOW_KEY,
+        Deadband,
+        ObservationScale,
+    )
 
     policy = load_policy(src, "insert")
     chain = Compose(*[t for t in policy.transforms() if isinstance(t, Deadband | ObservationScale)])
-    state = torch.zeros(raw.shape[1], 1, policy.cfg.train.network.memory_hidden)
+    net = policy.cfg.train.network
+    key = MEMORY_WINDOW_KEY if net.memory_window else MEMORY_STATE_KEY
+    shape = (net.memory_window, raw.shape[2] + 1) if net.memory_window else (1, net.memory_hidden)
+    state = torch.zeros(raw.shape[1], *shape)
     actions = []
     with torch.no_grad():
         for t, obs in enumerate(raw):
             td = TensorDict({"observation": torch.from_numpy(obs)}, batch_size=[len(obs)])
             td = chain(td)
             td["is_init"] = torch.full((len(obs), 1), t == 0)
-            td[MEMORY_STATE_KEY] = state
+            td[key] = state
             td = policy.module(td)
             actions.append(td["action"].numpy())
-            state = td["next", MEMORY_STATE_KEY]
+            state = td["next", key]
     return np.stack(actions)
 
 
-@pytest.mark.parametrize("trained", [False, True], ids=["fresh-gru8", "trained-gru32"])
+@pytest.mark.parametrize(
+    ("trained", "window"),
+    [(False, 0), (True, 0), (False, 4)],
+    ids=["fresh-gru8", "trained-gru32", "fresh-gru8-window4"],
+)
 def test_a_recurrent_policy_exports_with_its_hidden_state_in_and_out(
-    tmp_path: Path, trained: bool
+    tmp_path: Path, trained: bool, window: int
 ) -> None:
-    """ONNX and TorchScript of a GRU actor (a freshly initialised one, and a trained policy
-    folder of recipes/insert-memory.yaml), called once per step with the previous call's
-    state (zeros first), give the acting RecurrentActor's actions over a sequence; the
+    """ONNX and TorchScript of a GRU actor (a freshly initialised one, a trained policy
+    folder of recipes/insert-memory.yaml, and a fresh one acting on a window of 4
+    observations), called once per step with the previous call's state (zeros first),
+    give the acting RecurrentActor's actions over a sequence (longer than the window); the
     state is a real input (a zero state at every step acts otherwise) and controller.yaml
     names it."""
-    src = str(TRAINED_GRU) if trained else str(_recurrent_run(tmp_path))
+    src = str(TRAINED_GRU) if trained else str(_recurrent_run(tmp_path, window))
     hidden = load_policy(src, "insert").cfg.train.network.memory_hidden
+    state_shape = (window, 7) if window else (1, hidden)  # window: 6 insert inputs + a flag
     onnx_path = export_policy(src, tmp_path / "ctrl", "onnx")
     ts_path = export_policy(src, tmp_path / "ctrl", "torchscript", force=True)
     raw = raw_observations("insert", STEPS * BATCH, seed=2).reshape(STEPS, BATCH, -1)
@@ -209,7 +226,7 @@ def test_a_recurrent_policy_exports_with_its_hidden_state_in_and_out(
     assert [i.name for i in session.get_inputs()] == ["observation", "memory_state"]
     assert [o.name for o in session.get_outputs()] == ["action", "next_memory_state"]
     scripted = load_torchscript(ts_path)
-    zero = np.zeros((BATCH, 1, hidden), np.float32)
+    zero = np.zeros((BATCH, *state_shape), np.float32)
     state_onnx, state_ts = zero, torch.from_numpy(zero)
     got_onnx, got_ts, stateless = [], [], []
     for obs in raw:
@@ -221,7 +238,7 @@ def test_a_recurrent_policy_exports_with_its_hidden_state_in_and_out(
         stateless.append(session.run(["action"], {"observation": obs, "memory_state": zero})[0])
     np.testing.assert_allclose(np.stack(got_onnx), expected, rtol=0, atol=1e-5)
     np.testing.assert_allclose(np.stack(got_ts), expected, rtol=0, atol=1e-5)
-    assert state_onnx.shape == (BATCH, 1, hidden)
+    assert state_onnx.shape == (BATCH, *state_shape)
     # step 0 starts from zero either way; later steps depend on the carried state
     np.testing.assert_allclose(stateless[0], expected[0], rtol=0, atol=1e-5)
     assert np.abs(np.stack(stateless[5:]) - expected[5:]).max() > 1e-3
@@ -229,4 +246,5 @@ def test_a_recurrent_policy_exports_with_its_hidden_state_in_and_out(
     meta = yaml.safe_load((tmp_path / "ctrl" / CONTROLLER_FILE).read_text())
     assert meta["memory"]["input"] == "memory_state"
     assert meta["memory"]["output"] == "next_memory_state"
-    assert meta["memory"]["shape"] == ["batch", 1, hidden]
+    assert meta["memory"]["shape"] == ["batch", *state_shape]
+    assert meta["memory"]["window"] == window

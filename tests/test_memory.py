@@ -7,13 +7,15 @@ one-line errors; a recurrent policy evaluates and exports."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 import torch
 from tensordict import TensorDict
 from torchrl.envs.transforms import InitTracker, TensorDictPrimer
 from torchrl.envs.utils import check_env_specs
 
-from pegrl.agents.memory import RecurrentActor, SequenceActor, unroll
+from pegrl.agents.memory import RecurrentActor, SequenceActor, push_window, unroll, window_memory
 from pegrl.agents.pretrain import still_slice
 from pegrl.agents.td3 import TD3Updater, learner_actor, make_actor, make_critic, make_loss
 from pegrl.collection.guided import GuidedExplorationPolicy
@@ -27,10 +29,13 @@ from pegrl.collection.replay import (
 from pegrl.config import load_recipe, with_overrides
 from pegrl.envs.factory import make_env
 from pegrl.envs.guide_policy import GuidePolicy
-from pegrl.envs.transforms import MEMORY_STATE_KEY
+from pegrl.envs.transforms import MEMORY_STATE_KEY, MEMORY_WINDOW_KEY
 from pegrl.errors import PegrlError
 from pegrl.evaluation.episodes import rollout_episode
 
+TRAINED_GRU = Path(__file__).resolve().parents[1] / "results/robust/insert-memory-bc1-s1/policy"
+"""A policy folder of recipes/insert-memory.yaml (anchor 1.0, seed 1), trained with the
+carried state."""
 GRU = {
     "train.network.memory": "gru",
     "train.network.memory_hidden": 8,
@@ -88,6 +93,81 @@ def test_acting_step_by_step_equals_the_learners_unroll_over_the_episode() -> No
     # give other actions
     stateless = seq.head(torch.cat([obs, unroll(seq.gru, obs.unsqueeze(1))[:, 0]], -1))
     assert not torch.allclose(stateless[5:], actions[5:], atol=1e-4)
+
+
+def test_acting_on_a_window_equals_the_unroll_over_the_last_k_observations() -> None:
+    """`memory_window: 4`: the env carries the last 4 observations (flagged 1, zeros at
+    reset), and each action is mu of the learner's slice unroll from a zero state over the
+    episode's last min(t, 4) observations only: a state never older than the slices the
+    learner trains on. A second episode starts from an empty window (is_init)."""
+    torch.manual_seed(0)
+    cfg = _cfg(**{"train.network.memory_window": 4})
+    env = _env(cfg)
+    td = env.reset()
+    assert torch.equal(td[MEMORY_WINDOW_KEY], torch.zeros(4, 7))  # 6 inputs + the flag
+    assert MEMORY_STATE_KEY not in td
+    actor = make_actor(cfg, 6, env.action_spec)
+    seq = actor.sequence
+    for episode_seed in (5, 6):
+        td = rollout_episode(env, actor, episode_seed, 20)
+        obs, actions = td["observation"], td["action"]
+        expected = torch.stack([
+            seq.head(torch.cat([obs[t], unroll(seq.gru, obs[max(0, t - 3) : t + 1][None])[0, -1]]))
+            for t in range(20)
+        ])  # fmt: skip
+        torch.testing.assert_close(actions, expected, rtol=1e-5, atol=1e-6)
+        # the window the env carries into step t: observations t-4 .. t-1, flagged
+        window = td[MEMORY_WINDOW_KEY]
+        assert torch.equal(window[0], torch.zeros(4, 7))
+        assert torch.equal(window[2, :2], torch.zeros(2, 7))
+        assert torch.equal(window[2, 2:, :6], obs[:2]) and torch.equal(
+            window[2, 2:, 6], torch.ones(2)
+        )
+        assert torch.equal(window[10, :, :6], obs[6:10])
+    # the window matters: the carried state over the whole episode acts otherwise
+    carried = seq.head(torch.cat([obs, unroll(seq.gru, obs[None])[0]], -1))
+    torch.testing.assert_close(carried[:4], actions[:4], rtol=1e-5, atol=1e-6)
+    assert not torch.allclose(carried[8:], actions[8:], atol=1e-4)
+
+
+def test_window_memory_with_windows_of_different_lengths_in_one_batch() -> None:
+    """A batch of windows with 0, 2 and 5 observed rows (of 5): each row's memory is the
+    GRU's output over its own observed rows from zero (zero for the empty one), by the
+    one-call path and by the masked loop the exported controller traces."""
+    torch.manual_seed(1)
+    gru = torch.nn.GRU(3, 4, batch_first=True)
+    x = torch.randn(3, 5, 3)
+    observed = torch.tensor([[0.0] * 5, [0, 0, 0, 1, 1], [1.0] * 5])
+    window = torch.cat([x * observed[..., None], observed[..., None]], -1)
+    expected = torch.stack(
+        [torch.zeros(4), unroll(gru, x[1:2, 3:])[0, -1], unroll(gru, x[2:3])[0, -1]]
+    )
+    with torch.no_grad():
+        torch.testing.assert_close(window_memory(gru, window), expected)
+        torch.testing.assert_close(window_memory(gru, window, traceable=True), expected)
+        # the one-call path of a batch with equal lengths gives the same as the loop
+        same = window[1:2].expand(2, 5, 4)
+        torch.testing.assert_close(window_memory(gru, same), window_memory(gru, same, True))
+    # push_window drops the oldest row and appends the observation, flagged
+    pushed = push_window(window, torch.full((3, 3), 7.0))
+    assert torch.equal(pushed[:, :4], window[:, 1:])
+    assert torch.equal(pushed[:, 4], torch.tensor([[7.0, 7, 7, 1]] * 3))
+
+
+def test_a_trained_recurrent_policy_may_be_evaluated_on_a_window() -> None:
+    """memory_window is how the GRU acts, not a weight: a policy trained with the carried
+    state takes `train.network.memory_window=16` as an override (the actor rebuilt on the
+    same weights), while any other network override is refused."""
+    from pegrl.policies import load_policy
+
+    policy = load_policy(str(TRAINED_GRU), "insert")
+    assert policy.module.window == 0
+    windowed = policy.with_overrides(["train.network.memory_window=16"])
+    assert windowed.module.window == 16 and windowed.cfg.train.network.memory_window == 16
+    assert windowed.module.sequence.gru is policy.module.sequence.gru
+    assert MEMORY_WINDOW_KEY in windowed.make_env(seed=0).reset()
+    with pytest.raises(PegrlError, match="train.network.memory_window may be"):
+        policy.with_overrides(["train.network.memory_hidden=16"])
 
 
 def test_the_sequence_actor_drops_the_burn_in_and_the_critic_scores_the_last_steps() -> None:
@@ -229,7 +309,16 @@ def test_pretraining_shows_still_slices() -> None:
         ({"train.replay.batch_size": 25}, "must be a multiple of train.replay.slice_len"),
         ({"env.history": 3}, "choose one memory"),
         ({"train.compile": True}, "runs eager"),
-    ],
+        (
+            {"train.network.memory_window": 7},
+            "memory_window (7) must be 0 (the carried state) or 1 to train.replay.slice_len (6)",
+        ),
+        ({"train.network.memory_window": -1}, "memory_window (-1) must be 0"),
+        (
+            {"train.network.memory": "none", "train.network.memory_window": 4},
+            "memory_window=4 needs train.network.memory: gru",
+        ),
+    ],  # fmt: skip
 )
 def test_bad_memory_settings_are_one_line_errors(overrides, message) -> None:
     with pytest.raises(PegrlError, match=message.replace("(", r"\(").replace(")", r"\)")) as err:
