@@ -85,7 +85,7 @@ def still_slice(cfg: RecipeConfig, x: torch.Tensor, length: int | None = None) -
     row repeated (the memory's analogue of the still history above: the labels hold at
     every step of it). `length` defaults to `train.replay.slice_len` (the observations); a
     critic's actions cover only the trained steps, slice_len - burn_in."""
-    if cfg.train.network.memory == "none":
+    if not cfg.train.network.recurrent:
         return x
     n = cfg.train.replay.slice_len if length is None else int(length)
     return x.unsqueeze(-2).expand(-1, n, -1)

@@ -105,7 +105,7 @@ def make_actor(cfg: RecipeConfig, obs_dim: int, action_spec: TensorSpec) -> Tens
     """
     low, high = action_bounds(action_spec)
     net_cfg = cfg.train.network
-    memory = net_cfg.memory_hidden if net_cfg.memory == "gru" else 0
+    memory = net_cfg.memory_hidden if net_cfg.recurrent else 0
     net = nn.Sequential(
         MLP(
             in_features=obs_dim + memory,
@@ -150,7 +150,7 @@ def make_critic(cfg: RecipeConfig, obs_dim: int, action_dim: int) -> TensorDictM
     the slice's last T steps' actions [B, T, A].
     """
     net_cfg = cfg.train.network
-    if net_cfg.memory == "gru":
+    if net_cfg.recurrent:
         critic = SequenceCritic(
             obs_dim, action_dim, net_cfg.memory_hidden, list(net_cfg.critic_hidden)
         )
@@ -592,7 +592,7 @@ class TD3Updater:
         self.anchor_scale = torch.ones((), device=loss.min_action.device)
         """The TD3+BC anchor's weight (`set_anchor_scale`); a tensor, so that a captured
         CUDA graph reads its current value."""
-        self.burn_in = int(cfg.train.replay.burn_in) if cfg.train.network.memory != "none" else 0
+        self.burn_in = int(cfg.train.replay.burn_in) if cfg.train.network.recurrent else 0
         """Steps of each sampled slice that only warm the GRUs up (a recurrent learner)."""
         self.policy_delay = int(lc.policy_delay)
         self.actor_warmup_updates = int(lc.actor_warmup_updates)

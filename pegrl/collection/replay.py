@@ -90,7 +90,7 @@ def next_segment(rb: ReplayBuffer) -> int:
 def replay_keys(cfg: RecipeConfig) -> tuple:
     """What the run's buffer keeps of each step: `REPLAY_KEYS`, plus `TRAJ_KEY` when the
     learner samples trajectory slices (`train.network.memory` other than none)."""
-    return REPLAY_KEYS + ((TRAJ_KEY,) if cfg.train.network.memory != "none" else ())
+    return REPLAY_KEYS + ((TRAJ_KEY,) if cfg.train.network.recurrent else ())
 
 
 PRIORITY_KEY = "td_error"
@@ -126,7 +126,7 @@ def make_replay_buffer(
     if generator is None:
         generator = torch.Generator().manual_seed(replay_seed(cfg.seed))
     storage = LazyTensorStorage(rc.capacity, device=device)
-    if cfg.train.network.memory != "none":
+    if cfg.train.network.recurrent:
         slices = {"slice_len": rc.slice_len, "traj_key": TRAJ_KEY, "strict_length": True}
         # cache_values: the trajectory bounds are found once per extend, not per sample
         sampler = (

@@ -491,6 +491,12 @@ class NetworkConfig:
     and it can drift (docs/robustness.md, "Acting on the trained horizon"). An acting
     setting, not a weight: a trained recurrent policy may be evaluated with another."""
 
+    @property
+    def recurrent(self) -> bool:
+        """Whether the networks carry a memory (`memory` is not none): the one test the
+        replay, the learner, the transforms and the loop make."""
+        return self.memory != "none"
+
 
 @dataclass
 class LossConfig:

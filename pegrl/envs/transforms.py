@@ -615,7 +615,7 @@ def build_transforms(cfg: RecipeConfig, phase: str) -> list[Transform]:
     if cfg.env.history > 1:
         # last, after the scale: every frame of the stack is what the memoryless policy sees
         out.append(CatFrames(cfg.env.history, dim=-1, in_keys=[OBSERVATION_KEY]))
-    if cfg.train.network.memory != "none":
+    if cfg.train.network.recurrent:
         # the recurrent actor's hidden state and episode-start flag (pegrl.agents.memory)
         net = cfg.train.network
         out.extend(memory_transforms(net.memory_hidden, net.memory_window, stacked_dim(cfg, phase)))

@@ -340,7 +340,7 @@ class Trainer:
         c = self.counters
         stats = self._episodes.add(batch)
         n = batch.numel()
-        if self.cfg.train.network.memory != "none":
+        if self.cfg.train.network.recurrent:
             # trajectory ids the slice sampler can trust (pegrl.collection.replay)
             first = next_segment(self.state.replay)
             batch.set(TRAJ_KEY, trajectory_segments(batch["next", "done"], first))
