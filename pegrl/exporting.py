@@ -43,6 +43,7 @@ from __future__ import annotations
 
 import io
 import warnings
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -187,9 +188,7 @@ def controller_policy(policy: LoadedPolicy) -> ControllerPolicy | RecurrentContr
     module: nn.Module
     if is_recurrent(policy):
         sequence = policy.module.sequence  # RecurrentActor's learner view: its GRU and head
-        module = RecurrentControllerPolicy(
-            steps, sequence.gru, sequence.head, policy.module.window
-        )
+        module = RecurrentControllerPolicy(steps, sequence.gru, sequence.head, policy.module.window)
     else:
         network = policy.module.module  # the TensorDictModule's nn.Module (MLP + bounded tanh)
         module = ControllerPolicy(steps, network)
@@ -365,17 +364,20 @@ def export_policy(
     *,
     phase: str | None = None,
     force: bool = False,
+    overrides: Sequence[str] = (),
 ) -> Path:
     """`pegrl export SRC --out DIR [--format F] [--force]`; returns the file it wrote
     (`policy`: the folder). `policy` takes a run folder; onnx and torchscript any trained
-    policy source (a run folder, a policy folder, `pretrained` with `phase`)."""
+    policy source (a run folder, a policy folder, `pretrained` with `phase`). `overrides`:
+    recipe overrides as any evaluation applies them (e.g. `train.network.memory_window=16`),
+    kept in the written recipe."""
     if fmt not in FORMATS:
         raise PegrlError(f"unknown export format {fmt!r}: expected one of {', '.join(FORMATS)}")
     out = Path(out)
     _check_out(out, fmt, force)
     if fmt == "policy":
-        return export_run(src, out)
-    policy = load_policy(src, phase)
+        return export_run(src, out, overrides)
+    policy = load_policy(src, phase).with_overrides(list(overrides))
     module = controller_policy(policy)
     file = ONNX_FILE if fmt == "onnx" else TORCHSCRIPT_FILE
     try:

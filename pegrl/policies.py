@@ -399,9 +399,11 @@ def write_model_dir(
     frames: int | None = None,
     updates: int | None = None,
     commit: str | None = None,
+    overrides: Sequence[str] = (),
 ) -> Path:
     """Write `actor.pt` (the state dict only) and `policy.yaml` into `out` (atomically).
-    `commit`: the code that trained the actor (default: the code exporting it)."""
+    `commit`: the code that trained the actor (default: the code exporting it);
+    `overrides`: the export's recipe overrides (already in `cfg`), recorded as such."""
     check_phase(phase)
     out = Path(out)
     if out.exists() and not out.is_dir():
@@ -422,6 +424,7 @@ def write_model_dir(
         "frames": frames,
         "updates": updates,
         "evaluation": evaluation,
+        "export_overrides": list(overrides),
         "actor_sha256": _sha256(data),
         "recipe": recipe,
     }
@@ -431,10 +434,14 @@ def write_model_dir(
     return out
 
 
-def export_run(run_dir: str | Path, out: str | Path) -> Path:
-    """`pegrl export RUN --out models/<phase>`: the run's actor and a small policy.yaml
-    (with the run's final evaluation figures `EVAL_KEYS` and the commit that trained it)."""
-    loaded = load_run_dir(run_dir)
+def export_run(run_dir: str | Path, out: str | Path, overrides: Sequence[str] = ()) -> Path:
+    """`pegrl export RUN --out models/<phase> [key=value ...]`: the run's actor and a small
+    policy.yaml (with the run's final evaluation figures `EVAL_KEYS` and the commit that
+    trained it). `overrides` apply as to any evaluation (`LoadedPolicy.with_overrides`:
+    the scene, or how a recurrent actor acts, `train.network.memory_window`; never the
+    weights) and the policy folder's recipe keeps them (listed under `export_overrides`;
+    `evaluation` stays the run's own, without them)."""
+    loaded = load_run_dir(run_dir).with_overrides(list(overrides))
     evaluation, commit = None, None
     eval_path = Path(run_dir) / FINAL_EVAL_FILE
     if eval_path.is_file():
@@ -454,4 +461,5 @@ def export_run(run_dir: str | Path, out: str | Path) -> Path:
         frames=loaded.meta.get("frames"),
         updates=loaded.meta.get("updates"),
         commit=commit,
+        overrides=overrides,
     )

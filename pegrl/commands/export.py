@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from pegrl.commands._args import SRC_HELP
+from pegrl.commands._args import SRC_HELP, add_recipe_args, overrides_of
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -33,17 +33,25 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help="the phase of a shipped name such as 'pretrained' (a folder knows its own)",
     )
     p.add_argument("--force", action="store_true", help="replace files already in DIR")
+    add_recipe_args(p, recipe_help=None)
 
 
 def run(args: argparse.Namespace) -> int:
-    """`pegrl export SRC --out DIR [--format F] [--phase P] [--force]`."""
+    """`pegrl export SRC --out DIR [--format F] [--phase P] [--force] [key=value ...]`."""
     if args.format == "policy":
         from pegrl.runs import require_run_dir
 
         require_run_dir(args.src)  # fail fast, before the heavy imports
     from pegrl.exporting import export_policy
 
-    written = export_policy(args.src, args.out, args.format, phase=args.phase, force=args.force)
+    written = export_policy(
+        args.src,
+        args.out,
+        args.format,
+        phase=args.phase,
+        force=args.force,
+        overrides=overrides_of(args),
+    )
     if args.format == "policy":
         from pegrl.policies import read_model_meta
 
