@@ -248,3 +248,31 @@ def test_a_recurrent_policy_exports_with_its_hidden_state_in_and_out(
     assert meta["memory"]["output"] == "next_memory_state"
     assert meta["memory"]["shape"] == ["batch", *state_shape]
     assert meta["memory"]["window"] == window
+
+
+def test_export_with_a_memory_window_override_keeps_the_weights(tmp_path: Path, capsys) -> None:
+    """`pegrl export RUN --out DIR train.network.memory_window=4`: a policy trained with the
+    carried GRU state shipped to act on a 4-step window: the same weights, the window in
+    the folder's recipe (so every later evaluation and export acts on it), the override
+    listed; an override of the weights' shape or a window without a GRU is refused in one
+    line, writing nothing."""
+    run = _recurrent_run(tmp_path)
+    out = tmp_path / "shipped"
+    assert main(["export", str(run), "--out", str(out), "train.network.memory_window=4"]) == 0
+    meta = yaml.safe_load((out / "policy.yaml").read_text())
+    assert meta["export_overrides"] == ["train.network.memory_window=4"]
+    assert meta["recipe"]["train"]["network"]["memory_window"] == 4
+    shipped, trained = load_policy(str(out), "insert"), load_policy(str(run), "insert")
+    assert shipped.module.window == 4 and trained.module.window == 0
+    for key, value in trained.module.state_dict().items():
+        assert torch.equal(shipped.module.state_dict()[key], value)
+    capsys.readouterr()
+    bad = tmp_path / "bad"
+    assert main(["export", str(run), "--out", str(bad), "train.network.memory_hidden=4"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "train.network.* cannot be overridden" in err and "\n" not in err
+    assert not bad.exists()
+    assert main(["export", "pretrained", "--phase", "insert", "--format", "onnx", "--out",
+                 str(bad), "train.network.memory_window=4"]) == 2  # fmt: skip
+    assert "needs train.network.memory: gru" in capsys.readouterr().err
+    assert not bad.exists()
