@@ -34,7 +34,7 @@ for arg in sys.argv[4:]:
         td = env.reset()
         obs, lateral = [], []
         with torch.no_grad():
-            for t in range(450):
+            for _ in range(450):
                 obs.append(td["observation"].reshape(-1))
                 memory = unroll(seq.gru, torch.stack(obs[-K:])[None])[0, -1]
                 action = seq.head(torch.cat([obs[-1], memory], -1))
@@ -45,7 +45,7 @@ for arg in sys.argv[4:]:
                     ok += bool(td["next", "success"].any())
                     break
                 td = step_mdp(td)
-        steps.append(t + 1)
+        steps.append(len(obs))
         sat.append(np.mean(np.array(lateral) > 0.9))
     print(
         f"{src} K={K} {arg}: {ok}/{n} inserted, mean steps {np.mean(steps):.1f}, "
