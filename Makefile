@@ -39,9 +39,13 @@ lint: $(STAMP)
 	$(BIN)/ruff format --check pegrl tests
 
 # The shipped insert agent (models/insert): randomised scenes with the rim law as teacher,
-# fast in the bore below its first millimetre (recipes/insert-fast.yaml, over
-# recipes/insert-robust.yaml); INSERT_RECIPE=recipes/insert.yaml trains on the paper's one scene.
-INSERT_RECIPE ?= recipes/insert-fast.yaml
+# fast in the bore below its first millimetre, a GRU memory over the observations
+# (recipes/insert-memory.yaml, over insert-fast.yaml and insert-robust.yaml); shipped
+# acting on its last 16 observations: pegrl export runs/insert-memory --out models/insert
+# train.network.memory_window=16 (docs/robustness.md, "Acting on the trained horizon");
+# INSERT_RECIPE=recipes/insert-fast.yaml trains its memoryless predecessor,
+# INSERT_RECIPE=recipes/insert.yaml the paper's one scene.
+INSERT_RECIPE ?= recipes/insert-memory.yaml
 train-insert: $(STAMP)
 	$(BIN)/pegrl train $(INSERT_RECIPE) $(ARGS)
 

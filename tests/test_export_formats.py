@@ -33,6 +33,13 @@ from pegrl.runs import save_checkpoint
 from pegrl.sim.phases import get_phase
 
 N_OBS = 1000
+REPO = Path(__file__).resolve().parents[1]
+MEMORYLESS = {
+    "search": str(REPO / "models" / "search"),
+    "insert": str(REPO / "results" / "robust" / "slowtop-bc02-s1" / "policy"),
+}
+"""A memoryless trained actor per phase: the shipped search policy and the previous
+shipped insert policy (models/insert is recurrent: its export is tested further down)."""
 
 
 def _reference_actions(phase: str, obs: np.ndarray) -> np.ndarray:
@@ -40,7 +47,7 @@ def _reference_actions(phase: str, obs: np.ndarray) -> np.ndarray:
     exported controller takes the F/T reading as the cell delivers it, tared (a tare is a
     reset-time step of the cell, not of the controller), so `obs` stands for tared readings
     and the chain's SensorTare (a policy trained with env.tare) is left out here too."""
-    policy = load_policy("pretrained", phase)
+    policy = load_policy(MEMORYLESS[phase], phase)
     td = TensorDict({"observation": torch.from_numpy(obs)}, batch_size=[len(obs)])
     chain = [t for t in policy.transforms() if not isinstance(t, SensorTare)]
     with torch.no_grad():
@@ -52,8 +59,8 @@ def _reference_actions(phase: str, obs: np.ndarray) -> np.ndarray:
 def exported(request, tmp_path_factory):
     phase = request.param
     out = tmp_path_factory.mktemp(f"export-{phase}")
-    onnx_path = export_policy("pretrained", out, "onnx", phase=phase)
-    ts_path = export_policy("pretrained", out, "torchscript", phase=phase, force=True)
+    onnx_path = export_policy(MEMORYLESS[phase], out, "onnx", phase=phase)
+    ts_path = export_policy(MEMORYLESS[phase], out, "torchscript", phase=phase, force=True)
     obs = raw_observations(phase, N_OBS, seed=1)
     return phase, out, onnx_path, ts_path, obs, _reference_actions(phase, obs)
 
@@ -85,7 +92,7 @@ def test_the_observation_scale_is_inside_the_graph(exported) -> None:
     """The bare network on raw SI values acts differently: the export did not skip the
     scale, and controller.yaml says the input is raw."""
     phase, out, _, _, obs, expected = exported
-    net = load_policy("pretrained", phase).module.module
+    net = load_policy(MEMORYLESS[phase], phase).module.module
     with torch.no_grad():
         bare = net(torch.from_numpy(obs)).numpy()
     assert np.abs(bare - expected).max() > 0.05
@@ -272,7 +279,7 @@ def test_export_with_a_memory_window_override_keeps_the_weights(tmp_path: Path, 
     err = capsys.readouterr().err.strip()
     assert "train.network.* cannot be overridden" in err and "\n" not in err
     assert not bad.exists()
-    assert main(["export", "pretrained", "--phase", "insert", "--format", "onnx", "--out",
-                 str(bad), "train.network.memory_window=4"]) == 2  # fmt: skip
+    assert main(["export", MEMORYLESS["insert"], "--format", "onnx", "--out", str(bad),
+                 "train.network.memory_window=4"]) == 2  # fmt: skip
     assert "needs train.network.memory: gru" in capsys.readouterr().err
     assert not bad.exists()

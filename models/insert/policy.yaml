@@ -1,23 +1,25 @@
 format: 1
 phase: insert
 seed: 1
-commit: ad1b6ba7e583d64df7b588d1aba2b23cb2b8e90d
-run: slowtop-bc02-s1
+commit: 676c2ebebfacd1358a71f787f7ae7523032ed736
+run: insert-memory-bc1-s1
 frames: 36000
 updates: 34200
 evaluation:
   episodes: 100
   seed: 10000
-  success_rate: 0.91
-  wilson_low: 0.8377378714728368
-  mean_steps: 149.53846153846155
-  p95_steps: 185.0
-  peak_force_n: 48.51026858174952
-  mean_abs_force_n: 4.948927631560344
-  mean_reward_per_step: -0.16463781237621494
-actor_sha256: c6ae9d44fafb917505e306af14222bc4e3e18d3ca75fa1e443f2a7df7dc419e6
+  success_rate: 0.95
+  wilson_low: 0.8882495307680808
+  mean_steps: 160.93684210526317
+  p95_steps: 241.79999999999998
+  peak_force_n: 48.418962224713844
+  mean_abs_force_n: 3.922762778492239
+  mean_reward_per_step: -0.15166989240089335
+export_overrides:
+- train.network.memory_window=16
+actor_sha256: 7ca824a904d955a1f5ab46aceef88454355eec8f2c70bb821242f51e3773d6da
 recipe:
-  name: slowtop-bc02-s1
+  name: insert-memory-bc1-s1
   phase: insert
   seed: 1
   sim:
@@ -165,6 +167,8 @@ recipe:
         rim_z: 0.0262
         min_force: 2.0
         lateral_gain: 20.0
+        approach_descent: null
+        approach_slow_z: null
         entry_z: 0.0245
         entry_descent: -0.01
         bore_descent: -0.05
@@ -212,6 +216,9 @@ recipe:
       - 256
       - 256
       critic_tanh: false
+      memory: gru
+      memory_hidden: 32
+      memory_window: 16
     loss:
       gamma: 0.99
       normalized_return: true
@@ -222,7 +229,7 @@ recipe:
       policy_delay: 2
       actor_warmup_updates: 2000
       guide_bc: true
-      guide_bc_descent_weight: 0.2
+      guide_bc_descent_weight: 1.0
       guide_bc_slower_weight: 1.0
       guide_bc_alpha: 1.0
       guide_bc_schedule: constant
@@ -231,10 +238,12 @@ recipe:
       loss_function: smooth_l1
     replay:
       capacity: 1000000
-      batch_size: 1024
+      batch_size: 2048
       prioritized: true
       alpha: 0.6
       beta: 0.4
+      slice_len: 16
+      burn_in: 8
     collector:
       total_frames: 36000
       frames_per_batch: 450
@@ -262,7 +271,7 @@ recipe:
       insert_z_margin: 0.001
       threads: 1
     logger:
-      backend: csv
+      backend: wandb
       project: pegrl
       log_every: 1
     eval:
