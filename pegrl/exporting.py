@@ -136,10 +136,8 @@ class RecurrentControllerPolicy(nn.Module):
 
     @property
     def state_shape(self) -> tuple[int, int]:
-        """The state's shape per batch row."""
-        if self.window:
-            return self.window, self.gru.input_size + 1
-        return self.gru.num_layers, self.gru.hidden_size
+        """The state's shape per batch row (`recurrent_state_shape`)."""
+        return recurrent_state_shape(self.gru, self.window)
 
     def forward(
         self, observation: torch.Tensor, memory_state: torch.Tensor
@@ -204,13 +202,18 @@ def is_recurrent(policy: LoadedPolicy) -> bool:
     return isinstance(policy.module, RecurrentActor)
 
 
-def state_shape(policy: LoadedPolicy) -> tuple[int, int]:
-    """A recurrent policy's exported state, per batch row: (layers, hidden) of its actor's
-    GRU, or with `memory_window` K (K, obs_dim + 1)."""
-    gru = policy.module.sequence.gru
-    if policy.module.window:
-        return policy.module.window, gru.input_size + 1
+def recurrent_state_shape(gru: nn.GRU, window: int) -> tuple[int, int]:
+    """A recurrent controller's state, per batch row: (layers, hidden) of its GRU, or with
+    a window of K steps (K, obs_dim + 1), the observations and their observed flag."""
+    if window:
+        return window, gru.input_size + 1
     return gru.num_layers, gru.hidden_size
+
+
+def state_shape(policy: LoadedPolicy) -> tuple[int, int]:
+    """A recurrent policy's exported state, per batch row (`recurrent_state_shape` of its
+    actor's GRU and `memory_window`)."""
+    return recurrent_state_shape(policy.module.sequence.gru, policy.module.window)
 
 
 def describe_controller(policy: LoadedPolicy, fmt: str, file: str) -> dict[str, Any]:
