@@ -124,6 +124,7 @@ train:
     critic_tanh: false
     memory: none                # the paper's networks are memoryless (memory is its first future direction)
     memory_hidden: 32           # unused without memory
+    memory_window: 0            # unused without memory (0: a recurrent actor carries its state)
   loss:
     gamma: 0.99                 # the plain-TD3 target's discount (the no-normret variant)
     normalized_return: true     # eq. 13
