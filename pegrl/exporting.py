@@ -52,7 +52,7 @@ import torch
 import yaml
 from torch import nn
 
-from pegrl.agents.memory import RecurrentActor, push_window, window_memory
+from pegrl.agents.memory import RecurrentActor, window_step
 from pegrl.config import RecipeLike, resolve_recipe
 from pegrl.envs.transforms import Deadband, ObservationScale
 from pegrl.errors import PegrlError
@@ -122,7 +122,7 @@ class RecurrentControllerPolicy(nn.Module):
     `window` 0 the state is the GRU's hidden state (1, hidden), one GRU step from it; with
     a window of K steps it is the last K transformed observations with their observed flag
     (K, obs_dim + 1), the new observation pushed in and the GRU re-run over them from zero
-    (`window_memory`, its masked loop: the traced graph does not branch on the data). A
+    (`window_step`, its masked loop: the traced graph does not branch on the data). A
     zero state is the state at an episode's start."""
 
     def __init__(
@@ -144,8 +144,7 @@ class RecurrentControllerPolicy(nn.Module):
     ) -> tuple[torch.Tensor, torch.Tensor]:
         x = self.observation_steps(observation)
         if self.window:
-            state = push_window(memory_state, x)
-            memory = window_memory(self.gru, state, traceable=True)
+            memory, state = window_step(self.gru, memory_state, x, traceable=True)
             return self.head(torch.cat([x, memory], -1)), state
         # nn.GRU (batch_first) wants the state as (layers, batch, hidden)
         out, state = self.gru(x.unsqueeze(1), memory_state.transpose(0, 1).contiguous())

@@ -127,16 +127,22 @@ def _sha(folder: Path) -> dict[str, str]:
     return {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in sorted(folder.iterdir())}
 
 
+def _run_folder(run: Path, recipe, actor: torch.nn.Module) -> Path:
+    """A run folder as `pegrl train` leaves one, as far as export reads it: the recipe
+    and a checkpoint holding the actor's weights."""
+    run.mkdir(parents=True)
+    save_recipe(recipe, run / "config.yaml")
+    save_checkpoint(run / "checkpoint.pt", {"actor": actor.state_dict(), "counters": {}})
+    return run
+
+
 def test_shipped_policy_folder_is_not_replaced_without_force(tmp_path: Path, capsys) -> None:
     """`pegrl export RUN --out models/insert` (a copy of it here) is refused, unchanged."""
     shipped = tmp_path / "models" / "insert"
     shutil.copytree(models_dir() / "insert", shipped)
     before = _sha(shipped)
     policy = load_policy("pretrained", "insert")
-    run = tmp_path / "runs" / "r"
-    run.mkdir(parents=True)
-    save_recipe(policy.recipe, run / "config.yaml")
-    save_checkpoint(run / "checkpoint.pt", {"actor": policy.module.state_dict(), "counters": {}})
+    run = _run_folder(tmp_path / "runs" / "r", policy.recipe, policy.module)
     assert main(["export", str(run), "--out", str(shipped)]) == 2
     err = capsys.readouterr().err.strip()
     assert err == (
@@ -168,12 +174,7 @@ def _recurrent_run(tmp_path: Path, window: int = 0) -> Path:
         {**GRU, "phase": "insert", "train.network.memory_window": window},
     )
     torch.manual_seed(0)
-    actor = build_actor(cfg, "insert")
-    run = tmp_path / "runs" / "gru"
-    run.mkdir(parents=True)
-    save_recipe(cfg, run / "config.yaml")
-    save_checkpoint(run / "checkpoint.pt", {"actor": actor.state_dict(), "counters": {}})
-    return run
+    return _run_folder(tmp_path / "runs" / "gru", cfg, build_actor(cfg, "insert"))
 
 
 def _recurrent_reference(src: str, raw: np.ndarray) -> np.ndarray:

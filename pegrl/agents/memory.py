@@ -57,6 +57,7 @@ __all__ = [
     "push_window",
     "unroll",
     "window_memory",
+    "window_step",
 ]
 
 
@@ -146,6 +147,17 @@ def push_window(window: torch.Tensor, observation: torch.Tensor) -> torch.Tensor
     return torch.cat([window[..., 1:, :], row.unsqueeze(-2)], -2)
 
 
+def window_step(
+    gru: nn.GRU, window: torch.Tensor, observation: torch.Tensor, traceable: bool = False
+) -> tuple[torch.Tensor, torch.Tensor]:
+    """One acting step on a window: `observation` [..., D] pushed into `window`
+    [..., K, D + 1] (`push_window`), the GRU re-run over it from zero (`window_memory`).
+    Returns (memory [..., hidden], the next window). The env's acting module
+    (`WindowedGRU`) and the exported controller both step this way."""
+    window = push_window(window, observation)
+    return window_memory(gru, window, traceable), window
+
+
 class WindowedGRU(TensorDictModuleBase):
     """One acting step of `train.network.memory_window: K`, in the env's TensorDict:
     reads `observation` [..., D], `MEMORY_WINDOW_KEY` [..., K, D + 1] and `is_init`;
@@ -165,8 +177,7 @@ class WindowedGRU(TensorDictModuleBase):
     ) -> tuple[torch.Tensor, torch.Tensor]:
         """(memory, next window) of one step (is_init [..., 1])."""
         window = torch.where(is_init.unsqueeze(-1), torch.zeros_like(window), window)
-        window = push_window(window, observation)
-        return window_memory(self.gru, window), window
+        return window_step(self.gru, window, observation)
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
         memory, window = self.step(*(tensordict.get(k) for k in self.in_keys))
