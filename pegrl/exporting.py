@@ -57,7 +57,14 @@ from pegrl.config import RecipeLike, resolve_recipe
 from pegrl.envs.transforms import Deadband, ObservationScale
 from pegrl.errors import PegrlError
 from pegrl.io import atomic_write_bytes, atomic_write_text
-from pegrl.policies import META_FILE, MODEL_FILE, LoadedPolicy, export_run, load_policy
+from pegrl.policies import (
+    META_FILE,
+    MODEL_FILE,
+    LoadedPolicy,
+    Reevaluate,
+    export_run,
+    load_policy,
+)
 from pegrl.runs import git_commit
 from pegrl.sim.phases import get_phase
 
@@ -367,18 +374,20 @@ def export_policy(
     phase: str | None = None,
     force: bool = False,
     overrides: Sequence[str] = (),
+    reevaluate: Reevaluate | None = None,
 ) -> Path:
     """`pegrl export SRC --out DIR [--format F] [--force]`; returns the file it wrote
     (`policy`: the folder). `policy` takes a run folder; onnx and torchscript any trained
     policy source (a run folder, a policy folder, `pretrained` with `phase`). `overrides`:
     recipe overrides as any evaluation applies them (e.g. `train.network.memory_window=16`),
-    kept in the written recipe."""
+    kept in the written recipe; `reevaluate`: how a policy folder written with overrides
+    gets its `evaluation` (`export_run`)."""
     if fmt not in FORMATS:
         raise PegrlError(f"unknown export format {fmt!r}: expected one of {', '.join(FORMATS)}")
     out = Path(out)
     _check_out(out, fmt, force)
     if fmt == "policy":
-        return export_run(src, out, overrides)
+        return export_run(src, out, overrides, reevaluate)
     policy = load_policy(src, phase).with_overrides(list(overrides))
     module = controller_policy(policy)
     file = ONNX_FILE if fmt == "onnx" else TORCHSCRIPT_FILE

@@ -29,7 +29,7 @@ from __future__ import annotations
 import hashlib
 import io
 import json
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -396,6 +396,7 @@ def write_model_dir(
     *,
     run: str | None = None,
     evaluation: dict[str, Any] | None = None,
+    run_evaluation: dict[str, Any] | None = None,
     frames: int | None = None,
     updates: int | None = None,
     commit: str | None = None,
@@ -403,7 +404,9 @@ def write_model_dir(
 ) -> Path:
     """Write `actor.pt` (the state dict only) and `policy.yaml` into `out` (atomically).
     `commit`: the code that trained the actor (default: the code exporting it);
-    `overrides`: the export's recipe overrides (already in `cfg`), recorded as such."""
+    `overrides`: the export's recipe overrides (already in `cfg`), recorded as such;
+    `evaluation`: the figures of the policy as written (with the overrides);
+    `run_evaluation`: the run's own figures, where they differ (written only when given)."""
     check_phase(phase)
     out = Path(out)
     if out.exists() and not out.is_dir():
@@ -424,6 +427,7 @@ def write_model_dir(
         "frames": frames,
         "updates": updates,
         "evaluation": evaluation,
+        **({"run_evaluation": run_evaluation} if run_evaluation is not None else {}),
         "export_overrides": list(overrides),
         "actor_sha256": _sha256(data),
         "recipe": recipe,
@@ -434,15 +438,28 @@ def write_model_dir(
     return out
 
 
-def export_run(run_dir: str | Path, out: str | Path, overrides: Sequence[str] = ()) -> Path:
+Reevaluate = Callable[["LoadedPolicy", int, int], Mapping[str, Any]]
+"""(policy, episodes, seed) -> evaluation figures (`pegrl.evaluation.evaluate_policy`'s);
+passed in by the export command, as the evaluation layer sits above this module."""
+
+
+def export_run(
+    run_dir: str | Path,
+    out: str | Path,
+    overrides: Sequence[str] = (),
+    reevaluate: Reevaluate | None = None,
+) -> Path:
     """`pegrl export RUN --out models/<phase> [key=value ...]`: the run's actor and a small
     policy.yaml (with the run's final evaluation figures `EVAL_KEYS` and the commit that
     trained it). `overrides` apply as to any evaluation (`LoadedPolicy.with_overrides`:
     the scene, or how a recurrent actor acts, `train.network.memory_window`; never the
-    weights) and the policy folder's recipe keeps them (listed under `export_overrides`;
-    `evaluation` stays the run's own, without them)."""
+    weights) and the policy folder's recipe keeps them (listed under `export_overrides`).
+    With overrides the run's figures are not the written policy's: `reevaluate` plays the
+    final evaluation's episodes (its count and seeds) again with them, as `evaluation`,
+    and the run's own figures go to `run_evaluation`; without `reevaluate`, `evaluation`
+    stays the run's."""
     loaded = load_run_dir(run_dir).with_overrides(list(overrides))
-    evaluation, commit = None, None
+    evaluation, commit, run_evaluation = None, None, None
     eval_path = Path(run_dir) / FINAL_EVAL_FILE
     if eval_path.is_file():
         try:
@@ -451,6 +468,9 @@ def export_run(run_dir: str | Path, out: str | Path, overrides: Sequence[str] = 
             commit = full.get("commit")
         except (json.JSONDecodeError, TypeError, AttributeError):
             evaluation = None
+    if overrides and reevaluate is not None and evaluation and "episodes" in evaluation:
+        figures = reevaluate(loaded, int(evaluation["episodes"]), int(evaluation["seed"]))
+        run_evaluation, evaluation = evaluation, {k: figures[k] for k in EVAL_KEYS if k in figures}
     return write_model_dir(
         out,
         loaded.cfg,
@@ -458,6 +478,7 @@ def export_run(run_dir: str | Path, out: str | Path, overrides: Sequence[str] = 
         loaded.module.state_dict(),
         run=loaded.meta.get("run"),
         evaluation=evaluation,
+        run_evaluation=run_evaluation,
         frames=loaded.meta.get("frames"),
         updates=loaded.meta.get("updates"),
         commit=commit,

@@ -284,3 +284,32 @@ def test_export_with_a_memory_window_override_keeps_the_weights(tmp_path: Path, 
                  "train.network.memory_window=4"]) == 2  # fmt: skip
     assert "needs train.network.memory: gru" in capsys.readouterr().err
     assert not bad.exists()
+
+
+def test_export_with_overrides_evaluates_what_it_writes(tmp_path: Path) -> None:
+    """With overrides the run's final evaluation is not the written policy's: the export
+    plays the final evaluation's episodes (count and seeds from final_eval.json) again with
+    them, as `evaluation` (the same figures `evaluate_policy` gives the written folder),
+    and keeps the run's under `run_evaluation`; without overrides `evaluation` is the run's."""
+    import json
+
+    from pegrl.evaluation.episodes import evaluate_policy
+    from pegrl.policies import EVAL_KEYS
+
+    run = _recurrent_run(tmp_path)
+    own = {"episodes": 2, "seed": 4242, "success_rate": 1.0, "mean_steps": 7.0, "commit": "abc"}
+    (run / "final_eval.json").write_text(json.dumps(own))
+    plain, windowed = tmp_path / "plain", tmp_path / "windowed"
+    assert main(["export", str(run), "--out", str(plain)]) == 0
+    meta = yaml.safe_load((plain / "policy.yaml").read_text())
+    assert meta["evaluation"] == {k: v for k, v in own.items() if k != "commit"}
+    assert "run_evaluation" not in meta and meta["commit"] == "abc"
+
+    assert main(["export", str(run), "--out", str(windowed), "train.network.memory_window=4"]) == 0
+    meta = yaml.safe_load((windowed / "policy.yaml").read_text())
+    assert meta["run_evaluation"] == {k: v for k, v in own.items() if k != "commit"}
+    shipped = load_policy(str(windowed), "insert")
+    expected = evaluate_policy(shipped.recipe, shipped.module, 2, 4242, progress=False)
+    assert meta["evaluation"] == {k: expected[k] for k in EVAL_KEYS if k in expected}
+    assert meta["evaluation"]["episodes"] == 2 and meta["evaluation"]["seed"] == 4242
+    assert meta["evaluation"]["mean_steps"] != 7.0  # not the run's figures copied

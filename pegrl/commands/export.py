@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import argparse
+import sys
+from typing import Any
 
 from pegrl.commands._args import SRC_HELP, add_recipe_args, overrides_of
 
@@ -51,6 +53,7 @@ def run(args: argparse.Namespace) -> int:
         phase=args.phase,
         force=args.force,
         overrides=overrides_of(args),
+        reevaluate=_reevaluate,
     )
     if args.format == "policy":
         from pegrl.policies import read_model_meta
@@ -60,3 +63,19 @@ def run(args: argparse.Namespace) -> int:
     else:
         print(f"pegrl: exported {args.src} as {args.format} to {written} (see controller.yaml)")
     return 0
+
+
+def _reevaluate(policy: Any, episodes: int, seed: int) -> dict[str, Any]:
+    """The run's final evaluation (its episodes and seeds, `train.eval.threads`) played
+    again by `policy`, the exported actor with the command line's overrides."""
+    from pegrl.evaluation.episodes import evaluate_policy
+    from pegrl.threads import torch_threads
+
+    print(
+        f"pegrl: evaluating the export with its overrides on the run's final-evaluation "
+        f"episodes ({episodes} from seed {seed})",
+        file=sys.stderr,
+    )
+    cfg = policy.recipe
+    with torch_threads(cfg.train.eval.threads):
+        return evaluate_policy(cfg, policy.module, episodes, seed)
