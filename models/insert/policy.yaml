@@ -10,6 +10,16 @@ evaluation:
   seed: 10000
   success_rate: 0.95
   wilson_low: 0.8882495307680808
+  mean_steps: 161.92631578947368
+  p95_steps: 235.89999999999998
+  peak_force_n: 45.34335767076366
+  mean_abs_force_n: 4.031632972393519
+  mean_reward_per_step: -0.15400978007413835
+run_evaluation:
+  episodes: 100
+  seed: 10000
+  success_rate: 0.95
+  wilson_low: 0.8882495307680808
   mean_steps: 160.93684210526317
   p95_steps: 241.79999999999998
   peak_force_n: 48.418962224713844
