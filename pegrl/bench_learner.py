@@ -13,6 +13,11 @@ with `torch._foreach_lerp_`; no tensordicts, no replay buffer. pegrl's figures a
   from TorchRL's prioritised buffer, update, write the priorities back.
 
 Both sides use the recipe's networks (widths, twin critics, policy delay) and batch size.
+With a recurrent recipe (`train.network.memory: gru`) both learn from trajectory slices
+of `slice_len` steps, `burn_in` of them only warming the GRUs up: the plain reference then
+has a GRU before each MLP (the actor's and each critic's own, as pegrl.agents.memory),
+the same update on [slices, steps, ...] tensors; the batch is rows (slices x slice_len),
+and the buffer holds trajectories of the phase's `max_steps` for the slice sampler.
 They run in blocks of `block` updates, alternating, so that a change in the machine's
 load hits all of them alike; the ratio to plain is the figure to read (a benchmark: never
 a timed test).
@@ -30,7 +35,12 @@ from torch import nn
 from torchrl.data import Bounded
 
 from pegrl.agents.td3 import make_actor, make_critic
-from pegrl.collection.replay import make_replay_buffer, random_transitions, sample_learner_batch
+from pegrl.collection.replay import (
+    TRAJ_KEY,
+    make_replay_buffer,
+    random_transitions,
+    sample_learner_batch,
+)
 from pegrl.config import RecipeConfig, with_overrides
 from pegrl.sim.phases import get_phase
 from pegrl.threads import torch_threads
@@ -54,15 +64,53 @@ def _mlp(sizes: list[int], out_tanh: bool = False) -> nn.Sequential:
     return nn.Sequential(*layers)
 
 
+class _PlainCritic(nn.Module):
+    """Q(o, a): one MLP on cat(o, a)."""
+
+    def __init__(self, mlp: nn.Module) -> None:
+        super().__init__()
+        self.mlp = mlp
+
+    def forward(self, obs: torch.Tensor, act: torch.Tensor) -> torch.Tensor:
+        return self.mlp(torch.cat([obs, act], -1))
+
+
+class _PlainSequence(nn.Module):
+    """A GRU over a slice's observations [B, L, D] from a zero state, then an MLP on
+    cat(o_t, h_t[, a_t]) for the slice's last T steps: T = L - burn_in for the actor
+    (no action), T = the action's length for a critic."""
+
+    def __init__(self, obs_dim: int, hidden: int, mlp: nn.Module, burn_in: int) -> None:
+        super().__init__()
+        self.gru = nn.GRU(obs_dim, hidden, batch_first=True)
+        self.mlp = mlp
+        self.burn_in = burn_in
+
+    def forward(self, obs: torch.Tensor, act: torch.Tensor | None = None) -> torch.Tensor:
+        memory, _ = self.gru(obs)
+        t = obs.shape[1] - self.burn_in if act is None else act.shape[1]
+        x = [obs[:, -t:], memory[:, -t:]] + ([] if act is None else [act])
+        return self.mlp(torch.cat(x, -1))
+
+
 class PlainTD3:
-    """A minimal eager PyTorch TD3 update (the reference of `bench_learner`)."""
+    """A minimal eager PyTorch TD3 update (the reference of `bench_learner`); with a
+    recurrent recipe on slices (`_PlainSequence` actor and critics)."""
 
     def __init__(self, cfg: RecipeConfig, obs_dim: int, act_dim: int) -> None:
         net, lc = cfg.train.network, cfg.train.loss
-        self.actor = _mlp([obs_dim, *net.actor_hidden, act_dim], out_tanh=True)
-        self.critics = nn.ModuleList(
-            [_mlp([obs_dim + act_dim, *net.critic_hidden, 1]) for _ in range(2)]
-        )
+        memory = net.memory_hidden if net.recurrent else 0
+        actor = _mlp([obs_dim + memory, *net.actor_hidden, act_dim], out_tanh=True)
+        critics = [_mlp([obs_dim + memory + act_dim, *net.critic_hidden, 1]) for _ in range(2)]
+        if net.recurrent:
+            burn_in = cfg.train.replay.burn_in
+            self.actor: nn.Module = _PlainSequence(obs_dim, memory, actor, burn_in)
+            self.critics = nn.ModuleList(
+                [_PlainSequence(obs_dim, memory, c, burn_in) for c in critics]
+            )
+        else:
+            self.actor = actor
+            self.critics = nn.ModuleList([_PlainCritic(c) for c in critics])
         self.actor_target = copy.deepcopy(self.actor)
         self.critics_target = copy.deepcopy(self.critics)
         self.actor_optim = torch.optim.Adam(self.actor.parameters(), lr=lc.actor_lr)
@@ -79,18 +127,16 @@ class PlainTD3:
         with torch.no_grad():
             noise = (torch.randn_like(act) * self.noise).clamp(-self.clip, self.clip)
             a2 = (self.actor_target(nxt) + noise).clamp(-1.0, 1.0)
-            x2 = torch.cat([nxt, a2], -1)
-            q2 = torch.min(self.critics_target[0](x2), self.critics_target[1](x2))
+            q2 = torch.min(self.critics_target[0](nxt, a2), self.critics_target[1](nxt, a2))
             y = rew + (1.0 - term) * self.gamma * q2
-        x = torch.cat([obs, act], -1)
-        loss_q = sum(nn.functional.mse_loss(c(x), y) for c in self.critics)
+        loss_q = sum(nn.functional.mse_loss(c(obs, act), y) for c in self.critics)
         self.critic_optim.zero_grad(set_to_none=True)
         loss_q.backward()
         self.critic_optim.step()
         self.n += 1
         if self.n % self.delay == 0:
             pi = self.actor(obs)
-            loss_a = -self.critics[0](torch.cat([obs, pi], -1)).mean()
+            loss_a = -self.critics[0](obs, pi).mean()
             self.actor_optim.zero_grad(set_to_none=True)
             loss_a.backward()
             self.actor_optim.step()
@@ -142,10 +188,23 @@ def _bench_setting(
     updater.actor_warmup_updates = 0  # time the actor step from the first update
     rb = make_replay_buffer(cfg)
     gen = torch.Generator().manual_seed(seed)
-    rb.extend(random_transitions(rows, obs_dim, act_dim, gen))
+    data = random_transitions(rows, obs_dim, act_dim, gen)
+    recurrent = cfg.train.network.recurrent
+    if recurrent:  # trajectories of max_steps each, for the slice sampler to cut
+        data.set(TRAJ_KEY, torch.arange(rows) // cfg.phase_config().max_steps)
+    rb.extend(data)
     plain = PlainTD3(cfg, obs_dim, act_dim)
 
     def plain_batch() -> dict[str, torch.Tensor]:
+        if recurrent:  # slices drawn as pegrl draws them (outside the timed section)
+            b = sample_learner_batch(rb, burn_in=updater.burn_in)
+            return {
+                "obs": b.observation,
+                "act": b.action,
+                "rew": b.reward,
+                "next_obs": b.next_observation,
+                "term": b.terminated.float(),
+            }
         idx = torch.randint(rows, (batch_size,), generator=gen)
         data = rb.storage[idx]
         return {
@@ -164,7 +223,7 @@ def _bench_setting(
         return _clock() - t0
 
     def run_update(n: int) -> float:
-        batches = [sample_learner_batch(rb) for _ in range(n)]
+        batches = [sample_learner_batch(rb, burn_in=updater.burn_in) for _ in range(n)]
         t0 = _clock()
         for b in batches:
             updater.step(b)
@@ -191,12 +250,19 @@ def _bench_setting(
 
 def bench_learner(
     cfg: RecipeConfig,
-    batch_sizes: tuple[int, ...] = (1024, 256),
+    batch_sizes: tuple[int, ...] | None = None,
     threads: tuple[int, ...] = (2, 1),
     updates: int = 200,
     clock: str = "wall",
 ) -> dict[str, Any]:
-    """Every (threads, batch) setting; a JSON-ready dict."""
+    """Every (threads, batch) setting; a JSON-ready dict. `batch_sizes` (rows) default to
+    1024 and 256; for a recurrent recipe its own batch and 256 in whole slices (256 rounded
+    down to a multiple of `slice_len`)."""
+    if batch_sizes is None:
+        batch_sizes = (1024, 256)
+        if cfg.train.network.recurrent:
+            slice_len = cfg.train.replay.slice_len
+            batch_sizes = (cfg.train.replay.batch_size, 256 - 256 % slice_len)
     settings = []
     for t in threads:
         for b in batch_sizes:
@@ -210,4 +276,10 @@ def bench_learner(
                     "train_step_vs_plain": fig.ratio("train_step"),
                 }
             )
-    return {"updates": updates, "recipe": cfg.name, "clock": clock, "settings": settings}
+    return {
+        "updates": updates,
+        "recipe": cfg.name,
+        "clock": clock,
+        "memory": cfg.train.network.memory,
+        "settings": settings,
+    }

@@ -644,11 +644,11 @@ def test_plain_reference_update_is_td3() -> None:
     actor0 = [p.clone() for p in plain.actor.parameters()]
     plain.update(batch)  # critic only
     assert all(torch.equal(a, b) for a, b in zip(actor0, plain.actor.parameters(), strict=True))
-    x = torch.cat([batch["obs"], batch["act"]], -1)
-    err0 = float((plain.critics[0](x) - 0.5).abs().mean().detach())
+    obs, act = batch["obs"], batch["act"]
+    err0 = float((plain.critics[0](obs, act) - 0.5).abs().mean().detach())
     for _ in range(199):  # 200 updates in all: the last one steps the actor and targets
         plain.update(batch)
-    assert float((plain.critics[0](x) - 0.5).abs().mean().detach()) < 0.5 * err0
+    assert float((plain.critics[0](obs, act) - 0.5).abs().mean().detach()) < 0.5 * err0
     # tau = 1: the targets equal the online networks after an actor step
     for a, b in zip(plain.critics.parameters(), plain.critics_target.parameters(), strict=True):
         torch.testing.assert_close(a, b)
@@ -665,3 +665,46 @@ def test_bench_learner_reports_every_setting() -> None:
     assert s["update_vs_plain"] == pytest.approx(
         s["updates_per_s"]["update"] / s["updates_per_s"]["plain"]
     )
+
+
+def test_plain_recurrent_reference_learns_on_slices() -> None:
+    """With a recurrent recipe the plain reference runs TD3 on slices: its actor reads
+    [B, L, D] and acts on the last L - burn_in steps, each critic scores those steps; on
+    a terminal batch with reward 0.5 the critics move towards 0.5 (no bootstrap)."""
+    from test_memory import GRU  # slices of 6 steps, 2 of burn-in, 8 GRU units
+
+    from pegrl.bench_learner import PlainTD3
+
+    cfg = _cfg("train.loss.tau=1.0", *(f"{k}={v}" for k, v in GRU.items()))
+    plain = PlainTD3(cfg, OBS, ACT)
+    g = torch.Generator().manual_seed(0)
+    b, length, trained = 16, 6, 4
+    batch = {
+        "obs": torch.randn(b, length, OBS, generator=g),
+        "act": torch.rand(b, trained, ACT, generator=g) * 2 - 1,
+        "rew": torch.full((b, trained, 1), 0.5),
+        "next_obs": torch.randn(b, length, OBS, generator=g),
+        "term": torch.ones(b, trained, 1),
+    }
+    assert plain.actor(batch["obs"]).shape == (b, trained, ACT)
+    err0 = float((plain.critics[0](batch["obs"], batch["act"]) - 0.5).abs().mean().detach())
+    for _ in range(200):
+        plain.update(batch)
+    q = plain.critics[0](batch["obs"], batch["act"])
+    assert q.shape == (b, trained, 1)
+    assert float((q - 0.5).abs().mean().detach()) < 0.5 * err0
+
+
+def test_bench_learner_times_a_recurrent_recipe_on_its_own_batch() -> None:
+    """A recurrent recipe is timed on slices, by default at its own batch (24 rows = 4
+    slices of 6) and 256 in whole slices (252 = 42 x 6); the JSON names the memory."""
+    from test_memory import GRU
+
+    from pegrl.bench_learner import bench_learner
+
+    cfg = _cfg(*(f"{k}={v}" for k, v in GRU.items()))
+    out = bench_learner(cfg, threads=(1,), updates=4)
+    assert out["memory"] == "gru"
+    assert [s["batch_size"] for s in out["settings"]] == [24, 252]
+    for s in out["settings"]:
+        assert all(v > 0 for v in s["updates_per_s"].values())

@@ -18,7 +18,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "torch, TorchScript and ONNX Runtime; --steps is the number of calls; threads: "
         "pretraining steps, learner updates and evaluation steps at 1 and 2 torch threads, "
         "interleaved, --repeats times; learner: updates/s of pegrl's TD3 update and train "
-        "step against a plain PyTorch TD3 update at batch 1024 and 256, 2 and 1 threads, "
+        "step against a plain PyTorch TD3 update at batch 1024 and 256 (a recurrent recipe: "
+        "its own batch and 256 in whole slices), 2 and 1 threads, "
         "--steps updates each; collector: frames/s of the trainer's collector alone with "
         "each --workers count, --steps frames each)",
     )
@@ -97,7 +98,10 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _print_learner(r: dict[str, Any]) -> None:
-    print(f"pegrl bench learner: {r['updates']} updates per implementation, {r['clock']} clock")
+    print(
+        f"pegrl bench learner: recipe {r['recipe']} (memory {r['memory']}), "
+        f"{r['updates']} updates per implementation, {r['clock']} clock"
+    )
     print("  batch threads   plain  update (x plain)  train step (x plain)   updates/s")
     for s in r["settings"]:
         u = s["updates_per_s"]
