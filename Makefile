@@ -40,9 +40,10 @@ lint: $(STAMP)
 
 # The shipped insert agent (models/insert): randomised scenes with the rim law as teacher,
 # fast in the bore below its first millimetre, a GRU memory over the observations
-# (recipes/insert-memory.yaml, over insert-fast.yaml and insert-robust.yaml); shipped
-# acting on its last 16 observations: pegrl export runs/insert-memory --out models/insert
-# train.network.memory_window=16 (docs/robustness.md, "Acting on the trained horizon");
+# (recipes/insert-memory.yaml, over insert-fast.yaml and insert-robust.yaml), acting and
+# trained on its last 16 observations (docs/robustness.md, "Training on the window");
+# pegrl export runs/insert-memory --out models/insert ships a run (the shipped one, seed 1,
+# was trained with the carried state and exported with train.network.memory_window=16);
 # INSERT_RECIPE=recipes/insert-fast.yaml trains its memoryless predecessor,
 # INSERT_RECIPE=recipes/insert.yaml the paper's one scene.
 INSERT_RECIPE ?= recipes/insert-memory.yaml

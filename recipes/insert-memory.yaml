@@ -1,6 +1,6 @@
 # The shipped insert recipe: recipes/insert-fast.yaml with a recurrent memory: the actor
-# and each critic read the observation history through a GRU of 32 units (TorchRL's
-# GRUModule when acting), trained on slices of 16 consecutive steps of one trajectory, the
+# and each critic read the observation history through a GRU of 32 units, trained on
+# slices of 16 consecutive steps of one trajectory, the
 # first 8 of which only warm the GRUs up (pegrl.agents.memory). Why: a peg that wedges
 # tilted in the bore's first millimetre gives a wrench that no longer says which way it
 # leans; the torques before the wedge locked do (docs/robustness.md, "Memory").
@@ -10,12 +10,17 @@
 # (insert-fast.yaml: 0.2): with 0.2 the GRU policy pushed harder where the bore drags
 # (3 force aborts in 100 episodes at friction 0.3); with 1.0 none (docs/robustness.md,
 # "The GRU policy with a firmer vz anchor").
-# Training acts with the GRU state carried over the episode (train.network.memory_window
-# 0); the shipped policy acts on the last 16 observations, the horizon of the slices it is
-# trained on: `pegrl export runs/insert-memory --out models/insert
-# train.network.memory_window=16` (docs/robustness.md, "Acting on the trained horizon":
-# with the carried state seed 0 of this recipe collapses, on the window it does not).
-# This is the shipped insert recipe (`make train-insert`, models/insert = seed 1).
+# The GRU acts on the last 16 observations (train.network.memory_window: 16), the horizon
+# of the slices it is trained on, re-read from a zero state at every step: in the collector,
+# the in-training tests, the final evaluation and the exported policy alike. With the state
+# carried over the whole episode (memory_window 0) seed 0 of this recipe collapsed (92.5 %
+# nominal, 9 % at friction 0.3); acting on the window with those weights 100 % / 87 %;
+# trained on the window 100 % / 97 % (docs/robustness.md, "Acting on the trained horizon",
+# "Training on the window").
+# The shipped models/insert is seed 1 trained with the carried state before this setting
+# existed (`seed=1 train.network.memory_window=0` reproduces it) and exported acting on the
+# window (`pegrl export runs/RUN --out models/insert train.network.memory_window=16`).
+# This is the shipped insert recipe (`make train-insert`).
 # Train: `pegrl train recipes/insert-memory.yaml [key=value ...]`.
 base: insert-fast.yaml
 name: insert-memory
@@ -25,6 +30,7 @@ train:
   network:
     memory: gru
     memory_hidden: 32
+    memory_window: 16
   replay:
     slice_len: 16
     burn_in: 8
