@@ -15,8 +15,8 @@
 # the in-training tests, the final evaluation and the exported policy alike. With the state
 # carried over the whole episode (memory_window 0) seed 0 of this recipe collapsed (92.5 %
 # nominal, 9 % at friction 0.3); acting on the window with those weights 100 % / 87 %;
-# trained on the window 100 % / 97 % (docs/robustness.md, "Acting on the trained horizon",
-# "Training on the window").
+# trained on the window 100 % / 97 % (seed 1: 100 % / 96 %) (docs/robustness.md, "Acting on
+# the trained horizon", "Training on the window").
 # The shipped models/insert is seed 1 trained with the carried state before this setting
 # existed (`seed=1 train.network.memory_window=0` reproduces it) and exported acting on the
 # window (`pegrl export runs/RUN --out models/insert train.network.memory_window=16`).
