@@ -17,7 +17,8 @@ With a recurrent recipe (`train.network.memory: gru`) both learn from trajectory
 of `slice_len` steps, `burn_in` of them only warming the GRUs up: the plain reference then
 has a GRU before each MLP (the actor's and each critic's own, as pegrl.agents.memory),
 the same update on [slices, steps, ...] tensors; the batch is rows (slices x slice_len),
-and the buffer holds trajectories of the phase's `max_steps` for the slice sampler.
+and the buffer's trajectory ids end at each random done (`trajectory_segments`, as in
+training), so that no slice crosses an episode's end.
 They run in blocks of `block` updates, alternating, so that a change in the machine's
 load hits all of them alike; the ratio to plain is the figure to read (a benchmark: never
 a timed test).
@@ -40,6 +41,7 @@ from pegrl.collection.replay import (
     make_replay_buffer,
     random_transitions,
     sample_learner_batch,
+    trajectory_segments,
 )
 from pegrl.config import RecipeConfig, with_overrides
 from pegrl.sim.phases import get_phase
@@ -190,8 +192,8 @@ def _bench_setting(
     gen = torch.Generator().manual_seed(seed)
     data = random_transitions(rows, obs_dim, act_dim, gen)
     recurrent = cfg.train.network.recurrent
-    if recurrent:  # trajectories of max_steps each, for the slice sampler to cut
-        data.set(TRAJ_KEY, torch.arange(rows) // cfg.phase_config().max_steps)
+    if recurrent:  # trajectory ids cut at every done, as the training loop writes them
+        data.set(TRAJ_KEY, trajectory_segments(data.get(("next", "done")), 0))
     rb.extend(data)
     plain = PlainTD3(cfg, obs_dim, act_dim)
 
