@@ -102,6 +102,24 @@ def test_rim_law_bore_descent_and_force_gain_act_below_the_entry_only() -> None:
         np.testing.assert_array_equal(_act(fast, row), _act(RIM, row))
 
 
+def test_rim_law_entry_force_gain_acts_in_the_entry_only() -> None:
+    fast = [*RIM, "insert.guide.rim.entry_descent=-0.03", "insert.guide.rim.entry_force_gain=0.003"]
+    entry = [0.025, 0.0, 0.0, 5.0, 0.0, 0.0]  # between entry_z 24.5 and rim_z 26.2 mm
+    # vz = -0.03 + 0.003 * 5 = -0.015 m/s = -0.3 of the 0.05 m/s cap; kz5 keeps the
+    # recipe's -0.01 + 0.001 * 5 = -0.005 = -0.1
+    assert _act(fast, entry)[2] == pytest.approx(-0.3)
+    assert _act(RIM, entry)[2] == pytest.approx(-0.1)
+    # free (Fz 0): the full -0.03 m/s = -0.6; resisting at 10 N it stops, as -0.01 with kz5
+    assert _act(fast, [0.025, 0.0, 0.0, 0.0, 0.0, 0.0])[2] == pytest.approx(-0.6)
+    assert _act(fast, [0.025, 0.0, 0.0, 10.0, 0.0, 0.0])[2] == pytest.approx(0.0, abs=1e-12)
+    assert _act(RIM, [0.025, 0.0, 0.0, 10.0, 0.0, 0.0])[2] == pytest.approx(0.0, abs=1e-12)
+    # the chamfer (27 mm) and the bore (20 mm) do not see the gain
+    gain_only = [*RIM, "insert.guide.rim.entry_force_gain=0.003"]
+    for pz in (0.027, 0.02):
+        row = [pz, 1.0, -1.0, 20.0, 0.02, -0.02]
+        np.testing.assert_array_equal(_act(gain_only, row), _act(RIM, row))
+
+
 def test_rim_law_bore_fast_z_keeps_b2_in_the_upper_bore() -> None:
     # entry_z = 24.5 mm (default); the fast descent only below 23.5 mm
     fast = [*RIM, "insert.guide.rim.bore_descent=-0.05", "insert.guide.rim.bore_force_gain=0.002"]
@@ -191,6 +209,7 @@ def test_rim_heights_follow_the_geometry() -> None:
         ("insert.guide.rim.entry_z=0.03", "insert.guide.rim.entry_z"),
         ("insert.guide.rim.bore_descent=0.01", "insert.guide.rim.bore_descent"),
         ("insert.guide.rim.bore_force_gain=-0.001", "insert.guide.rim.bore_force_gain"),
+        ("insert.guide.rim.entry_force_gain=-0.001", "insert.guide.rim.entry_force_gain"),
         ("insert.guide.rim.bore_fast_z=0.025", "insert.guide.rim.bore_fast_z"),
         ("insert.guide.rim.bore_fast_z=.nan", "insert.guide.rim.bore_fast_z"),
         ("insert.guide.rim.approach_descent=0.01", "insert.guide.rim.approach_descent"),

@@ -156,13 +156,11 @@ def run(args: argparse.Namespace) -> int:
         if not is_run_dir(Path(args.src)):
             raise PegrlError(f"--video writes into a run folder's videos/: {args.src} is none")
         check_gl_backend()
-    import torch
 
     from pegrl.commands._format import write_json
     from pegrl.evaluation.episodes import evaluate_policy
 
     cfg, module, label = _load(args)
-    torch.set_num_threads(cfg.train.eval.threads)
     seed = cfg.train.eval.seed if args.seed is None else args.seed
     episodes = cfg.train.eval.episodes if args.episodes is None else args.episodes
     summary = evaluate_policy(cfg, module, episodes, seed, with_episodes=args.per_episode)

@@ -69,13 +69,10 @@ def _reevaluate(policy: Any, episodes: int, seed: int) -> dict[str, Any]:
     """The run's final evaluation (its episodes and seeds, `train.eval.threads`) played
     again by `policy`, the exported actor with the command line's overrides."""
     from pegrl.evaluation.episodes import evaluate_policy
-    from pegrl.threads import torch_threads
 
     print(
         f"pegrl: evaluating the export with its overrides on the run's final-evaluation "
         f"episodes ({episodes} from seed {seed})",
         file=sys.stderr,
     )
-    cfg = policy.recipe
-    with torch_threads(cfg.train.eval.threads):
-        return evaluate_policy(cfg, policy.module, episodes, seed)
+    return evaluate_policy(policy.recipe, policy.module, episodes, seed)

@@ -298,10 +298,16 @@ class RimGuideConfig:
     entry_z: float | None = None
     """Tip height down to which the entry into the bore is slow, m; None: 2 mm below the
     bore's top edge (24.5 mm at the defaults). Between entry_z and rim_z,
-    vz = entry_descent + kz5 Fz."""
+    vz = entry_descent + entry_force_gain Fz."""
     entry_descent: float = -0.01
     """Constant descent in the bore entry, m/s (< 0: down); slower than b2, so that the
     rotational compliance rights a tilted peg before two-point contact wedges it."""
+    entry_force_gain: float | None = None
+    """Force-limiting term in the bore entry, m/s/N: vz = entry_descent + entry_force_gain
+    Fz, so that the entry settles at |Fz| = -entry_descent / entry_force_gain where the peg
+    resists; None: kz5. A fast entry_descent with a gain that keeps that force (-0.03 and
+    0.003: 10 N, as -0.01 with kz5) is fast where the peg slides in freely and slow where it
+    drags or wedges. Must be >= 0."""
     bore_descent: float | None = None
     """Constant descent below bore_fast_z (unset: entry_z), m/s (< 0: down), where the bore
     guides the peg and the contact force is small; None: eq. 10's b2, as on the chamfer. A

@@ -207,9 +207,10 @@ def _check_insert_guide(cfg: RecipeConfig) -> None:
         "insert.guide.rim.entry_descent": rim.entry_descent,
         "insert.guide.rim.angular_gain": rim.angular_gain,
     }
-    optional = {  # None: eq. 10's b2 and kz5 (bore, approach), entry_z for bore_fast_z
+    optional = {  # None: eq. 10's b2 and kz5 (bore, entry, approach), entry_z for bore_fast_z
         "insert.guide.rim.bore_descent": rim.bore_descent,
         "insert.guide.rim.bore_force_gain": rim.bore_force_gain,
+        "insert.guide.rim.entry_force_gain": rim.entry_force_gain,
         "insert.guide.rim.bore_fast_z": rim.bore_fast_z,
         "insert.guide.rim.approach_descent": rim.approach_descent,
         "insert.guide.rim.approach_slow_z": rim.approach_slow_z,
@@ -218,7 +219,13 @@ def _check_insert_guide(cfg: RecipeConfig) -> None:
     for key, value in gains.items():
         if not (isinstance(value, (int, float)) and math.isfinite(value)):
             raise PegrlError(f"{key} must be a finite number, got {value!r}")
-    non_negative = ("min_force", "lateral_gain", "angular_gain", "bore_force_gain")
+    non_negative = (
+        "min_force",
+        "lateral_gain",
+        "angular_gain",
+        "bore_force_gain",
+        "entry_force_gain",
+    )
     _at_least(
         {k: gains[k] for k in (f"insert.guide.rim.{n}" for n in non_negative) if k in gains}, 0.0
     )

@@ -30,6 +30,7 @@ from pegrl.envs.factory import make_env
 from pegrl.errors import PegrlError
 from pegrl.progress import Progress
 from pegrl.sim.phases import AbortReason
+from pegrl.threads import torch_threads
 
 WILSON_Z95 = 1.959963984540054
 """Two-sided 95% normal quantile."""
@@ -267,7 +268,10 @@ def evaluate_policy(
     fresh `make_env` of the recipe, closed afterwards); `with_episodes` adds
     `per_episode`, one record each. `progress` (`pegrl.progress.Progress`: None = a bar
     on a terminal, a log line every 30 s otherwise; False = none; on `progress_stream`,
-    default stderr) shows the episodes done and the success rate so far."""
+    default stderr) shows the episodes done and the success rate so far. Runs under the
+    recipe's `train.eval.threads` torch threads wherever it is called (the training's final
+    evaluation, `pegrl eval`, an export's replay), so that the figures do not depend on the
+    caller."""
     if episodes < 1:
         raise PegrlError(f"episodes must be >= 1, got {episodes}")
     own_env = env is None
@@ -277,7 +281,7 @@ def evaluate_policy(
     records: list[EpisodeRecord] = []
     try:
         bar = Progress(episodes, "eval", "episode", enabled=progress, stream=progress_stream)
-        with bar:
+        with bar, torch_threads(cfg.train.eval.threads):
             for i in range(episodes):
                 records.append(run_episode(env, policy, seed + i, max_steps))
                 wins = sum(r.success for r in records)

@@ -123,8 +123,9 @@ def rim_insert_action(
       friction cone); no rotation (there the torque locates the contact, not a tilt);
       before the first contact (Fz <= min_force) vz descends at approach_descent (None:
       b2), in free space, and at b2 again below approach_slow_z (None: no slow-down);
-    - in the bore entry (entry_z < pz <= rim_z): `vz = entry_descent + kz5 Fz`, a slow
-      push, so that the rotation rights the peg before a two-point contact wedges it;
+    - in the bore entry (entry_z < pz <= rim_z): `vz = entry_descent + entry_force_gain Fz`
+      (None: kz5), a slow push, so that the rotation rights the peg before a two-point
+      contact wedges it (or a fast one that slows as the peg resists);
     - below entry_z: `vz = d + bore_force_gain Fz` (None: kz5), d = bore_descent below
       bore_fast_z (None: entry_z) and eq. 10's b2 above it, b2 also for an unset
       bore_descent: a fast descent only where the peg no longer sticks and slips;
@@ -151,7 +152,8 @@ def rim_insert_action(
     descent = np.select(
         [on_chamfer, entering, pz <= fast_z], [chamfer, rim.entry_descent, bore], gains.b2
     )
-    kz = np.where(in_bore, bore_kz, gains.kz5)
+    entry_kz = gains.kz5 if rim.entry_force_gain is None else rim.entry_force_gain
+    kz = np.select([in_bore, entering], [bore_kz, entry_kz], gains.kz5)
     v = np.stack(
         [gains.kx5 * fx - lateral * cx, gains.ky5 * fy - lateral * cy, descent + kz * fz],
         axis=-1,

@@ -468,11 +468,10 @@ class Trainer:
         selection = self.state.selection
 
         def evaluate(actor: Any) -> dict[str, Any]:
-            with torch_threads(cfg.train.eval.threads):
-                return evaluate_policy(
-                    cfg, actor, cfg.train.eval.episodes, cfg.train.eval.seed,
-                    progress=self.progress, progress_stream=sys.stdout,
-                )  # fmt: skip
+            return evaluate_policy(
+                cfg, actor, cfg.train.eval.episodes, cfg.train.eval.seed,
+                progress=self.progress, progress_stream=sys.stdout,
+            )  # fmt: skip
 
         last = evaluate(self.eval_actor())
         if selection.best_actor is None:
