@@ -307,7 +307,8 @@ class RimGuideConfig:
     Fz, so that the entry settles at |Fz| = -entry_descent / entry_force_gain where the peg
     resists; None: kz5. A fast entry_descent with a gain that keeps that force (-0.03 and
     0.003: 10 N, as -0.01 with kz5) is fast where the peg slides in freely and slow where it
-    drags or wedges. Must be >= 0."""
+    drags; measured, it removes the force aborts of a fast entry but not its wedges at
+    friction 0.3 (docs/robustness.md, "A force-limited entry"). Must be >= 0."""
     bore_descent: float | None = None
     """Constant descent below bore_fast_z (unset: entry_z), m/s (< 0: down), where the bore
     guides the peg and the contact force is small; None: eq. 10's b2, as on the chamfer. A
