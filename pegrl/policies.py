@@ -443,6 +443,12 @@ Reevaluate = Callable[["LoadedPolicy", int, int], Mapping[str, Any]]
 passed in by the export command, as the evaluation layer sits above this module."""
 
 
+def _eval_figures(summary: dict[str, Any]) -> dict[str, Any]:
+    """The `EVAL_KEYS` figures of an evaluation summary that has them (a policy.yaml's
+    `evaluation`)."""
+    return {k: summary[k] for k in EVAL_KEYS if k in summary}
+
+
 def export_run(
     run_dir: str | Path,
     out: str | Path,
@@ -464,13 +470,13 @@ def export_run(
     if eval_path.is_file():
         try:
             full = json.loads(eval_path.read_text())
-            evaluation = {k: full[k] for k in EVAL_KEYS if k in full}
+            evaluation = _eval_figures(full)
             commit = full.get("commit")
         except (json.JSONDecodeError, TypeError, AttributeError):
             evaluation = None
     if overrides and reevaluate is not None and evaluation and "episodes" in evaluation:
         figures = reevaluate(loaded, int(evaluation["episodes"]), int(evaluation["seed"]))
-        run_evaluation, evaluation = evaluation, {k: figures[k] for k in EVAL_KEYS if k in figures}
+        run_evaluation, evaluation = evaluation, _eval_figures(figures)
     return write_model_dir(
         out,
         loaded.cfg,
