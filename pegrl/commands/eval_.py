@@ -206,7 +206,6 @@ def run_robustness(args: argparse.Namespace) -> int:
     placement = placement_of(args.jobs, args.ray)
     if args.out is not None:
         writable_dir(args.out, "--out")
-    import torch
 
     from pegrl.commands._format import write_json
     from pegrl.evaluation.robustness import run_robustness as evaluate_settings
@@ -214,7 +213,6 @@ def run_robustness(args: argparse.Namespace) -> int:
     cfg, module, label = _load(args)
     actor = None if label == "guide" else module
     out_dir = Path(args.out) if args.out else writable_dir(_default_out(args, cfg), "--out")
-    torch.set_num_threads(cfg.train.eval.threads)
     seed = cfg.train.eval.seed if args.seed is None else args.seed
     episodes = cfg.train.eval.episodes if args.episodes is None else args.episodes
     result = evaluate_settings(
@@ -266,7 +264,6 @@ def run_grid(args: argparse.Namespace) -> int:
     from pegrl.dispatch import placement_of
 
     placement = placement_of(args.jobs, args.ray)
-    import torch
 
     from pegrl.commands._args import overrides_of
     from pegrl.commands._policy import load_one
@@ -281,7 +278,6 @@ def run_grid(args: argparse.Namespace) -> int:
     from pegrl.evaluation.grid import run_grid as evaluate_grid
     from pegrl.report.grid import write_grid_outputs
 
-    torch.set_num_threads(policy.cfg.train.eval.threads)
     result = evaluate_grid(
         grid, policy, out, resume=args.resume,
         on_condition=lambda r: write_grid_outputs(r, out), placement=placement,
