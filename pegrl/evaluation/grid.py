@@ -48,8 +48,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import torch
-
 from pegrl.config import normalise_override, override_keys
 from pegrl.config.recipes import read_yaml_file
 from pegrl.dispatch import HERE, Placement, dispatch
@@ -59,6 +57,7 @@ from pegrl.errors import PegrlError
 from pegrl.evaluation.episodes import EpisodeRecord, run_episodes, summarize, wilson_interval
 from pegrl.io import atomic_write_json
 from pegrl.policies import LoadedPolicy
+from pegrl.threads import torch_threads
 
 GRID_SEED = 500_000
 """Default seed of a grid: held out from training, its evaluations and the tests."""
@@ -258,16 +257,17 @@ def play_cell(cell: Cell, episodes: int, seed: int) -> list[EpisodeRecord]:
     env built for the cell. Each episode is decided by its seed alone (the env reseeds the
     scene and its noise streams at every `set_seed`), so a cell gives the same records in
     this process, a local worker or a Ray task; the torch threads are the recipe's
-    (`train.eval.threads`) wherever it runs."""
+    (`train.eval.threads`) wherever it runs, and the caller's again afterwards (a grid
+    with `--jobs 1` plays its cells in the command's own process)."""
     cfg = cell.policy.recipe
-    torch.set_num_threads(cfg.train.eval.threads)
-    env = make_env(cfg.phase, recipe=cfg, seed=seed)
-    try:
-        guide = cell.controller == "guide"
-        module = GuidePolicy.from_env(env) if guide else cell.policy.module
-        return run_episodes(env, module, episodes, seed, cfg.phase_config().max_steps)
-    finally:
-        env.close()
+    with torch_threads(cfg.train.eval.threads):
+        env = make_env(cfg.phase, recipe=cfg, seed=seed)
+        try:
+            guide = cell.controller == "guide"
+            module = GuidePolicy.from_env(env) if guide else cell.policy.module
+            return run_episodes(env, module, episodes, seed, cfg.phase_config().max_steps)
+        finally:
+            env.close()
 
 
 def _header(

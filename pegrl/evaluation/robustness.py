@@ -49,7 +49,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import torch
 from tensordict import TensorDictBase
 
 from pegrl.config import RecipeConfig, with_overrides
@@ -59,6 +58,7 @@ from pegrl.envs.guide_policy import GuidePolicy
 from pegrl.errors import PegrlError
 from pegrl.evaluation.episodes import episode_record, rollout_episode, summarize
 from pegrl.io import atomic_write_json, atomic_write_text
+from pegrl.threads import torch_threads
 
 KINDS: dict[str, str] = {
     "gaussian": "gaussian_std",
@@ -240,27 +240,27 @@ def evaluate_setting(
     its figures depend on the recipe, the setting and the seeds alone, not on where it runs.
     """
     scfg = setting_recipe(cfg, setting)
-    torch.set_num_threads(scfg.train.eval.threads)  # the same wherever the setting runs
-    env = make_env(scfg.phase, recipe=scfg, seed=seed)
-    pc = scfg.phase_config()
-    try:
-        policy = GuidePolicy.from_env(env) if actor is None else actor
-        records, trace_td, trace_seed, trace_success = [], None, seed, False
-        sq_sum, n_steps, d_sq_sum, n_diffs = 0.0, 0, 0.0, 0
-        for i in range(episodes):
-            td = rollout_episode(env, policy, seed + i, pc.max_steps)
-            s = episode_record(td, seed + i)
-            records.append(s)
-            f = _forces(td)
-            sq_sum += float((f**2).sum())
-            n_steps += f.shape[0]
-            if f.shape[0] > 1:
-                d_sq_sum += float((np.diff(f, axis=0) ** 2).sum())
-                n_diffs += f.shape[0] - 1
-            if trace_td is None or (s.success and not trace_success):
-                trace_td, trace_seed, trace_success = td, seed + i, s.success
-    finally:
-        env.close()
+    with torch_threads(scfg.train.eval.threads):  # the same wherever the setting runs
+        env = make_env(scfg.phase, recipe=scfg, seed=seed)
+        pc = scfg.phase_config()
+        try:
+            policy = GuidePolicy.from_env(env) if actor is None else actor
+            records, trace_td, trace_seed, trace_success = [], None, seed, False
+            sq_sum, n_steps, d_sq_sum, n_diffs = 0.0, 0, 0.0, 0
+            for i in range(episodes):
+                td = rollout_episode(env, policy, seed + i, pc.max_steps)
+                s = episode_record(td, seed + i)
+                records.append(s)
+                f = _forces(td)
+                sq_sum += float((f**2).sum())
+                n_steps += f.shape[0]
+                if f.shape[0] > 1:
+                    d_sq_sum += float((np.diff(f, axis=0) ** 2).sum())
+                    n_diffs += f.shape[0] - 1
+                if trace_td is None or (s.success and not trace_success):
+                    trace_td, trace_seed, trace_success = td, seed + i, s.success
+        finally:
+            env.close()
     out = summarize(records)
     out["rms_force_n"] = math.sqrt(sq_sum / max(n_steps, 1))
     out["force_fluctuation_n"] = math.sqrt(d_sq_sum / n_diffs) if n_diffs else 0.0
