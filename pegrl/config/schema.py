@@ -560,7 +560,11 @@ class LossConfig:
     """Weight of the TD3+BC anchor over training: `constant` (1, always) or `epsilon` (the
     annealer's current epsilon over `train.guidance.epsilon`, so that the anchor halves each
     time the annealing test halves epsilon and the actor may leave the guide where the
-    guide fails; needs `train.guidance.epsilon` > 0). Its effect is not measured yet."""
+    guide fails; needs `train.guidance.epsilon` > 0). It acts only where epsilon is halved:
+    at Algorithm 3's test every 100 episodes a 36,000-frame run tests once or twice and never
+    halves. Measured with tests every 20 episodes (docs/robustness.md, "The paper's
+    annealing, made to fire"): a gentler nominal peak, the teacher's speed and no gain
+    where the teacher fails."""
     actor_lr: float = 1e-4
     """Adam learning rate of the actor."""
     critic_lr: float = 3e-4
