@@ -30,3 +30,40 @@ def local_ray():
     ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
     yield
     ray.shutdown()
+
+
+class ThreadProbe:
+    """A caller at `CALLER` torch threads and policies that record the count they act under."""
+
+    CALLER = 2
+
+    def __init__(self) -> None:
+        self.seen: set[int] = set()
+
+    def wrap(self, module):
+        """`module` as a policy that records the thread count of every call."""
+        import torch
+
+        def recording(td):
+            self.seen.add(torch.get_num_threads())
+            return module(td)
+
+        return recording
+
+    def assert_acted_under(self, n: int) -> None:
+        """Every recorded call ran at `n` threads and the caller's count is back."""
+        import torch
+
+        assert self.seen == {n}
+        assert torch.get_num_threads() == self.CALLER
+
+
+@pytest.fixture
+def thread_probe():
+    """A `ThreadProbe`, the caller's thread count set for the test and restored after it."""
+    import torch
+
+    before = torch.get_num_threads()
+    torch.set_num_threads(ThreadProbe.CALLER)
+    yield ThreadProbe()
+    torch.set_num_threads(before)

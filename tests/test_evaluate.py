@@ -142,24 +142,12 @@ def test_eval_bad_run_dir_is_one_line_error(args):
     assert "Traceback" not in proc.stderr
 
 
-def test_evaluate_policy_acts_under_the_recipe_eval_threads_and_restores_the_caller_s():
+def test_evaluate_policy_acts_under_the_recipe_eval_threads_and_restores_the_caller_s(
+    thread_probe,
+):
     """Every evaluation (a training's final one, `pegrl eval`, an export's replay) acts
     under `train.eval.threads`, whatever the caller set, and leaves the caller's setting."""
-    import torch
-
     cfg = load_recipe(SMOKE, ["insert.max_steps=3", "train.eval.threads=1"])
     guide = load_policy("guide", cfg.phase, recipe=cfg).module
-    seen: list[int] = []
-
-    def policy(td):
-        seen.append(torch.get_num_threads())
-        return guide(td)
-
-    before = torch.get_num_threads()
-    torch.set_num_threads(2)
-    try:
-        evaluate_policy(cfg, policy, 1, seed=5)
-        assert seen and set(seen) == {1}
-        assert torch.get_num_threads() == 2
-    finally:
-        torch.set_num_threads(before)
+    evaluate_policy(cfg, thread_probe.wrap(guide), 1, seed=5)
+    thread_probe.assert_acted_under(1)

@@ -353,29 +353,16 @@ def test_grids_side_by_side_label_columns_on_the_shared_conditions(tmp_path, cap
     assert "'nolabel' is not LABEL=DIR" in capsys.readouterr().err
 
 
-def test_a_cell_plays_under_the_recipe_eval_threads_and_restores_the_caller_s():
+def test_a_cell_plays_under_the_recipe_eval_threads_and_restores_the_caller_s(thread_probe):
     """A cell acts under its recipe's `train.eval.threads` wherever it runs; in the
     command's own process (`--jobs 1`) the caller's thread count is back afterwards."""
     import dataclasses
-
-    import torch
 
     from pegrl.config import load_recipe
 
     cfg = load_recipe("recipes/smoke.yaml", [SHORT, "train.eval.threads=1"])
     guide = load_policy("guide", "insert", recipe=cfg)
-    seen: list[int] = []
-
-    def recording(td):
-        seen.append(torch.get_num_threads())
-        return guide.module(td)
-
-    cell = grid_module.Cell("nominal", "policy", dataclasses.replace(guide, module=recording))
-    before = torch.get_num_threads()
-    torch.set_num_threads(2)
-    try:
-        records = grid_module.play_cell(cell, 1, GRID_SEED)
-        assert len(records) == 1 and seen and set(seen) == {1}
-        assert torch.get_num_threads() == 2
-    finally:
-        torch.set_num_threads(before)
+    probed = dataclasses.replace(guide, module=thread_probe.wrap(guide.module))
+    records = grid_module.play_cell(grid_module.Cell("nominal", "policy", probed), 1, GRID_SEED)
+    assert len(records) == 1
+    thread_probe.assert_acted_under(1)

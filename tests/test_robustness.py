@@ -213,27 +213,16 @@ def test_resume_without_a_grid_or_noise_is_refused(capsys):
     assert "--resume goes with --grid FILE or --noise" in capsys.readouterr().err
 
 
-def test_a_noise_setting_runs_under_the_recipe_eval_threads_and_restores_the_caller_s():
+def test_a_noise_setting_runs_under_the_recipe_eval_threads_and_restores_the_caller_s(
+    thread_probe,
+):
     """A noise setting acts under `train.eval.threads` wherever it runs, and leaves the
     caller's thread count as it was (`pegrl eval --noise` with one job runs it in-process)."""
-    import torch
-
     from pegrl.envs.guide_policy import GuidePolicy
     from pegrl.evaluation.robustness import evaluate_setting
 
     cfg = load_recipe(SMOKE, ["insert.max_steps=3", "train.eval.threads=1"])
-    guide = GuidePolicy("insert", cfg)
-    seen: list[int] = []
-
-    def recording(td):
-        seen.append(torch.get_num_threads())
-        return guide(td)
-
-    before = torch.get_num_threads()
-    torch.set_num_threads(2)
-    try:
-        figures, _ = evaluate_setting(cfg, parse_noise_setting("bias:force:1"), recording, 1, 5)
-        assert figures["episodes"] == 1 and seen and set(seen) == {1}
-        assert torch.get_num_threads() == 2
-    finally:
-        torch.set_num_threads(before)
+    policy = thread_probe.wrap(GuidePolicy("insert", cfg))
+    figures, _ = evaluate_setting(cfg, parse_noise_setting("bias:force:1"), policy, 1, 5)
+    assert figures["episodes"] == 1
+    thread_probe.assert_acted_under(1)
