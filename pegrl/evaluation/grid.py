@@ -40,6 +40,7 @@ error).
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import json
 import math
@@ -260,14 +261,13 @@ def play_cell(cell: Cell, episodes: int, seed: int) -> list[EpisodeRecord]:
     (`train.eval.threads`) wherever it runs, and the caller's again afterwards (a grid
     with `--jobs 1` plays its cells in the command's own process)."""
     cfg = cell.policy.recipe
-    with torch_threads(cfg.train.eval.threads):
-        env = make_env(cfg.phase, recipe=cfg, seed=seed)
-        try:
-            guide = cell.controller == "guide"
-            module = GuidePolicy.from_env(env) if guide else cell.policy.module
-            return run_episodes(env, module, episodes, seed, cfg.phase_config().max_steps)
-        finally:
-            env.close()
+    with (
+        torch_threads(cfg.train.eval.threads),
+        contextlib.closing(make_env(cfg.phase, recipe=cfg, seed=seed)) as env,
+    ):
+        guide = cell.controller == "guide"
+        module = GuidePolicy.from_env(env) if guide else cell.policy.module
+        return run_episodes(env, module, episodes, seed, cfg.phase_config().max_steps)
 
 
 def _header(

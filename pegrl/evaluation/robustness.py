@@ -38,6 +38,7 @@ the run folder (or `--out`; for a recipe file with `--guide`, `runs/guide-<name>
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import functools
 import io
@@ -240,27 +241,26 @@ def evaluate_setting(
     its figures depend on the recipe, the setting and the seeds alone, not on where it runs.
     """
     scfg = setting_recipe(cfg, setting)
-    with torch_threads(scfg.train.eval.threads):  # the same wherever the setting runs
-        env = make_env(scfg.phase, recipe=scfg, seed=seed)
+    with (
+        torch_threads(scfg.train.eval.threads),  # the same wherever the setting runs
+        contextlib.closing(make_env(scfg.phase, recipe=scfg, seed=seed)) as env,
+    ):
         pc = scfg.phase_config()
-        try:
-            policy = GuidePolicy.from_env(env) if actor is None else actor
-            records, trace_td, trace_seed, trace_success = [], None, seed, False
-            sq_sum, n_steps, d_sq_sum, n_diffs = 0.0, 0, 0.0, 0
-            for i in range(episodes):
-                td = rollout_episode(env, policy, seed + i, pc.max_steps)
-                s = episode_record(td, seed + i)
-                records.append(s)
-                f = _forces(td)
-                sq_sum += float((f**2).sum())
-                n_steps += f.shape[0]
-                if f.shape[0] > 1:
-                    d_sq_sum += float((np.diff(f, axis=0) ** 2).sum())
-                    n_diffs += f.shape[0] - 1
-                if trace_td is None or (s.success and not trace_success):
-                    trace_td, trace_seed, trace_success = td, seed + i, s.success
-        finally:
-            env.close()
+        policy = GuidePolicy.from_env(env) if actor is None else actor
+        records, trace_td, trace_seed, trace_success = [], None, seed, False
+        sq_sum, n_steps, d_sq_sum, n_diffs = 0.0, 0, 0.0, 0
+        for i in range(episodes):
+            td = rollout_episode(env, policy, seed + i, pc.max_steps)
+            s = episode_record(td, seed + i)
+            records.append(s)
+            f = _forces(td)
+            sq_sum += float((f**2).sum())
+            n_steps += f.shape[0]
+            if f.shape[0] > 1:
+                d_sq_sum += float((np.diff(f, axis=0) ** 2).sum())
+                n_diffs += f.shape[0] - 1
+            if trace_td is None or (s.success and not trace_success):
+                trace_td, trace_seed, trace_success = td, seed + i, s.success
     out = summarize(records)
     out["rms_force_n"] = math.sqrt(sq_sum / max(n_steps, 1))
     out["force_fluctuation_n"] = math.sqrt(d_sq_sum / n_diffs) if n_diffs else 0.0
