@@ -563,8 +563,8 @@ class LossConfig:
     guide fails; needs `train.guidance.epsilon` > 0). It acts only where epsilon is halved:
     at Algorithm 3's test every 100 episodes a 36,000-frame run tests once or twice and never
     halves. Measured with tests every 20 episodes (docs/robustness.md, "The paper's
-    annealing, made to fire"): a gentler nominal peak, the teacher's speed and no gain
-    where the teacher fails."""
+    annealing, made to fire", two seeds): the teacher's speed, peaks on the grid the
+    same or lower, and no gain where the teacher fails."""
     actor_lr: float = 1e-4
     """Adam learning rate of the actor."""
     critic_lr: float = 3e-4
