@@ -48,6 +48,7 @@ from pegrl.agents.layers import CatThen, ThenTanh
 from pegrl.agents.memory import RecurrentActor, SequenceActor, SequenceCritic
 from pegrl.collection.replay import LearnerBatch, sample_learner_batch, write_priorities
 from pegrl.config import RecipeConfig
+from pegrl.envs.composer_env import FRICTION_KEY
 from pegrl.sim.phases import get_phase
 
 __all__ = [
@@ -680,6 +681,8 @@ class TD3Updater:
                     acted = batch.acted_observation()
                     flat = acted.reshape(-1, acted.shape[-1])
                     obs = TensorDict(observation=flat, batch_size=flat.shape[:1])
+                    if batch.friction is not None:  # a privileged guide's scene entry
+                        obs[FRICTION_KEY] = batch.friction.reshape(-1, 1)
                     with torch.no_grad():
                         guide_action = self.guide(obs)["action"].reshape(batch.action.shape)
                 critic.update(self._actor_step(batch.observation, batch.weight, guide_action))

@@ -59,7 +59,9 @@ class GuidedExplorationPolicy(TensorDictModuleBase):
         self.guided_key = guided_key
         # a recurrent actor also reads its hidden state and `is_init`, and writes its next
         # hidden state: those go with the step whoever acts (the GRU sees every step)
-        self.in_keys = list(dict.fromkeys([observation_key, *actor.in_keys]))
+        # a privileged guide also reads scene entries (`GuidePolicy.in_keys`: `friction`)
+        self.guide_keys = list(guide.in_keys) if guide is not None else [observation_key]
+        self.in_keys = list(dict.fromkeys([observation_key, *actor.in_keys, *self.guide_keys]))
         self.actor_extra_out = [k for k in actor.out_keys if k != action_key]
         self.out_keys = [action_key, guided_key, *self.actor_extra_out]
         # A buffer, not a float: the collectors' weight sync (TorchRL's weight-update
@@ -81,7 +83,7 @@ class GuidedExplorationPolicy(TensorDictModuleBase):
     @torch.no_grad()
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
         batch = tensordict.batch_size
-        source = tensordict.select(self.observation_key)
+        source = tensordict.select(*self.guide_keys, strict=False)
         acted = self.actor(tensordict.select(*self.actor.in_keys, strict=False))
         actor_action = acted.get(self.action_key)
         for key in self.actor_extra_out:

@@ -21,6 +21,7 @@ from torchrl.data.replay_buffers import (
 )
 
 from pegrl.config import RecipeConfig
+from pegrl.envs.composer_env import FRICTION_KEY
 from pegrl.seeding import replay_seed
 
 __all__ = [
@@ -89,8 +90,15 @@ def next_segment(rb: ReplayBuffer) -> int:
 
 def replay_keys(cfg: RecipeConfig) -> tuple:
     """What the run's buffer keeps of each step: `REPLAY_KEYS`, plus `TRAJ_KEY` when the
-    learner samples trajectory slices (`train.network.memory` other than none)."""
-    return REPLAY_KEYS + ((TRAJ_KEY,) if cfg.train.network.recurrent else ())
+    learner samples trajectory slices (`train.network.memory` other than none), plus the
+    scene's `friction` when the TD3+BC anchor's guide is a privileged teacher
+    (`insert.guide.low_friction_below`: the learner re-evaluates it on replayed steps)."""
+    privileged = cfg.phase == "insert" and cfg.insert.guide.low_friction_below is not None
+    return (
+        REPLAY_KEYS
+        + ((TRAJ_KEY,) if cfg.train.network.recurrent else ())
+        + ((FRICTION_KEY,) if privileged else ())
+    )
 
 
 PRIORITY_KEY = "td_error"
@@ -183,6 +191,9 @@ class LearnerBatch(NamedTuple):
     """[B] importance weights of the prioritised buffer, None for a uniform one"""
     index: torch.Tensor | None = None
     """[B] storage indices, where `write_priorities` puts the new priorities"""
+    friction: torch.Tensor | None = None
+    """[B, 1] (a slice batch: [B, T, 1], the acted steps) the scene's friction at each
+    acted step, for a privileged guide; None when the buffer does not keep it"""
 
     def acted_observation(self) -> torch.Tensor:
         """The observations the batch's actions were taken in: `observation` itself, or for
@@ -206,6 +217,7 @@ class LearnerBatch(NamedTuple):
             terminated=nxt.get("terminated", default=nxt.get("done")),
             weight=batch.get("priority_weight", None),
             index=batch.get("index", None),
+            friction=batch.get(FRICTION_KEY, None),
         )
 
 
@@ -238,6 +250,8 @@ def sample_learner_batch(
     def rows(tensor: torch.Tensor) -> torch.Tensor:
         return tensor.index_select(0, index)  # a third of `tensor[index]`'s time
 
+    friction = data.get(FRICTION_KEY, None)
+
     return LearnerBatch(
         observation=rows(data.get("observation")),
         action=rows(data.get("action")),
@@ -246,6 +260,7 @@ def sample_learner_batch(
         terminated=rows(nxt.get("terminated")),
         weight=None if weight is None else torch.as_tensor(weight, device=device),
         index=index,
+        friction=None if friction is None else rows(friction),
     )
 
 
@@ -268,6 +283,7 @@ def _slice_batch(
     def rows(tensor: torch.Tensor, at: torch.Tensor) -> torch.Tensor:
         return tensor.index_select(0, at.reshape(-1)).reshape(*at.shape, *tensor.shape[1:])
 
+    friction = data.get(FRICTION_KEY, None)
     w = None
     if weight is not None:
         w = torch.as_tensor(weight, device=index.device).reshape(index.shape)[:, burn_in:]
@@ -279,6 +295,7 @@ def _slice_batch(
         terminated=rows(nxt.get("terminated"), trained),
         weight=w,
         index=trained,
+        friction=None if friction is None else rows(friction, trained),
     )
 
 

@@ -355,6 +355,18 @@ class InsertGuideConfig:
     """wy per unit Ty, rad/s/(N m) (eq. 10)."""
     rim: RimGuideConfig = field(default_factory=RimGuideConfig)
     """Gains of the `rim` law (used only when law is `rim`)."""
+    low_friction_below: float | None = None
+    """A privileged teacher: the episode's contact friction (the scene's `friction` entry,
+    which no sensor measures) at or below which the `rim` law acts with
+    `low_friction_rim` instead of `rim`; None: `rim` everywhere. Where the peg slides
+    freely a bore entry at the tool-speed cap inserts as surely as the slow one, and at
+    friction 0.2-0.3 it wedges (docs/robustness.md, "A privileged teacher"); a
+    recurrent student, which sees only the wrench, is meant to tell the two apart from
+    the chamfer's force history. Without a scene (pretraining's drawn states) `rim`
+    acts. Needs law `rim`; >= 0."""
+    low_friction_rim: RimGuideConfig = field(default_factory=RimGuideConfig)
+    """Gains of the `rim` law where the friction is at or below `low_friction_below`
+    (a complete set: fields left out take `RimGuideConfig`'s defaults, not `rim`'s)."""
 
 
 @dataclass
@@ -815,6 +827,8 @@ def _derived_values(cfg: RecipeConfig) -> dict[str, Any]:
         "insert.observation_scale": [1.0 / top, 0.02, 0.02, 0.02, 0.5, 0.5],
         "insert.guide.rim.rim_z": bore_top - g.edge_fillet,
         "insert.guide.rim.entry_z": bore_top - RIM_ENTRY_DEPTH,
+        "insert.guide.low_friction_rim.rim_z": bore_top - g.edge_fillet,
+        "insert.guide.low_friction_rim.entry_z": bore_top - RIM_ENTRY_DEPTH,
     }
 
 

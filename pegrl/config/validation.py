@@ -9,7 +9,14 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable
 
-from pegrl.config.schema import PHASES, CollectorConfig, NoiseConfig, RecipeConfig, check_phase
+from pegrl.config.schema import (
+    PHASES,
+    CollectorConfig,
+    NoiseConfig,
+    RecipeConfig,
+    RimGuideConfig,
+    check_phase,
+)
 from pegrl.errors import PegrlError
 
 LOGGER_BACKENDS = ("wandb", "csv", "tensorboard", "none")
@@ -198,22 +205,37 @@ def _check_phases(cfg: RecipeConfig) -> None:
 def _check_insert_guide(cfg: RecipeConfig) -> None:
     guide = cfg.insert.guide
     _one_of("insert.guide.law", guide.law, INSERT_GUIDE_LAWS)
-    rim = guide.rim
+    _check_rim(guide.rim, "insert.guide.rim")
+    if guide.low_friction_below is not None:
+        below = guide.low_friction_below
+        if not (isinstance(below, (int, float)) and math.isfinite(below) and below >= 0):
+            raise PegrlError(
+                f"insert.guide.low_friction_below must be a finite number >= 0, got {below!r}"
+            )
+        if guide.law != "rim":
+            raise PegrlError(
+                f"insert.guide.low_friction_below needs insert.guide.law rim, got {guide.law!r}"
+            )
+        _check_rim(guide.low_friction_rim, "insert.guide.low_friction_rim")
+
+
+def _check_rim(rim: RimGuideConfig, prefix: str) -> None:
+    """The `rim` law's gains at `prefix` (`insert.guide.rim` or `.low_friction_rim`)."""
     gains = {
-        "insert.guide.rim.rim_z": rim.rim_z,
-        "insert.guide.rim.entry_z": rim.entry_z,
-        "insert.guide.rim.min_force": rim.min_force,
-        "insert.guide.rim.lateral_gain": rim.lateral_gain,
-        "insert.guide.rim.entry_descent": rim.entry_descent,
-        "insert.guide.rim.angular_gain": rim.angular_gain,
+        f"{prefix}.rim_z": rim.rim_z,
+        f"{prefix}.entry_z": rim.entry_z,
+        f"{prefix}.min_force": rim.min_force,
+        f"{prefix}.lateral_gain": rim.lateral_gain,
+        f"{prefix}.entry_descent": rim.entry_descent,
+        f"{prefix}.angular_gain": rim.angular_gain,
     }
     optional = {  # None: eq. 10's b2 and kz5 (bore, entry, approach), entry_z for bore_fast_z
-        "insert.guide.rim.bore_descent": rim.bore_descent,
-        "insert.guide.rim.bore_force_gain": rim.bore_force_gain,
-        "insert.guide.rim.entry_force_gain": rim.entry_force_gain,
-        "insert.guide.rim.bore_fast_z": rim.bore_fast_z,
-        "insert.guide.rim.approach_descent": rim.approach_descent,
-        "insert.guide.rim.approach_slow_z": rim.approach_slow_z,
+        f"{prefix}.bore_descent": rim.bore_descent,
+        f"{prefix}.bore_force_gain": rim.bore_force_gain,
+        f"{prefix}.entry_force_gain": rim.entry_force_gain,
+        f"{prefix}.bore_fast_z": rim.bore_fast_z,
+        f"{prefix}.approach_descent": rim.approach_descent,
+        f"{prefix}.approach_slow_z": rim.approach_slow_z,
     }
     gains.update({key: value for key, value in optional.items() if value is not None})
     for key, value in gains.items():
@@ -227,26 +249,26 @@ def _check_insert_guide(cfg: RecipeConfig) -> None:
         "entry_force_gain",
     )
     _at_least(
-        {k: gains[k] for k in (f"insert.guide.rim.{n}" for n in non_negative) if k in gains}, 0.0
+        {k: gains[k] for k in (f"{prefix}.{n}" for n in non_negative) if k in gains}, 0.0
     )
     descents = ("entry_descent", "bore_descent", "approach_descent")
-    for key in (f"insert.guide.rim.{name}" for name in descents):
+    for key in (f"{prefix}.{name}" for name in descents):
         if key in gains and not gains[key] < 0:
             raise PegrlError(f"{key} must be < 0 (down), got {gains[key]}")
     if not rim.entry_z < rim.rim_z:
         raise PegrlError(
-            f"insert.guide.rim.entry_z ({rim.entry_z}) must lie below "
-            f"insert.guide.rim.rim_z ({rim.rim_z})"
+            f"{prefix}.entry_z ({rim.entry_z}) must lie below "
+            f"{prefix}.rim_z ({rim.rim_z})"
         )
     if rim.approach_slow_z is not None and not rim.approach_slow_z > rim.rim_z:
         raise PegrlError(
-            f"insert.guide.rim.approach_slow_z ({rim.approach_slow_z}) must lie above "
-            f"insert.guide.rim.rim_z ({rim.rim_z})"
+            f"{prefix}.approach_slow_z ({rim.approach_slow_z}) must lie above "
+            f"{prefix}.rim_z ({rim.rim_z})"
         )
     if rim.bore_fast_z is not None and not rim.bore_fast_z <= rim.entry_z:
         raise PegrlError(
-            f"insert.guide.rim.bore_fast_z ({rim.bore_fast_z}) must not lie above "
-            f"insert.guide.rim.entry_z ({rim.entry_z})"
+            f"{prefix}.bore_fast_z ({rim.bore_fast_z}) must not lie above "
+            f"{prefix}.entry_z ({rim.entry_z})"
         )
 
 

@@ -11,6 +11,9 @@ Tensordict keys (docs/architecture.md), all with batch size `()`:
   search `[px, py, pz, Fx, Fy, Fz]`, insert `[pz, Fx, Fy, Fz, Tx, Ty]`.
 - `position`, `orientation` float32 (3,): true tool pose, tip centre (m), roll/pitch/yaw (rad).
 - `force`, `torque` float32 (3,): raw F/T on the peg in the task frame (N, N m).
+- `friction` float32 (1,): the episode's sliding friction of the peg-hole contact, as
+  compiled (randomised or not): a scene fact no sensor gives, read only by a privileged
+  teacher (`insert.guide.low_friction_below`).
 - `action` float32 (3,) search `[vx, vy, vz]` / (5,) insert `[vx, vy, vz, wx, wy]`, in [-1, 1].
 - `reward` float32 (1,): method §4 step reward.
 - `done`, `terminated`, `truncated` bool (1,): terminated on success or abort, truncated at
@@ -49,7 +52,11 @@ STATE_OBSERVATIONS: tuple[tuple[str, int], ...] = (
     ("orientation", 3),
     ("force", 3),
     ("torque", 3),
+    ("friction", 1),
 )
+
+FRICTION_KEY = "friction"
+"""The scene entry a privileged teacher reads (`insert.guide.low_friction_below`)."""
 
 ABORT_REASONS: dict[int, str] = {int(r): f"{r.name}: {r.description}" for r in AbortReason}
 """The `abort_reason` codes and what each means (`pegrl.sim.phases.AbortReason`)."""

@@ -28,6 +28,8 @@ from pegrl.envs.transforms import (
     network_scale,
     observation_scale,
 )
+from pegrl.envs.composer_env import FRICTION_KEY
+from pegrl.errors import PegrlError
 from pegrl.sim.phases import get_phase
 
 
@@ -55,9 +57,11 @@ class GuidePolicy(TensorDictModuleBase):
         super().__init__()
         self.phase = check_phase(phase)
         self.cfg = resolve_recipe(recipe)
-        self.in_keys = [in_key]
-        self.out_keys = [out_key]
         self.spec = get_phase(phase)
+        self.privileged = self.phase == "insert" and self.cfg.insert.guide.low_friction_below is not None
+        """The teacher reads the scene's `friction` entry (`insert.guide.low_friction_below`)."""
+        self.in_keys = [in_key, *([FRICTION_KEY] if self.privileged else [])]
+        self.out_keys = [out_key]
         self.scaled = network_scale(self.cfg, phase) is not None if scaled is None else bool(scaled)
         self._inv_scale = (
             1.0 / observation_scale(self.cfg, phase) if self.scaled else np.ones(self.spec.obs_dim)
@@ -80,7 +84,16 @@ class GuidePolicy(TensorDictModuleBase):
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
         obs = tensordict.get(self.in_keys[0])
-        action = self.spec.guide_action(self.cfg, self.physical_observation(obs))
+        friction = None
+        if self.privileged:
+            friction = tensordict.get(FRICTION_KEY, None)
+            if friction is None:
+                raise PegrlError(
+                    "insert.guide.low_friction_below: the privileged guide needs the scene's "
+                    f"{FRICTION_KEY!r} entry beside the observation (an env of pegrl.make_env)"
+                )
+            friction = friction.detach().cpu().double().numpy()
+        action = self.spec.guide_action(self.cfg, self.physical_observation(obs), friction)
         tensordict.set(
             self.out_keys[0], torch.as_tensor(action, dtype=torch.float32, device=obs.device)
         )

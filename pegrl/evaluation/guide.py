@@ -81,7 +81,8 @@ def run_guide_episodes(
         ts = env.reset()
         peak, norms, abs_fz, reward_sum = 0.0, [], [], 0.0
         while not ts.last():
-            ts = env.step(spec.guide_action(cfg, ts.observation["observation"]))
+            obs = ts.observation
+            ts = env.step(spec.guide_action(cfg, obs["observation"], obs["friction"]))
             force = ts.observation["force"]
             norm = float(np.linalg.norm(force))
             peak = max(peak, norm)

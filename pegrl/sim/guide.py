@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pegrl.config import ControlConfig, InsertGuideConfig, SearchGuideConfig
+from pegrl.config import ControlConfig, InsertGuideConfig, RimGuideConfig, SearchGuideConfig
 from pegrl.config.validation import INSERT_GUIDE_LAWS
 from pegrl.errors import PegrlError
 
@@ -61,15 +61,30 @@ def search_orientation_hold(
 
 
 def insert_guide_action(
-    observation: np.ndarray, gains: InsertGuideConfig, control: ControlConfig
+    observation: np.ndarray,
+    gains: InsertGuideConfig,
+    control: ControlConfig,
+    friction: np.ndarray | None = None,
 ) -> np.ndarray:
     """The insert guide's action from [pz, Fx, Fy, Fz, Tx, Ty] by the law `gains.law`
     selects (`INSERT_GUIDE_LAWS`): the one entry point of guided collection, pretraining
-    and every evaluation of the guide (method §5)."""
+    and every evaluation of the guide (method §5).
+
+    `friction` (..., 1): the episode's contact friction, read only by the privileged
+    teacher (`gains.low_friction_below` set): rows at or below it act with
+    `gains.low_friction_rim`, the others with `gains.rim`; None (no scene, as in
+    pretraining's drawn states): `gains.rim` for every row."""
     if gains.law == "paper":
         return paper_insert_action(observation, gains, control)
     if gains.law == "rim":
-        return rim_insert_action(observation, gains, control)
+        action = rim_insert_action(observation, gains, control)
+        if gains.low_friction_below is None or friction is None:
+            return action
+        low = np.asarray(friction, dtype=float) <= gains.low_friction_below
+        if not low.any():
+            return action
+        fast = rim_insert_action(observation, gains, control, gains.low_friction_rim)
+        return np.where(low, fast, action)
     raise PegrlError(
         f"insert.guide.law must be one of {', '.join(INSERT_GUIDE_LAWS)}, got {gains.law!r}"
     )
@@ -113,7 +128,10 @@ def rim_contact_offset(observation: np.ndarray, min_force: float) -> tuple[np.nd
 
 
 def rim_insert_action(
-    observation: np.ndarray, gains: InsertGuideConfig, control: ControlConfig
+    observation: np.ndarray,
+    gains: InsertGuideConfig,
+    control: ControlConfig,
+    rim: RimGuideConfig | None = None,
 ) -> np.ndarray:
     """Eq. 10 with three changes by tip height pz (gains `gains.rim`, docs/robustness.md):
 
@@ -131,10 +149,12 @@ def rim_insert_action(
       bore_descent: a fast descent only where the peg no longer sticks and slips;
     - below rim_z: `w = angular_gain T` instead of eq. 10's kx6, ky6.
 
-    Elsewhere (and for vz on the chamfer once the rim touches it) it is eq. 10.
+    Elsewhere (and for vz on the chamfer once the rim touches it) it is eq. 10. `rim`: the
+    rim gains to act with (None: `gains.rim`; the privileged teacher passes
+    `gains.low_friction_rim`); eq. 10's gains are `gains`' in both cases.
     """
     obs = np.asarray(observation, dtype=float)
-    rim = gains.rim
+    rim = gains.rim if rim is None else rim
     pz, fx, fy, fz = obs[..., 0], obs[..., 1], obs[..., 2], obs[..., 3]
     torque = obs[..., 4:6]
     on_chamfer = pz > rim.rim_z

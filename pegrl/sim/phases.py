@@ -137,8 +137,12 @@ class Phase(abc.ABC):
     # ---- on observation vectors (the guide, pretraining) -------------------------------
 
     @abc.abstractmethod
-    def guide_action(self, cfg: RecipeConfig, observation: np.ndarray) -> np.ndarray:
-        """The guide's normalised action on physical observations (..., obs_dim)."""
+    def guide_action(
+        self, cfg: RecipeConfig, observation: np.ndarray, friction: np.ndarray | None = None
+    ) -> np.ndarray:
+        """The guide's normalised action on physical observations (..., obs_dim);
+        `friction` (..., 1), the scene's contact friction, for a privileged insert teacher
+        (`insert.guide.low_friction_below`; None: no scene)."""
 
     @abc.abstractmethod
     def state_ranges(self, cfg: RecipeConfig) -> tuple[np.ndarray, np.ndarray]:
@@ -223,7 +227,7 @@ class SearchPhase(Phase):
         pc = cfg.search
         return bool(rewards.handover_reached(state.position, pc.success_z, pc.handover_lateral))
 
-    def guide_action(self, cfg, observation):
+    def guide_action(self, cfg, observation, friction=None):
         return guide.search_guide_action(observation, cfg.search.guide, cfg.sim.control)
 
     def state_ranges(self, cfg):
@@ -303,8 +307,10 @@ class InsertPhase(Phase):
     def check_success(self, cfg, state):
         return bool(state.position[2] <= cfg.insert.success_z)
 
-    def guide_action(self, cfg, observation):
-        return guide.insert_guide_action(observation, cfg.insert.guide, cfg.sim.control)
+    def guide_action(self, cfg, observation, friction=None):
+        return guide.insert_guide_action(
+            observation, cfg.insert.guide, cfg.sim.control, friction
+        )
 
     def state_ranges(self, cfg):
         # pz from a little past full insertion (so that some drawn states count as done)

@@ -79,6 +79,9 @@ class PegTask(composer.Task):
         self.randomized_vector = np.zeros(0)
         """The same values flat, in `randomized_names` order (what ComposerEnv packs)."""
         self._sensor_bias: np.ndarray | None = None
+        self._friction = np.array([sim.contact.friction])
+        """The episode's sliding friction of the peg-hole contact, (1,): the peg geom's
+        compiled value, read back at every episode start (`initialize_episode`)."""
         self._arm.attach(self._peg, self._arm.flange)
         self._arena.attach(self._arm)
         hole_top = np.asarray(sim.arm.hole_position, dtype=float)
@@ -126,6 +129,9 @@ class PegTask(composer.Task):
             "orientation": observable.Generic(lambda p: self.state(p).orientation),
             "force": observable.Generic(lambda p: self.state(p).force),
             "torque": observable.Generic(lambda p: self.state(p).torque),
+            # privileged scene fact (no sensor gives it): for a teacher that reads it,
+            # insert.guide.low_friction_below; never part of the agent's observation
+            "friction": observable.Generic(lambda p: self._friction),
         }
         for obs in self._task_observables.values():
             obs.enabled = True
@@ -332,6 +338,7 @@ class PegTask(composer.Task):
         self._reset_bookkeeping()
         self._warnings_at_start = self._divergence_warnings(physics)
         self.randomize_scene(physics, random_state)
+        self._friction = np.array([physics.bind(self._peg.geom).friction[0]])
         position, roll, pitch = self.spec.sample_start(
             self._cfg, random_state, **start_magnitudes(self.randomized)
         )
