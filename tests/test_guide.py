@@ -244,3 +244,66 @@ def test_every_guide_user_acts_by_the_selected_law() -> None:
         td = TensorDict({"observation": torch.as_tensor(obs * scale, dtype=torch.float32)}, [])
         module_action = GuidePolicy("insert", cfg)(td)["action"].numpy()
         np.testing.assert_allclose(module_action, action, atol=1e-5)
+
+
+# the privileged teacher: the rim law with a second gain set at low friction
+PRIVILEGED = [
+    *RIM,
+    "insert.guide.low_friction_below=0.15",
+    "insert.guide.low_friction_rim.angular_gain=4.0",
+    "insert.guide.low_friction_rim.entry_descent=-0.05",
+]
+
+
+def test_privileged_teacher_uses_the_low_friction_gains_at_or_below_the_threshold() -> None:
+    cfg = load_recipe(None, PRIVILEGED)
+    # two rows in the entry (pz 25 mm), Fz = 0, no torque: vz = entry_descent
+    obs = np.array([[0.025, 0.0, 0.0, 0.0, 0.0, 0.0]] * 3)
+    friction = np.array([[0.05], [0.15], [0.3]])
+    action = insert_guide_action(obs, cfg.insert.guide, cfg.sim.control, friction)
+    # -0.05 m/s / 0.05 m/s = -1 at friction 0.05 and at the threshold itself; the recipe's
+    # -0.01 m/s = -0.2 above it; the other axes are 0 in every row
+    np.testing.assert_allclose(action[:, 2], [-1.0, -1.0, -0.2], atol=1e-12)
+    np.testing.assert_allclose(action[:, [0, 1, 3, 4]], 0.0, atol=1e-12)
+    # without a scene (pretraining's drawn states) the recipe's gains act
+    alone = insert_guide_action(obs, cfg.insert.guide, cfg.sim.control)
+    np.testing.assert_allclose(alone[:, 2], [-0.2, -0.2, -0.2], atol=1e-12)
+    # the low-friction set's heights follow the geometry as rim's do
+    fast = cfg.insert.guide.low_friction_rim
+    assert (fast.rim_z, fast.entry_z) == pytest.approx((0.0262, 0.0245))
+
+
+def test_privileged_guide_module_reads_the_scene_friction() -> None:
+    cfg = load_recipe(None, PRIVILEGED)
+    scale = np.asarray(cfg.insert.observation_scale)
+    obs = torch.as_tensor(np.array([0.025, 0, 0, 0, 0, 0]) * scale, dtype=torch.float32)
+    guide = GuidePolicy("insert", cfg)
+    assert guide.in_keys == ["observation", "friction"]
+    for friction, vz in ((0.05, -1.0), (0.3, -0.2)):
+        td = TensorDict({"observation": obs, "friction": torch.tensor([friction])}, [])
+        assert guide(td)["action"][2].item() == pytest.approx(vz, abs=1e-6)
+    with pytest.raises(PegrlError, match="needs the scene's 'friction' entry"):
+        guide(TensorDict({"observation": obs}, []))
+    # an unprivileged guide reads the observation alone
+    assert GuidePolicy("insert", load_recipe(None, RIM)).in_keys == ["observation"]
+
+
+@pytest.mark.parametrize(
+    ("overrides", "key"),
+    [
+        (["insert.guide.law=rim", "insert.guide.low_friction_below=-0.1"], "low_friction_below"),
+        (["insert.guide.low_friction_below=0.15"], "needs insert.guide.law rim"),
+        (
+            [*PRIVILEGED, "insert.guide.low_friction_rim.entry_descent=0.01"],
+            "insert.guide.low_friction_rim.entry_descent",
+        ),
+        (
+            [*PRIVILEGED, "insert.guide.low_friction_rim.bore_fast_z=0.025"],
+            "insert.guide.low_friction_rim.bore_fast_z",
+        ),
+    ],
+)
+def test_bad_privileged_teacher_is_one_line_naming_the_key(overrides: list[str], key: str) -> None:
+    with pytest.raises(PegrlError) as err:
+        load_recipe(None, overrides)
+    assert key in str(err.value) and "\n" not in str(err.value)

@@ -398,3 +398,52 @@ def test_a_recurrent_run_resumes_with_its_slices(tmp_path) -> None:
     assert isinstance(policy.module, RecurrentActor)
     # its controller takes the hidden state in and out (tests/test_export_formats.py)
     assert export_policy(tmp_path / "r", tmp_path / "onnx", "onnx").is_file()
+
+
+def test_a_privileged_teacher_anchors_the_slices_with_each_steps_friction() -> None:
+    """With `insert.guide.low_friction_below` the buffer keeps the scene's friction beside
+    each step, the slice batch carries it for the acted steps, the guide acts by it in the
+    collector (its action equals the law at that friction where it acted) and the
+    learner's anchor re-evaluates the guide with it (an update fails without it)."""
+    from pegrl.sim.guide import insert_guide_action
+
+    cfg = _cfg(
+        **{
+            "insert.guide.law": "rim",
+            "insert.guide.low_friction_below": 0.15,
+            "insert.guide.low_friction_rim.entry_descent": -0.05,
+            "sim.randomize.friction": [0.02, 0.45],
+            "train.replay.capacity": 1000,
+            "train.loss.actor_warmup_updates": 0,
+            "train.loss.policy_delay": 1,
+        }
+    )
+    assert "friction" in replay_keys(cfg)
+    actor, batch = _collect(cfg, 300)
+    assert len(set(batch["friction"].flatten().tolist())) > 1  # several episodes, drawn
+    guided = batch["guided"].squeeze(-1)
+    guide = GuidePolicy("insert", cfg)
+    obs = (batch["observation"][guided].double().numpy()) * guide._inv_scale
+    expected = insert_guide_action(
+        obs, cfg.insert.guide, cfg.sim.control, batch["friction"][guided].double().numpy()
+    )
+    torch.testing.assert_close(
+        batch["action"][guided], torch.as_tensor(expected, dtype=torch.float32)
+    )
+    rb = make_replay_buffer(cfg)
+    rb.extend(batch.select(*replay_keys(cfg), strict=False).reshape(-1))
+    data = rb.storage._storage
+    b = sample_learner_batch(rb, burn_in=2)
+    assert b.friction.shape == torch.Size([4, 4, 1])
+    torch.testing.assert_close(b.friction, data.get("friction")[b.index])
+    critics = [make_critic(cfg, 6, 5) for _ in range(2)]
+    loss = make_loss(cfg, actor, critics, _env(cfg).action_spec)
+    out = TD3Updater(cfg, loss, guide).update_from(rb)
+    assert float(out["actor_updated"]) == 1.0 and "loss_actor_bc" in out
+    # the same update without the scene entry in the buffer is refused by the guide
+    bare = make_replay_buffer(cfg)
+    bare.extend(batch.select(*replay_keys(cfg), strict=False).exclude("friction").reshape(-1))
+    with pytest.raises(PegrlError, match="needs the scene's 'friction' entry"):
+        TD3Updater(cfg, make_loss(cfg, actor, critics, _env(cfg).action_spec), guide).update_from(
+            bare
+        )

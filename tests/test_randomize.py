@@ -234,6 +234,29 @@ def test_the_torchrl_env_reports_each_episodes_values() -> None:
             torch.testing.assert_close(row, want, rtol=0, atol=0)
 
 
+def test_the_scene_friction_entry_is_the_compiled_contact_friction() -> None:
+    """`friction` (the privileged teacher's scene entry) is the peg geom's compiled sliding
+    friction of the current episode, randomised or fixed, at reset and every step."""
+    fixed = make_env("insert", _recipe(**{"sim.contact.friction": 0.3}), seed=3)
+    td = fixed.rollout(3)
+    physics = fixed.base_env.composer_env.physics
+    peg = physics.bind(fixed.base_env.task._peg.geom).friction[0]
+    assert peg == pytest.approx(0.3)
+    torch.testing.assert_close(td["friction"], torch.full((3, 1), 0.3), rtol=0, atol=1e-7)
+    env = make_env("insert", _recipe(**{"sim.randomize.friction": [0.02, 0.45]}), seed=6)
+    seen = []
+    for _ in range(3):
+        td = env.rollout(2)
+        drawn = env.base_env.task.randomized["friction"]
+        compiled = env.base_env.composer_env.physics.bind(env.base_env.task._peg.geom).friction[0]
+        assert compiled == pytest.approx(drawn)
+        want = torch.full((2, 1), float(drawn))
+        torch.testing.assert_close(td["friction"], want, rtol=0, atol=1e-7)
+        torch.testing.assert_close(td["next", "friction"], td["friction"], rtol=0, atol=0)
+        seen.append(float(drawn))
+    assert len(set(seen)) == 3 and all(0.02 <= f <= 0.45 for f in seen)
+
+
 @pytest.mark.parametrize(
     ("override", "needle"),
     [

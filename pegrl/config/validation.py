@@ -248,17 +248,14 @@ def _check_rim(rim: RimGuideConfig, prefix: str) -> None:
         "bore_force_gain",
         "entry_force_gain",
     )
-    _at_least(
-        {k: gains[k] for k in (f"{prefix}.{n}" for n in non_negative) if k in gains}, 0.0
-    )
+    _at_least({k: gains[k] for k in (f"{prefix}.{n}" for n in non_negative) if k in gains}, 0.0)
     descents = ("entry_descent", "bore_descent", "approach_descent")
     for key in (f"{prefix}.{name}" for name in descents):
         if key in gains and not gains[key] < 0:
             raise PegrlError(f"{key} must be < 0 (down), got {gains[key]}")
     if not rim.entry_z < rim.rim_z:
         raise PegrlError(
-            f"{prefix}.entry_z ({rim.entry_z}) must lie below "
-            f"{prefix}.rim_z ({rim.rim_z})"
+            f"{prefix}.entry_z ({rim.entry_z}) must lie below {prefix}.rim_z ({rim.rim_z})"
         )
     if rim.approach_slow_z is not None and not rim.approach_slow_z > rim.rim_z:
         raise PegrlError(

@@ -22,13 +22,13 @@ from tensordict.nn import TensorDictModuleBase
 from torchrl.envs.transforms import Compose
 
 from pegrl.config import RecipeConfig, check_phase, resolve_recipe
+from pegrl.envs.composer_env import FRICTION_KEY
 from pegrl.envs.transforms import (
     ObservationScale,
     current_frame,
     network_scale,
     observation_scale,
 )
-from pegrl.envs.composer_env import FRICTION_KEY
 from pegrl.errors import PegrlError
 from pegrl.sim.phases import get_phase
 
@@ -58,7 +58,9 @@ class GuidePolicy(TensorDictModuleBase):
         self.phase = check_phase(phase)
         self.cfg = resolve_recipe(recipe)
         self.spec = get_phase(phase)
-        self.privileged = self.phase == "insert" and self.cfg.insert.guide.low_friction_below is not None
+        self.privileged = (
+            self.phase == "insert" and self.cfg.insert.guide.low_friction_below is not None
+        )
         """The teacher reads the scene's `friction` entry (`insert.guide.low_friction_below`)."""
         self.in_keys = [in_key, *([FRICTION_KEY] if self.privileged else [])]
         self.out_keys = [out_key]

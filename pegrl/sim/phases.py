@@ -308,9 +308,7 @@ class InsertPhase(Phase):
         return bool(state.position[2] <= cfg.insert.success_z)
 
     def guide_action(self, cfg, observation, friction=None):
-        return guide.insert_guide_action(
-            observation, cfg.insert.guide, cfg.sim.control, friction
-        )
+        return guide.insert_guide_action(observation, cfg.insert.guide, cfg.sim.control, friction)
 
     def state_ranges(self, cfg):
         # pz from a little past full insertion (so that some drawn states count as done)
