@@ -279,7 +279,8 @@ def test_privileged_guide_module_reads_the_scene_friction() -> None:
     obs = torch.as_tensor(np.array([0.025, 0, 0, 0, 0, 0]) * scale, dtype=torch.float32)
     guide = GuidePolicy("insert", cfg)
     assert guide.in_keys == ["observation", "friction"]
-    for friction, vz in ((0.05, -1.0), (0.3, -0.2)):
+    # the env's float32 friction: 0.15 is at the threshold, 0.1500001 above it
+    for friction, vz in ((0.05, -1.0), (0.15, -1.0), (0.1500001, -0.2), (0.3, -0.2)):
         td = TensorDict({"observation": obs, "friction": torch.tensor([friction])}, [])
         assert guide(td)["action"][2].item() == pytest.approx(vz, abs=1e-6)
     with pytest.raises(PegrlError, match="needs the scene's 'friction' entry"):

@@ -83,7 +83,8 @@ def insert_guide_action(
         action = rim_insert_action(observation, gains, control)
         if gains.low_friction_below is None or friction is None:
             return action
-        low = np.asarray(friction, dtype=float) <= gains.low_friction_below
+        # in float32, the env's dtype: 0.15 arrives as 0.15000000596, above float64 0.15
+        low = np.float32(friction) <= np.float32(gains.low_friction_below)
         if not low.any():
             return action
         fast = rim_insert_action(observation, gains, control, gains.low_friction_rim)
