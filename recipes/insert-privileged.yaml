@@ -6,6 +6,9 @@
 # The student sees only the wrench: it has to tell the two scenes apart from the
 # chamfer's force history, through its GRU. Both gain sets approach at the cap down to
 # 28 mm (above the highest first contact), at b2 below.
+# Measured (seed 1, reporting seeds): the teacher 127 steps nominally (0.60x the paper
+# guide's), 98 % at friction 0.3; its student 141 steps, 95 % at friction 0.3, 99 % at a
+# 3 deg tilt: not shipped (models/insert: 147 steps, 99 %, 99 %).
 # Train: `pegrl train recipes/insert-privileged.yaml [key=value ...]`.
 base: insert-memory.yaml
 name: insert-privileged
