@@ -93,7 +93,7 @@ def replay_keys(cfg: RecipeConfig) -> tuple:
     learner samples trajectory slices (`train.network.memory` other than none), plus the
     scene's `friction` when the TD3+BC anchor's guide is a privileged teacher
     (`insert.guide.low_friction_below`: the learner re-evaluates it on replayed steps)."""
-    privileged = cfg.phase == "insert" and cfg.insert.guide.low_friction_below is not None
+    privileged = cfg.phase == "insert" and cfg.insert.guide.privileged
     return (
         REPLAY_KEYS
         + ((TRAJ_KEY,) if cfg.train.network.recurrent else ())

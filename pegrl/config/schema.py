@@ -368,6 +368,12 @@ class InsertGuideConfig:
     """Gains of the `rim` law where the friction is at or below `low_friction_below`
     (a complete set: fields left out take `RimGuideConfig`'s defaults, not `rim`'s)."""
 
+    @property
+    def privileged(self) -> bool:
+        """Whether the guide reads the scene's friction (`low_friction_below` set): the one
+        test the guide module and the replay buffer make."""
+        return self.low_friction_below is not None
+
 
 @dataclass
 class SearchConfig:

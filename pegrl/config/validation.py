@@ -206,7 +206,7 @@ def _check_insert_guide(cfg: RecipeConfig) -> None:
     guide = cfg.insert.guide
     _one_of("insert.guide.law", guide.law, INSERT_GUIDE_LAWS)
     _check_rim(guide.rim, "insert.guide.rim")
-    if guide.low_friction_below is not None:
+    if guide.privileged:
         below = guide.low_friction_below
         if not (isinstance(below, (int, float)) and math.isfinite(below) and below >= 0):
             raise PegrlError(

@@ -46,17 +46,17 @@ from pegrl.sim.phases import AbortReason, get_phase
 
 _NO_BATCH = torch.Size([])
 
+FRICTION_KEY = "friction"
+"""The scene entry a privileged teacher reads (`insert.guide.low_friction_below`)."""
+
 # The raw (true) state entries, beside the phase's observation vector, in packing order.
 STATE_OBSERVATIONS: tuple[tuple[str, int], ...] = (
     ("position", 3),
     ("orientation", 3),
     ("force", 3),
     ("torque", 3),
-    ("friction", 1),
+    (FRICTION_KEY, 1),
 )
-
-FRICTION_KEY = "friction"
-"""The scene entry a privileged teacher reads (`insert.guide.low_friction_below`)."""
 
 ABORT_REASONS: dict[int, str] = {int(r): f"{r.name}: {r.description}" for r in AbortReason}
 """The `abort_reason` codes and what each means (`pegrl.sim.phases.AbortReason`)."""

@@ -58,9 +58,7 @@ class GuidePolicy(TensorDictModuleBase):
         self.phase = check_phase(phase)
         self.cfg = resolve_recipe(recipe)
         self.spec = get_phase(phase)
-        self.privileged = (
-            self.phase == "insert" and self.cfg.insert.guide.low_friction_below is not None
-        )
+        self.privileged = self.phase == "insert" and self.cfg.insert.guide.privileged
         """The teacher reads the scene's `friction` entry (`insert.guide.low_friction_below`)."""
         self.in_keys = [in_key, *([FRICTION_KEY] if self.privileged else [])]
         self.out_keys = [out_key]

@@ -81,7 +81,7 @@ def insert_guide_action(
         return paper_insert_action(observation, gains, control)
     if gains.law == "rim":
         action = rim_insert_action(observation, gains, control)
-        if gains.low_friction_below is None or friction is None:
+        if not gains.privileged or friction is None:
             return action
         # in float32, the env's dtype: 0.15 arrives as 0.15000000596, above float64 0.15
         low = np.float32(friction) <= np.float32(gains.low_friction_below)
