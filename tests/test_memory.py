@@ -423,7 +423,7 @@ def test_a_privileged_teacher_anchors_the_slices_with_each_steps_friction() -> N
     assert len(set(batch["friction"].flatten().tolist())) > 1  # several episodes, drawn
     guided = batch["guided"].squeeze(-1)
     guide = GuidePolicy("insert", cfg)
-    obs = (batch["observation"][guided].double().numpy()) * guide._inv_scale
+    obs = guide.physical_observation(batch["observation"][guided])
     expected = insert_guide_action(
         obs, cfg.insert.guide, cfg.sim.control, batch["friction"][guided].double().numpy()
     )
