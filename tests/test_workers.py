@@ -270,6 +270,12 @@ def test_worker_lost_reads_each_way_a_worker_dies() -> None:
         "closed by peer [127.0.0.1]:52419. This is typically caused by a remote worker crashing."
     )
     assert worker_lost(gloo)
+    reset = RuntimeError(  # another CI run: the worker died a moment later in the send
+        "[/__w/pytorch/pytorch/third_party/gloo/gloo/transport/tcp/pair.cc:545] Read error "
+        "[127.0.0.1]:1409: Connection reset by peer. This is typically caused by a remote "
+        "worker hanging or bugs in the application."
+    )
+    assert worker_lost(reset)
     assert worker_lost(RuntimeError("At least one process failed. Check for more infos."))
     assert worker_lost(type("RayActorError", (Exception,), {})("The actor died"))
     assert not worker_lost(RuntimeError("Connection closed by peer"))  # not gloo's

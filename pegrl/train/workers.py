@@ -168,11 +168,13 @@ def worker_lost(exc: BaseException) -> bool:
     """Whether `exc` says a collector worker died: a Ray actor gone (`RayActorError`), a
     local worker process that exited (TorchRL's health check), or the weight sync to a Ray
     worker cut off mid-send (gloo's transport error, raised when the worker dies while
-    TorchRL's Ray scheme sends it the weights)."""
+    TorchRL's Ray scheme sends it the weights: any error of gloo's TCP transport, since the
+    pair's other end is the worker; it reads "Connection closed by peer" or "Read error ...
+    Connection reset by peer" by when in the send the worker died)."""
     text = str(exc)
     if "At least one process failed" in text:  # torchrl._utils._check_for_faulty_process
         return True
-    if "gloo" in text and "Connection closed by peer" in text:  # torchrl/weight_update/_ray.py
+    if "gloo/transport/tcp" in text:  # torchrl/weight_update/_ray.py, the worker's end gone
         return True
     return any(cls.__name__ in ("RayActorError", "ActorDiedError") for cls in type(exc).__mro__)
 
