@@ -18,7 +18,7 @@ from tensordict import TensorDict
 
 from pegrl.config import RandomizeConfig
 from pegrl.envs.composer_env import FRICTION_KEY
-from pegrl.evaluation.episodes import composer_env_of, rollout_episode
+from pegrl.evaluation.episodes import rollout_episode
 from pegrl.policies import load_guide, load_policy
 
 FACTORS = tuple(f.name for f in fields(RandomizeConfig))  # every per-episode draw, off
@@ -35,17 +35,9 @@ env = student.make_env(seed=SEED)
 by_step = np.zeros((2, FIRST))
 n_step = np.zeros(FIRST)
 by_band, n_band = np.zeros((2, len(EDGES) - 1)), np.zeros(len(EDGES) - 1)
-heights: list[float] = []
-
-
-def record(env_, _td) -> None:
-    composer = composer_env_of(env_)
-    heights.append(float(composer.task.state(composer.physics).position[2]))
-
 
 for i in range(episodes):
-    heights.clear()
-    td = rollout_episode(env, student.module, SEED + i, 450, record)
+    td = rollout_episode(env, student.module, SEED + i, 450)
     asked = TensorDict(
         {"observation": td["observation"], FRICTION_KEY: td[FRICTION_KEY]},
         batch_size=td.shape,
@@ -57,7 +49,7 @@ for i in range(episodes):
     by_step[0, :k] += pupil_vz[:k]
     by_step[1, :k] += guide_vz[:k]
     n_step[:k] += 1
-    pz = np.array(heights[: len(pupil_vz)])  # the height each step starts from
+    pz = td["position"][:, 2].numpy()  # the tip height each step starts from, m
     for b in range(len(EDGES) - 1):
         rows = (pz <= EDGES[b]) & (pz > EDGES[b + 1])
         rows[:FIRST] = False
