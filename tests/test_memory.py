@@ -187,6 +187,24 @@ def test_the_sequence_actor_drops_the_burn_in_and_the_critic_scores_the_last_ste
     assert q.shape == torch.Size([4, 4, 1])
 
 
+def test_without_burn_in_a_slice_from_the_episode_start_trains_every_acted_step() -> None:
+    """An episode's first steps are acted from a window that starts empty (the GRU state
+    of 1, 2, ... observations). A slice that starts at the episode's first step has that
+    context at every position: with `burn_in: 0` the learner's actor gives, at each of its
+    slice_len positions, the action the acting actor took there; with `burn_in: 2` its
+    outputs are those of steps 2 to 5 only, and steps 0 and 1 are in no loss."""
+    torch.manual_seed(0)
+    for burn_in in (0, 2):
+        cfg = _cfg(**{"train.network.memory_window": 6, "train.replay.burn_in": burn_in})
+        env = _env(cfg)
+        actor = make_actor(cfg, 6, env.action_spec)
+        td = rollout_episode(env, actor, 5, 10)
+        first = TensorDict(observation=td["observation"][:6][None], batch_size=[1])
+        learned = learner_actor(actor)(first)["action"][0]
+        assert learned.shape == torch.Size([6 - burn_in, 5])
+        torch.testing.assert_close(learned, td["action"][burn_in:6], rtol=1e-5, atol=1e-6)
+
+
 def _collect(cfg, frames: int, seed: int = 0):
     """`frames` steps of guided exploration (epsilon 0.5) with a recurrent actor, as the
     training loop stores them."""

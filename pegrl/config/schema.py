@@ -608,7 +608,11 @@ class ReplayConfig:
     SliceSampler); batch_size is then slices x slice_len rows. Unused without memory."""
     burn_in: int = 8
     """`train.network.memory: gru`: the first steps of each slice only warm the GRUs up
-    from zero (R2D2's burn-in); the losses use the other slice_len - burn_in."""
+    from zero (R2D2's burn-in); the losses use the other slice_len - burn_in. A state
+    younger than burn_in + 1 steps is then in no loss, and the actor acts from such states
+    in every episode's first burn_in steps (a window or a carried state starts from zero
+    at reset): 0 trains every age from 1 to slice_len (docs/robustness.md, "Training the
+    episode's first steps")."""
 
 
 @dataclass
