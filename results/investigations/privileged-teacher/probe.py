@@ -6,8 +6,9 @@ and what it holds there is kept: its GRU output (`memory`), and the observations
 seen (the last 16, flattened). A ridge regression fitted on the first half of the
 episodes predicts, on the second half, the friction and whether it is at or below the
 privileged teacher's threshold; the prior (the training half's majority class, its mean
-friction) is the baseline. The same again where the tip first reaches 25.5 and 24.5 mm,
-inside the entry (an episode that ends above a height counts where it ended).
+friction) is the baseline; a small MLP beside it is the nonlinear read. The same again
+where the tip first reaches 25.5 and 24.5 mm, inside the entry (an episode that ends above
+a height counts where it ended).
 
     python results/investigations/privileged-teacher/probe.py \
         results/robust/insert-privileged-s1/policy 200 [key=value ...]
@@ -85,6 +86,28 @@ def ridge(x: np.ndarray, y: np.ndarray, lam: float = 1e-2) -> np.ndarray:
     return y0 + z[half:] @ w
 
 
+def mlp(x: np.ndarray, y: np.ndarray, decay: float) -> np.ndarray:
+    """The nonlinear read: a 64-64 ReLU MLP regressing y (standardised inputs, Adam, 2000
+    full-batch steps, weight decay `decay`, seeded), fitted on the first half; its
+    predictions on the second."""
+    torch.manual_seed(0)
+    mu, sd, y0 = x[:half].mean(0), x[:half].std(0) + 1e-8, y[:half].mean()
+    z = torch.as_tensor((x - mu) / sd, dtype=torch.float32)
+    target = torch.as_tensor(y[:half] - y0, dtype=torch.float32)
+    net = torch.nn.Sequential(
+        torch.nn.Linear(z.shape[1], 64), torch.nn.ReLU(), torch.nn.Linear(64, 64),
+        torch.nn.ReLU(), torch.nn.Linear(64, 1),
+    )  # fmt: skip
+    opt = torch.optim.AdamW(net.parameters(), lr=1e-3, weight_decay=decay)
+    for _ in range(2000):
+        opt.zero_grad()
+        loss = ((net(z[:half]).squeeze(-1) - target) ** 2).mean()
+        loss.backward()
+        opt.step()
+    with torch.no_grad():
+        return y0 + net(z[half:]).squeeze(-1).numpy()
+
+
 test_low, test_f = low[half:], friction_a[half:]
 prior_acc = max(test_low.mean(), 1 - test_low.mean())
 prior_rmse = np.sqrt(np.mean((test_f - friction_a[:half].mean()) ** 2))
@@ -101,3 +124,7 @@ for h in HEIGHTS:
             acc = np.mean((ridge(x, low.astype(float), lam) > 0.5) == test_low)
             rmse = np.sqrt(np.mean((ridge(x, friction_a, lam) - test_f) ** 2))
             print(f"    {name}, ridge {lam:g}: accuracy {acc:.2f}, friction RMSE {rmse:.3f}")
+        for decay in (1e-2, 1.0):
+            acc = np.mean((mlp(x, low.astype(float), decay) > 0.5) == test_low)
+            rmse = np.sqrt(np.mean((mlp(x, friction_a, decay) - test_f) ** 2))
+            print(f"    {name}, MLP decay {decay:g}: accuracy {acc:.2f}, friction RMSE {rmse:.3f}")
