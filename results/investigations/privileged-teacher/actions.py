@@ -20,12 +20,13 @@ from pegrl.config import RandomizeConfig
 from pegrl.envs.composer_env import FRICTION_KEY
 from pegrl.evaluation.episodes import rollout_episode
 from pegrl.policies import load_guide, load_policy
+from pegrl.sim.phases import get_phase
 
 FACTORS = tuple(f.name for f in fields(RandomizeConfig))  # every per-episode draw, off
 SEED = 500000
 FIRST = 12  # episode steps shown one by one
 EDGES = (np.inf, 0.0265, 0.0245, 0.0235, 0.0)  # as steps-by-height/trace.py
-VZ = 2  # the descent axis of the insert action [vx, vy, vz, wx, wy]
+VZ = get_phase("insert").descent_axis  # vz of the insert action [vx, vy, vz, wx, wy]
 
 src, recipe, episodes, extra = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4:]
 overrides = [f"sim.randomize.{f}=null" for f in FACTORS] + extra

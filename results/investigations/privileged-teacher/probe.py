@@ -28,12 +28,13 @@ from pegrl.policies import load_policy
 FACTORS = tuple(f.name for f in fields(RandomizeConfig) if f.name != "friction")
 SEED = 600000
 HEIGHTS = (0.0265, 0.0255, 0.0245)  # m: where the chamfer meets the bore, then in the entry
-THRESHOLD = 0.15  # recipes/insert-privileged.yaml's insert.guide.low_friction_below
-WINDOW = 16
 
 src, episodes, extra = sys.argv[1], int(sys.argv[2]), sys.argv[3:]
 overrides = [f"sim.randomize.{f}=null" for f in FACTORS] + extra
 student = load_policy(src, "insert").with_overrides(overrides)
+# the teacher's threshold and the student's acting window, as its recipe has them
+THRESHOLD = float(student.recipe.insert.guide.low_friction_below)
+WINDOW = int(student.recipe.train.network.memory_window)
 env = student.make_env(seed=SEED)
 memory = {h: [] for h in HEIGHTS}
 seen = {h: [] for h in HEIGHTS}
@@ -55,7 +56,6 @@ with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
         env.set_seed(SEED + i)
         td = env.reset()
         history, pending = [], list(HEIGHTS)
-
         for t in range(450):
             td = student.module(td)
             history.append(td["observation"])
