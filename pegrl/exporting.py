@@ -20,9 +20,10 @@ on a robot that is the cell's job (zero the sensor in free space before each ins
 a UR's `zero_ftsensor()` does); controller.yaml says so under `input.tare`.
 
 **The action comes out normalised**, float32 `(batch, action_dim)` in [-1, 1] along the
-phase's action names; the commanded tool twist is the action times
-`sim.control.max_linear_speed` (m/s, vx vy vz) and `max_angular_speed` (rad/s, insert's
-wx wy), once per `control_period` (both written into controller.yaml).
+phase's action names; the commanded tool twist is the action times the phase's
+`max_linear_speed` (m/s, vx vy vz; unset: `sim.control.max_linear_speed`) and
+`sim.control.max_angular_speed` (rad/s, insert's wx wy), once per `control_period` (all
+written into controller.yaml).
 
 **A recurrent policy** (`train.network.memory: gru`) carries its GRU's hidden state
 through the episode, so its controller has a second input and a second output:
@@ -229,7 +230,7 @@ def describe_controller(policy: LoadedPolicy, fmt: str, file: str) -> dict[str, 
     _, names = observation_steps(policy)
     units = {"px": "m", "py": "m", "pz": "m", "Fx": "N", "Fy": "N", "Fz": "N"}
     units |= {"Tx": "N m", "Ty": "N m"}
-    control = cfg.sim.control
+    control = cfg.control(policy.phase)
     meta: dict[str, Any] = {
         "format": fmt,
         "file": file,

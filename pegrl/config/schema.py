@@ -10,7 +10,7 @@ in `_deg`). Values tied to the geometry default to `None` and are derived from i
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 from pegrl.errors import PegrlError
@@ -403,6 +403,9 @@ class SearchConfig:
     Must lie inside the chamfer: <= (chamfer_top_diameter - peg_diameter) / 2."""
     force_abort: float = 50.0
     """Abort when |Fz| exceeds this, N."""
+    max_linear_speed: float | None = None
+    """Tool speed for |action| = 1 on this phase's translational axes, m/s; None:
+    sim.control.max_linear_speed (see InsertConfig.max_linear_speed)."""
     reward: RewardConfig = field(default_factory=RewardConfig)
     guide: SearchGuideConfig = field(default_factory=SearchGuideConfig)
     observation_scale: list[float] = field(
@@ -435,6 +438,13 @@ class InsertConfig:
     """Success when pz <= this (28.5 mm deep)."""
     force_abort: float = 50.0
     """Abort when |Fz| exceeds this, N."""
+    max_linear_speed: float | None = None
+    """Tool speed for |action| = 1 on this phase's translational axes, m/s; None:
+    sim.control.max_linear_speed. A phase's own value, because the two agents share one
+    cell but not one action scale: a policy trained at one speed acts at another in the
+    assembly otherwise (the scene comes from the insert policy's recipe). The speed cap sets
+    the insert stroke's floor (28.5 mm at 50 mm/s: 114 steps of 5 ms; docs/robustness.md,
+    "A faster tool in the bore"); eq. 10's gains are in m/s and do not change with it."""
     reward: RewardConfig = field(default_factory=RewardConfig)
     guide: InsertGuideConfig = field(default_factory=InsertGuideConfig)
     observation_scale: list[float] | None = None
@@ -802,6 +812,14 @@ class RecipeConfig:
         """The SearchConfig or InsertConfig of `phase` (default: this recipe's phase)."""
         # the recipe's sections are named after the phases
         return getattr(self, check_phase(phase or self.phase))
+
+    def control(self, phase: str | None = None) -> ControlConfig:
+        """`sim.control` as `phase` acts with it: the phase's own `max_linear_speed` where
+        set (default phase: this recipe's)."""
+        speed = self.phase_config(phase).max_linear_speed
+        if speed is None:
+            return self.sim.control
+        return replace(self.sim.control, max_linear_speed=speed)
 
 
 PHASES = ("search", "insert")

@@ -131,6 +131,11 @@ def _check_physics(cfg: RecipeConfig) -> None:
             "sim.holder.lateral_stiffness": sim.holder.lateral_stiffness,
             "sim.holder.angular_stiffness": sim.holder.angular_stiffness,
         }
+        | {
+            f"{phase}.max_linear_speed": speed
+            for phase in PHASES
+            if (speed := cfg.phase_config(phase).max_linear_speed) is not None
+        }
     )
     _one_of("sim.physics.cone", sim.physics.cone, CONES)
     _one_of("sim.physics.integrator", sim.physics.integrator, INTEGRATORS)

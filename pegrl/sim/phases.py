@@ -203,7 +203,7 @@ class SearchPhase(Phase):
         return np.array([xy[0], xy[1], z]), float(tilt[0]), float(tilt[1])
 
     def tool_twist(self, cfg, state, action):
-        v = action * cfg.sim.control.max_linear_speed
+        v = action * cfg.control(self.name).max_linear_speed
         # The inner orientation loop (eq. 4, the rotational part of eq. 5) holds the tilt.
         w_xy = guide.search_orientation_hold(state.orientation, state.torque, cfg.search.guide)
         return np.concatenate([v, w_xy, [_yaw_hold(cfg, state)]])
@@ -228,7 +228,7 @@ class SearchPhase(Phase):
         return bool(rewards.handover_reached(state.position, pc.success_z, pc.handover_lateral))
 
     def guide_action(self, cfg, observation, friction=None):
-        return guide.search_guide_action(observation, cfg.search.guide, cfg.sim.control)
+        return guide.search_guide_action(observation, cfg.search.guide, cfg.control(self.name))
 
     def state_ranges(self, cfg):
         # px, py in +-limit_xy and pz in limit_z (the allowed region); each force in
@@ -281,7 +281,7 @@ class InsertPhase(Phase):
         return np.array([xy[0], xy[1], pc.start_z]), roll, pitch
 
     def tool_twist(self, cfg, state, action):
-        control = cfg.sim.control
+        control = cfg.control(self.name)
         v = action[:3] * control.max_linear_speed
         w_xy = action[3:5] * control.max_angular_speed
         return np.concatenate([v, w_xy, [_yaw_hold(cfg, state)]])
@@ -308,7 +308,9 @@ class InsertPhase(Phase):
         return bool(state.position[2] <= cfg.insert.success_z)
 
     def guide_action(self, cfg, observation, friction=None):
-        return guide.insert_guide_action(observation, cfg.insert.guide, cfg.sim.control, friction)
+        return guide.insert_guide_action(
+            observation, cfg.insert.guide, cfg.control(self.name), friction
+        )
 
     def state_ranges(self, cfg):
         # pz from a little past full insertion (so that some drawn states count as done)
