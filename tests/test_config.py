@@ -79,6 +79,8 @@ def test_overrides_as_strings_or_mapping_agree() -> None:
         ("sim.contact.friction=nan", "friction"),
         ("sim.physics.cone=foo", "cone"),
         ("sim.physics.integrator=foo", "integrator"),
+        ("insert.max_linear_speed=0", "insert.max_linear_speed"),
+        ("search.max_linear_speed=-0.05", "search.max_linear_speed"),
         ("train.logger.backend=tensorboardx", "backend"),
         ("sim.geometry.goal_depth=0.04", "goal_depth"),
         ("train.no_such_key=1", "train.no_such_key"),

@@ -24,6 +24,7 @@ from pegrl.exporting import (
     CONTROLLER_FILE,
     ONNX_FILE,
     TORCHSCRIPT_FILE,
+    describe_controller,
     export_policy,
     load_torchscript,
     raw_observations,
@@ -104,6 +105,20 @@ def test_the_observation_scale_is_inside_the_graph(exported) -> None:
     assert "observation_scale" in meta["input"]["inside_the_graph"]
     assert meta["output"]["axes"] == list(spec.action_names)
     assert meta["output"]["range"] == [-1.0, 1.0] and meta["phase"] == phase
+
+
+def test_controller_yaml_gives_the_phase_s_own_tool_speed() -> None:
+    """The action scale a cell needs is the phase's: `insert.max_linear_speed` where set
+    (a policy of a 75 mm/s tool), else `sim.control.max_linear_speed`; the search phase
+    of the same recipe keeps the latter."""
+    insert = load_policy(MEMORYLESS["insert"], "insert")
+    assert describe_controller(insert, "onnx", "x")["output"]["max_linear_speed_m_s"] == 0.05
+    fast = insert.with_overrides(["insert.max_linear_speed=0.075"])
+    assert describe_controller(fast, "onnx", "x")["output"]["max_linear_speed_m_s"] == 0.075
+    search = load_policy(MEMORYLESS["search"], "search").with_overrides(
+        ["insert.max_linear_speed=0.075"]
+    )
+    assert describe_controller(search, "onnx", "x")["output"]["max_linear_speed_m_s"] == 0.05
 
 
 def test_export_refuses_to_overwrite_without_force(tmp_path: Path, capsys) -> None:

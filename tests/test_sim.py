@@ -7,8 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from pegrl.config import load_recipe
+from pegrl.config import load_recipe, with_overrides
 from pegrl.sim.entities import edge_capsules, hole_boxes
+from pegrl.sim.phases import INSERT
 from pegrl.sim.tasks import AbortReason, make_composer_env
 
 
@@ -137,6 +138,38 @@ def test_free_space_linear_velocity_tracking(cfg, axis):
     velocity = (ts.observation["position"] - p0) / (3 * cfg.search.control_period)
     commanded = action[axis] * cfg.sim.control.max_linear_speed
     assert velocity[axis] == pytest.approx(commanded, rel=0.05)
+
+
+def _insert_descent(cfg, action_z: float, steps: int) -> np.ndarray:
+    """Tip heights of a centred, upright peg commanded vz = action_z from 29.2 mm (below
+    the insert's 29.5 mm withdrawal limit, in free space above the bore's top edge)."""
+    env = _env(cfg, "insert", seed=3)
+    env.task.place_peg(env.physics, np.array([0.0, 0.0, 0.0292]), 0.0, 0.0)
+    heights = []
+    for _ in range(steps):
+        ts = env.step(np.array([0.0, 0.0, action_z, 0.0, 0.0]))
+        assert not ts.last()
+        heights.append(ts.observation["position"][2])
+    return np.asarray(heights)
+
+
+def test_a_phase_max_linear_speed_scales_that_phase_alone(cfg):
+    """insert.max_linear_speed = 0.075: the insert tool moves at action x 75 mm/s (read
+    from the simulated peg over free space; 1.5x the 50 mm/s default's path at every step,
+    the servo's transient included), the search phase keeps sim.control's 50 mm/s, and
+    the insert guide's actions are its m/s over the new scale (b2 = -0.03 m/s -> -0.4)."""
+    fast = with_overrides(cfg, {"insert": {"max_linear_speed": 0.075}})
+    assert fast.control("search").max_linear_speed == cfg.sim.control.max_linear_speed == 0.05
+    assert fast.sim.control.max_linear_speed == 0.05
+    start = 0.0292
+    slow_path = start - _insert_descent(cfg, -0.1, 40)
+    fast_path = start - _insert_descent(fast, -0.1, 40)
+    np.testing.assert_allclose(fast_path, 1.5 * slow_path, rtol=2e-3)
+    vz = (fast_path[-11] - fast_path[-1]) / (10 * fast.insert.control_period)
+    assert vz == pytest.approx(-0.1 * 0.075, rel=0.03)  # -7.5 mm/s once the servo settles
+    free = np.array([[0.029, 0.0, 0.0, 0.0, 0.0, 0.0]])  # [pz, F, T] in free space
+    guide = INSERT.guide_action(fast, free)
+    assert guide[0, 2] == pytest.approx(fast.insert.guide.b2 / 0.075)
 
 
 def test_free_space_angular_velocity_tracking(cfg):
