@@ -2,7 +2,8 @@
 the steps go"): the nominal scene with randomisation off, episodes from seeds 500000+i,
 the mean number of agent steps (5 ms each) the tip spends in each height band. At the
 50 mm/s tool-speed cap a step moves the tip 0.25 mm, so a band of h mm takes at least
-4 h steps (the 28.5 mm stroke: 114).
+4 h steps (the 28.5 mm stroke: 114); the floor printed is the recipe's own cap's
+(`insert.max_linear_speed`, recipes/insert-tool75.yaml: 75 mm/s, 0.375 mm per step).
 
     python results/investigations/steps-by-height/trace.py models/insert 20
     python results/investigations/steps-by-height/trace.py guide:recipes/paper/insert.yaml 20
@@ -50,8 +51,10 @@ for i in range(episodes):
         in_band[b] += np.sum((pz <= EDGES[b]) & (pz > EDGES[b + 1]))
     total.append(td.shape[-1])
     successes += bool(td["next", "success"][-1].any())
+step_at_cap = policy.cfg.control("insert").max_linear_speed * policy.cfg.insert.control_period
 print(f"{src}: {successes}/{episodes} inserted, {np.mean(total):.1f} steps per episode")
 for b in range(len(EDGES) - 1):
     top = "start" if np.isinf(EDGES[b]) else f"{EDGES[b] * 1000:.1f}"
-    floor = "" if np.isinf(EDGES[b]) else f" (cap floor {4 * (EDGES[b] - EDGES[b + 1]) * 1000:.0f})"
+    band = EDGES[b] - EDGES[b + 1]
+    floor = "" if np.isinf(EDGES[b]) else f" (cap floor {band / step_at_cap:.0f})"
     print(f"  {top} -> {EDGES[b + 1] * 1000:.1f} mm: {in_band[b] / episodes:.1f} steps{floor}")
