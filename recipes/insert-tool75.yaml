@@ -9,8 +9,17 @@
 # gain grows with the speed (0.075 / 0.0045: a jam there still settles at 17 N, as
 # 0.05 / 0.003 does; with 0.003 the teacher's peak at friction 0.3 was 47 N against 40 N).
 # The paper guide (eq. 10, 30 mm/s) is the same controller at either cap; its figures are
-# its own recipe's (recipes/paper/insert.yaml, 50 mm/s). docs/robustness.md, "A faster
-# tool in the bore".
+# its own recipe's (recipes/paper/insert.yaml, 50 mm/s).
+# Learning in m/s as at 50 mm/s: a unit of action is 1.5x the speed, so the exploration
+# and TD3 smoothing noise are 1/1.5 of insert-memory's (0.1, 0.2, clip 0.5), and the TD3+BC
+# anchor, a square in action units against a Q slope per unit action, would hold the
+# actor 2.25x as loosely in m/s at the same alpha: alpha 1 / 2.25 keeps it, and 0.15 is
+# 3x firmer than that. Without these four settings (seed 1) 200 of 200 nominal in 121
+# steps but 88 % at friction 0.3 (a wedge the student lifts out of where its teacher
+# pushes); with alpha 0.4444 92-93 %; with 0.15, seeds 1 / 0: 200 of 200 nominal in 122 /
+# 119 steps (0.58x / 0.56x the paper guide's 212), friction 0.3 97 / 95 %, tilt 3 deg 98 /
+# 96 % (docs/robustness.md, "A faster tool in the bore"; the rest of the grid and the
+# assembly are not measured yet).
 # Train: `pegrl train recipes/insert-tool75.yaml [key=value ...]`.
 base: insert-memory.yaml
 name: insert-tool75
@@ -20,3 +29,10 @@ insert:
     rim:
       bore_descent: -0.075            # m/s: the new cap, below the bore's first millimetre
       bore_force_gain: 0.0045         # m/s/N: a jam in the bore settles at 17 N
+train:
+  collector:
+    exploration_std: 0.0667           # 0.1 / 1.5: the same m/s as insert-memory's
+  loss:
+    policy_noise: 0.1333              # 0.2 / 1.5
+    noise_clip: 0.3333                # 0.5 / 1.5
+    guide_bc_alpha: 0.15              # 1 / 2.25 = 0.44 is insert-memory's anchor in m/s; 3x firmer
