@@ -39,14 +39,14 @@ lint: $(STAMP)
 	$(BIN)/ruff format --check pegrl tests
 
 # The shipped insert agent (models/insert): randomised scenes with the rim law as teacher,
-# fast in the bore below its first millimetre, a GRU memory over the observations
-# (recipes/insert-memory.yaml, over insert-fast.yaml and insert-robust.yaml), acting and
-# trained on its last 16 observations (docs/robustness.md, "Training on the window");
-# pegrl export runs/insert-memory --out models/insert ships a run (the shipped one, seed 1,
-# was trained with the carried state and exported with train.network.memory_window=16);
-# INSERT_RECIPE=recipes/insert-fast.yaml trains its memoryless predecessor,
-# INSERT_RECIPE=recipes/insert.yaml the paper's one scene.
-INSERT_RECIPE ?= recipes/insert-memory.yaml
+# a GRU memory over the observations acting and trained on its last 16 observations, in a
+# cell whose insert tool may move at 75 mm/s (recipes/insert-tool75.yaml, over
+# insert-memory.yaml, insert-fast.yaml and insert-robust.yaml; docs/robustness.md, "The
+# shipped policy"); pegrl export runs/insert-tool75 --out models/insert ships a run.
+# INSERT_RECIPE=recipes/insert-memory.yaml trains the same agent for a 50 mm/s tool (the
+# previous models/insert), INSERT_RECIPE=recipes/insert-fast.yaml its memoryless
+# predecessor, INSERT_RECIPE=recipes/insert.yaml the paper's one scene.
+INSERT_RECIPE ?= recipes/insert-tool75.yaml
 train-insert: $(STAMP)
 	$(BIN)/pegrl train $(INSERT_RECIPE) $(ARGS)
 

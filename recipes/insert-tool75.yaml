@@ -1,5 +1,5 @@
-# The shipped insert recipe (recipes/insert-memory.yaml) in a cell whose tool may move at
-# 75 mm/s instead of 50 mm/s: the insert agent's action scale (insert.max_linear_speed;
+# The shipped insert recipe (`make train-insert`, models/insert = its seed 1):
+# recipes/insert-memory.yaml in a cell whose tool may move at 75 mm/s instead of 50 mm/s: the insert agent's action scale (insert.max_linear_speed;
 # the search agent keeps sim.control's 50 mm/s) and the teacher's descent in the bore below
 # its first millimetre, both at the new cap. Everything the rim law does in contact above
 # that (the chamfer, the entry, the slow millimetre) is in m/s and unchanged, so the faster
@@ -18,8 +18,9 @@
 # steps but 88 % at friction 0.3 (a wedge the student lifts out of where its teacher
 # pushes); with alpha 0.4444 92-93 %; with 0.15, seeds 1 / 0: 200 of 200 nominal in 122 /
 # 119 steps (0.58x / 0.56x the paper guide's 212), friction 0.3 97 / 95 %, tilt 3 deg 98 /
-# 96 % (docs/robustness.md, "A faster tool in the bore"; the rest of the grid and the
-# assembly are not measured yet).
+# 96 %; seed 1 >= 97 % in every other row of the grid and 200 of 200 assemblies with
+# models/search, nominal and at friction 0.3 (docs/robustness.md, "The shipped policy",
+# "A faster tool in the bore").
 # Train: `pegrl train recipes/insert-tool75.yaml [key=value ...]`.
 base: insert-memory.yaml
 name: insert-tool75

@@ -1,35 +1,24 @@
 format: 1
 phase: insert
 seed: 1
-commit: 676c2ebebfacd1358a71f787f7ae7523032ed736
-run: insert-memory-bc1-s1
+commit: 0775594135f79c187fb8c7a497091922b95739e7
+run: insert-tool75-a015-s1
 frames: 36000
 updates: 34200
 evaluation:
   episodes: 100
   seed: 10000
-  success_rate: 0.95
-  wilson_low: 0.8882495307680808
-  mean_steps: 161.92631578947368
-  p95_steps: 235.89999999999998
-  peak_force_n: 45.34335767076366
-  mean_abs_force_n: 4.031632972393519
-  mean_reward_per_step: -0.15400978007413835
-run_evaluation:
-  episodes: 100
-  seed: 10000
-  success_rate: 0.95
-  wilson_low: 0.8882495307680808
-  mean_steps: 160.93684210526317
-  p95_steps: 241.79999999999998
-  peak_force_n: 48.418962224713844
-  mean_abs_force_n: 3.922762778492239
-  mean_reward_per_step: -0.15166989240089335
-export_overrides:
-- train.network.memory_window=16
-actor_sha256: 7ca824a904d955a1f5ab46aceef88454355eec8f2c70bb821242f51e3773d6da
+  success_rate: 0.92
+  wilson_low: 0.8500189229905127
+  mean_steps: 133.6413043478261
+  p95_steps: 185.05
+  peak_force_n: 77.78988451349308
+  mean_abs_force_n: 4.237215290556177
+  mean_reward_per_step: -0.18817358542260348
+export_overrides: []
+actor_sha256: a360002731a0480379995a4cd28c1f68dcce9724889c1ac49ec179b135453737
 recipe:
-  name: insert-memory-bc1-s1
+  name: insert-tool75-a015-s1
   phase: insert
   seed: 1
   sim:
@@ -125,6 +114,7 @@ recipe:
     success_z: 0.0285
     handover_lateral: 0.001
     force_abort: 50.0
+    max_linear_speed: null
     reward:
       k: 0.5
       force_max: 50.0
@@ -159,6 +149,7 @@ recipe:
     limit_lateral: 0.002
     success_z: 0.0
     force_abort: 50.0
+    max_linear_speed: 0.075
     reward:
       k: 0.5
       force_max: 50.0
@@ -181,9 +172,24 @@ recipe:
         approach_slow_z: null
         entry_z: 0.0245
         entry_descent: -0.01
-        bore_descent: -0.05
-        bore_force_gain: 0.003
+        entry_force_gain: null
+        bore_descent: -0.075
+        bore_force_gain: 0.0045
         bore_fast_z: 0.0235
+        angular_gain: 10.0
+      low_friction_below: null
+      low_friction_rim:
+        rim_z: 0.0262
+        min_force: 2.0
+        lateral_gain: 20.0
+        approach_descent: null
+        approach_slow_z: null
+        entry_z: 0.0245
+        entry_descent: -0.01
+        entry_force_gain: null
+        bore_descent: null
+        bore_force_gain: null
+        bore_fast_z: null
         angular_gain: 10.0
     observation_scale:
     - 35.08771929824561
@@ -233,15 +239,15 @@ recipe:
       gamma: 0.99
       normalized_return: true
       normalized_gamma: 99.0
-      policy_noise: 0.2
-      noise_clip: 0.5
+      policy_noise: 0.1333
+      noise_clip: 0.3333
       tau: 0.005
       policy_delay: 2
       actor_warmup_updates: 2000
       guide_bc: true
       guide_bc_descent_weight: 1.0
       guide_bc_slower_weight: 1.0
-      guide_bc_alpha: 1.0
+      guide_bc_alpha: 0.15
       guide_bc_schedule: constant
       actor_lr: 0.0001
       critic_lr: 0.0003
@@ -259,7 +265,7 @@ recipe:
       frames_per_batch: 450
       init_random_frames: 2000
       updates_per_batch: 0
-      exploration_std: 0.1
+      exploration_std: 0.0667
       sync: false
       workers: 1
       backend: local
