@@ -1,5 +1,5 @@
-# The memoryless insert recipe (models/insert until 2026-12-18; the shipped one,
-# recipes/insert-memory.yaml, adds a GRU memory over it): recipes/insert-robust.yaml
+# The memoryless insert recipe (models/insert until 2026-12-18; recipes/insert-memory.yaml
+# adds a GRU memory over it): recipes/insert-robust.yaml
 # with a faster teacher and wider friction and tilt draws (docs/robustness.md, "A slow upper
 # bore"). The rim law descends at the 50 mm/s tool-speed cap inside the bore, where the
 # contact force is small (a jam there settles at 0.05 / 0.003 = 17 N), except in the first

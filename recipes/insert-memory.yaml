@@ -1,6 +1,7 @@
-# The shipped insert recipe: recipes/insert-fast.yaml with a recurrent memory: the actor
-# and each critic read the observation history through a GRU of 32 units, trained on
-# slices of 16 consecutive steps of one trajectory, the
+# The insert recipe for a 50 mm/s tool (models/insert until 2026-12-23; the shipped one is
+# recipes/insert-tool75.yaml, this recipe at 75 mm/s): recipes/insert-fast.yaml with a
+# recurrent memory: the actor and each critic read the observation history through a GRU
+# of 32 units, trained on slices of 16 consecutive steps of one trajectory, the
 # first 8 of which only warm the GRUs up (pegrl.agents.memory). Why: a peg that wedges
 # tilted in the bore's first millimetre gives a wrench that no longer says which way it
 # leans; the torques before the wedge locked do (docs/robustness.md, "Memory").
@@ -17,10 +18,10 @@
 # nominal, 9 % at friction 0.3); acting on the window with those weights 100 % / 87 %;
 # trained on the window 100 % / 97 % (seed 1: 100 % / 96 %) (docs/robustness.md, "Acting on
 # the trained horizon", "Training on the window").
-# The shipped models/insert is seed 1 trained with the carried state before this setting
+# models/insert until 2026-12-23 was seed 1 trained with the carried state before this setting
 # existed (`seed=1 train.network.memory_window=0` reproduces it) and exported acting on the
 # window (`pegrl export runs/RUN --out models/insert train.network.memory_window=16`).
-# This is the shipped insert recipe (`make train-insert`).
+# `make train-insert INSERT_RECIPE=recipes/insert-memory.yaml` trains it.
 # Train: `pegrl train recipes/insert-memory.yaml [key=value ...]`.
 base: insert-fast.yaml
 name: insert-memory

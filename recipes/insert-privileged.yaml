@@ -8,7 +8,7 @@
 # 28 mm (above the highest first contact), at b2 below.
 # Measured (seed 1, reporting seeds): the teacher 127 steps nominally (0.60x the paper
 # guide's), 98 % at friction 0.3; its student 141 steps, 95 % at friction 0.3, 99 % at a
-# 3 deg tilt: not shipped (models/insert: 147 steps, 99 %, 99 %).
+# 3 deg tilt: not shipped (models/insert then, at 50 mm/s: 147 steps, 99 %, 99 %).
 # Train: `pegrl train recipes/insert-privileged.yaml [key=value ...]`.
 base: insert-memory.yaml
 name: insert-privileged
