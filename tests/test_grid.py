@@ -338,7 +338,14 @@ def test_grids_side_by_side_label_columns_on_the_shared_conditions(tmp_path, cap
     assert main([*argv, "--out", str(out)]) == 2
     assert "condition 'friction-0.3' ran other overrides" in capsys.readouterr().err
     assert main(["results", "grids", f"x={tmp_path / 'none'}", "--out", str(out)]) == 2
+    assert f"{tmp_path / 'none' / 'grid.json'} not found" in capsys.readouterr().err
+    (tmp_path / "bad").mkdir()
+    (tmp_path / "bad" / "grid.json").write_text("{not json")
+    assert main(["results", "grids", f"x={tmp_path / 'bad'}", "--out", str(out)]) == 2
     assert "is not a grid result" in capsys.readouterr().err
+    # a label may hold "=": the last one splits label from folder
+    assert main(["results", "grids", f"bc=0.15={tmp_path / 'ref'}", "--out", str(out)]) == 0
+    assert json.loads((out / "grid.json").read_text())["controllers"][0].startswith("bc=0.15")
     # LABEL=DIR:guide picks that column alone
     argv = ["results", "grids", f"rim={tmp_path / 'ref'}:guide", f"full={tmp_path / 'ref'}:policy"]
     assert main([*argv, "--out", str(out)]) == 0

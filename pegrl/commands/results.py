@@ -61,7 +61,8 @@ def merge_grid_dirs(items: list[str], out: str | None) -> int:
         raise PegrlError("grids: --out DIR is required")
     labelled: dict[str, dict] = {}
     for item in items:
-        label, sep, folder = item.partition("=")
+        # the last "=" splits: a label may read "bc=0.15", a folder rarely holds one
+        label, sep, folder = item.rpartition("=")
         if not sep or not label or not folder:
             raise PegrlError(f"grids: {item!r} is not LABEL=DIR")
         if label in labelled:
@@ -69,6 +70,8 @@ def merge_grid_dirs(items: list[str], out: str | None) -> int:
         head, _, column = folder.rpartition(":")
         folder, column = (head, column) if head and column in ("policy", "guide") else (folder, "")
         path = Path(folder) / GRID_JSON
+        if not path.is_file():
+            raise PegrlError(f"grids: {path} not found (DIR is a `pegrl eval --grid --out` folder)")
         try:
             result = json.loads(path.read_text())
         except (OSError, ValueError):
