@@ -1,5 +1,6 @@
 # The shipped insert recipe (`make train-insert`, models/insert = its seed 1):
-# recipes/insert-memory.yaml in a cell whose tool may move at 75 mm/s instead of 50 mm/s: the insert agent's action scale (insert.max_linear_speed;
+# recipes/insert-memory.yaml in a cell whose tool may move at 75 mm/s instead of 50 mm/s:
+# the insert agent's action scale (insert.max_linear_speed;
 # the search agent keeps sim.control's 50 mm/s) and the teacher's descent in the bore below
 # its first millimetre, both at the new cap. Everything the rim law does in contact above
 # that (the chamfer, the entry, the slow millimetre) is in m/s and unchanged, so the faster

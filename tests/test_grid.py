@@ -343,6 +343,9 @@ def test_grids_side_by_side_label_columns_on_the_shared_conditions(tmp_path, cap
     (tmp_path / "bad" / "grid.json").write_text("{not json")
     assert main(["results", "grids", f"x={tmp_path / 'bad'}", "--out", str(out)]) == 2
     assert "is not a grid result" in capsys.readouterr().err
+    (tmp_path / "bad" / "grid.json").write_text("{}")  # JSON, but no conditions
+    assert main(["results", "grids", f"x={tmp_path / 'bad'}", "--out", str(out)]) == 2
+    assert "is not a grid result" in capsys.readouterr().err
     # a label may hold "=": the last one splits label from folder
     assert main(["results", "grids", f"bc=0.15={tmp_path / 'ref'}", "--out", str(out)]) == 0
     assert json.loads((out / "grid.json").read_text())["controllers"][0].startswith("bc=0.15")

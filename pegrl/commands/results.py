@@ -53,7 +53,7 @@ def merge_grid_dirs(items: list[str], out: str | None) -> int:
     from pathlib import Path
 
     from pegrl.errors import PegrlError
-    from pegrl.evaluation.grid import GRID_JSON
+    from pegrl.evaluation.grid import GRID_JSON, read_grid_result
     from pegrl.io import atomic_write_json, writable_dir
     from pegrl.report.grid import merge_grids, write_grid_outputs
 
@@ -72,10 +72,7 @@ def merge_grid_dirs(items: list[str], out: str | None) -> int:
         path = Path(folder) / GRID_JSON
         if not path.is_file():
             raise PegrlError(f"grids: {path} not found (DIR is a `pegrl eval --grid --out` folder)")
-        try:
-            result = json.loads(path.read_text())
-        except (OSError, ValueError):
-            raise PegrlError(f"grids: {path} is not a grid result") from None
+        result = read_grid_result(path, "grids")
         if column:  # LABEL=DIR:policy|guide: that column of the grid alone
             if column not in result.get("controllers", []):
                 raise PegrlError(f"grids: {path} has no {column!r} column")

@@ -286,6 +286,18 @@ def _header(
     }
 
 
+def read_grid_result(path: Path, flag: str) -> dict[str, Any]:
+    """The grid result a `grid.json` at `path` holds (evaluated or merged); a one-line
+    `PegrlError` naming `flag` when the file cannot be read or holds no named conditions."""
+    try:
+        data = json.loads(path.read_text())
+        if not all(isinstance(c["name"], str) for c in data["conditions"]):
+            raise TypeError
+    except (OSError, ValueError, KeyError, TypeError):
+        raise PegrlError(f"{flag}: {path} is not a grid result") from None
+    return data
+
+
 def read_previous(
     path: Path,
     grid: Grid,
@@ -296,11 +308,8 @@ def read_previous(
     """The conditions an earlier run of this grid left in `path`, by name; a one-line
     `PegrlError` when it ran another source, phase, episodes or seed, or a condition of the
     same name with other overrides."""
-    try:
-        data = json.loads(path.read_text())
-        done = {c["name"]: c for c in data["conditions"]}
-    except (OSError, ValueError, KeyError, TypeError):
-        raise PegrlError(f"--resume: {path} is not a grid result") from None
+    data = read_grid_result(path, "--resume")
+    done = {c["name"]: c for c in data["conditions"]}
     for key, value in _header(grid, policy, controllers, overrides).items():
         # a file written before command_overrides were recorded ran none it knows of
         if data.get(key, [] if key == "command_overrides" else None) != value:
