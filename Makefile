@@ -70,7 +70,7 @@ bench: $(STAMP)
 clean:
 	rm -rf $(VENV) .pytest_cache .ruff_cache
 
-# ---- The paper's experiments, docs/method.md §7 (pegrl.ablations, robustness, report) --
+# ---- The paper's experiments, docs/method.md §7 (pegrl.experiments.ablations, robustness, report) --
 # `make ablations` trains every variant x seed of recipes/ablations/ (all on
 # recipes/paper/insert.yaml; hours; resumable: rerun to continue) and copies each finished
 # run into results/<run>/, which is committed: runs already in results/ are skipped, so

@@ -2,9 +2,9 @@
 
 The project's metadata is in pyproject.toml; this file only adds one build step. The three
 folders stay at the repository's top level (where users and recipes expect them) and are
-copied into the built package as `pegrl/_data/<folder>/`, where `pegrl.resources` finds
+copied into the built package as `pegrl/_data/<folder>/`, where `pegrl.core.resources` finds
 them in an installed wheel. An editable install (`pip install -e .`, what `make install`
-does) copies nothing: `pegrl.resources` then reads the folders of the checkout itself.
+does) copies nothing: `pegrl.core.resources` then reads the folders of the checkout itself.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from setuptools import setup
 from setuptools.command.build_py import build_py
 
 ROOT = Path(__file__).resolve().parent
-DATA_FOLDERS = ("assets", "recipes", "models")  # pegrl.resources.DATA_FOLDERS
+DATA_FOLDERS = ("assets", "recipes", "models")  # pegrl.core.resources.DATA_FOLDERS
 IGNORE = shutil.ignore_patterns("__pycache__", "*.pyc", ".*")
 
 

@@ -42,12 +42,3 @@ def _import_triton_first() -> None:
 
 if os.environ["MUJOCO_GL"].lower() == "egl":
     _import_triton_first()
-
-__all__ = ["make_env"]
-
-
-def make_env(*args, **kwargs):
-    """Build a TorchRL env for a phase; see `pegrl.envs.factory.make_env`."""
-    from pegrl.envs.factory import make_env as _make_env
-
-    return _make_env(*args, **kwargs)

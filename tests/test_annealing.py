@@ -10,7 +10,7 @@ import pytest
 
 from pegrl.collection.annealing import EpsilonAnnealer, first_test_seed, run_annealing_test
 from pegrl.config import load_recipe
-from pegrl.seeding import derive_seed
+from pegrl.core.seeding import derive_seed
 
 # (completions, then expected epsilon, N, pass count, halved) after each test, derived by
 # hand from method §6 with epsilon0 = 0.5, N0 = 5, 3 passes to halve, 10 test episodes.

@@ -2,8 +2,8 @@
 layer to a higher one, function-local imports only where they are meant to be.
 
 Layers, low to high (docs/architecture.md says what each holds and may import):
-errors, io, seeding -> config, runs, results -> sim -> envs -> agents, collection -> policies ->
-evaluation -> train, render, report, ablations, sweeps, bench -> commands -> cli.
+errors, io, core -> config, runs -> sim -> envs, gym -> agents, collection -> policies ->
+evaluation -> train, report, experiments, bench -> commands -> cli.
 """
 
 from __future__ import annotations
@@ -16,35 +16,18 @@ import pytest
 PACKAGE = Path(__file__).resolve().parents[1] / "pegrl"
 
 LAYERS: list[tuple[str, ...]] = [
-    (
-        "pegrl.errors",
-        "pegrl.io",
-        "pegrl.seeding",
-        "pegrl.progress",
-        "pegrl.resources",
-        "pegrl.threads",
-        "pegrl.gl",
-        "pegrl.dispatch",
-    ),
-    ("pegrl.config", "pegrl.runs", "pegrl.runinfo", "pegrl.results"),
+    ("pegrl.errors", "pegrl.io", "pegrl.core"),
+    ("pegrl.config", "pegrl.runs"),
     ("pegrl.sim",),
     ("pegrl.envs", "pegrl.gym"),
     ("pegrl.agents", "pegrl.collection"),
-    ("pegrl.policies", "pegrl.exporting"),
+    ("pegrl.policies",),
     ("pegrl.evaluation",),
-    (
-        "pegrl.train",
-        "pegrl.render",
-        "pegrl.report",
-        "pegrl.ablations",
-        "pegrl.seeds",
-        "pegrl.sweeps",
-        "pegrl.bench",
-        "pegrl.bench_learner",
-    ),
+    ("pegrl.train", "pegrl.report", "pegrl.experiments", "pegrl.bench"),
     ("pegrl.commands",),
     ("pegrl.cli", "pegrl.__main__"),
 ]
+"""One folder per layer (the root keeps only errors, io, gym, cli, __main__ and __init__)."""
 LAZY_IMPORTS_ALLOWED = ("pegrl.commands", "pegrl.cli")
 """Where imports may sit inside functions without a comment (CLI start-up time)."""
 
@@ -189,3 +172,20 @@ def test_function_local_imports_only_in_commands_or_with_a_reason() -> None:
 )
 def test_layer_table_reads_as_documented(module: str, layer: int | None) -> None:
     assert layer_of(module) == layer
+
+
+ROOT_MODULES = ("__init__", "__main__", "cli", "errors", "io", "gym")
+"""The package root: the entry points (cli, gym) and the two layer-0 basics every module uses."""
+MAX_MODULE_LINES = 500
+"""The largest a module may grow before it is split by responsibility."""
+
+
+def test_the_package_root_holds_only_its_entry_points() -> None:
+    loose = sorted(p.stem for p in PACKAGE.glob("*.py") if p.stem not in ROOT_MODULES)
+    assert not loose, f"modules at the package root that belong in a layer's folder: {loose}"
+
+
+def test_no_module_is_over_the_size_limit() -> None:
+    sizes = {m: len(p.read_text().splitlines()) for m, p in MODULES.items()}
+    big = {m: n for m, n in sizes.items() if n > MAX_MODULE_LINES}
+    assert not big, f"modules over {MAX_MODULE_LINES} lines: {big}"

@@ -1,5 +1,5 @@
 """Hierarchical assembly (pegrl.evaluation.assembly) and policy loading/export
-(pegrl.policies)."""
+(pegrl.policies.sources)."""
 
 from __future__ import annotations
 
@@ -18,7 +18,13 @@ from pegrl.config import load_recipe
 from pegrl.errors import PegrlError
 from pegrl.evaluation.assembly import Assembly, evaluate_assembly, load_pair, run_assembly_episode
 from pegrl.evaluation.episodes import rollout_episode
-from pegrl.policies import MODEL_FILE, build_actor, load_policy, read_model_meta, write_model_dir
+from pegrl.policies.sources import (
+    MODEL_FILE,
+    build_actor,
+    load_policy,
+    read_model_meta,
+    write_model_dir,
+)
 
 
 def _physics_snapshot(physics) -> dict[str, np.ndarray]:
@@ -131,7 +137,7 @@ def test_export_and_load_tiny_actor(tmp_path, monkeypatch: pytest.MonkeyPatch) -
 
 def test_export_command_from_run(tmp_path, capsys: pytest.CaptureFixture[str]) -> None:
     from pegrl.config import save_recipe
-    from pegrl.runs import save_checkpoint
+    from pegrl.runs.folder import save_checkpoint
 
     cfg = load_recipe(None, ["phase=insert", "name=tiny", "train.network.actor_hidden=[8,8]"])
     run = tmp_path / "runs" / "tiny"

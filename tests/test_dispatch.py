@@ -1,4 +1,4 @@
-"""Experiments through `pegrl.dispatch`: the units of an ablation matrix, an evaluation grid
+"""Experiments through `pegrl.core.dispatch`: the units of an ablation matrix, an evaluation grid
 and a noise sweep give the same results wherever they run.
 
 On a local Ray instance of two CPUs (`ray.init(num_cpus=2)`, module-scoped; skipped without
@@ -26,12 +26,12 @@ from pathlib import Path
 import pytest
 import yaml
 
-from pegrl.ablations import execute, plan
 from pegrl.cli import main
-from pegrl.dispatch import HERE, Placement, dispatch, one_line, runtime_env
+from pegrl.core.dispatch import HERE, Placement, dispatch, one_line, runtime_env
 from pegrl.errors import PegrlError
 from pegrl.evaluation.grid import Cell, condition_policies, grid_summary, load_grid, play_cell
-from pegrl.policies import load_policy
+from pegrl.experiments.ablations import execute, plan
+from pegrl.policies.sources import load_policy
 
 REPO = Path(__file__).resolve().parents[1]
 RAY = Placement(ray="auto")

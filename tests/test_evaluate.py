@@ -21,7 +21,7 @@ from pegrl.evaluation.episodes import (
     summarize,
     wilson_lower_bound,
 )
-from pegrl.policies import load_policy
+from pegrl.policies.sources import load_policy
 from pegrl.sim.phases import AbortReason
 
 SMOKE = "recipes/smoke.yaml"

@@ -20,7 +20,7 @@ from torchrl.envs.transforms import Compose
 from pegrl.cli import main
 from pegrl.config import save_recipe
 from pegrl.envs.transforms import SensorTare
-from pegrl.exporting import (
+from pegrl.policies.formats import (
     CONTROLLER_FILE,
     ONNX_FILE,
     TORCHSCRIPT_FILE,
@@ -29,8 +29,8 @@ from pegrl.exporting import (
     load_torchscript,
     raw_observations,
 )
-from pegrl.policies import load_policy, models_dir
-from pegrl.runs import save_checkpoint
+from pegrl.policies.sources import load_policy, models_dir
+from pegrl.runs.folder import save_checkpoint
 from pegrl.sim.phases import get_phase
 
 N_OBS = 1000
@@ -182,7 +182,7 @@ def _recurrent_run(tmp_path: Path, window: int = 0) -> Path:
     """A run folder holding a freshly initialised recurrent insert actor (seeded), acting
     on a `window` of observations (0: the carried state)."""
     from pegrl.config import load_recipe, with_overrides
-    from pegrl.policies import build_actor
+    from pegrl.policies.sources import build_actor
 
     cfg = with_overrides(
         load_recipe("recipes/smoke.yaml"),
@@ -309,7 +309,7 @@ def test_export_with_overrides_evaluates_what_it_writes(tmp_path: Path) -> None:
     import json
 
     from pegrl.evaluation.episodes import evaluate_policy
-    from pegrl.policies import EVAL_KEYS
+    from pegrl.policies.sources import EVAL_KEYS
 
     run = _recurrent_run(tmp_path)
     own = {"episodes": 2, "seed": 4242, "success_rate": 1.0, "mean_steps": 7.0, "commit": "abc"}

@@ -34,8 +34,8 @@ from pathlib import Path
 import pytest
 
 from pegrl.config import load_recipe
-from pegrl.runinfo import diff_runs, read_sessions
-from pegrl.runs import METRICS_FILE, read_metrics
+from pegrl.runs.folder import METRICS_FILE, read_metrics
+from pegrl.runs.info import diff_runs, read_sessions
 from pegrl.train import resume, train
 
 RECIPE = "recipes/smoke.yaml"

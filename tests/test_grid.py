@@ -14,7 +14,7 @@ from pegrl.cli import main
 from pegrl.errors import PegrlError
 from pegrl.evaluation.episodes import evaluate_policy, wilson_interval, wilson_lower_bound
 from pegrl.evaluation.grid import GRID_SEED, condition_policies, load_grid
-from pegrl.policies import GUIDE, load_policy
+from pegrl.policies.sources import GUIDE, load_policy
 
 SHIPPED_GRID = "recipes/grids/robustness.yaml"
 TINY = """\

@@ -9,7 +9,7 @@ import torch
 from tensordict import TensorDict
 from torchrl.data import Bounded
 
-from pegrl.agents.td3 import make_actor
+from pegrl.agents.networks import make_actor
 from pegrl.collection.guided import GuidedExplorationPolicy
 from pegrl.config import load_recipe
 from pegrl.envs.guide_policy import GuidePolicy

@@ -19,7 +19,7 @@ from pegrl.envs.factory import make_env
 from pegrl.envs.guide_policy import GuidePolicy
 from pegrl.envs.transforms import ObservationScale, current_frame
 from pegrl.errors import PegrlError
-from pegrl.policies import build_actor, load_policy
+from pegrl.policies.sources import build_actor, load_policy
 
 C = 6  # insert channels: pz, Fx, Fy, Fz, Tx, Ty
 DOWN = torch.tensor([0.0, 0.0, -0.4, 0.0, 0.0])  # straight down onto the chamfer
@@ -113,8 +113,8 @@ def test_history_out_of_range_is_one_line(bad: str) -> None:
 
 @pytest.mark.slow
 def test_a_300_frame_run_with_history_3_trains_loads_and_refuses_export(tmp_path) -> None:
-    from pegrl.exporting import controller_policy
-    from pegrl.runs import CHECKPOINT_FILE, load_checkpoint
+    from pegrl.policies.formats import controller_policy
+    from pegrl.runs.folder import CHECKPOINT_FILE, load_checkpoint
     from pegrl.train import Trainer, train
 
     overrides = [

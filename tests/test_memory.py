@@ -15,9 +15,11 @@ from tensordict import TensorDict
 from torchrl.envs.transforms import InitTracker, TensorDictPrimer
 from torchrl.envs.utils import check_env_specs
 
+from pegrl.agents.loss import make_loss
 from pegrl.agents.memory import RecurrentActor, SequenceActor, push_window, unroll, window_memory
+from pegrl.agents.networks import learner_actor, make_actor, make_critic
 from pegrl.agents.pretrain import still_slice
-from pegrl.agents.td3 import TD3Updater, learner_actor, make_actor, make_critic, make_loss
+from pegrl.agents.updater import TD3Updater
 from pegrl.collection.guided import GuidedExplorationPolicy
 from pegrl.collection.replay import (
     TRAJ_KEY,
@@ -158,7 +160,7 @@ def test_a_trained_recurrent_policy_may_be_evaluated_on_a_window() -> None:
     """memory_window is how the GRU acts, not a weight: a policy trained with the carried
     state takes `train.network.memory_window=16` as an override (the actor rebuilt on the
     same weights), while any other network override is refused."""
-    from pegrl.policies import load_policy
+    from pegrl.policies.sources import load_policy
 
     policy = load_policy(str(TRAINED_GRU), "insert")
     assert policy.module.window == 0
@@ -367,7 +369,7 @@ SHORT = [f"{k}={v}" for k, v in GRU.items() if k != "train.network.actor_hidden"
 
 @pytest.mark.slow
 def test_sync_mode_same_seed_gives_identical_recurrent_runs(tmp_path) -> None:
-    from pegrl.runs import read_metrics
+    from pegrl.runs.folder import read_metrics
     from pegrl.train import train
 
     logs = []
@@ -388,9 +390,9 @@ def test_a_recurrent_run_resumes_with_its_slices(tmp_path) -> None:
     """A finished recurrent run extended with more frames: the replay buffer (its slice
     sampler's priorities included) comes back from the checkpoint, the run trains on and
     its policy evaluates with the memory."""
-    from pegrl.exporting import export_policy
-    from pegrl.policies import load_policy
-    from pegrl.runs import CHECKPOINT_FILE, load_checkpoint
+    from pegrl.policies.formats import export_policy
+    from pegrl.policies.sources import load_policy
+    from pegrl.runs.folder import CHECKPOINT_FILE, load_checkpoint
     from pegrl.train import resume, train
 
     cfg = load_recipe("recipes/smoke.yaml", [*SHORT, "train.collector.total_frames=300",

@@ -6,7 +6,7 @@ import pytest
 import torch
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 
-from pegrl.policies import load_policy
+from pegrl.policies.sources import load_policy
 
 
 @pytest.mark.parametrize("phase", ["search", "insert"])

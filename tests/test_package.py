@@ -1,4 +1,4 @@
-"""pegrl as a stranger gets it: the data found through `pegrl.resources`, a wheel that
+"""pegrl as a stranger gets it: the data found through `pegrl.core.resources`, a wheel that
 carries assets/recipes/models and runs from any directory, and the README's example."""
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pytest
 
-import pegrl.resources as resources
+import pegrl.core.resources as resources
 
 REPO = Path(__file__).resolve().parents[1]
 WHEEL_DATA = (
@@ -44,7 +44,7 @@ def test_source_checkout_reads_the_top_level_folders(monkeypatch):
 
 
 def test_models_dir_follows_the_environment(monkeypatch, tmp_path):
-    from pegrl.policies import models_dir
+    from pegrl.policies.sources import models_dir
 
     monkeypatch.setenv(resources.MODELS_DIR_ENV, str(tmp_path))
     assert resources.models_dir() == tmp_path
@@ -120,7 +120,7 @@ def test_wheel_runs_assemble_from_an_empty_directory(tmp_path):
     empty.mkdir()
     env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PEGRL_MODELS_DIR")}
     where = subprocess.run(
-        [venv / "bin" / "python", "-c", "import pegrl.resources as r; print(r.data_root())"],
+        [venv / "bin" / "python", "-c", "import pegrl.core.resources as r; print(r.data_root())"],
         cwd=empty,
         env=env,
         capture_output=True,

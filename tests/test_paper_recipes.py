@@ -16,7 +16,7 @@ import yaml
 
 from pegrl.config import load_recipe, to_dict
 from pegrl.config.schema import RecipeConfig
-from pegrl.runs import flatten
+from pegrl.runs.folder import flatten
 
 REPO = Path(__file__).resolve().parents[1]
 PAPER = REPO / "recipes" / "paper"

@@ -12,7 +12,7 @@ import pytest
 from pegrl.cli import main
 from pegrl.envs.transforms import ObservationScale, SensorNoise
 from pegrl.errors import PegrlError
-from pegrl.policies import load_policy
+from pegrl.policies.sources import load_policy
 
 TRAINED_PZ_SCALE = 1 / 0.0285
 """The shipped insert actor's pz scale: 1 / goal_depth of the paper's scene (method §3)."""
@@ -84,7 +84,7 @@ def test_every_command_refuses_them_on_one_line(argv, tmp_path, capsys):
 
 
 def test_render_applies_overrides_to_a_learned_policy():
-    from pegrl.render import render_episode
+    from pegrl.evaluation.video import render_episode
 
     frames: list[np.ndarray] = []
     out = render_episode("pretrained", "insert", frames.append, seed=0, width=64, height=48,

@@ -9,6 +9,7 @@ import torch
 from tensordict import TensorDict
 from torchrl.data import Bounded
 
+from pegrl.agents.networks import make_actor, make_critic
 from pegrl.agents.pretrain import (
     network_observation,
     observation_done,
@@ -18,7 +19,6 @@ from pegrl.agents.pretrain import (
     sample_states,
     state_ranges,
 )
-from pegrl.agents.td3 import make_actor, make_critic
 from pegrl.config import RecipeConfig, load_recipe
 from pegrl.sim.phases import get_phase
 

@@ -1,4 +1,4 @@
-"""`pegrl.progress`: a bar on a terminal, a log line every few seconds otherwise."""
+"""`pegrl.core.progress`: a bar on a terminal, a log line every few seconds otherwise."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import io
 
 import pytest
 
-from pegrl.progress import Progress, progress_mode
+from pegrl.core.progress import Progress, progress_mode
 
 
 class _Tty(io.StringIO):
@@ -29,7 +29,7 @@ def test_log_mode_writes_a_line_every_interval_and_at_the_end(
     monkeypatch.delenv("PEGRL_PROGRESS", raising=False)
     monkeypatch.delenv("PEGRL_PROGRESS_EVERY", raising=False)
     clock = iter([0.0, 10.0, 31.0, 40.0, 70.0, 71.0])
-    monkeypatch.setattr("pegrl.progress.time.monotonic", lambda: next(clock))
+    monkeypatch.setattr("pegrl.core.progress.time.monotonic", lambda: next(clock))
     out = io.StringIO()
     with Progress(total=900, desc="train", unit="frame", every=30.0, stream=out) as p:
         p.update(450, epsilon=0.5)  # t = 10: no line yet

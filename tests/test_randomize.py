@@ -11,13 +11,13 @@ import numpy as np
 import pytest
 import torch
 
-from pegrl.bench import RANDOMIZED
+from pegrl.bench.env import RANDOMIZED
 from pegrl.config import load_recipe
 from pegrl.envs.factory import make_env
 from pegrl.errors import PegrlError
 from pegrl.sim.tasks import make_composer_env
 
-# insert-robust's ranges (pegrl.bench times the same ones)
+# insert-robust's ranges (pegrl.bench.env times the same ones)
 RANGES = {k: v for k, v in RANDOMIZED.items() if k.startswith("sim.randomize.")}
 PEG_RADIUS, PEG_LENGTH = 0.02495 / 2, 0.060
 

@@ -1,4 +1,4 @@
-"""Headless episode video (pegrl.render): the frame's layout (two camera views, the force
+"""Headless episode video (pegrl.evaluation.video): the frame's layout (two camera views, the force
 plot and the text below them), motion, held search steps, the frame cap, the mp4, and the
 episode figures beside it."""
 
@@ -13,7 +13,7 @@ import pytest
 
 from pegrl.config import load_recipe
 from pegrl.errors import PegrlError
-from pegrl.render import (
+from pegrl.evaluation.video import (
     EpisodeRenderer,
     ForceOverlay,
     FrameLayout,

@@ -13,14 +13,14 @@ import numpy as np
 import pytest
 import yaml
 
-from pegrl.ablations import RECIPES_DIR, VARIANTS, plan, run_name
 from pegrl.cli import main
 from pegrl.errors import PegrlError
+from pegrl.experiments.ablations import RECIPES_DIR, VARIANTS, plan, run_name
 from pegrl.report import NOT_RUN, REDUCED, build_report
 from pegrl.report.claims import CLAIMS, Evidence, claims_for
 from pegrl.report.data import TRACE_COLUMNS, _dedup_series
 from pegrl.report.stats import held_on_grid
-from pegrl.runs import METRICS_HEADER
+from pegrl.runs.folder import METRICS_HEADER
 
 PNG = b"\x89PNG\r\n\x1a\n"
 FIXTURE = Path(__file__).parent / "fixtures" / "results"

@@ -1,4 +1,4 @@
-"""Results as data (pegrl.results, `pegrl results collect`) and the ablation driver around
+"""Results as data (pegrl.runs.results, `pegrl results collect`) and the ablation driver around
 it: skipping what results/ holds, collecting what it finishes, its log, parallel runs."""
 
 from __future__ import annotations
@@ -9,10 +9,10 @@ from pathlib import Path
 import pytest
 import yaml
 
-from pegrl.ablations import PlannedRun, execute, plan
 from pegrl.cli import main
 from pegrl.errors import PegrlError
-from pegrl.results import DRIVER_LOG, collect_run, read_log
+from pegrl.experiments.ablations import PlannedRun, execute, plan
+from pegrl.runs.results import DRIVER_LOG, collect_run, read_log
 
 REPO = Path(__file__).resolve().parents[1]
 

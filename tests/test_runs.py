@@ -20,11 +20,11 @@ from pathlib import Path
 
 import pytest
 
-from pegrl.ablations import PlannedRun, execute
 from pegrl.config import load_recipe, save_recipe
 from pegrl.errors import PegrlError
+from pegrl.experiments.ablations import PlannedRun, execute
 from pegrl.io import atomic_write_bytes, atomic_write_json, atomic_write_text
-from pegrl.runs import (
+from pegrl.runs.folder import (
     CONFIG_FILE,
     LOCK_FILE,
     METRICS_HEADER,
@@ -66,7 +66,7 @@ def test_atomic_writes_follow_the_umask(tmp_path, umask, mask, mode):
 
 
 HOLD = (
-    "import sys, time; from pegrl.runs import RunLock; RunLock(sys.argv[1]).acquire(); "
+    "import sys, time; from pegrl.runs.folder import RunLock; RunLock(sys.argv[1]).acquire(); "
     "print('locked', flush=True); time.sleep(120)"
 )
 

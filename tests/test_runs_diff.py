@@ -21,7 +21,8 @@ import yaml
 from pegrl.cli import main
 from pegrl.config import load_recipe
 from pegrl.errors import PegrlError
-from pegrl.runinfo import (
+from pegrl.runs.folder import CONFIG_FILE, MetricsSink
+from pegrl.runs.info import (
     RUN_FILE,
     diff_runs,
     read_sessions,
@@ -29,7 +30,6 @@ from pegrl.runinfo import (
     record_session,
     save_run_config,
 )
-from pegrl.runs import CONFIG_FILE, MetricsSink
 
 SMOKE = "recipes/smoke.yaml"
 
@@ -60,7 +60,7 @@ def test_each_session_appends_its_environment(tmp_path):
     assert first["threads"]["train"] == 2 and first["threads"]["eval"] == 1
     assert isinstance(first["threads"]["torch_intra_op"], int)
     assert first["cpu"]["model"] and first["cpu"]["cores"] >= 1
-    # the code's commit as pegrl.runs.git_commit gives it (None outside a checkout)
+    # the code's commit as pegrl.runs.folder.git_commit gives it (None outside a checkout)
     assert first["commit"] is None or len(first["commit"].removesuffix("-dirty")) == 40
 
 

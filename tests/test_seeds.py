@@ -9,8 +9,8 @@ import shutil
 import pytest
 
 from pegrl.cli import main
-from pegrl.runs import POLICY_DIR
-from pegrl.seeds import RESULT_FILES, SeedRow, spread
+from pegrl.experiments.seeds import RESULT_FILES, SeedRow, spread
+from pegrl.runs.folder import POLICY_DIR
 
 SMOKE = [
     "train.collector.sync=true",

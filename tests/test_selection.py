@@ -12,8 +12,8 @@ from test_fingerprint import FINGERPRINT, OVERRIDES, RECIPE, _outside, _rows
 from pegrl.config import SelectionConfig, load_recipe
 from pegrl.errors import PegrlError
 from pegrl.evaluation.episodes import EpisodeRecord
-from pegrl.policies import load_run_dir
-from pegrl.runs import CHECKPOINT_FILE, FINAL_EVAL_FILE, load_checkpoint
+from pegrl.policies.sources import load_run_dir
+from pegrl.runs.folder import CHECKPOINT_FILE, FINAL_EVAL_FILE, load_checkpoint
 from pegrl.train import train
 from pegrl.train.selection import ActorSelection, SelectionScore
 

@@ -10,7 +10,7 @@ import pytest
 from pegrl.cli import build_parser
 from pegrl.config import load_recipe
 from pegrl.errors import PegrlError
-from pegrl.sweeps import (
+from pegrl.experiments.sweeps import (
     SWEEPS_DIR,
     agent_args,
     check_sweep_file,

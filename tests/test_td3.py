@@ -14,15 +14,9 @@ from torchrl.data import Bounded
 from torchrl.objectives import TD3Loss
 from torchrl.objectives.value import TD0Estimator
 
-from pegrl.agents.td3 import (
-    NormalizedTD0Estimator,
-    TD3Updater,
-    descent_anchor_weights,
-    guide_anchor_scale,
-    make_actor,
-    make_critic,
-    make_loss,
-)
+from pegrl.agents.loss import NormalizedTD0Estimator, make_loss
+from pegrl.agents.networks import make_actor, make_critic
+from pegrl.agents.updater import TD3Updater, descent_anchor_weights, guide_anchor_scale
 from pegrl.collection.replay import LearnerBatch
 from pegrl.config import RecipeConfig, load_recipe
 
@@ -629,7 +623,7 @@ def test_plain_reference_update_is_td3() -> None:
     """The benchmark's plain PyTorch reference does TD3's work: with tau = 1 and a critic
     step on a terminal batch, the critics move towards the reward; the actor and the
     targets move only on every policy_delay-th update."""
-    from pegrl.bench_learner import PlainTD3
+    from pegrl.bench.learner import PlainTD3
 
     cfg = _cfg("train.loss.tau=1.0", "train.loss.policy_delay=2")
     plain = PlainTD3(cfg, OBS, ACT)
@@ -655,7 +649,7 @@ def test_plain_reference_update_is_td3() -> None:
 
 
 def test_bench_learner_reports_every_setting() -> None:
-    from pegrl.bench_learner import bench_learner
+    from pegrl.bench.learner import bench_learner
 
     out = bench_learner(_cfg(), batch_sizes=(32,), threads=(1,), updates=4)
     (s,) = out["settings"]
@@ -673,7 +667,7 @@ def test_plain_recurrent_reference_learns_on_slices() -> None:
     a terminal batch with reward 0.5 the critics move towards 0.5 (no bootstrap)."""
     from test_memory import GRU  # slices of 6 steps, 2 of burn-in, 8 GRU units
 
-    from pegrl.bench_learner import PlainTD3
+    from pegrl.bench.learner import PlainTD3
 
     cfg = _cfg("train.loss.tau=1.0", *(f"{k}={v}" for k, v in GRU.items()))
     plain = PlainTD3(cfg, OBS, ACT)
@@ -700,7 +694,7 @@ def test_bench_learner_times_a_recurrent_recipe_on_its_own_batch() -> None:
     slices of 6) and 256 in whole slices (252 = 42 x 6); the JSON names the memory."""
     from test_memory import GRU
 
-    from pegrl.bench_learner import bench_learner
+    from pegrl.bench.learner import bench_learner
 
     cfg = _cfg(*(f"{k}={v}" for k, v in GRU.items()))
     out = bench_learner(cfg, threads=(1,), updates=4)

@@ -14,10 +14,9 @@ from torchrl.envs import ParallelEnv, SerialEnv
 from torchrl.envs.utils import check_env_specs
 from torchrl.objectives.value import TD0Estimator
 
-from pegrl import make_env
 from pegrl.config import RecipeConfig, load_recipe
 from pegrl.envs.composer_env import ComposerEnv
-from pegrl.envs.factory import PegrlEnv, make_base_env, make_batched_env
+from pegrl.envs.factory import PegrlEnv, make_base_env, make_batched_env, make_env
 from pegrl.envs.guide_policy import GuidePolicy
 from pegrl.errors import PegrlError
 from pegrl.sim.phases import INSERT

@@ -36,7 +36,7 @@ from tensordict import TensorDict
 
 from pegrl.config import load_recipe
 from pegrl.errors import PegrlError
-from pegrl.runs import CHECKPOINT_FILE, load_checkpoint, read_metrics
+from pegrl.runs.folder import CHECKPOINT_FILE, load_checkpoint, read_metrics
 from pegrl.sim.phases import get_phase
 from pegrl.train import resume, train
 from pegrl.train.collector import BackgroundCollector, SyncCollector
@@ -126,7 +126,7 @@ def test_smoke_run_writes_a_complete_run_folder(smoke_run):
 
     final = json.loads((run / "final_eval.json").read_text())
     assert set(final) >= EVAL_KEYS and final["episodes"] == cfg.train.eval.episodes
-    from pegrl.runs import git_commit
+    from pegrl.runs.folder import git_commit
 
     assert final["commit"] == git_commit()  # the code that trained it, for `pegrl export`
     state = load_checkpoint(run / CHECKPOINT_FILE)
@@ -191,7 +191,7 @@ def test_a_complete_run_exports_its_actor_as_a_policy_folder(smoke_run, capsys):
     """RUN/policy/ (the `pegrl export` format, what results/ keeps) plays exactly as the
     run folder: the same actor and transform chain on the same seeds."""
     from pegrl.cli import main
-    from pegrl.policies import read_model_meta
+    from pegrl.policies.sources import read_model_meta
 
     run = smoke_run.run_dir
     meta = read_model_meta(run / "policy")
@@ -571,7 +571,7 @@ def test_each_stage_runs_at_its_thread_count(tmp_path, monkeypatch):
 
 @pytest.mark.slow
 def test_thread_benchmark_times_every_stage_at_each_count():
-    from pegrl.bench import bench_threads
+    from pegrl.bench.env import bench_threads
 
     before = torch.get_num_threads()
     r = bench_threads(

@@ -32,11 +32,11 @@ import pytest
 import torch
 from tensordict import TensorDict
 
-from pegrl.bench import bench_collector
+from pegrl.bench.env import bench_collector
 from pegrl.config import load_recipe
 from pegrl.envs.guide_policy import GuidePolicy
 from pegrl.errors import PegrlError
-from pegrl.runs import CHECKPOINT_FILE, load_checkpoint
+from pegrl.runs.folder import CHECKPOINT_FILE, load_checkpoint
 from pegrl.train import resume, train
 from pegrl.train.factories import (
     learner_device,

@@ -1,4 +1,4 @@
-"""Small layers the memoryless (pegrl.agents.td3) and the recurrent (pegrl.agents.memory)
+"""Small layers the memoryless (pegrl.agents.networks) and the recurrent (pegrl.agents.memory)
 networks share: TensorDictModule passes each in_key as its own argument, and TorchRL's MLP
 takes several inputs only through its own concatenation, so a net after other modules
 (a GRU, a tanh) needs these wrappers."""

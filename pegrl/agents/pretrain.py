@@ -21,7 +21,7 @@ import torch
 from tensordict import TensorDict
 from tensordict.nn import TensorDictModule
 
-from pegrl.agents.td3 import learner_actor
+from pegrl.agents.networks import learner_actor
 from pegrl.config import RecipeConfig
 from pegrl.envs.transforms import network_scale
 from pegrl.sim.phases import get_phase

@@ -15,7 +15,7 @@ from collections.abc import Callable, Mapping, Sequence
 from typing import Any, Protocol
 
 from pegrl.config import RecipeConfig
-from pegrl.seeding import derive_seed
+from pegrl.core.seeding import derive_seed
 
 __all__ = ["EpsilonAnnealer", "EpisodeOutcome", "run_annealing_test", "first_test_seed"]
 

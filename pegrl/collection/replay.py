@@ -21,8 +21,8 @@ from torchrl.data.replay_buffers import (
 )
 
 from pegrl.config import RecipeConfig
+from pegrl.core.seeding import replay_seed
 from pegrl.envs.composer_env import FRICTION_KEY
-from pegrl.seeding import replay_seed
 
 __all__ = [
     "PRIORITY_KEY",
@@ -128,7 +128,8 @@ def make_replay_buffer(
       otherwise `TensorDictReplayBuffer` with uniform sampling with replacement;
     - `sample()` returns `cfg.train.replay.batch_size` transitions;
     - sampling draws from `generator`, by default a fresh one seeded with
-      `pegrl.seeding.replay_seed(cfg.seed)` (so two buffers built from one recipe sample alike).
+      `pegrl.core.seeding.replay_seed(cfg.seed)` (so two buffers built from one recipe
+      sample alike).
     """
     rc = cfg.train.replay
     if generator is None:

@@ -11,10 +11,10 @@ The grammar, the same in every command:
 - positional `key=value` recipe overrides (also `--key=value`, the form a wandb sweep agent
   passes, accepted for recipe keys only; `--set key=value ...` stays an alias where it
   existed): they apply to every policy's recipe, learned ones included
-  (`pegrl.policies.LoadedPolicy.with_overrides`);
+  (`pegrl.policies.sources.LoadedPolicy.with_overrides`);
 - `--seed S` (an integer in [0, 2**31)): episode i starts from seed S + i in every command;
 - `--jobs N` / `--ray ADDRESS` where a command has independent units (ablation runs, grid
-  cells, noise settings): N at a time on this machine, or Ray tasks (`pegrl.dispatch`).
+  cells, noise settings): N at a time on this machine, or Ray tasks (`pegrl.core.dispatch`).
 """
 
 from __future__ import annotations
@@ -79,7 +79,7 @@ RAY_HELP = (
 
 
 def add_ray_arg(p: argparse.ArgumentParser, what: str) -> None:
-    """`--ray ADDRESS`: the command's independent units as Ray tasks (`pegrl.dispatch`)."""
+    """`--ray ADDRESS`: the command's independent units as Ray tasks (`pegrl.core.dispatch`)."""
     p.add_argument("--ray", default=None, metavar="ADDRESS", help=f"{what} on Ray; {RAY_HELP}")
 
 

@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 PHASE_FREE = ("guide", "pretrained")
-"""Sources that name no phase of their own (`pegrl.policies.GUIDE`, `SHIPPED_NAMES`)."""
+"""Sources that name no phase of their own (`pegrl.policies.sources.GUIDE`, `SHIPPED_NAMES`)."""
 
 
 def needs_phase(src: str, phase: str | None, recipe: str | None = None) -> str | None:
@@ -46,7 +46,7 @@ def check_recipe_use(sources: list[str], recipe: str | None) -> None:
 
 def load_one(src: str, phase: str | None, recipe: str | None, overrides: list[str]) -> Any:
     """The `LoadedPolicy` of `src` with the command line's recipe and overrides."""
-    from pegrl.policies import GUIDE, load_policy
+    from pegrl.policies.sources import GUIDE, load_policy
 
     check_recipe_use([src], recipe)
     phase = needs_phase(src, phase, recipe)

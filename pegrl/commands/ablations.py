@@ -42,12 +42,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """`pegrl ablations [--seeds ...] [--variants ...] [--jobs N | --ray ADDRESS] [--dry-run]
     [key=value ...]`:
-    print the plan (`--dry-run`) or run it; the exit status of `pegrl.ablations.execute`."""
+    print the plan (`--dry-run`) or run it; the exit status of
+    `pegrl.experiments.ablations.execute`."""
     import sys
 
-    from pegrl.ablations import RECIPES_DIR, execute, plan
     from pegrl.commands._args import overrides_of
-    from pegrl.dispatch import placement_of
+    from pegrl.core.dispatch import placement_of
+    from pegrl.experiments.ablations import RECIPES_DIR, execute, plan
     from pegrl.io import writable_dir
 
     placement_of(args.jobs, args.ray)  # --jobs with --ray fails before anything is planned

@@ -57,7 +57,7 @@ def run(args: argparse.Namespace) -> int:
     [key=value ...] [--json]`."""
     from pegrl.commands._args import overrides_of
     from pegrl.commands._policy import check_recipe_use
-    from pegrl.policies import resolve_source
+    from pegrl.policies.sources import resolve_source
 
     resolve_source(args.search, "search")  # fail fast, before the heavy imports
     resolve_source(args.insert, "insert")

@@ -55,7 +55,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from pegrl import bench, bench_learner
+    from pegrl.bench import env as bench
+    from pegrl.bench import learner as bench_learner
     from pegrl.commands._args import overrides_of
     from pegrl.config import for_phase, load_recipe
 

@@ -121,7 +121,7 @@ def _load(args: argparse.Namespace) -> tuple[Any, Any, str]:
     """(the policy's recipe for its phase, the module to evaluate, its label)."""
     from pegrl.commands._args import overrides_of
     from pegrl.commands._policy import load_one
-    from pegrl.policies import GUIDE, load_policy
+    from pegrl.policies.sources import GUIDE, load_policy
 
     src, recipe = _source(args)
     policy = load_one(src, args.phase, recipe, overrides_of(args))
@@ -150,8 +150,8 @@ def run(args: argparse.Namespace) -> int:
         option = "--ray" if args.ray is not None else "--jobs"
         raise PegrlError(f"{option} goes with --grid or --noise / --noise-sweep")
     if args.video:
-        from pegrl.gl import check_gl_backend
-        from pegrl.policies import is_run_dir
+        from pegrl.core.gl import check_gl_backend
+        from pegrl.policies.sources import is_run_dir
 
         if not is_run_dir(Path(args.src)):
             raise PegrlError(f"--video writes into a run folder's videos/: {args.src} is none")
@@ -167,7 +167,7 @@ def run(args: argparse.Namespace) -> int:
     summary["policy"] = label
     summary["run"] = str(args.src)
     if args.video:  # an mp4 of episode `seed`, logged to wandb if the run uses it
-        from pegrl.render import eval_video
+        from pegrl.evaluation.video import eval_video
 
         summary["video"] = eval_video(args.src, seed, guide=label == "guide")["video"]
     if args.json:
@@ -180,7 +180,7 @@ def run(args: argparse.Namespace) -> int:
 def _default_out(args: argparse.Namespace, cfg: Any) -> Path:
     """Where robustness/ goes: a run folder holds its own; anything else (a policy folder
     may be the installed package's read-only copy) goes under runs/."""
-    from pegrl.policies import is_run_dir
+    from pegrl.policies.sources import is_run_dir
 
     src = Path(args.src)
     if src.is_dir() and is_run_dir(src):
@@ -201,7 +201,7 @@ def run_robustness(args: argparse.Namespace) -> int:
     if args.video:
         raise PegrlError("--video renders a plain evaluation; drop --noise/--out for it")
     settings = build_settings(args.noise, args.noise_sweep)  # bad specs fail first
-    from pegrl.dispatch import placement_of
+    from pegrl.core.dispatch import placement_of
 
     placement = placement_of(args.jobs, args.ray)
     if args.out is not None:
@@ -261,7 +261,7 @@ def run_grid(args: argparse.Namespace) -> int:
     from pegrl.evaluation.grid import condition_policies, controllers_of, load_grid
 
     grid = load_grid(args.grid).with_run(args.episodes, args.seed)
-    from pegrl.dispatch import placement_of
+    from pegrl.core.dispatch import placement_of
 
     placement = placement_of(args.jobs, args.ray)
 

@@ -41,10 +41,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """`pegrl export SRC --out DIR [--format F] [--phase P] [--force] [key=value ...]`."""
     if args.format == "policy":
-        from pegrl.runs import require_run_dir
+        from pegrl.runs.folder import require_run_dir
 
         require_run_dir(args.src)  # fail fast, before the heavy imports
-    from pegrl.exporting import export_policy
+    from pegrl.policies.formats import export_policy
 
     written = export_policy(
         args.src,
@@ -56,7 +56,7 @@ def run(args: argparse.Namespace) -> int:
         reevaluate=_reevaluate,
     )
     if args.format == "policy":
-        from pegrl.policies import read_model_meta
+        from pegrl.policies.sources import read_model_meta
 
         phase = read_model_meta(written)["phase"]
         print(f"pegrl: exported {phase} actor of {args.src} to {written}")

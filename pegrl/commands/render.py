@@ -33,9 +33,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """`pegrl render SRC --phase search|insert|assemble --out out.mp4 [--seed S]
     [--recipe R] [key=value ...] [--json]`."""
-    from pegrl.gl import check_gl_backend
+    from pegrl.core.gl import check_gl_backend
 
-    check_gl_backend()  # before dm_control loads (pegrl.render imports it)
+    check_gl_backend()  # before dm_control loads (pegrl.evaluation.video imports it)
     from pegrl.commands._args import overrides_of
     from pegrl.io import writable_file
 
@@ -44,7 +44,7 @@ def run(args: argparse.Namespace) -> int:
     import json
 
     from pegrl.commands._policy import check_recipe_use
-    from pegrl.render import render_video
+    from pegrl.evaluation.video import render_video
 
     if args.phase == "assemble":
         search = args.search or (args.src if args.src in ("guide", "pretrained") else "guide")

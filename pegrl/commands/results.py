@@ -9,7 +9,7 @@ import argparse
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "results",
-        help="keep finished runs' small files in results/ (pegrl.results)",
+        help="keep finished runs' small files in results/ (pegrl.runs.results)",
         description="Copy each finished run's resolved recipe, run record, metrics, final "
         "evaluation and noise evaluations (never its checkpoint or replay) into "
         "--results-dir/<run>/, atomically; a copy of another run is replaced only with "
@@ -39,7 +39,7 @@ def run(args: argparse.Namespace) -> int:
         from pegrl.errors import PegrlError
 
         raise PegrlError("--out goes with `pegrl results grids`")
-    from pegrl.results import collect_run
+    from pegrl.runs.results import collect_run
 
     writable_dir(args.results_dir, "--results-dir")
     for run_dir in args.runs:

@@ -42,7 +42,7 @@ def _show(value: Any) -> str:
 def run(args: argparse.Namespace) -> int:
     """Prints the differences; exit 0 whether or not the runs differ (it is a report)."""
     from pegrl.commands._format import jsonable, write_json
-    from pegrl.runinfo import diff_runs
+    from pegrl.runs.info import diff_runs
 
     d = diff_runs(args.a, args.b, rtol=args.rtol)
     if args.json:

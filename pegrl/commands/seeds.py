@@ -37,12 +37,12 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """Train (unless --table-only), collect, tabulate; exit 1 if a run failed (the table
     is still written from the finished ones), 130 when interrupted."""
-    from pegrl.ablations import DRIVER_KEYS, execute, plan_run
     from pegrl.commands._args import overrides_of
     from pegrl.config import load_recipe
     from pegrl.errors import PegrlError
+    from pegrl.experiments.ablations import DRIVER_KEYS, execute, plan_run
+    from pegrl.experiments.seeds import guide_on_eval_seeds, seed_rows, write_table
     from pegrl.io import writable_dir
-    from pegrl.seeds import guide_on_eval_seeds, seed_rows, write_table
 
     overrides = overrides_of(args)
     for o in overrides:
@@ -63,7 +63,7 @@ def run(args: argparse.Namespace) -> int:
             return 0
         writable_dir(runs_dir, "--runs-dir")
         writable_dir(out, "--out")
-        # the driver copies each finished run into `out` as it ends (pegrl.results)
+        # the driver copies each finished run into `out` as it ends (pegrl.runs.results)
         rc = execute(planned, runs_dir, results_dir=out, argv=["pegrl", *sys.argv[1:]])
         if rc == 130:
             return rc

@@ -63,8 +63,8 @@ def run(args: argparse.Namespace) -> int:
     it completed or was finished already."""
     from pegrl.config import load_recipe
     from pegrl.errors import PegrlError
-    from pegrl.runs import CONFIG_FILE, check_unlocked, resume_config, run_dir_of
-    from pegrl.sweeps import sweep_run_overrides
+    from pegrl.experiments.sweeps import sweep_run_overrides
+    from pegrl.runs.folder import CONFIG_FILE, check_unlocked, resume_config, run_dir_of
 
     if args.help_config:
         from pegrl.config.docs import format_field_docs

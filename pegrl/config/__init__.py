@@ -5,6 +5,28 @@ loads, overrides, builds and saves them (`recipes`).
     cfg = with_overrides(cfg, {"sim.contact.friction": 0.2})
 """
 
+from pegrl.config.envs import EnvConfig
+from pegrl.config.learning import (
+    CollectorConfig,
+    EvalConfig,
+    GuidanceConfig,
+    LoggerConfig,
+    LossConfig,
+    NetworkConfig,
+    PretrainConfig,
+    ReplayConfig,
+    SelectionConfig,
+    TrainConfig,
+)
+from pegrl.config.phases import (
+    InsertConfig,
+    InsertGuideConfig,
+    NoiseConfig,
+    RewardConfig,
+    RimGuideConfig,
+    SearchConfig,
+    SearchGuideConfig,
+)
 from pegrl.config.recipes import (
     RecipeLike,
     for_phase,
@@ -18,37 +40,16 @@ from pegrl.config.recipes import (
     to_dict,
     with_overrides,
 )
-from pegrl.config.schema import (
-    PHASES,
+from pegrl.config.schema import PHASES, RecipeConfig, check_phase, deg
+from pegrl.config.sim import (
     ArmConfig,
-    CollectorConfig,
     ContactConfig,
     ControlConfig,
-    EnvConfig,
-    EvalConfig,
     GeometryConfig,
-    GuidanceConfig,
     HolderConfig,
-    InsertConfig,
-    InsertGuideConfig,
-    LoggerConfig,
-    LossConfig,
-    NetworkConfig,
-    NoiseConfig,
     PhysicsConfig,
-    PretrainConfig,
     RandomizeConfig,
-    RecipeConfig,
-    ReplayConfig,
-    RewardConfig,
-    RimGuideConfig,
-    SearchConfig,
-    SearchGuideConfig,
-    SelectionConfig,
     SimConfig,
-    TrainConfig,
-    check_phase,
-    deg,
 )
 from pegrl.config.validation import LOGGER_BACKENDS, validate
 

@@ -1,8 +1,8 @@
 """Every recipe key with its type, default and docstring (`pegrl train --help-config`).
 
 The schema documents each field with the string literal that follows it (the convention
-of attribute docstrings); this module reads them from the schema's source, so the help
-and the code cannot drift apart.
+of attribute docstrings); this module reads them from the source of the schema's modules,
+so the help and the code cannot drift apart.
 """
 
 from __future__ import annotations
@@ -13,8 +13,11 @@ import inspect
 from dataclasses import dataclass
 from typing import Any
 
-from pegrl.config import schema
+from pegrl.config import envs, learning, phases, schema, sim
 from pegrl.config.schema import RecipeConfig
+
+SCHEMA_MODULES = (schema, sim, phases, envs, learning)
+"""The modules whose dataclasses make up a recipe (`RecipeConfig` and its sections)."""
 
 
 @dataclass(frozen=True)
@@ -32,10 +35,10 @@ class FieldDoc:
 
 
 def _attribute_docstrings() -> dict[str, dict[str, str]]:
-    """{class name: {field name: docstring}} read from the schema module's source."""
-    tree = ast.parse(inspect.getsource(schema))
+    """{class name: {field name: docstring}} read from the schema modules' source."""
     out: dict[str, dict[str, str]] = {}
-    for node in tree.body:
+    nodes = [n for m in SCHEMA_MODULES for n in ast.parse(inspect.getsource(m)).body]
+    for node in nodes:
         if not isinstance(node, ast.ClassDef):
             continue
         docs: dict[str, str] = {}

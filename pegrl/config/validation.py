@@ -9,14 +9,9 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable
 
-from pegrl.config.schema import (
-    PHASES,
-    CollectorConfig,
-    NoiseConfig,
-    RecipeConfig,
-    RimGuideConfig,
-    check_phase,
-)
+from pegrl.config.learning import CollectorConfig
+from pegrl.config.phases import NoiseConfig, RimGuideConfig
+from pegrl.config.schema import PHASES, RecipeConfig, check_phase
 from pegrl.errors import PegrlError
 
 LOGGER_BACKENDS = ("wandb", "csv", "tensorboard", "none")
@@ -32,7 +27,7 @@ COLLECTOR_BACKENDS = ("local", "ray")
 DEVICES = ("auto", "cpu", "cuda")
 """`train.device` values (auto: cuda when torch.cuda.is_available())."""
 GUIDE_BC_SCHEDULES = ("constant", "epsilon")
-"""`train.loss.guide_bc_schedule` values (`pegrl.agents.td3.TD3Updater.set_anchor_scale`)."""
+"""`train.loss.guide_bc_schedule` values (`pegrl.agents.updater.TD3Updater.set_anchor_scale`)."""
 INSERT_GUIDE_LAWS = ("paper", "rim")
 """`insert.guide.law` values (`pegrl.sim.guide.insert_guide_action`): `paper`, eq. 10;
 `rim`, eq. 10 with the torque-driven chamfer correction of `insert.guide.rim`."""

@@ -24,10 +24,10 @@ from torchrl.envs import EnvBase, ParallelEnv, SerialEnv, TransformedEnv
 from torchrl.envs.transforms import Compose, Transform
 
 from pegrl.config import RecipeConfig, RecipeLike, check_phase, resolve_recipe, with_overrides
+from pegrl.core.seeding import noise_stream_seed
 from pegrl.envs.composer_env import ComposerEnv
 from pegrl.envs.transforms import _Seeded, build_transforms
 from pegrl.errors import PegrlError
-from pegrl.seeding import noise_stream_seed
 from pegrl.sim.tasks import make_composer_env
 
 

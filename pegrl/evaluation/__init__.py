@@ -6,7 +6,7 @@
 - `assembly`: hole search then hole insert in one physics (`Assembly`);
 - `guide`: the guide controller alone on the raw composer env (`pegrl guide`).
 
-This layer sits above `pegrl.policies` and below the commands, `train` and `render`; it
+This layer sits above `pegrl.policies.sources` and below the commands, `train` and `render`; it
 prints nothing but progress.
 """
 

@@ -10,7 +10,7 @@ view is wrapped like any pegrl env (`ComposerEnv` plus the phase's transform cha
 policy's recipe), so TorchRL rollouts (`rollout_episode`) drive both phases.
 
 `Assembly` lives here rather than in `pegrl.envs` because it is built from two
-`LoadedPolicy`s (`pegrl.policies`, a layer above the envs).
+`LoadedPolicy`s (`pegrl.policies.sources`, a layer above the envs).
 
 The scene (`sim`) comes from the insert policy's recipe (the contact-rich phase), the
 `search` section from the search policy's; a policy source of `guide` adopts the other
@@ -30,6 +30,7 @@ from torchrl.envs import EnvBase
 from torchrl.envs.transforms import Compose
 
 from pegrl.config import RecipeConfig, load_recipe, to_dict, with_overrides
+from pegrl.core.seeding import derive_seed
 from pegrl.envs.assembly import PhaseView
 from pegrl.envs.composer_env import ComposerEnv
 from pegrl.envs.factory import PegrlEnv
@@ -41,8 +42,7 @@ from pegrl.evaluation.episodes import (
     summarize,
     wilson_lower_bound,
 )
-from pegrl.policies import GUIDE, LoadedPolicy, load_policy
-from pegrl.seeding import derive_seed
+from pegrl.policies.sources import GUIDE, LoadedPolicy, load_policy
 from pegrl.sim.assembly import AssemblyEnvironment, make_assembly_composer_env
 from pegrl.sim.phases import INSERT, SEARCH
 

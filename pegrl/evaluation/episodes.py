@@ -25,12 +25,12 @@ from torchrl.envs import EnvBase, TransformedEnv
 from torchrl.envs.utils import ExplorationType, set_exploration_type, step_mdp
 
 from pegrl.config import RecipeConfig
+from pegrl.core.progress import Progress
+from pegrl.core.threads import torch_threads
 from pegrl.envs.composer_env import ComposerEnv
 from pegrl.envs.factory import make_env
 from pegrl.errors import PegrlError
-from pegrl.progress import Progress
 from pegrl.sim.phases import AbortReason
-from pegrl.threads import torch_threads
 
 WILSON_Z95 = 1.959963984540054
 """Two-sided 95% normal quantile."""
@@ -266,7 +266,7 @@ def evaluate_policy(
     """Summary figures of `episodes` deterministic episodes of `policy` (an actor or the
     guide) in `cfg.phase`, on the seeds `seed .. seed + episodes - 1` (`env`: default, a
     fresh `make_env` of the recipe, closed afterwards); `with_episodes` adds
-    `per_episode`, one record each. `progress` (`pegrl.progress.Progress`: None = a bar
+    `per_episode`, one record each. `progress` (`pegrl.core.progress.Progress`: None = a bar
     on a terminal, a log line every 30 s otherwise; False = none; on `progress_stream`,
     default stderr) shows the episodes done and the success rate so far. Runs under the
     recipe's `train.eval.threads` torch threads wherever it is called (the training's final

@@ -15,10 +15,10 @@ A grid file is YAML:
 
 Every condition is checked before any episode runs (`load_grid` for the file's shape,
 `condition_policies` for the overrides: keys, values and what a learned policy may not
-change, `pegrl.policies.LoadedPolicy.with_overrides`); a bad one is a one-line
+change, `pegrl.policies.sources.LoadedPolicy.with_overrides`); a bad one is a one-line
 `PegrlError` naming the file, the condition and the key.
 
-Per condition and controller (a `Cell`, the unit `pegrl.dispatch` places: this process,
+Per condition and controller (a `Cell`, the unit `pegrl.core.dispatch` places: this process,
 `--jobs N` local workers or `--ray` tasks), one env is built from the policy's recipe with
 the condition's overrides, and the controller plays episodes `seed .. seed + episodes - 1`
 on it: the policy, or the guide on the same observation chain (`GuidePolicy.from_env`: a
@@ -29,7 +29,7 @@ sensor bias reaches the guide too). The figures come from the one `run_episode` 
 
 The default seed, `GRID_SEED` = 500000, is held out: training's final evaluation uses
 10000 + i (`train.eval.seed`), the selection tests 20000 + i (`train.selection.seed`),
-the annealing tests hashed seeds (`pegrl.seeding.derive_seed`), `pegrl guide` and the
+the annealing tests hashed seeds (`pegrl.core.seeding.derive_seed`), `pegrl guide` and the
 tests small seeds (0-20); none of them reaches 500000-500999.
 
 Results go to one JSON file (`GRID_JSON`), written by this process, atomically, after
@@ -51,14 +51,14 @@ from typing import Any
 
 from pegrl.config import normalise_override, override_keys
 from pegrl.config.recipes import read_yaml_file
-from pegrl.dispatch import HERE, Placement, dispatch
+from pegrl.core.dispatch import HERE, Placement, dispatch
+from pegrl.core.threads import torch_threads
 from pegrl.envs.factory import make_env
 from pegrl.envs.guide_policy import GuidePolicy
 from pegrl.errors import PegrlError
 from pegrl.evaluation.episodes import EpisodeRecord, run_episodes, summarize, wilson_interval
 from pegrl.io import atomic_write_json
-from pegrl.policies import LoadedPolicy
-from pegrl.threads import torch_threads
+from pegrl.policies.sources import LoadedPolicy
 
 GRID_SEED = 500_000
 """Default seed of a grid: held out from training, its evaluations and the tests."""
@@ -344,7 +344,7 @@ def run_grid(
     `out_dir/GRID_JSON` once all of a condition's cells are in, atomically, then
     `on_condition(result)`) lists the conditions in the grid's order. `resume` keeps the
     conditions an earlier run wrote there (`read_previous`). The cells (condition x
-    controller, `play_cell`) run where `placement` says (`pegrl.dispatch`: this process,
+    controller, `play_cell`) run where `placement` says (`pegrl.core.dispatch`: this process,
     local workers, Ray tasks), with one progress display over the cells. `overrides`: the
     command line's `key=value`s, already applied to `policy`, written down as the file's
     `command_overrides` (and a resume with others is refused)."""

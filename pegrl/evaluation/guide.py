@@ -21,9 +21,9 @@ import numpy as np
 
 from pegrl.config import RecipeConfig
 from pegrl.config.validation import NOISE_GROUPS
+from pegrl.core.progress import Progress
 from pegrl.errors import PegrlError
 from pegrl.evaluation.episodes import EpisodeRecord, summarize
-from pegrl.progress import Progress
 from pegrl.sim.phases import AbortReason, get_phase
 from pegrl.sim.tasks import make_composer_env
 
@@ -66,7 +66,7 @@ def run_guide_episodes(
 ) -> GuideRun:
     """Guide episodes `seed .. seed + episodes - 1` of `phase` (episode i from the start
     generator seeded with `seed + i`), with penetration tracking on; `progress` shows
-    `pegrl.progress.Progress` on stderr (a bar on a terminal, else a line every 30 s).
+    `pegrl.core.progress.Progress` on stderr (a bar on a terminal, else a line every 30 s).
     A recipe with sensor or control noise is refused (`check_raw_env_recipe`)."""
     check_raw_env_recipe(cfg, phase)
     env = make_composer_env(cfg, phase, seed=seed)

@@ -53,13 +53,13 @@ import numpy as np
 from tensordict import TensorDictBase
 
 from pegrl.config import RecipeConfig, with_overrides
-from pegrl.dispatch import HERE, Placement, dispatch
+from pegrl.core.dispatch import HERE, Placement, dispatch
+from pegrl.core.threads import torch_threads
 from pegrl.envs.factory import make_env
 from pegrl.envs.guide_policy import GuidePolicy
 from pegrl.errors import PegrlError
 from pegrl.evaluation.episodes import episode_record, rollout_episode, summarize
 from pegrl.io import atomic_write_json, atomic_write_text
-from pegrl.threads import torch_threads
 
 KINDS: dict[str, str] = {
     "gaussian": "gaussian_std",
@@ -237,7 +237,7 @@ def evaluate_setting(
     """Evaluate `actor` (None: the guide) for `episodes` episodes under `setting`.
 
     Returns the setting's figures and the force-trace rows (`TRACE_HEADER`) of one episode
-    (the first successful one, else the first). A setting is a unit of `pegrl.dispatch`:
+    (the first successful one, else the first). A setting is a unit of `pegrl.core.dispatch`:
     its figures depend on the recipe, the setting and the seeds alone, not on where it runs.
     """
     scfg = setting_recipe(cfg, setting)
@@ -319,13 +319,13 @@ def run_robustness(
     placement: Placement = HERE,
     resume: bool = False,
 ) -> dict[str, Any]:
-    """Evaluate every setting where `placement` says (`pegrl.dispatch`: this process, local
+    """Evaluate every setting where `placement` says (`pegrl.core.dispatch`: this process, local
     workers, Ray tasks; one unit per setting), write one trace per setting and the merged
     JSON (`out_dir`/robustness/<policy>.json, merged by setting with an earlier file) as
     each setting comes back, so that an interrupted evaluation keeps what it finished;
     with `resume`, settings the JSON already holds on the same `seed` and `episodes` are
     not evaluated again (listed under "resumed" in the result). `progress` prints one line
-    per setting on stderr and shows the settings done (`pegrl.progress.Progress`: a bar on
+    per setting on stderr and shows the settings done (`pegrl.core.progress.Progress`: a bar on
     a terminal, a log line every 30 s otherwise)."""
     policy = "guide" if actor is None else "actor"
     folder = Path(out_dir) / ROBUSTNESS_DIR

@@ -1,7 +1,7 @@
 """`pegrl report`: docs/report.md and docs/figures/*.png from existing runs (no training).
 
 Inputs, all optional (whatever is missing is reported as "not run", never estimated), each
-read from `results/` (the repository's finished runs, `pegrl.results`) and else from `runs/`
+read from `results/` (the repository's finished runs, `pegrl.runs.results`) and else from `runs/`
 (runs in progress):
 
 - ablation runs `abl-<variant>-s<seed>/` (`pegrl ablations`): `config.yaml` (the budget:

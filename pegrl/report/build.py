@@ -6,8 +6,15 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from pegrl.ablations import DEFAULT_SEEDS, RECIPES_DIR, VARIANTS, machine_info, plan, run_name
 from pegrl.errors import PegrlError
+from pegrl.experiments.ablations import (
+    DEFAULT_SEEDS,
+    RECIPES_DIR,
+    VARIANTS,
+    machine_info,
+    plan,
+    run_name,
+)
 from pegrl.io import atomic_write_text
 from pegrl.report.claims import ClaimRow, Evidence, claim_marks, claim_rows
 from pegrl.report.data import (
@@ -37,7 +44,7 @@ from pegrl.report.markdown import (
     machine_section,
     runs_section,
 )
-from pegrl.results import RESULTS_DIR
+from pegrl.runs.results import RESULTS_DIR
 
 
 @dataclass

@@ -17,7 +17,7 @@ from abc import ABC, abstractmethod
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
-from pegrl.ablations import VARIANTS
+from pegrl.experiments.ablations import VARIANTS
 from pegrl.report.data import MIN_EVAL_EPISODES, RecipeBudget, RobustnessResult, Run
 from pegrl.report.stats import (
     NOT_RUN,

@@ -22,7 +22,7 @@ import yaml
 from pegrl.errors import PegrlError
 from pegrl.report.data import Run, load_run
 from pegrl.report.figures import X_LABEL, plot_curves, pyplot
-from pegrl.runs import CONFIG_FILE, METRICS_FILE
+from pegrl.runs.folder import CONFIG_FILE, METRICS_FILE
 
 REWARD_PREFIX = "reward/"
 TRAIN_KEYS: dict[str, str] = {

@@ -20,8 +20,8 @@ from omegaconf import OmegaConf
 
 from pegrl.config import load_recipe
 from pegrl.errors import PegrlError
-from pegrl.results import read_log
-from pegrl.runs import CONFIG_FILE, FINAL_EVAL_FILE, METRICS_FILE, read_metrics
+from pegrl.runs.folder import CONFIG_FILE, FINAL_EVAL_FILE, METRICS_FILE, read_metrics
+from pegrl.runs.results import read_log
 
 CURVES: dict[str, tuple[str, str]] = {
     "completion": ("eval/completion_rate", "completion rate (%)"),
@@ -259,7 +259,7 @@ def read_trace(path: str | Path) -> dict[str, np.ndarray]:
 
 def read_launch_log(results_dir: Path) -> list[dict[str, Any]]:
     """The records the ablation driver appended to `results_dir/driver-log.jsonl`
-    (`pegrl.results.read_log`): sessions (machine, command line) and runs."""
+    (`pegrl.runs.results.read_log`): sessions (machine, command line) and runs."""
     return read_log(results_dir)
 
 

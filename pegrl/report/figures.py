@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from pegrl.ablations import VARIANTS
+from pegrl.experiments.ablations import VARIANTS
 from pegrl.report.data import CURVES, RecipeBudget, RobustnessResult, Run, read_trace
 from pegrl.report.stats import budget_text, held_on_grid
 

@@ -11,7 +11,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-from pegrl.ablations import DEFAULT_SEEDS, VARIANTS, PlannedRun
+from pegrl.experiments.ablations import DEFAULT_SEEDS, VARIANTS, PlannedRun
 from pegrl.report.claims import ClaimRow, Evidence
 from pegrl.report.data import BUDGET_KEYS, MIN_EVAL_EPISODES, Run
 from pegrl.report.figures import DrawnFigures
@@ -259,7 +259,7 @@ def budget_section(budgets: dict[tuple[Any, ...], list[str]]) -> list[str]:
 
 
 def machine_line(m: dict[str, Any]) -> str:
-    """One machine (`pegrl.ablations.machine_info`) on one line."""
+    """One machine (`pegrl.experiments.ablations.machine_info`) on one line."""
     parts = [f"{m.get('cpu')} ({m.get('cpus')} CPUs)", str(m.get("os"))]
     parts.append(f"Python {m.get('python')}, torch {m.get('torch', '?')}")
     if m.get("cuda"):

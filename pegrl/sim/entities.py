@@ -15,10 +15,10 @@ from dm_control import composer, mjcf
 from mujoco import mju_mat2Quat
 
 from pegrl.config import ArmConfig, ContactConfig, GeometryConfig, HolderConfig
+from pegrl.core.resources import asset_path
 from pegrl.errors import PegrlError
-from pegrl.resources import asset_path
 
-# assets/ur5.xml of the source checkout or of the wheel (pegrl.resources)
+# assets/ur5.xml of the source checkout or of the wheel (pegrl.core.resources)
 UR5_XML = asset_path("ur5.xml")
 ASSETS = UR5_XML.parent
 

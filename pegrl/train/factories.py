@@ -16,13 +16,15 @@ from torchrl.data import TensorSpec
 from torchrl.envs import EnvBase
 from torchrl.record.loggers import CSVLogger, Logger, TensorboardLogger, WandbLogger
 
-from pegrl.agents.td3 import TD3Updater, make_actor, make_critic, make_loss
+from pegrl.agents.loss import make_loss
+from pegrl.agents.networks import make_actor, make_critic
+from pegrl.agents.updater import TD3Updater
 from pegrl.collection.guided import GuidedExplorationPolicy
 from pegrl.config import RecipeConfig, to_dict
+from pegrl.core.seeding import derive_seed
 from pegrl.envs.factory import make_env as make_phase_env
 from pegrl.envs.guide_policy import GuidePolicy
 from pegrl.errors import PegrlError
-from pegrl.seeding import derive_seed
 from pegrl.train.workers import make_worker_collector
 
 __all__ = [
@@ -39,13 +41,13 @@ __all__ = [
 
 def make_env(cfg: RecipeConfig, tag: str) -> EnvBase:
     """The phase's TorchRL env, seeded from `cfg.seed` for one consumer `tag` ("test",
-    "collect:<session>"): each consumer gets its own stream (pegrl.seeding)."""
+    "collect:<session>"): each consumer gets its own stream (pegrl.core.seeding)."""
     return make_phase_env(cfg.phase, recipe=cfg, seed=derive_seed(cfg.seed, tag))
 
 
 def make_agent(cfg: RecipeConfig, env: EnvBase) -> tuple[TensorDictModule, nn.ModuleList]:
     """The actor and the two critics (an `nn.ModuleList`, both pretrained, method §6), sized
-    from `env`'s specs (pegrl.agents.td3)."""
+    from `env`'s specs (pegrl.agents.networks)."""
     obs_dim = env.observation_spec["observation"].shape[-1]
     action_spec = env.action_spec
     actor = make_actor(cfg, obs_dim, action_spec)

@@ -33,7 +33,7 @@ network is not kept, the next session pretrains again.
 Threads: torch's intra-op thread count is set per stage, `train.pretrain.threads` while
 pretraining, `train.threads` while learning, `train.eval.threads` for the tests and the
 final evaluation (the figures behind the defaults: docs/results.md, `pegrl bench threads`).
-Progress (`pegrl.progress.Progress`): a bar on a terminal, else a log line every 30 s, for
+Progress (`pegrl.core.progress.Progress`): a bar on a terminal, else a log line every 30 s, for
 pretraining (steps), training (frames, updates/s, epsilon, last test) and the final
 evaluation, on stdout, which otherwise carries only the session's last line: `pegrl train
 ... | tee log` keeps them in the log.
@@ -58,16 +58,17 @@ from tensordict import TensorDict, TensorDictBase
 from tensordict.nn import TensorDictModule
 
 from pegrl.agents.pretrain import pretrain
-from pegrl.agents.td3 import guide_anchor_scale
+from pegrl.agents.updater import guide_anchor_scale
 from pegrl.collection.annealing import run_annealing_test
 from pegrl.collection.replay import TRAJ_KEY, next_segment, replay_keys, trajectory_segments
 from pegrl.config import RecipeConfig
+from pegrl.core.progress import Progress
+from pegrl.core.seeding import derive_seed, seed_everything
+from pegrl.core.threads import torch_threads
 from pegrl.errors import PegrlError
 from pegrl.evaluation.episodes import evaluate_policy, run_episodes, summarize
 from pegrl.io import atomic_write_json
-from pegrl.progress import Progress
-from pegrl.runinfo import record_session
-from pegrl.runs import (
+from pegrl.runs.folder import (
     CHECKPOINT_FILE,
     FINAL_EVAL_FILE,
     METRICS_FILE,
@@ -75,9 +76,8 @@ from pegrl.runs import (
     git_commit,
     save_checkpoint,
 )
-from pegrl.seeding import derive_seed, seed_everything
+from pegrl.runs.info import record_session
 from pegrl.sim.phases import get_phase
-from pegrl.threads import torch_threads
 from pegrl.train.batch_metrics import EpisodeTracker, reward_term_means
 from pegrl.train.collector import BackgroundCollector, SyncCollector, WeightHandoff
 from pegrl.train.factories import (

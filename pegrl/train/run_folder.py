@@ -1,4 +1,4 @@
-"""Starting, resuming and extending a run in its folder (`runs/<name>/`, pegrl.runs).
+"""Starting, resuming and extending a run in its folder (`runs/<name>/`, pegrl.runs.folder).
 
 - One trainer per folder: `train` and `resume` hold the folder's `RunLock` for the whole
   session; a second trainer gets a one-line error naming the holder's PID and changes
@@ -8,7 +8,7 @@
   the current pretraining step without one (status "interrupted", the run has no
   checkpoint: `--resume` pretrains again); a second one aborts at once.
 - `resume` continues from the checkpoint with the saved config. Overrides may change the
-  keys that do not alter what was learned so far (`pegrl.runs.RESUME_MUTABLE`); raising
+  keys that do not alter what was learned so far (`pegrl.runs.folder.RESUME_MUTABLE`); raising
   `train.collector.total_frames` extends a finished run, which then trains on and
   evaluates again. A finished run resumed as it is does nothing (status "finished").
 """
@@ -26,9 +26,8 @@ from typing import Any
 
 from pegrl.config import RecipeConfig, load_recipe
 from pegrl.errors import PegrlError
-from pegrl.policies import export_run
-from pegrl.runinfo import save_run_config
-from pegrl.runs import (
+from pegrl.policies.sources import export_run
+from pegrl.runs.folder import (
     CHECKPOINT_FILE,
     CONFIG_FILE,
     FINAL_EVAL_FILE,
@@ -39,6 +38,7 @@ from pegrl.runs import (
     run_dir_of,
     run_files,
 )
+from pegrl.runs.info import save_run_config
 from pegrl.train.loop import Trainer, TrainResult
 from pegrl.train.state import Counters
 
@@ -76,7 +76,7 @@ def _refuse_existing(run_dir: Path, overwrite: bool) -> None:
 
 def prepare_run_dir(cfg: RecipeConfig, runs_dir: str | Path, overwrite: bool = False) -> Path:
     """Create `runs_dir/<cfg.name>/` and write the resolved `config.yaml` (atomic; each
-    session then appends what it runs on to `run.yaml`, pegrl.runinfo). The
+    session then appends what it runs on to `run.yaml`, pegrl.runs.info). The
     caller holds the folder's `RunLock`: `--overwrite` empties the folder but keeps the lock
     file (a new one would be a different file, which a second trainer could lock too)."""
     run_dir = run_dir_of(runs_dir, cfg.name)

@@ -6,7 +6,7 @@ target networks and optimisers), the annealer (epsilon, N, pass count), the coun
 global RNG states, the exploration generator and the replay buffer (the filled rows, the
 FIFO cursor, the priority trees and the sampling generator). The episode in flight is not
 part of it: a resumed session starts a fresh episode. Checkpoints hold CPU tensors whatever
-`train.device` trained them (`pegrl.runs.load_checkpoint` maps to the CPU; loading copies
+`train.device` trained them (`pegrl.runs.folder.load_checkpoint` maps to the CPU; loading copies
 into the networks wherever they are), so a run trained on a GPU resumes on a CPU and back.
 """
 
@@ -22,11 +22,11 @@ from tensordict.nn import TensorDictModule
 from torch import nn
 from torchrl.envs import EnvBase
 
-from pegrl.agents.td3 import TD3Updater
+from pegrl.agents.updater import TD3Updater
 from pegrl.collection.annealing import EpsilonAnnealer
 from pegrl.collection.replay import load_replay_state, make_replay_buffer, replay_state
 from pegrl.config import RecipeConfig, to_dict
-from pegrl.seeding import derive_seed, rng_state, set_rng_state
+from pegrl.core.seeding import derive_seed, rng_state, set_rng_state
 from pegrl.train.factories import learner_device, make_agent, make_updater
 from pegrl.train.selection import ActorSelection
 

@@ -39,9 +39,9 @@ from torchrl.weight_update import SharedMemWeightSyncScheme
 
 from pegrl.collection.guided import GuidedExplorationPolicy
 from pegrl.config import RecipeConfig
+from pegrl.core.seeding import derive_seed
 from pegrl.envs.factory import make_env as make_phase_env
 from pegrl.errors import PegrlError
-from pegrl.seeding import derive_seed
 
 __all__ = [
     "describe",
@@ -55,7 +55,7 @@ __all__ = [
 
 
 def worker_tag(session: int, worker: int) -> str:
-    """The seed tag suffix of one worker in one session (`pegrl.seeding.derive_seed`)."""
+    """The seed tag suffix of one worker in one session (`pegrl.core.seeding.derive_seed`)."""
     return f"{session}:worker{worker}"
 
 

@@ -31,7 +31,7 @@ from tensordict import TensorDict
 from torchrl.data import Bounded
 
 import pegrl  # noqa: F401  (import order: triton before dm_control)
-from pegrl.agents.td3 import make_actor, make_critic
+from pegrl.agents.networks import make_actor, make_critic
 from pegrl.config import recipe_from_dict
 from pegrl.envs.guide_policy import GuidePolicy
 from pegrl.envs.transforms import observation_scale

@@ -11,7 +11,7 @@ import numpy as np
 
 from pegrl.config import RandomizeConfig
 from pegrl.evaluation.episodes import composer_env_of, rollout_episode
-from pegrl.policies import load_guide, load_policy
+from pegrl.policies.sources import load_guide, load_policy
 
 FACTORS = tuple(f.name for f in fields(RandomizeConfig))
 src = sys.argv[1]

@@ -16,7 +16,7 @@ from torchrl.envs.utils import step_mdp
 
 from pegrl.config import RandomizeConfig
 from pegrl.envs.transforms import MEMORY_STATE_KEY
-from pegrl.policies import load_policy
+from pegrl.policies.sources import load_policy
 
 FACTORS = tuple(f.name for f in fields(RandomizeConfig))
 src, K = sys.argv[1], int(sys.argv[2])

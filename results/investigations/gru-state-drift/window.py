@@ -18,7 +18,7 @@ from torchrl.envs.utils import step_mdp
 
 from pegrl.agents.memory import unroll
 from pegrl.config import RandomizeConfig
-from pegrl.policies import load_policy
+from pegrl.policies.sources import load_policy
 
 FACTORS = tuple(f.name for f in fields(RandomizeConfig))
 NULLS = [f"sim.randomize.{f}=null" for f in FACTORS]

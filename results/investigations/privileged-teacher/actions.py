@@ -20,7 +20,7 @@ from tensordict import TensorDict
 from pegrl.config import RandomizeConfig
 from pegrl.envs.composer_env import FRICTION_KEY
 from pegrl.evaluation.episodes import rollout_episode
-from pegrl.policies import load_guide, load_policy
+from pegrl.policies.sources import load_guide, load_policy
 from pegrl.sim.phases import get_phase
 
 FACTORS = tuple(f.name for f in fields(RandomizeConfig))  # every per-episode draw, off

@@ -23,7 +23,7 @@ from torchrl.envs.utils import ExplorationType, set_exploration_type, step_mdp
 
 from pegrl.config import RandomizeConfig
 from pegrl.envs.composer_env import FRICTION_KEY
-from pegrl.policies import load_policy
+from pegrl.policies.sources import load_policy
 
 FACTORS = tuple(f.name for f in fields(RandomizeConfig) if f.name != "friction")
 SEED = 600000

@@ -20,7 +20,7 @@ import numpy as np
 
 from pegrl.config import RandomizeConfig
 from pegrl.evaluation.episodes import rollout_episode
-from pegrl.policies import load_guide
+from pegrl.policies.sources import load_guide
 
 FACTORS = tuple(f.name for f in fields(RandomizeConfig))  # every per-episode draw, off
 SEED = 600000

@@ -16,7 +16,7 @@ from tensordict import TensorDict
 
 from pegrl.config import RandomizeConfig
 from pegrl.evaluation.episodes import rollout_episode
-from pegrl.policies import load_guide, load_policy
+from pegrl.policies.sources import load_guide, load_policy
 
 FACTORS = tuple(f.name for f in fields(RandomizeConfig))  # every per-episode draw, off
 SEED = 500000

@@ -1,4 +1,4 @@
-# What each training session of this run ran on (pegrl.runinfo); the recipe is config.yaml.
+# What each training session of this run ran on (pegrl.runs.info); the recipe is config.yaml.
 sessions:
 - started: '2026-12-15T09:14:33Z'
   frames: 0

@@ -35,7 +35,7 @@ import yaml
 from pegrl.config import RecipeConfig, to_dict
 from pegrl.errors import PegrlError
 from pegrl.io import atomic_write_text
-from pegrl.runs import CONFIG_FILE, METRICS_FILE, flatten, git_commit
+from pegrl.runs.folder import CONFIG_FILE, METRICS_FILE, flatten, git_commit
 
 RUN_FILE = "run.yaml"
 PACKAGES = ("pegrl", "torch", "torchrl", "tensordict", "mujoco", "dm-control", "numpy")
@@ -73,7 +73,7 @@ def dirty_state(repo: Path | None = None) -> dict[str, Any] | None:
     """The tracked files that differ from HEAD and the sha256 of `git diff HEAD` (two trees
     dirty in the same files but differently have different hashes); None outside a git
     checkout (an installed wheel)."""
-    repo = repo or Path(__file__).resolve().parent.parent
+    repo = repo or Path(__file__).resolve().parents[2]
     names = _git(repo, "diff", "--name-only", "HEAD", "--")
     if names is None:
         return None
@@ -185,7 +185,7 @@ def record_session(run_dir: str | Path, cfg: RecipeConfig, frames: int) -> dict[
     }
     sessions = [*read_sessions(run_dir), record]
     text = (
-        "# What each training session of this run ran on (pegrl.runinfo); the recipe is "
+        "# What each training session of this run ran on (pegrl.runs.info); the recipe is "
         f"{CONFIG_FILE}.\n" + yaml.safe_dump({"sessions": sessions}, sort_keys=False)
     )
     atomic_write_text(run_dir / RUN_FILE, text)

@@ -16,7 +16,7 @@ by the command, never asserted by timed tests.
   seed, so all do the same physics; each figure is the best of `repeats` timed runs.
 - `physics` (pegrl.sim): raw `mj_step` rate of the scene against the composer env with the
   same substeps, and their ratio.
-- `inference` (pegrl.exporting): single-observation latency (p50, p99, microseconds) of
+- `inference` (pegrl.policies.formats): single-observation latency (p50, p99, microseconds) of
   the exported controller module (raw SI observation -> action) in torch eager mode,
   TorchScript and ONNX Runtime (one intra-op thread each, as a controller loop runs it).
 - `collector` (pegrl.train): collection alone, frames/s of the trainer's collector with 1,
@@ -46,13 +46,14 @@ import numpy as np
 import torch
 from torch import nn
 
+from pegrl.agents.networks import make_actor, make_critic
 from pegrl.agents.pretrain import pretrain
-from pegrl.agents.td3 import make_actor, make_critic
 from pegrl.collection.replay import make_replay_buffer, random_transitions
 from pegrl.config import RecipeConfig, check_phase, load_recipe, with_overrides
+from pegrl.core.threads import torch_threads
 from pegrl.envs.factory import make_base_env, make_batched_env, make_env
 from pegrl.evaluation.episodes import run_episodes
-from pegrl.exporting import (
+from pegrl.policies.formats import (
     INPUT_NAME,
     STATE_INPUT_NAME,
     controller_inputs,
@@ -62,10 +63,9 @@ from pegrl.exporting import (
     write_onnx,
     write_torchscript,
 )
-from pegrl.policies import load_policy
+from pegrl.policies.sources import load_policy
 from pegrl.sim.phases import get_phase
 from pegrl.sim.tasks import make_composer_env
-from pegrl.threads import torch_threads
 from pegrl.train.factories import make_collector, make_exploration_policy, make_updater
 from pegrl.train.workers import worker_weights
 

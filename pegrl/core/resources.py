@@ -30,7 +30,7 @@ MODELS_DIR_ENV = "PEGRL_MODELS_DIR"
 def data_root() -> Path:
     """The folder that holds `assets/`, `recipes/` and `models/`: the wheel's
     `pegrl/_data/`, else the source checkout (the parent of the `pegrl` package)."""
-    package = resources.files(__package__ or "pegrl")
+    package = resources.files("pegrl")
     if not isinstance(package, Path):  # e.g. a zipped installation
         raise PegrlError(f"pegrl's data must be files on disk; the package is at {package}")
     packaged = package / DATA_DIR

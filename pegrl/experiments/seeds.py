@@ -6,10 +6,10 @@ judged on five seeds, not one. The driver
 
 1. trains `RECIPE` once per seed as `<runs-dir>/<name>-s<seed>` through the ablation
    driver's resumable plan (finished runs skipped, interrupted ones resumed:
-   `pegrl.ablations`);
+   `pegrl.experiments.ablations`);
 2. copies each finished run's small files (config.yaml, run.yaml, metrics.csv,
    final_eval.json; no checkpoint, replay or logger folders) into `<out>/<run>/`
-   (`pegrl.results.collect_run`, which the driver calls as each run ends; a run already
+   (`pegrl.runs.results.collect_run`, which the driver calls as each run ends; a run already
    there is skipped), so that the figures survive a new machine and the next session can
    add a seed;
 3. runs the guide on the same evaluation seeds as the runs' final evaluations
@@ -38,8 +38,8 @@ from pegrl.evaluation.episodes import evaluate_policy, wilson_lower_bound
 from pegrl.io import atomic_write_json, atomic_write_text
 from pegrl.report.figures import pyplot
 from pegrl.report.stats import mean_sd
-from pegrl.results import RESULT_FILES, collect_run
-from pegrl.runs import CONFIG_FILE, FINAL_EVAL_FILE, METRICS_FILE, read_metrics
+from pegrl.runs.folder import CONFIG_FILE, FINAL_EVAL_FILE, METRICS_FILE, read_metrics
+from pegrl.runs.results import RESULT_FILES, collect_run
 
 __all__ = [
     "RESULT_FILES",

@@ -58,7 +58,7 @@ from pegrl.config import RecipeLike, resolve_recipe
 from pegrl.envs.transforms import Deadband, ObservationScale
 from pegrl.errors import PegrlError
 from pegrl.io import atomic_write_bytes, atomic_write_text
-from pegrl.policies import (
+from pegrl.policies.sources import (
     META_FILE,
     MODEL_FILE,
     LoadedPolicy,
@@ -66,7 +66,7 @@ from pegrl.policies import (
     export_run,
     load_policy,
 )
-from pegrl.runs import git_commit
+from pegrl.runs.folder import git_commit
 from pegrl.sim.phases import get_phase
 
 FORMATS = ("policy", "onnx", "torchscript")

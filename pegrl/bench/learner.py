@@ -35,7 +35,7 @@ import torch
 from torch import nn
 from torchrl.data import Bounded
 
-from pegrl.agents.td3 import make_actor, make_critic
+from pegrl.agents.networks import make_actor, make_critic
 from pegrl.collection.replay import (
     TRAJ_KEY,
     make_replay_buffer,
@@ -44,8 +44,8 @@ from pegrl.collection.replay import (
     trajectory_segments,
 )
 from pegrl.config import RecipeConfig, with_overrides
+from pegrl.core.threads import torch_threads
 from pegrl.sim.phases import get_phase
-from pegrl.threads import torch_threads
 from pegrl.train.factories import make_updater
 
 CLOCKS = {"wall": time.perf_counter, "cpu": time.process_time}

@@ -40,7 +40,7 @@ import yaml
 from torchrl.data import Bounded
 
 from pegrl.agents.memory import RecurrentActor
-from pegrl.agents.td3 import make_actor
+from pegrl.agents.networks import make_actor
 from pegrl.config import (
     RecipeConfig,
     check_phase,
@@ -52,13 +52,13 @@ from pegrl.config import (
     to_dict,
     with_overrides,
 )
+from pegrl.core.resources import models_dir as shipped_models_dir
 from pegrl.envs.factory import PegrlEnv, make_env
 from pegrl.envs.guide_policy import GuidePolicy
 from pegrl.envs.transforms import build_transforms, network_scale, stacked_dim
 from pegrl.errors import PegrlError
 from pegrl.io import atomic_write_bytes, atomic_write_text
-from pegrl.resources import models_dir as shipped_models_dir
-from pegrl.runs import (
+from pegrl.runs.folder import (
     CHECKPOINT_FILE,
     CONFIG_FILE,
     FINAL_EVAL_FILE,
@@ -90,7 +90,7 @@ EVAL_KEYS = (
 
 def models_dir() -> Path:
     """The shipped policies' folder: `$PEGRL_MODELS_DIR`, else `models/` of the source
-    checkout or of the installed wheel (`pegrl.resources.models_dir`)."""
+    checkout or of the installed wheel (`pegrl.core.resources.models_dir`)."""
     return shipped_models_dir()
 
 
@@ -212,7 +212,7 @@ def _scale_text(scale: np.ndarray | None) -> str:
 
 
 def build_actor(cfg: RecipeConfig, phase: str) -> Any:
-    """A freshly initialised actor of `phase` shaped by `cfg` (pegrl.agents.td3.make_actor),
+    """A freshly initialised actor of `phase` shaped by `cfg` (pegrl.agents.networks.make_actor),
     without building an environment: the method §2 sizes (times `env.history` frames) and
     [-1, 1] action bounds."""
     dim = get_phase(phase).action_dim

@@ -33,7 +33,7 @@ KeyboardInterrupt in the task), local units in flight finish. Ctrl-C (or an `on_
 that raises KeyboardInterrupt: the ablation driver's answer to an interrupted run) does
 the same, then waits for the units in flight (their results still reach `on_result`; a
 second Ctrl-C stops the wait) and raises KeyboardInterrupt. Progress
-(`pegrl.progress.Progress`) counts the finished units.
+(`pegrl.core.progress.Progress`) counts the finished units.
 """
 
 from __future__ import annotations
@@ -47,8 +47,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TypeVar
 
+from pegrl.core.progress import Progress
 from pegrl.errors import PegrlError
-from pegrl.progress import Progress
 
 U = TypeVar("U")
 R = TypeVar("R")
@@ -100,7 +100,7 @@ def placement_of(jobs: int = 1, ray: str | None = None) -> Placement:
 def pegrl_root() -> Path:
     """The folder that holds the `pegrl` package this process imported (a checkout's root,
     or site-packages)."""
-    return Path(__file__).resolve().parent.parent
+    return Path(__file__).resolve().parents[2]
 
 
 def runtime_env() -> dict[str, Any]:

@@ -43,13 +43,13 @@ from PIL import Image, ImageDraw, ImageFont
 from tensordict import TensorDictBase
 
 from pegrl.config import PHASES, load_recipe
+from pegrl.core.gl import check_gl_backend
 from pegrl.errors import PegrlError
 from pegrl.evaluation.assembly import Assembly, load_pair, run_assembly_episode
 from pegrl.evaluation.episodes import episode_record, rollout_episode
-from pegrl.gl import check_gl_backend
 from pegrl.io import writable_file
-from pegrl.policies import GUIDE, SHIPPED_NAMES, load_policy
-from pegrl.runs import CHECKPOINT_FILE, CONFIG_FILE, load_checkpoint
+from pegrl.policies.sources import GUIDE, SHIPPED_NAMES, load_policy
+from pegrl.runs.folder import CHECKPOINT_FILE, CONFIG_FILE, load_checkpoint
 from pegrl.sim.phases import INSERT
 
 CAMERA = "hole_closeup"

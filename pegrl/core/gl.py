@@ -3,7 +3,7 @@
 dm_control picks its OpenGL backend from MUJOCO_GL when it is first imported; on a missing
 backend it prints warnings or fails at the first frame with a traceback. This module asks
 the environment only (it imports neither dm_control nor MuJoCo), so the command line can
-refuse in one line before the heavy imports, and `pegrl.render` applies the same rule.
+refuse in one line before the heavy imports, and `pegrl.evaluation.video` applies the same rule.
 """
 
 from __future__ import annotations

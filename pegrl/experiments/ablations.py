@@ -4,7 +4,7 @@ completed over as many sessions and machines as it takes.
 Each variant is a recipe in `recipes/ablations/<variant>.yaml` (all with
 `base: ../paper/insert.yaml`, the paper's recipe); run `(variant, seed)` is trained as
 `runs/abl-<variant>-s<seed>` with `seed=<seed> name=abl-<variant>-s<seed>` overrides. Every
-finished run is copied into `results/<name>/` (`pegrl.results`), the repository's record,
+finished run is copied into `results/<name>/` (`pegrl.runs.results`), the repository's record,
 and the driver decides for every run from `results/` first, then from the run folder:
 
 | state                                              | action                             |
@@ -16,14 +16,14 @@ and the driver decides for every run from `results/` first, then from the run fo
 | no folder                                          | train afresh                       |
 
 Each run is its own `pegrl train` process (a crash in one run does not take the others
-down), started by `train_unit` where `pegrl.dispatch` places it: `jobs` of them at a time
+down), started by `train_unit` where `pegrl.core.dispatch` places it: `jobs` of them at a time
 on this machine, or one Ray task each on a Ray cluster (`ray`: `local`, `auto` or an
 address; the commands then name absolute paths, and the finished run's small files come
 back to this machine's run folder, `bring_back`, whether or not the node shares its
 disk). With several runs at once each gets `train.threads=1`, so that two runs on two
 cores do not fight for them. Ctrl-C (exit 130: every run in flight checkpoints) stops
 the driver; a failed run is reported and the driver goes on with the others. Each session
-appends to `results/driver-log.jsonl` (`pegrl.results.append_log`) a session record (the
+appends to `results/driver-log.jsonl` (`pegrl.runs.results.append_log`) a session record (the
 command line, the machine, its start and end) and one record per run (command, start, end,
 wall time, exit status), which `pegrl report` quotes.
 """
@@ -44,13 +44,13 @@ from typing import Any
 
 import yaml
 
-from pegrl.dispatch import Placement, dispatch
+from pegrl.core.dispatch import Placement, dispatch
+from pegrl.core.resources import recipes_dir
 from pegrl.errors import PegrlError
 from pegrl.io import atomic_write_bytes
-from pegrl.resources import recipes_dir
-from pegrl.results import RESULTS_DIR, append_log, collect_run, is_collected, result_files
-from pegrl.runinfo import cpu_model
-from pegrl.runs import CHECKPOINT_FILE, CONFIG_FILE, FINAL_EVAL_FILE
+from pegrl.runs.folder import CHECKPOINT_FILE, CONFIG_FILE, FINAL_EVAL_FILE
+from pegrl.runs.info import cpu_model
+from pegrl.runs.results import RESULTS_DIR, append_log, collect_run, is_collected, result_files
 
 
 @dataclass(frozen=True)
@@ -282,7 +282,7 @@ class RunOutcome:
     ended: float
     """Wall-clock start and end, s since the epoch."""
     files: dict[str, bytes] = field(default_factory=dict)
-    """The finished run's result files (`pegrl.results.result_files`), relative to its
+    """The finished run's result files (`pegrl.runs.results.result_files`), relative to its
     folder, brought back from where it ran (Ray); empty locally."""
 
 
@@ -293,7 +293,7 @@ own before the task forwards one (twice would cut its checkpoint short)."""
 
 def train_unit(run: PlannedRun, bring_back: bool = False) -> RunOutcome:
     """One run's `pegrl train` process (`python -m pegrl.cli ...`) where this unit runs
-    (`pegrl.dispatch`), to its end. `bring_back`: return the finished run's result files
+    (`pegrl.core.dispatch`), to its end. `bring_back`: return the finished run's result files
     (a Ray node may not share this machine's disk). A KeyboardInterrupt (a cancelled Ray
     task; a local child gets Ctrl-C from the terminal itself) is passed on to the process
     as SIGINT, so that it checkpoints and exits 130."""
@@ -328,10 +328,10 @@ def execute(
     argv: list[str] | None = None,
 ) -> int:
     """Run the planned commands, `jobs` at a time on this machine or as Ray tasks on
-    `ray` (`pegrl.dispatch`: `local`, `auto` or a cluster address), and collect every
+    `ray` (`pegrl.core.dispatch`: `local`, `auto` or a cluster address), and collect every
     finished run into `results_dir`; 0 if all finished, 130 if a run was interrupted (the
     driver starts no new run and waits for those in flight; on Ray it interrupts them, and
-    each checkpoints), 1 if any failed. `progress` (`pegrl.progress.Progress`, on stderr:
+    each checkpoints), 1 if any failed. `progress` (`pegrl.core.progress.Progress`, on stderr:
     a bar on a terminal, else a line after each run) counts the runs done out of those
     planned, the ones already in results/ included. `argv` (the driver's own command line)
     goes in the log."""

@@ -4,7 +4,7 @@ A run lives in `runs/<name>/`:
 
 - `config.yaml`: the resolved recipe (atomic write; `--resume` reads it back unchanged);
 - `run.yaml`: what each training session ran on (commit, dirty state, packages, CPU,
-  threads, the recipe's hash; `pegrl.runinfo`, `pegrl runs diff A B`);
+  threads, the recipe's hash; `pegrl.runs.info`, `pegrl runs diff A B`);
 - `metrics.csv`: one row per scalar, appended and flushed (`step,updates,episodes,wall_time,
   key,value`); keys are namespaced `train/`, `reward/`, `eval/`, `time/`; `step` is the number of
   environment (training) steps collected, the x-axis of the paper's curves (method §7);
@@ -332,7 +332,7 @@ def read_metrics(path: str | Path) -> list[dict[str, Any]]:
 
 def git_commit(repo: Path | None = None) -> str | None:
     """The HEAD commit of the code (with `-dirty` if the tracked files differ), or None."""
-    repo = repo or Path(__file__).resolve().parent.parent
+    repo = repo or Path(__file__).resolve().parents[2]
     try:
         head = subprocess.run(
             ["git", "rev-parse", "HEAD"], cwd=repo, capture_output=True, text=True, timeout=10

@@ -27,8 +27,8 @@ from typing import Any
 import yaml
 
 from pegrl.config import load_recipe
+from pegrl.core.resources import recipes_dir
 from pegrl.errors import PegrlError
-from pegrl.resources import recipes_dir
 
 SWEEPS_DIR = recipes_dir() / "sweeps"
 METHODS = ("grid", "random", "bayes")
