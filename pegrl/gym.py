@@ -80,7 +80,7 @@ class PegrlGymEnv(gymnasium.Env):
         self.observation_names = spec.observation_names
         self.action_names = spec.action_names
         self.metadata = {**self.metadata, "render_fps": round(1.0 / self._control_period())}
-        # `env.history` frames of the phase's channels (pegrl.envs.transforms.stacked_dim)
+        # `env.history` frames of the phase's channels (pegrl.envs.chain.stacked_dim)
         width = self._env.observation_spec["observation"].shape[-1]
         self.observation_space = spaces.Box(-np.inf, np.inf, (width,), np.float32)
         self.action_space = spaces.Box(-1.0, 1.0, (spec.action_dim,), np.float32)

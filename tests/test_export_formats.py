@@ -197,12 +197,8 @@ def _recurrent_reference(src: str, raw: np.ndarray) -> np.ndarray:
     (TorchRL modules, tare left out as above), then its RecurrentActor one step at a time
     with its state (the hidden state or the observation window) carried in the
     TensorDict, is_init on the first step."""
-    from pegrl.envs.transforms import (
-        MEMORY_STATE_KEY,
-        MEMORY_WINDOW_KEY,
-        Deadband,
-        ObservationScale,
-    )
+    from pegrl.envs.chain import MEMORY_STATE_KEY, MEMORY_WINDOW_KEY
+    from pegrl.envs.transforms import Deadband, ObservationScale
 
     policy = load_policy(src, "insert")
     chain = Compose(*[t for t in policy.transforms() if isinstance(t, Deadband | ObservationScale)])

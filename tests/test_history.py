@@ -15,9 +15,10 @@ from torchrl.envs.utils import check_env_specs
 
 from pegrl.agents.pretrain import network_observation
 from pegrl.config import load_recipe
+from pegrl.envs.chain import current_frame
 from pegrl.envs.factory import make_env
 from pegrl.envs.guide_policy import GuidePolicy
-from pegrl.envs.transforms import ObservationScale, current_frame
+from pegrl.envs.transforms import ObservationScale
 from pegrl.errors import PegrlError
 from pegrl.policies.sources import build_actor, load_policy
 

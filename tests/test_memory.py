@@ -29,9 +29,9 @@ from pegrl.collection.replay import (
     trajectory_segments,
 )
 from pegrl.config import load_recipe, with_overrides
+from pegrl.envs.chain import MEMORY_STATE_KEY, MEMORY_WINDOW_KEY
 from pegrl.envs.factory import make_env
 from pegrl.envs.guide_policy import GuidePolicy
-from pegrl.envs.transforms import MEMORY_STATE_KEY, MEMORY_WINDOW_KEY
 from pegrl.errors import PegrlError
 from pegrl.evaluation.episodes import rollout_episode
 

@@ -10,9 +10,10 @@ import torch
 from torchrl.envs import SerialEnv, TransformedEnv
 from torchrl.envs.utils import check_env_specs
 
+from pegrl.envs.channels import TARE_KEY
 from pegrl.envs.factory import make_batched_env, make_env
 from pegrl.envs.guide_policy import GuidePolicy
-from pegrl.envs.transforms import TARE_KEY, ObservationScale, SensorNoise, SensorTare
+from pegrl.envs.transforms import ObservationScale, SensorNoise, SensorTare
 
 BIAS = {"sim.randomize.force_bias": [1.0], "sim.randomize.torque_bias": [0.05]}
 RAW = {"env.transforms": []}  # no scale: observations in SI units, compared exactly

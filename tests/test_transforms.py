@@ -11,13 +11,8 @@ from tensordict import TensorDict
 from torchrl.data import Bounded, Composite, Unbounded
 
 from pegrl.config import RecipeConfig
-from pegrl.envs.transforms import (
-    ActionNoise,
-    Deadband,
-    ObservationScale,
-    SensorNoise,
-    build_transforms,
-)
+from pegrl.envs.chain import build_transforms
+from pegrl.envs.transforms import ActionNoise, Deadband, ObservationScale, SensorNoise
 from pegrl.errors import PegrlError
 
 N = 10_000

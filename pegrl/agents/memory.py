@@ -12,7 +12,7 @@ The layout is TorchRL's for recurrent policies:
   `TensorDictSequential` of TorchRL's `GRUModule` (reads `observation`, the hidden state
   `memory_state` and `is_init`; writes `memory` and `("next", "memory_state")`) and the
   head (an MLP on `cat(observation, memory)` with the bounded tanh). The env carries the
-  hidden state from step to step: `pegrl.envs.transforms.memory_transforms` appends a
+  hidden state from step to step: `pegrl.envs.chain.memory_transforms` appends a
   `TensorDictPrimer` for `memory_state` (zeros at reset) and an `InitTracker` (`is_init`
   on the first step).
 - **Acting on the trained horizon** (`train.network.memory_window: K`): instead of the
@@ -47,7 +47,7 @@ from torch import nn
 from torchrl.modules import MLP, GRUModule
 
 from pegrl.agents.layers import CatThen
-from pegrl.envs.transforms import MEMORY_KEY, MEMORY_STATE_KEY, MEMORY_WINDOW_KEY
+from pegrl.envs.chain import MEMORY_KEY, MEMORY_STATE_KEY, MEMORY_WINDOW_KEY
 
 __all__ = [
     "RecurrentActor",

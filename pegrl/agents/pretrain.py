@@ -23,7 +23,7 @@ from tensordict.nn import TensorDictModule
 
 from pegrl.agents.networks import learner_actor
 from pegrl.config import RecipeConfig
-from pegrl.envs.transforms import network_scale
+from pegrl.envs.chain import network_scale
 from pegrl.sim.phases import get_phase
 
 __all__ = [
@@ -67,7 +67,7 @@ def sample_states(
 
 def network_observation(cfg: RecipeConfig, phase: str, states: torch.Tensor) -> torch.Tensor:
     """Physical states -> what the networks see: times the observation scale when the
-    recipe's chain scales (`pegrl.envs.transforms.network_scale`), float32; with an
+    recipe's chain scales (`pegrl.envs.chain.network_scale`), float32; with an
     observation history (`env.history` N > 1) each state repeated N times, a still
     history, which is what the env's stack holds at reset (CatFrames' "same" padding).
     The guide, reward and done labels depend on the current frame alone, so they hold

@@ -17,7 +17,7 @@ class EnvConfig:
         default_factory=lambda: ["action_noise", "sensor_noise", "deadband", "scale"]
     )
     """Transforms applied, in this order, after the raw env. Names: deadband, sensor_noise,
-    action_noise, scale (see pegrl.envs.transforms.TRANSFORMS)."""
+    action_noise, scale (see pegrl.envs.chain.TRANSFORMS)."""
     deadband: float = 0.0005
     """Deadband half width a on px, py, m (method §3)."""
     position_noise: NoiseConfig = field(default_factory=NoiseConfig)

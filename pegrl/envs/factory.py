@@ -7,7 +7,7 @@
     env = make_batched_env("insert", num_workers=2)            # ParallelEnv (or SerialEnv)
 
 The env is a `PegrlEnv` (a `TransformedEnv`) over a `ComposerEnv`, with the recipe's
-transform chain (`pegrl.envs.transforms.build_transforms`, documented there). Seeding:
+transform chain (`pegrl.envs.chain.build_transforms`, documented there). Seeding:
 `set_seed(s)` re-seeds the composer env's random state with `s` and every noise transform
 with its own stream derived from `s`; a batched env seeds worker i with TorchRL's i-th
 derived seed, so workers differ and a given seed reproduces the whole batch.
@@ -25,8 +25,9 @@ from torchrl.envs.transforms import Compose, Transform
 
 from pegrl.config import RecipeConfig, RecipeLike, check_phase, resolve_recipe, with_overrides
 from pegrl.core.seeding import noise_stream_seed
+from pegrl.envs.chain import build_transforms
+from pegrl.envs.channels import SeededTransform
 from pegrl.envs.composer_env import ComposerEnv
-from pegrl.envs.transforms import _Seeded, build_transforms
 from pegrl.errors import PegrlError
 from pegrl.sim.tasks import make_composer_env
 
@@ -78,7 +79,7 @@ class PegrlEnv(TransformedEnv):
 
     def noise_transforms(self) -> list[Transform]:
         """The seeded transforms of the chain, in order."""
-        return [t for t in self._chain() if isinstance(t, _Seeded)]
+        return [t for t in self._chain() if isinstance(t, SeededTransform)]
 
 
 def make_base_env(cfg: RecipeConfig, phase: str, seed: int) -> ComposerEnv:

@@ -7,7 +7,7 @@ which work on physical-unit observations: when the recipe's chain scales the obs
 (`scale` in `env.transforms`, method §3), the module divides by the phase's
 `observation_scale` first. Deadband and sensor noise are not undone: the guide sees what
 the agent sees. With an observation history (`env.history`) it acts on the current
-frame only (the last `channels` entries, `pegrl.envs.transforms.current_frame`), so its
+frame only (the last `channels` entries, `pegrl.envs.chain.current_frame`), so its
 action is the memoryless guide's.
 """
 
@@ -22,13 +22,9 @@ from tensordict.nn import TensorDictModuleBase
 from torchrl.envs.transforms import Compose
 
 from pegrl.config import RecipeConfig, check_phase, resolve_recipe
+from pegrl.envs.chain import current_frame, network_scale, observation_scale
 from pegrl.envs.composer_env import FRICTION_KEY
-from pegrl.envs.transforms import (
-    ObservationScale,
-    current_frame,
-    network_scale,
-    observation_scale,
-)
+from pegrl.envs.transforms import ObservationScale
 from pegrl.errors import PegrlError
 from pegrl.sim.phases import get_phase
 

@@ -53,9 +53,9 @@ from pegrl.config import (
     with_overrides,
 )
 from pegrl.core.resources import models_dir as shipped_models_dir
+from pegrl.envs.chain import build_transforms, network_scale, stacked_dim
 from pegrl.envs.factory import PegrlEnv, make_env
 from pegrl.envs.guide_policy import GuidePolicy
-from pegrl.envs.transforms import build_transforms, network_scale, stacked_dim
 from pegrl.errors import PegrlError
 from pegrl.io import atomic_write_bytes, atomic_write_text
 from pegrl.runs.folder import (

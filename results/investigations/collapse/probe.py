@@ -33,8 +33,8 @@ from torchrl.data import Bounded
 import pegrl  # noqa: F401  (import order: triton before dm_control)
 from pegrl.agents.networks import make_actor, make_critic
 from pegrl.config import recipe_from_dict
+from pegrl.envs.chain import observation_scale
 from pegrl.envs.guide_policy import GuidePolicy
-from pegrl.envs.transforms import observation_scale
 from pegrl.sim.phases import get_phase
 
 VZ = 2  # the descent axis of the insert action [vx, vy, vz, wx, wy]

@@ -15,7 +15,7 @@ import torch
 from torchrl.envs.utils import step_mdp
 
 from pegrl.config import RandomizeConfig
-from pegrl.envs.transforms import MEMORY_STATE_KEY
+from pegrl.envs.chain import MEMORY_STATE_KEY
 from pegrl.policies.sources import load_policy
 
 FACTORS = tuple(f.name for f in fields(RandomizeConfig))
