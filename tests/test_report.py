@@ -17,8 +17,9 @@ from pegrl.cli import main
 from pegrl.errors import PegrlError
 from pegrl.experiments.ablations import RECIPES_DIR, VARIANTS, plan, run_name
 from pegrl.report import NOT_RUN, REDUCED, build_report
-from pegrl.report.claims import CLAIMS, Evidence, claims_for
+from pegrl.report.claims import CLAIMS, claims_for
 from pegrl.report.data import TRACE_COLUMNS, _dedup_series
+from pegrl.report.evidence import Evidence
 from pegrl.report.stats import held_on_grid
 from pegrl.runs.folder import METRICS_HEADER
 

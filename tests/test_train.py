@@ -571,7 +571,7 @@ def test_each_stage_runs_at_its_thread_count(tmp_path, monkeypatch):
 
 @pytest.mark.slow
 def test_thread_benchmark_times_every_stage_at_each_count():
-    from pegrl.bench.env import bench_threads
+    from pegrl.bench.threads import bench_threads
 
     before = torch.get_num_threads()
     r = bench_threads(

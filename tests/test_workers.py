@@ -32,7 +32,7 @@ import pytest
 import torch
 from tensordict import TensorDict
 
-from pegrl.bench.env import bench_collector
+from pegrl.bench.collector import bench_collector
 from pegrl.config import load_recipe
 from pegrl.envs.guide_policy import GuidePolicy
 from pegrl.errors import PegrlError

@@ -55,35 +55,38 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from pegrl.bench import env as bench
-    from pegrl.bench import learner as bench_learner
+    from pegrl.bench.collector import bench_collector
+    from pegrl.bench.env import bench_env, bench_physics
+    from pegrl.bench.inference import bench_inference
+    from pegrl.bench.learner import bench_learner
+    from pegrl.bench.threads import bench_threads
     from pegrl.commands._args import overrides_of
     from pegrl.config import for_phase, load_recipe
 
     recipe = load_recipe(args.recipe, overrides_of(args))
     # what -> (the benchmark, called with the parsed arguments; its printer)
     table = {
-        "env": (lambda: bench.bench_env(args.phase, args.steps, recipe=recipe), _print_env),
+        "env": (lambda: bench_env(args.phase, args.steps, recipe=recipe), _print_env),
         "physics": (
-            lambda: bench.bench_physics(args.phase, args.steps, recipe=recipe),
+            lambda: bench_physics(args.phase, args.steps, recipe=recipe),
             _print_physics,
         ),
         "inference": (
-            lambda: bench.bench_inference(args.phase, args.steps, recipe=recipe, src=args.src),
+            lambda: bench_inference(args.phase, args.steps, recipe=recipe, src=args.src),
             _print_inference,
         ),
         "threads": (
-            lambda: bench.bench_threads(args.phase, recipe=recipe, repeats=args.repeats),
+            lambda: bench_threads(args.phase, recipe=recipe, repeats=args.repeats),
             _print_threads,
         ),
         "collector": (
-            lambda: bench.bench_collector(
+            lambda: bench_collector(
                 for_phase(recipe, args.phase), workers=args.workers, frames=args.steps
             ),
             _print_collector,
         ),
         "learner": (
-            lambda: bench_learner.bench_learner(
+            lambda: bench_learner(
                 for_phase(recipe, args.phase), updates=args.steps, clock=args.clock
             ),
             _print_learner,

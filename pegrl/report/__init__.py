@@ -26,7 +26,7 @@ measures), `claims` (one object per claim), `figures` (the PNGs, like the paper'
 """
 
 from pegrl.report.build import ReportResult, build_report
-from pegrl.report.claims import ClaimRow
+from pegrl.report.evidence import ClaimRow
 from pegrl.report.stats import NOT_RUN, REDUCED
 
 __all__ = ["NOT_RUN", "REDUCED", "ClaimRow", "ReportResult", "build_report"]

@@ -16,7 +16,7 @@ from pegrl.experiments.ablations import (
     run_name,
 )
 from pegrl.io import atomic_write_text
-from pegrl.report.claims import ClaimRow, Evidence, claim_marks, claim_rows
+from pegrl.report.claims import claim_marks, claim_rows
 from pegrl.report.data import (
     DEFAULT_GUIDE_JSON,
     ROBUSTNESS_JSON,
@@ -30,6 +30,7 @@ from pegrl.report.data import (
     recipe_budget,
     robustness_results,
 )
+from pegrl.report.evidence import ClaimRow, Evidence
 from pegrl.report.figures import GUIDE_TRACE, draw_figures
 from pegrl.report.markdown import (
     budget_section,

@@ -12,8 +12,8 @@ from pathlib import Path
 from typing import Any
 
 from pegrl.experiments.ablations import DEFAULT_SEEDS, VARIANTS, PlannedRun
-from pegrl.report.claims import ClaimRow, Evidence
 from pegrl.report.data import BUDGET_KEYS, MIN_EVAL_EPISODES, Run
+from pegrl.report.evidence import ClaimRow, Evidence
 from pegrl.report.figures import DrawnFigures
 from pegrl.report.stats import NOT_RUN, REDUCED, shortfall
 

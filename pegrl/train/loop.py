@@ -43,7 +43,6 @@ from __future__ import annotations
 
 import contextlib
 import copy
-import math
 import sys
 import threading
 import time
@@ -64,16 +63,16 @@ from pegrl.collection.replay import TRAJ_KEY, next_segment, replay_keys, traject
 from pegrl.config import RecipeConfig
 from pegrl.core.progress import Progress
 from pegrl.core.seeding import derive_seed, seed_everything
+from pegrl.core.stopwatch import Stopwatch
 from pegrl.core.threads import torch_threads
 from pegrl.errors import PegrlError
-from pegrl.evaluation.episodes import evaluate_policy, run_episodes, summarize
+from pegrl.evaluation.episodes import run_episodes, summarize
 from pegrl.io import atomic_write_json
 from pegrl.runs.folder import (
     CHECKPOINT_FILE,
     FINAL_EVAL_FILE,
     METRICS_FILE,
     MetricsSink,
-    git_commit,
     save_checkpoint,
 )
 from pegrl.runs.info import record_session
@@ -87,6 +86,7 @@ from pegrl.train.factories import (
     make_exploration_policy,
     make_logger,
 )
+from pegrl.train.final_eval import final_eval_metrics, final_evaluation
 from pegrl.train.state import Counters, TrainState
 from pegrl.train.workers import describe, worker_lost
 
@@ -138,11 +138,9 @@ class Trainer:
         self._loss_acc: dict[str, list[torch.Tensor]] = defaultdict(list)
         """Each update's figures (0-d tensors), read once per `updates_per_batch`."""
         self._learn_chunks = 0
-        self._learn_time = 0.0
-        self._learn_count = 0
-        self._session_frames = 0
-        self._collect_time = 0.0
-        self._test_time = 0.0
+        self.clock = Stopwatch()
+        """The session's seconds and counts per stage (collect: frames, learn: updates,
+        pretrain, test, select, checkpoint)."""
         self._last_ckpt_batches = 0
         self._metrics_truncate: int | None = None
         self.sink: MetricsSink | None = None
@@ -242,32 +240,32 @@ class Trainer:
         """method §6 pretraining of the actor (guide regression) and critics (gamma = 0), then
         a checkpoint; False (and no checkpoint) when `stop` ended it early."""
         p = self.cfg.train.pretrain
-        t0 = time.perf_counter()
-        if p.actor or p.critic:
-            gen = torch.Generator().manual_seed(derive_seed(self.cfg.seed, "pretrain"))
-            try:
-                with torch_threads(p.threads), self._pretrain_progress() as on_step:
-                    losses = pretrain(
-                        self.cfg,
-                        self.cfg.phase,
-                        self.state.actor,
-                        list(self.state.critic),
-                        gen,
-                        on_step,
-                    )
-            except _PretrainStoppedError:
-                return False
-            metrics = {}
-            for part, values in losses.items():
-                if values:
-                    metrics[f"train/pretrain_{part}_loss_first"] = float(values[0])
-                    metrics[f"train/pretrain_{part}_loss_last"] = float(values[-1])
-            self._log(metrics)
-        self.state.build_updater()
-        self._apply_epsilon()
-        self._hand_off_from_learner()
+        with self.clock("pretrain") as lap:
+            if p.actor or p.critic:
+                gen = torch.Generator().manual_seed(derive_seed(self.cfg.seed, "pretrain"))
+                try:
+                    with torch_threads(p.threads), self._pretrain_progress() as on_step:
+                        losses = pretrain(
+                            self.cfg,
+                            self.cfg.phase,
+                            self.state.actor,
+                            list(self.state.critic),
+                            gen,
+                            on_step,
+                        )
+                except _PretrainStoppedError:
+                    return False
+                metrics = {}
+                for part, values in losses.items():
+                    if values:
+                        metrics[f"train/pretrain_{part}_loss_first"] = float(values[0])
+                        metrics[f"train/pretrain_{part}_loss_last"] = float(values[-1])
+                self._log(metrics)
+            self.state.build_updater()
+            self._apply_epsilon()
+            self._hand_off_from_learner()
         self.counters.pretrained = True
-        self._log({"time/pretrain_s": time.perf_counter() - t0})
+        self._log({"time/pretrain_s": lap.seconds})
         self.checkpoint()
         return True
 
@@ -350,8 +348,7 @@ class Trainer:
         c.batches += 1
         if c.frames >= self.cfg.train.collector.init_random_frames:
             c.updates_target += self.updates_per_batch
-        self._collect_time += seconds
-        self._session_frames += n
+        self.clock.add("collect", seconds, n)
         if "guided" in batch:
             stats["train/guided_fraction"] = float(batch["guided"].float().mean())
         stats["train/epsilon"] = self.state.annealer.epsilon
@@ -368,20 +365,19 @@ class Trainer:
         annealer, c = self.state.annealer, self.counters
         if not annealer.due(c.episodes) or self.stop.is_set():
             return {}
-        t0 = time.perf_counter()
         max_steps = self.cfg.phase_config().max_steps
 
         def episodes(seed: int, n: int) -> list[Any]:
             return run_episodes(self.test_env, actor, n, seed, max_steps)
 
-        actor = self.eval_actor()
-        with torch_threads(self.cfg.train.eval.threads):
-            metrics = run_annealing_test(annealer, self.cfg.seed, episodes, summarize)
-        c.tests = annealer.tests_done
-        c.last_completion = metrics["eval/completion_rate"]
-        self._apply_epsilon()
-        self._test_time += time.perf_counter() - t0
-        return {**metrics, "time/test_s": time.perf_counter() - t0}
+        with self.clock("test") as lap:
+            actor = self.eval_actor()
+            with torch_threads(self.cfg.train.eval.threads):
+                metrics = run_annealing_test(annealer, self.cfg.seed, episodes, summarize)
+            c.tests = annealer.tests_done
+            c.last_completion = metrics["eval/completion_rate"]
+            self._apply_epsilon()
+        return {**metrics, "time/test_s": lap.seconds}
 
     def _maybe_select(self, final: bool = False) -> dict[str, float]:
         """When due (every `train.selection.every_frames` frames, and at the end of the run
@@ -393,16 +389,15 @@ class Trainer:
             return {}
         if not (c.updates > selection.last_updates if final else selection.due(c.frames)):
             return {}
-        t0 = time.perf_counter()
         s = self.cfg.train.selection
-        actor = self.eval_actor()
-        with torch_threads(self.cfg.train.eval.threads):
-            records = run_episodes(
-                self.test_env, actor, s.episodes, s.seed, self.cfg.phase_config().max_steps
-            )
-        metrics = selection.consider(actor, c.frames, c.updates, records)
-        self._test_time += time.perf_counter() - t0
-        return {**metrics, "time/select_s": time.perf_counter() - t0}
+        with self.clock("select") as lap:
+            actor = self.eval_actor()
+            with torch_threads(self.cfg.train.eval.threads):
+                records = run_episodes(
+                    self.test_env, actor, s.episodes, s.seed, self.cfg.phase_config().max_steps
+                )
+            metrics = selection.consider(actor, c.frames, c.updates, records)
+        return {**metrics, "time/select_s": lap.seconds}
 
     def _learn(self, n: int) -> None:
         """`n` TD3 updates (none when nothing is owed), then publish the actor's weights;
@@ -424,8 +419,7 @@ class Trainer:
 
     def _flush_losses(self, elapsed: float) -> None:
         count = len(next(iter(self._loss_acc.values()), []))
-        self._learn_time += elapsed
-        self._learn_count += count
+        self.clock.add("learn", elapsed, count)
         self._learn_chunks += 1
         if count and self._learn_chunks % self.cfg.train.logger.log_every == 0:
             # one read per figure; summed as Python floats, as each figure was read before
@@ -451,71 +445,30 @@ class Trainer:
         """Write `checkpoint.pt` atomically (pegrl.io): SIGKILL-safe. It records the length
         of metrics.csv at this moment (`Counters.metrics_bytes`), for a resume to cut back
         to."""
-        t0 = time.perf_counter()
-        self.counters.wall_time = self.sink.wall_time
-        self.counters.metrics_bytes = self.sink.tell()
-        size = save_checkpoint(self.run_dir / CHECKPOINT_FILE, self.state.state_dict())
+        with self.clock("checkpoint") as lap:
+            self.counters.wall_time = self.sink.wall_time
+            self.counters.metrics_bytes = self.sink.tell()
+            size = save_checkpoint(self.run_dir / CHECKPOINT_FILE, self.state.state_dict())
         self._last_ckpt_batches = self.counters.batches
-        self._log(
-            {"time/checkpoint_s": time.perf_counter() - t0, "time/checkpoint_mb": size / 2**20}
-        )
+        self._log({"time/checkpoint_s": lap.seconds, "time/checkpoint_mb": size / 2**20})
 
     # ---------------------------------------------------------------- end of session
 
     def _final_eval(self) -> dict[str, Any]:
         """The final evaluation (`train.eval`), written to final_eval.json and logged."""
-        cfg, c = self.cfg, self.counters
-        selection = self.state.selection
-
-        def evaluate(actor: Any) -> dict[str, Any]:
-            return evaluate_policy(
-                cfg, actor, cfg.train.eval.episodes, cfg.train.eval.seed,
-                progress=self.progress, progress_stream=sys.stdout,
-            )  # fmt: skip
-
-        last = evaluate(self.eval_actor())
-        if selection.best_actor is None:
-            final = last
-        elif selection.best.updates == c.updates:  # the last actor is the best tested one
-            final = {**last, "selection": self._selection_record(), "last": dict(last)}
-        else:
-            best = copy.deepcopy(self.eval_actor())
-            best.load_state_dict(selection.best_actor)
-            final = {**evaluate(best), "selection": self._selection_record(), "last": last}
-        final["frames"] = c.frames
-        final["updates"] = c.updates
-        final["commit"] = git_commit()  # the code that finished the run
-        atomic_write_json(self.run_dir / FINAL_EVAL_FILE, final)
-        self._log(
-            {
-                f"eval/final_{k}": (math.nan if v is None else v)
-                for k, v in final.items()
-                if isinstance(v, (int, float)) or v is None
-            }
+        final = final_evaluation(
+            self.cfg, self.counters, self.state.selection, self.eval_actor(), self.progress
         )
-        if "last" in final:
-            self._log({"eval/final_last_success_rate": final["last"]["success_rate"]})
+        atomic_write_json(self.run_dir / FINAL_EVAL_FILE, final)
+        self._log(final_eval_metrics(final))
         return final
-
-    def _selection_record(self) -> dict[str, Any]:
-        """What final_eval.json says of the selected actor: its selection test."""
-        best = self.state.selection.best
-        return {
-            "frames": best.frames,
-            "updates": best.updates,
-            "successes": best.successes,
-            "episodes": self.cfg.train.selection.episodes,
-            "aborts": best.aborts,
-            "mean_steps": best.mean_steps if math.isfinite(best.mean_steps) else None,
-            "seed": self.cfg.train.selection.seed,
-        }
 
     def _timings(self) -> dict[str, float]:
         return {
-            "session_frames": float(self._session_frames),
-            "collect_fps": self._session_frames / max(self._collect_time, 1e-9),
-            "learn_updates_per_s": self._learn_count / max(self._learn_time, 1e-9),
-            "tests_total_s": self._test_time,
+            "session_frames": float(self.clock.counts["collect"]),
+            "collect_fps": self.clock.rate("collect"),
+            "learn_updates_per_s": self.clock.rate("learn"),
+            "tests_total_s": self.clock.total("test", "select"),
             "wall_s": self.sink.wall_time if self.sink else 0.0,
         }
 
@@ -531,8 +484,8 @@ class Trainer:
         c, annealer = self.counters, self.state.annealer
         self.pbar.update(
             frames,
-            fps=round(self._session_frames / max(self._collect_time, 1e-9)),
-            updates_per_s=round(self._learn_count / max(self._learn_time, 1e-9), 1),
+            fps=round(self.clock.rate("collect")),
+            updates_per_s=round(self.clock.rate("learn"), 1),
             epsilon=annealer.epsilon,
             N=annealer.threshold,
             last_test=c.last_completion,
