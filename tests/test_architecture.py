@@ -189,3 +189,13 @@ def test_no_module_is_over_the_size_limit() -> None:
     sizes = {m: len(p.read_text().splitlines()) for m, p in MODULES.items()}
     big = {m: n for m, n in sizes.items() if n > MAX_MODULE_LINES}
     assert not big, f"modules over {MAX_MODULE_LINES} lines: {big}"
+
+
+def test_one_env_factory_named_make_env() -> None:
+    owners = [
+        m
+        for m, p in MODULES.items()
+        for node in ast.parse(p.read_text()).body
+        if isinstance(node, ast.FunctionDef) and node.name == "make_env"
+    ]
+    assert owners == ["pegrl.envs.factory"]

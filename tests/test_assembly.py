@@ -18,13 +18,8 @@ from pegrl.config import load_recipe
 from pegrl.errors import PegrlError
 from pegrl.evaluation.assembly import Assembly, evaluate_assembly, load_pair, run_assembly_episode
 from pegrl.evaluation.episodes import rollout_episode
-from pegrl.policies.sources import (
-    MODEL_FILE,
-    build_actor,
-    load_policy,
-    read_model_meta,
-    write_model_dir,
-)
+from pegrl.policies.export import write_model_dir
+from pegrl.policies.sources import MODEL_FILE, build_actor, load_policy, read_model_meta
 
 
 def _physics_snapshot(physics) -> dict[str, np.ndarray]:
@@ -115,7 +110,7 @@ def test_export_and_load_tiny_actor(tmp_path, monkeypatch: pytest.MonkeyPatch) -
     b = loaded.module(TensorDict({"observation": obs}, [4]))["action"]
     torch.testing.assert_close(a, b)
     # the same transform chain as make_env builds
-    env = loaded.make_env(seed=0)
+    env = loaded.build_env(seed=0)
     try:
         names = [type(t).__name__ for t in env.transform]
         assert names == [type(t).__name__ for t in loaded.transforms()]

@@ -134,7 +134,7 @@ def test_a_300_frame_run_with_history_3_trains_loads_and_refuses_export(tmp_path
     assert result.counters.frames == 300 and result.counters.updates > 0
     policy = load_policy(result.run_dir, phase="insert")
     assert policy.cfg.env.history == 3
-    env = policy.make_env(seed=1)
+    env = policy.build_env(seed=1)
     td = env.reset()
     assert policy.module(td)["action"].shape == torch.Size([5])
     with pytest.raises(PegrlError, match="env.history cannot be overridden"):

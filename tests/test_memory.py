@@ -167,7 +167,7 @@ def test_a_trained_recurrent_policy_may_be_evaluated_on_a_window() -> None:
     windowed = policy.with_overrides(["train.network.memory_window=16"])
     assert windowed.module.window == 16 and windowed.cfg.train.network.memory_window == 16
     assert windowed.module.sequence.gru is policy.module.sequence.gru
-    assert MEMORY_WINDOW_KEY in windowed.make_env(seed=0).reset()
+    assert MEMORY_WINDOW_KEY in windowed.build_env(seed=0).reset()
     with pytest.raises(PegrlError, match="train.network.memory_window may be"):
         policy.with_overrides(["train.network.memory_hidden=16"])
 

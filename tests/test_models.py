@@ -15,7 +15,7 @@ def test_shipped_policy_loads_and_completes_an_episode(phase):
     assert policy.kind == "model" and policy.phase == phase
     figures = policy.meta["evaluation"]
     assert figures["episodes"] == 100 and 0.0 <= figures["success_rate"] <= 1.0
-    env = policy.make_env(seed=10_000)
+    env = policy.build_env(seed=10_000)
     with set_exploration_type(ExplorationType.DETERMINISTIC), torch.no_grad():
         rollout = env.rollout(policy.recipe.phase_config(phase).max_steps, policy.module)
     # Seed 10000 is the first episode of the recorded evaluation; both actors completed it.

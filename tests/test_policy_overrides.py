@@ -24,7 +24,7 @@ def test_scene_follows_the_overrides_and_the_inputs_stay_trained():
         ["sim.contact.friction=0.2", "env.force_noise.bias=1.0", "sim.geometry.goal_depth=0.03"]
     )
     assert moved.module is shipped.module  # the same weights
-    env = moved.make_env(seed=0)
+    env = moved.build_env(seed=0)
     try:
         model = env.base_env.composer_env.physics.model
         # friction 0.2 on the peg and hole geoms (the arm's 8 keep MuJoCo's default 1)

@@ -42,8 +42,8 @@ from pegrl.train.factories import (
     learner_device,
     make_agent,
     make_collector,
-    make_env,
     make_exploration_policy,
+    make_tagged_env,
 )
 from pegrl.train.workers import worker_lost, worker_tag, worker_weights
 
@@ -54,7 +54,7 @@ RAY = ["train.collector.workers=2", "train.collector.backend=ray", "train.logger
 
 def _explore(cfg):
     """The main process's exploration policy (a copy of a fresh actor, as the trainer's)."""
-    env = make_env(cfg, "test")
+    env = make_tagged_env(cfg, "test")
     actor, _ = make_agent(cfg, env)
     env.close()
     return make_exploration_policy(cfg, copy.deepcopy(actor), torch.Generator().manual_seed(1))

@@ -397,7 +397,7 @@ def render_episode(
             sink, width, height, pc.max_steps * pc.control_period, pc.force_abort, max_frames,
             cutaway, hold_frames(policy.cfg),
         )  # fmt: skip
-        env = policy.make_env(seed)
+        env = policy.build_env(seed)
         try:
             composer_env = env.base_env.composer_env
 

@@ -58,14 +58,8 @@ from pegrl.config import RecipeLike, resolve_recipe
 from pegrl.envs.transforms import Deadband, ObservationScale
 from pegrl.errors import PegrlError
 from pegrl.io import atomic_write_bytes, atomic_write_text
-from pegrl.policies.sources import (
-    META_FILE,
-    MODEL_FILE,
-    LoadedPolicy,
-    Reevaluate,
-    export_run,
-    load_policy,
-)
+from pegrl.policies.export import export_run
+from pegrl.policies.sources import META_FILE, MODEL_FILE, LoadedPolicy, Reevaluate, load_policy
 from pegrl.runs.folder import git_commit
 from pegrl.sim.phases import get_phase
 

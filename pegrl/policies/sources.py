@@ -28,7 +28,6 @@ from __future__ import annotations
 
 import hashlib
 import io
-import json
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -49,7 +48,6 @@ from pegrl.config import (
     override_keys,
     recipe_from_dict,
     resolve_recipe,
-    to_dict,
     with_overrides,
 )
 from pegrl.core.resources import models_dir as shipped_models_dir
@@ -57,23 +55,25 @@ from pegrl.envs.chain import build_transforms, network_scale, stacked_dim
 from pegrl.envs.factory import PegrlEnv, make_env
 from pegrl.envs.guide_policy import GuidePolicy
 from pegrl.errors import PegrlError
-from pegrl.io import atomic_write_bytes, atomic_write_text
 from pegrl.runs.folder import (
     CHECKPOINT_FILE,
     CONFIG_FILE,
-    FINAL_EVAL_FILE,
-    git_commit,
     load_checkpoint,
     require_run_dir,
 )
 from pegrl.sim.phases import get_phase
 
 MODEL_FILE = "actor.pt"
+
 META_FILE = "policy.yaml"
+
 MODEL_FORMAT = 1
+
 SHIPPED_NAMES = ("pretrained",)
 """Names that resolve to `models/<phase>/`."""
+
 GUIDE = "guide"
+
 EVAL_KEYS = (
     "episodes",
     "seed",
@@ -119,7 +119,7 @@ class LoadedPolicy:
         """The policy's observation/action transform chain (method §3), fresh modules."""
         return build_transforms(self.cfg, self.phase)
 
-    def make_env(self, seed: int | None = None) -> PegrlEnv:
+    def build_env(self, seed: int | None = None) -> PegrlEnv:
         """A TorchRL env of this phase with the policy's recipe and transform chain."""
         return make_env(self.phase, self.recipe, seed=seed)
 
@@ -206,11 +206,6 @@ def _scale_text(scale: np.ndarray | None) -> str:
     return "none" if scale is None else "[" + ", ".join(f"{v:.6g}" for v in scale) + "]"
 
 
-# --------------------------------------------------------------------------------------
-# Actor construction
-# --------------------------------------------------------------------------------------
-
-
 def build_actor(cfg: RecipeConfig, phase: str) -> Any:
     """A freshly initialised actor of `phase` shaped by `cfg` (pegrl.agents.networks.make_actor),
     without building an environment: the method §2 sizes (times `env.history` frames) and
@@ -233,11 +228,6 @@ def _actor_from_state(cfg: RecipeConfig, phase: str, state: Any, where: str) -> 
         ) from None
     actor.eval()
     return actor
-
-
-# --------------------------------------------------------------------------------------
-# Loading
-# --------------------------------------------------------------------------------------
 
 
 def is_run_dir(path: Path) -> bool:
@@ -300,7 +290,7 @@ def read_model_meta(folder: str | Path) -> dict[str, Any]:
     return meta
 
 
-def _sha256(data: bytes) -> str:
+def sha256_hex(data: bytes) -> str:
     return hashlib.sha256(data).hexdigest()
 
 
@@ -320,7 +310,7 @@ def load_model_dir(
         raise PegrlError(f"{model}: missing model file")
     data = model.read_bytes()
     expected = meta.get("actor_sha256")
-    if expected and _sha256(data) != expected:
+    if expected and sha256_hex(data) != expected:
         raise PegrlError(f"{model}: corrupt (checksum does not match {META_FILE})")
     try:
         state = torch.load(io.BytesIO(data), map_location="cpu", weights_only=True)
@@ -383,110 +373,6 @@ def load_policy(
     return load_run_dir(folder, phase, source=str(src))
 
 
-# --------------------------------------------------------------------------------------
-# Export
-# --------------------------------------------------------------------------------------
-
-
-def write_model_dir(
-    out: str | Path,
-    cfg: RecipeConfig,
-    phase: str,
-    actor_state: dict[str, Any],
-    *,
-    run: str | None = None,
-    evaluation: dict[str, Any] | None = None,
-    run_evaluation: dict[str, Any] | None = None,
-    frames: int | None = None,
-    updates: int | None = None,
-    commit: str | None = None,
-    overrides: Sequence[str] = (),
-) -> Path:
-    """Write `actor.pt` (the state dict only) and `policy.yaml` into `out` (atomically).
-    `commit`: the code that trained the actor (default: the code exporting it);
-    `overrides`: the export's recipe overrides (already in `cfg`), recorded as such;
-    `evaluation`: the figures of the policy as written (with the overrides);
-    `run_evaluation`: the run's own figures, where they differ (written only when given)."""
-    check_phase(phase)
-    out = Path(out)
-    if out.exists() and not out.is_dir():
-        raise PegrlError(f"{out}: exists and is not a folder")
-    if out.is_dir() and is_run_dir(out):
-        raise PegrlError(f"{out}: is a run folder; export into a separate folder")
-    buf = io.BytesIO()
-    torch.save({k: v.detach().cpu().clone() for k, v in actor_state.items()}, buf)
-    data = buf.getvalue()
-    recipe = to_dict(cfg)
-    recipe["phase"] = phase
-    meta = {
-        "format": MODEL_FORMAT,
-        "phase": phase,
-        "seed": cfg.seed,
-        "commit": commit or git_commit(),
-        "run": run,
-        "frames": frames,
-        "updates": updates,
-        "evaluation": evaluation,
-        **({"run_evaluation": run_evaluation} if run_evaluation is not None else {}),
-        "export_overrides": list(overrides),
-        "actor_sha256": _sha256(data),
-        "recipe": recipe,
-    }
-    out.mkdir(parents=True, exist_ok=True)
-    atomic_write_bytes(out / MODEL_FILE, data)
-    atomic_write_text(out / META_FILE, yaml.safe_dump(meta, sort_keys=False))
-    return out
-
-
 Reevaluate = Callable[["LoadedPolicy", int, int], Mapping[str, Any]]
 """(policy, episodes, seed) -> evaluation figures (`pegrl.evaluation.evaluate_policy`'s);
 passed in by the export command, as the evaluation layer sits above this module."""
-
-
-def _eval_figures(summary: dict[str, Any]) -> dict[str, Any]:
-    """The `EVAL_KEYS` figures of an evaluation summary that has them (a policy.yaml's
-    `evaluation`)."""
-    return {k: summary[k] for k in EVAL_KEYS if k in summary}
-
-
-def export_run(
-    run_dir: str | Path,
-    out: str | Path,
-    overrides: Sequence[str] = (),
-    reevaluate: Reevaluate | None = None,
-) -> Path:
-    """`pegrl export RUN --out models/<phase> [key=value ...]`: the run's actor and a small
-    policy.yaml (with the run's final evaluation figures `EVAL_KEYS` and the commit that
-    trained it). `overrides` apply as to any evaluation (`LoadedPolicy.with_overrides`:
-    the scene, or how a recurrent actor acts, `train.network.memory_window`; never the
-    weights) and the policy folder's recipe keeps them (listed under `export_overrides`).
-    With overrides the run's figures are not the written policy's: `reevaluate` plays the
-    final evaluation's episodes (its count and seeds) again with them, as `evaluation`,
-    and the run's own figures go to `run_evaluation`; without `reevaluate`, `evaluation`
-    stays the run's."""
-    loaded = load_run_dir(run_dir).with_overrides(list(overrides))
-    evaluation, commit, run_evaluation = None, None, None
-    eval_path = Path(run_dir) / FINAL_EVAL_FILE
-    if eval_path.is_file():
-        try:
-            full = json.loads(eval_path.read_text())
-            evaluation = _eval_figures(full)
-            commit = full.get("commit")
-        except (json.JSONDecodeError, TypeError, AttributeError):
-            evaluation = None
-    if overrides and reevaluate is not None and evaluation and "episodes" in evaluation:
-        figures = reevaluate(loaded, int(evaluation["episodes"]), int(evaluation["seed"]))
-        run_evaluation, evaluation = evaluation, _eval_figures(figures)
-    return write_model_dir(
-        out,
-        loaded.cfg,
-        loaded.phase,
-        loaded.module.state_dict(),
-        run=loaded.meta.get("run"),
-        evaluation=evaluation,
-        run_evaluation=run_evaluation,
-        frames=loaded.meta.get("frames"),
-        updates=loaded.meta.get("updates"),
-        commit=commit,
-        overrides=overrides,
-    )

@@ -22,7 +22,7 @@ from pegrl.agents.updater import TD3Updater
 from pegrl.collection.guided import GuidedExplorationPolicy
 from pegrl.config import RecipeConfig, to_dict
 from pegrl.core.seeding import derive_seed
-from pegrl.envs.factory import make_env as make_phase_env
+from pegrl.envs.factory import make_env
 from pegrl.envs.guide_policy import GuidePolicy
 from pegrl.errors import PegrlError
 from pegrl.train.workers import make_worker_collector
@@ -32,17 +32,17 @@ __all__ = [
     "learner_device",
     "make_agent",
     "make_collector",
-    "make_env",
+    "make_tagged_env",
     "make_exploration_policy",
     "make_logger",
     "make_updater",
 ]
 
 
-def make_env(cfg: RecipeConfig, tag: str) -> EnvBase:
+def make_tagged_env(cfg: RecipeConfig, tag: str) -> EnvBase:
     """The phase's TorchRL env, seeded from `cfg.seed` for one consumer `tag` ("test",
     "collect:<session>"): each consumer gets its own stream (pegrl.core.seeding)."""
-    return make_phase_env(cfg.phase, recipe=cfg, seed=derive_seed(cfg.seed, tag))
+    return make_env(cfg.phase, recipe=cfg, seed=derive_seed(cfg.seed, tag))
 
 
 def make_agent(cfg: RecipeConfig, env: EnvBase) -> tuple[TensorDictModule, nn.ModuleList]:

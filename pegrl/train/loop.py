@@ -82,9 +82,9 @@ from pegrl.train.collector import BackgroundCollector, SyncCollector, WeightHand
 from pegrl.train.factories import (
     close_logger,
     make_collector,
-    make_env,
     make_exploration_policy,
     make_logger,
+    make_tagged_env,
 )
 from pegrl.train.final_eval import final_eval_metrics, final_evaluation
 from pegrl.train.state import Counters, TrainState
@@ -122,7 +122,7 @@ class Trainer:
         self.updates_per_batch = cc.updates_per_batch or cc.frames_per_batch
         self.reward_terms = get_phase(cfg.phase).reward_term_names
         self.replay_keys = replay_keys(cfg)
-        self.test_env = make_env(cfg, "test")
+        self.test_env = make_tagged_env(cfg, "test")
         self.state = TrainState(cfg, self.test_env)
         # The collector acts with its own copy of the actor (pegrl.train.collector).
         self.collector_actor = copy.deepcopy(self.state.actor)

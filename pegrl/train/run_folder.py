@@ -26,7 +26,7 @@ from typing import Any
 
 from pegrl.config import RecipeConfig, load_recipe
 from pegrl.errors import PegrlError
-from pegrl.policies.sources import export_run
+from pegrl.policies.export import export_run
 from pegrl.runs.folder import (
     CHECKPOINT_FILE,
     CONFIG_FILE,

@@ -40,7 +40,7 @@ from torchrl.weight_update import SharedMemWeightSyncScheme
 from pegrl.collection.guided import GuidedExplorationPolicy
 from pegrl.config import RecipeConfig
 from pegrl.core.seeding import derive_seed
-from pegrl.envs.factory import make_env as make_phase_env
+from pegrl.envs.factory import make_env
 from pegrl.errors import PegrlError
 
 __all__ = [
@@ -76,7 +76,7 @@ def _worker_parts(
     for i in range(cfg.train.collector.workers):
         tag = worker_tag(session, i)
         seed = derive_seed(cfg.seed, f"collect:{tag}")
-        envs.append(functools.partial(make_phase_env, cfg.phase, recipe=cfg, seed=seed))
+        envs.append(functools.partial(make_env, cfg.phase, recipe=cfg, seed=seed))
         policies.append(
             functools.partial(worker_policy, policy, derive_seed(cfg.seed, f"explore:{tag}"))
         )
