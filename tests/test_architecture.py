@@ -9,6 +9,7 @@ evaluation -> train, report, experiments, bench -> commands -> cli.
 from __future__ import annotations
 
 import ast
+import re
 from pathlib import Path
 
 import pytest
@@ -199,3 +200,19 @@ def test_one_env_factory_named_make_env() -> None:
         if isinstance(node, ast.FunctionDef) and node.name == "make_env"
     ]
     assert owners == ["pegrl.envs.factory"]
+
+
+PHASE_OWNERS = ("pegrl.sim.phases", "pegrl.config")
+"""Where a phase may be named by its literal: its description and the recipe's sections."""
+
+
+def test_no_module_outside_the_phase_description_asks_which_phase_it_is_in() -> None:
+    asks = re.compile(r"""phase\s*==\s*["'](search|insert)["']""")
+    bad = [
+        f"{m}:{i}"
+        for m, p in MODULES.items()
+        if not any(_within(m, o) for o in PHASE_OWNERS)
+        for i, line in enumerate(p.read_text().splitlines(), 1)
+        if asks.search(line)
+    ]
+    assert not bad, "phase-specific branches outside pegrl.sim.phases:\n" + "\n".join(bad)

@@ -26,8 +26,7 @@ from torchrl.objectives import SoftUpdate, TD3Loss
 
 from pegrl.collection.replay import LearnerBatch, sample_learner_batch, write_priorities
 from pegrl.config import RecipeConfig
-from pegrl.envs.composer_env import FRICTION_KEY
-from pegrl.sim.phases import get_phase
+from pegrl.sim.phases import FRICTION_KEY, get_phase
 
 
 def _soft_update_pairs(loss: TD3Loss) -> tuple[list[torch.Tensor], list[torch.Tensor]]:

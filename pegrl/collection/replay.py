@@ -22,7 +22,7 @@ from torchrl.data.replay_buffers import (
 
 from pegrl.config import RecipeConfig
 from pegrl.core.seeding import replay_seed
-from pegrl.envs.composer_env import FRICTION_KEY
+from pegrl.sim.phases import FRICTION_KEY, get_phase
 
 __all__ = [
     "PRIORITY_KEY",
@@ -91,13 +91,12 @@ def next_segment(rb: ReplayBuffer) -> int:
 def replay_keys(cfg: RecipeConfig) -> tuple:
     """What the run's buffer keeps of each step: `REPLAY_KEYS`, plus `TRAJ_KEY` when the
     learner samples trajectory slices (`train.network.memory` other than none), plus the
-    scene's `friction` when the TD3+BC anchor's guide is a privileged teacher
-    (`insert.guide.low_friction_below`: the learner re-evaluates it on replayed steps)."""
-    privileged = cfg.phase == "insert" and cfg.insert.guide.privileged
+    scene entries the phase's guide reads (`Phase.guide_scene_keys`: the learner
+    re-evaluates the guide on replayed steps for the TD3+BC anchor)."""
     return (
         REPLAY_KEYS
         + ((TRAJ_KEY,) if cfg.train.network.recurrent else ())
-        + ((FRICTION_KEY,) if privileged else ())
+        + get_phase(cfg.phase).guide_scene_keys(cfg)
     )
 
 

@@ -42,12 +42,9 @@ from torchrl.data import Bounded, Categorical, Composite, Unbounded
 from torchrl.envs import EnvBase
 
 from pegrl.errors import PegrlError
-from pegrl.sim.phases import AbortReason, get_phase
+from pegrl.sim.phases import FRICTION_KEY, AbortReason, get_phase
 
 _NO_BATCH = torch.Size([])
-
-FRICTION_KEY = "friction"
-"""The scene entry a privileged teacher reads (`insert.guide.low_friction_below`)."""
 
 # The raw (true) state entries, beside the phase's observation vector, in packing order.
 STATE_OBSERVATIONS: tuple[tuple[str, int], ...] = (

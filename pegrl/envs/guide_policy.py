@@ -23,10 +23,9 @@ from torchrl.envs.transforms import Compose
 
 from pegrl.config import RecipeConfig, check_phase, resolve_recipe
 from pegrl.envs.chain import current_frame, network_scale, observation_scale
-from pegrl.envs.composer_env import FRICTION_KEY
 from pegrl.envs.transforms import ObservationScale
 from pegrl.errors import PegrlError
-from pegrl.sim.phases import get_phase
+from pegrl.sim.phases import FRICTION_KEY, get_phase
 
 
 class GuidePolicy(TensorDictModuleBase):
@@ -54,9 +53,9 @@ class GuidePolicy(TensorDictModuleBase):
         self.phase = check_phase(phase)
         self.cfg = resolve_recipe(recipe)
         self.spec = get_phase(phase)
-        self.privileged = self.phase == "insert" and self.cfg.insert.guide.privileged
-        """The teacher reads the scene's `friction` entry (`insert.guide.low_friction_below`)."""
-        self.in_keys = [in_key, *([FRICTION_KEY] if self.privileged else [])]
+        self.privileged = FRICTION_KEY in self.spec.guide_scene_keys(self.cfg)
+        """The teacher reads the scene's `friction` entry (`Phase.guide_scene_keys`)."""
+        self.in_keys = [in_key, *self.spec.guide_scene_keys(self.cfg)]
         self.out_keys = [out_key]
         self.scaled = network_scale(self.cfg, phase) is not None if scaled is None else bool(scaled)
         self._inv_scale = (

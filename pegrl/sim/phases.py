@@ -67,6 +67,11 @@ class PegState:
     """T likewise, N m."""
 
 
+FRICTION_KEY = "friction"
+"""The scene entry (the episode's contact friction, a scene fact no sensor gives) that a
+privileged teacher reads (`insert.guide.low_friction_below`)."""
+
+
 class Phase(abc.ABC):
     """One phase's observation, action, start, abort, success, reward and guide."""
 
@@ -97,6 +102,13 @@ class Phase(abc.ABC):
     @abc.abstractmethod
     def config(self, cfg: RecipeConfig) -> SearchConfig | InsertConfig:
         """The recipe section of this phase."""
+
+    def guide_scene_keys(self, cfg: RecipeConfig) -> tuple[str, ...]:
+        """The scene entries (beside the observation) the phase's guide reads under `cfg`:
+        none, but for a privileged insert teacher. The collector's guide takes them as inputs
+        and the replay keeps them, so that the learner re-evaluates the teacher on replayed
+        steps (the TD3+BC anchor)."""
+        return ()
 
     # ---- the task's rules, on the true state ------------------------------------------
 
@@ -262,6 +274,9 @@ class InsertPhase(Phase):
 
     def config(self, cfg: RecipeConfig) -> InsertConfig:
         return cfg.insert
+
+    def guide_scene_keys(self, cfg: RecipeConfig) -> tuple[str, ...]:
+        return (FRICTION_KEY,) if cfg.insert.guide.privileged else ()
 
     def observe(self, state: PegState) -> np.ndarray:
         return np.concatenate([state.position[2:3], state.force, state.torque[:2]])
