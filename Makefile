@@ -38,15 +38,13 @@ lint: $(STAMP)
 	$(BIN)/ruff check pegrl tests
 	$(BIN)/ruff format --check pegrl tests
 
-# The shipped insert agent (models/insert): randomised scenes with the rim law as teacher,
-# a GRU memory over the observations acting and trained on its last 16 observations, in a
-# cell whose insert tool may move at 75 mm/s (recipes/insert-tool75.yaml, over
-# insert-memory.yaml, insert-fast.yaml and insert-robust.yaml; docs/robustness.md, "The
-# shipped policy"); pegrl export runs/insert-tool75 --out models/insert ships a run.
-# INSERT_RECIPE=recipes/insert-memory.yaml trains the same agent for a 50 mm/s tool (the
-# previous models/insert), INSERT_RECIPE=recipes/insert-fast.yaml its memoryless
-# predecessor, INSERT_RECIPE=recipes/insert.yaml the paper's one scene.
-INSERT_RECIPE ?= recipes/insert-tool75.yaml
+# The shipped insert agent (models/insert): recipes/insert.yaml, written out whole
+# (randomised scenes with the rim law as teacher, a GRU memory over the last 16
+# observations, a 75 mm/s insert tool; docs/robustness.md). `pegrl export runs/insert --out
+# models/insert` ships a run. Its predecessors are in recipes/history/ (e.g.
+# INSERT_RECIPE=recipes/history/insert-memory.yaml, the same agent for a 50 mm/s tool), the
+# paper's experiment is recipes/paper/insert.yaml.
+INSERT_RECIPE ?= recipes/insert.yaml
 train-insert: $(STAMP)
 	$(BIN)/pegrl train $(INSERT_RECIPE) $(ARGS)
 
@@ -56,9 +54,9 @@ train-search: $(STAMP)
 train-smoke: $(STAMP)
 	$(BIN)/pegrl train recipes/smoke.yaml $(ARGS)
 
-# The shipped insert recipe on 5 seeds (about 15 min each here; resumable: rerun to go on),
-# each evaluated on the same 100 held-out seeds beside the guide: results/seeds/seeds.md.
-SEED_RECIPE ?= recipes/insert.yaml
+# What `make train-insert` trains, on 5 seeds (about 20 min each here; resumable: rerun to
+# go on), each evaluated on the same 100 held-out seeds beside the guide: results/seeds/.
+SEED_RECIPE ?= $(INSERT_RECIPE)
 SEED_LIST   ?= 0 1 2 3 4
 seeds: $(STAMP)
 	$(BIN)/pegrl seeds $(SEED_RECIPE) --seeds $(SEED_LIST) $(ARGS)

@@ -1,47 +1,241 @@
-# Hole-insert agent, the paper's main experiment (method §6, §7). Every value not set here is
-# the default of pegrl/config/schema.py. Train: `pegrl train recipes/insert.yaml [key=value ...]`.
+# The shipped hole-insert agent (`make train-insert`; models/insert is its seed 1), written
+# out whole: no `base:`, every value of the scene and of the method here, so that what
+# `make train-insert` trains is what this file says (tests/test_shipped_recipe.py pins it to
+# the recipe models/insert/policy.yaml records). Left to the geometry on purpose: the
+# derived keys (start and hand-over heights, the rim law's heights, the pz scale).
+#
+# What it adds to the paper's method (recipes/paper/insert.yaml; each value that differs is
+# marked `# paper recipe: ...`): scenes randomised per episode (friction, clearance, holder
+# stiffness, peg mass, start tilt and offset, sensor bias) with a sensor tare; the rim law
+# as the teacher (guide and TD3+BC anchor); a GRU memory over the last 16 observations;
+# the best tested actor kept (train.selection); and an insert tool that may move at
+# 75 mm/s (insert.max_linear_speed; the search agent keeps 50 mm/s), with the learning's
+# noise and anchor in the same m/s. Why each value is what it is, with the measurements:
+# docs/robustness.md ("The shipped recipe") and the dated entries of docs/journal/.
+# Train: `pegrl train recipes/insert.yaml [key=value ...]`.
 name: insert
 phase: insert
 seed: 0
+sim:
+  geometry:
+    peg_diameter: 0.02495
+    peg_length: 0.06
+    hole_diameter: 0.025
+    hole_depth: 0.036
+    chamfer_depth: 0.002
+    chamfer_top_diameter: 0.04
+    goal_depth: 0.0285
+    wall_thickness: 0.012
+    bottom_thickness: 0.01
+    edge_fillet: 0.0003
+    bore_segments: 32
+    plate_half_width: 0.045
+  holder:
+    compliant: true
+    lateral_stiffness: 10000.0
+    angular_stiffness: 20.0
+    damping_ratio: 1.0
+    peg_mass: 0.2
+  contact:
+    friction: 0.05
+    torsional_friction: 0.0001
+    solref: [0.0005, 1.0]
+    solimp: [0.99, 0.999, 0.0001, 0.5, 2.0]
+    margin: 0.0
+  physics:
+    timestep: 0.00025
+    impratio: 10.0
+    cone: elliptic
+    integrator: implicitfast
+    iterations: 50
+    ccd_tolerance: 1.0e-09
+    ccd_iterations: 100
+  arm:
+    servo_kp: 3000.0
+    servo_damping_ratio: 1.0
+    hole_position: [0.45, 0.11, 0.1]
+    dls_damping: 0.01
+  control:
+    max_linear_speed: 0.05
+    max_angular_speed: 0.2
+    yaw_hold_gain: -5.0
+  randomize:
+    friction: [0.02, 0.45]                  # paper recipe: null
+    clearance: [1.0e-05, 0.0001]            # paper recipe: null
+    holder_stiffness_scale: [0.5, 2.0]      # paper recipe: null
+    peg_mass: [0.16, 0.24]                  # paper recipe: null
+    start_tilt_deg: [0.0, 3.5]              # paper recipe: null
+    start_lateral: [0.0, 0.0015]            # paper recipe: null
+    force_bias: [0.0, 1.0]                  # paper recipe: null
+    torque_bias: [0.0, 0.05]                # paper recipe: null
+search:
+  control_period: 0.05
+  max_steps: 20
+  start_xy: 0.009
+  start_z: [0.03, 0.0405]
+  start_tilt_deg: 0.5
+  limit_xy: 0.009
+  limit_z: [0.027, 0.0405]
+  handover_lateral: 0.001
+  force_abort: 50.0
+  max_linear_speed: null
+  reward:
+    k: 0.5
+    force_max: 50.0
+    torque_max: 2.0
+    position_max: 0.015
+  guide:
+    kx1: -10.0
+    kx2: 0.0
+    ky1: -10.0
+    ky2: 0.0
+    b1: -0.015
+    kx3: -5.0
+    kx4: 0.0
+    ky3: -5.0
+    ky4: 0.0
+  observation_scale: [100.0, 100.0, 100.0, 0.02, 0.02, 0.02]
+insert:
+  control_period: 0.005
+  max_steps: 450
+  start_lateral: 0.001
+  start_tilt_deg: 2.0
+  limit_z: 0.0295
+  limit_tilt_deg: 4.0
+  limit_lateral: 0.002
+  success_z: 0.0
+  force_abort: 50.0
+  max_linear_speed: 0.075                   # paper recipe: null
+  reward:
+    k: 0.5
+    force_max: 50.0
+    torque_max: 2.0
+    position_max: 0.015
+  guide:
+    law: rim                                # paper recipe: paper
+    kx5: 0.004
+    ky5: 0.004
+    b2: -0.03
+    kz5: 0.001
+    kx6: 0.3
+    ky6: 0.3
+    rim:
+      min_force: 2.0
+      lateral_gain: 20.0
+      approach_descent: null
+      approach_slow_z: null
+      entry_descent: -0.01
+      entry_force_gain: null
+      bore_descent: -0.075                  # paper recipe: null
+      bore_force_gain: 0.0045               # paper recipe: null
+      bore_fast_z: 0.0235                   # paper recipe: null
+      angular_gain: 10.0
+    low_friction_below: null
+    low_friction_rim:
+      min_force: 2.0
+      lateral_gain: 20.0
+      approach_descent: null
+      approach_slow_z: null
+      entry_descent: -0.01
+      entry_force_gain: null
+      bore_descent: null
+      bore_force_gain: null
+      bore_fast_z: null
+      angular_gain: 10.0
+env:
+  transforms: [action_noise, sensor_noise, deadband, scale]
+  deadband: 0.0005
+  position_noise:
+    gaussian_std: 0.0
+    uniform_half_width: 0.0
+    bias: 0.0
+  force_noise:
+    gaussian_std: 0.0
+    uniform_half_width: 0.0
+    bias: 0.0
+  torque_noise:
+    gaussian_std: 0.0
+    uniform_half_width: 0.0
+    bias: 0.0
+  action_noise:
+    gaussian_std: 0.0
+    uniform_half_width: 0.0
+    bias: 0.0
+  tare: true                                # paper recipe: false
+  history: 1
 train:
   network:
     actor_hidden: [256, 256]
     critic_hidden: [256, 256]
+    critic_tanh: false
+    memory: gru                             # paper recipe: none
+    memory_hidden: 32
+    memory_window: 16                       # paper recipe: 0
   loss:
     gamma: 0.99
-    normalized_return: true   # eq. 13; false = the plain-TD3 ablation
-    # TD3+BC anchor on the guide, loose on vz: the critic may speed the descent up while
-    # the guide's compliance (vx, vy, wx, wy) stays anchored (docs/results.md)
-    guide_bc_descent_weight: 0.02
+    normalized_return: true
+    normalized_gamma: 99.0
+    policy_noise: 0.1333                    # paper recipe: 0.2
+    noise_clip: 0.3333                      # paper recipe: 0.5
+    tau: 0.005
+    policy_delay: 2
+    actor_warmup_updates: 2000
+    guide_bc: true
+    guide_bc_descent_weight: 1.0            # paper recipe: 0.02
+    guide_bc_slower_weight: 1.0             # paper recipe: null
+    guide_bc_alpha: 0.15                    # paper recipe: 1.0
+    guide_bc_schedule: constant
+    actor_lr: 0.0001
+    critic_lr: 0.0003
+    loss_function: smooth_l1
   replay:
-    capacity: 1000000         # method §6 FIFO
-    batch_size: 1024
+    capacity: 1000000
+    batch_size: 2048                        # paper recipe: 1024
     prioritized: true
+    alpha: 0.6
+    beta: 0.4
+    slice_len: 16
+    burn_in: 8
   collector:
-    total_frames: 36000       # ~200 episodes of the guide's ~180 steps; ~12 min on 2 cores
-    frames_per_batch: 450     # one full-length episode
+    total_frames: 36000
+    frames_per_batch: 450
     init_random_frames: 2000
-    updates_per_batch: 0      # 0 = UTD 1
-    exploration_std: 0.1
-    sync: false               # collection thread concurrent with learning
-  guidance:                   # Algorithm 3
+    updates_per_batch: 0
+    exploration_std: 0.0667                 # paper recipe: 0.1
+    sync: false                             # paper recipe: true
+    workers: 1
+    backend: local
+    ray_address: null
+  guidance:
     epsilon: 0.5
     threshold: 5
-    test_every_episodes: 100
+    test_every_episodes: 100                # paper recipe: 10
     test_episodes: 10
     passes_to_halve: 3
   pretrain:
     actor: true
     critic: true
-    threads: 1                # per stage; 1 wins or ties at each (docs/results.md)
+    samples: 50000
+    steps: 2000
+    batch_size: 256
+    lr: 0.001
+    done_reward: 0.7
+    insert_z_margin: 0.001
+    threads: 1
   logger:
-    backend: wandb            # offline unless WANDB_MODE=online; files in runs/<name>/wandb
-  # train.selection (keep the best tested actor) stays off: at this budget the last actor
-  # completed 95-98 % on each of 5 seeds (docs/results.md, "Seed reliability"); shorter
-  # budgets, where runs can collapse late, should set train.selection.every_frames
+    backend: wandb                          # paper recipe: csv
+    project: pegrl
+    log_every: 1
   eval:
     episodes: 100
     seed: 10000
     threads: 1
+  selection:
+    every_frames: 0
+    episodes: 20
+    seed: 20000
   checkpoint_every: 20
-  threads: 1                  # learner: with the collector thread this fills 2 cores
+  threads: 1
+  device: auto
+  cuda_graph: false
+  compile: false

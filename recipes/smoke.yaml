@@ -1,6 +1,6 @@
 # Tiny end-to-end recipe: trains in well under 2 minutes on a 2-core CPU (tests, CI,
 # `make train-smoke`). Not a meaningful experiment: short episodes, small nets, few frames.
-base: insert.yaml
+base: paper/insert.yaml        # the paper's scene and method, shrunk
 name: smoke
 insert:
   max_steps: 60
@@ -18,6 +18,7 @@ train:
     frames_per_batch: 60
     init_random_frames: 120
     updates_per_batch: 30
+    sync: false               # the default: a background collector thread
   guidance:
     test_every_episodes: 4
     test_episodes: 2

@@ -1,6 +1,6 @@
 """recipes/paper/: the paper's scene and method, standing alone (method §1-§7).
 
-The paper recipes must not move when recipes/insert.yaml (pegrl's working recipe) does:
+The paper recipes must not move when recipes/insert.yaml (the shipped recipe) does:
 they have no `base:` on it, and they write out every scene and method value, so that a
 changed default of pegrl/config/schema.py does not move them either.
 """

@@ -17,7 +17,7 @@ from pegrl.envs.factory import make_env
 from pegrl.errors import PegrlError
 from pegrl.sim.tasks import make_composer_env
 
-# insert-robust's ranges (pegrl.bench.env times the same ones)
+# recipes/history/insert-robust.yaml's ranges (pegrl.bench.env times the same ones)
 RANGES = {k: v for k, v in RANDOMIZED.items() if k.startswith("sim.randomize.")}
 PEG_RADIUS, PEG_LENGTH = 0.02495 / 2, 0.060
 
@@ -287,8 +287,8 @@ def test_holder_scale_needs_a_compliant_holder() -> None:
         )
 
 
-def test_the_robust_recipe_covers_the_evaluation_conditions() -> None:
-    r = load_recipe("recipes/insert-robust.yaml").sim.randomize
+def test_the_shipped_recipe_covers_the_evaluation_conditions() -> None:
+    r = load_recipe("recipes/insert.yaml").sim.randomize
     assert r.friction[0] <= 0.05 and r.friction[1] >= 0.3
     assert r.clearance[0] <= 1.25e-5 and r.clearance[1] >= 1.0e-4
     assert r.holder_stiffness_scale == [0.5, 2.0]

@@ -128,6 +128,6 @@ def test_env_tare_is_a_recipe_switch() -> None:
     from pegrl.errors import PegrlError
 
     assert load_recipe().env.tare is False
-    assert load_recipe("recipes/insert-robust.yaml").env.tare is True
+    assert load_recipe("recipes/insert.yaml").env.tare is True
     with pytest.raises(PegrlError, match="env.tare"):
         load_recipe(None, ["env.tare=maybe"])

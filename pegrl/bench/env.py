@@ -58,7 +58,7 @@ RANDOMIZED = {
     "env.tare": True,
 }
 """Recipe overrides that randomise every `sim.randomize` quantity over the ranges of
-recipes/insert-robust.yaml and tare the sensor (bench only; on top of the given recipe)."""
+recipes/history/insert-robust.yaml and tare the sensor (bench only; on top of the given recipe)."""
 
 
 def nominal_randomization(cfg: RecipeConfig) -> dict[str, Any]:

@@ -3,7 +3,7 @@ force-sensor or torque-sensor noise.
 
     pegrl eval runs/abl-full-s0 --noise gaussian:control:0.1 uniform:force:0.5 bias:torque:0.05
     pegrl eval runs/abl-full-s0 --noise-sweep gaussian:force:0,1,2,5
-    pegrl eval recipes/insert.yaml --guide --episodes 2 --set insert.max_steps=40
+    pegrl eval recipes/paper/insert.yaml --guide --episodes 2 --set insert.max_steps=40
 
 A noise spec is `KIND:TARGET:LEVEL`:
 

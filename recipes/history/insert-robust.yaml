@@ -9,7 +9,7 @@
 # the rim law completes 97 %, and its student 96 % in 0.71x its steps (docs/robustness.md,
 # "Learning over randomised scenes"). Everything else is recipes/insert.yaml.
 # Train: `pegrl train recipes/insert-robust.yaml [key=value ...]`.
-base: insert.yaml
+base: insert-paper-scene.yaml
 name: insert-robust
 sim:
   randomize:

@@ -1,0 +1,55 @@
+"""recipes/insert.yaml is the shipped insert recipe: written out whole, the one name that
+`make train-insert` and `make seeds` train, and what the shipped policy was trained with."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import yaml
+
+from pegrl.config import load_recipe, to_dict
+from pegrl.runs.folder import flatten
+
+REPO = Path(__file__).resolve().parents[1]
+RECIPES = REPO / "recipes"
+SHIPPED = RECIPES / "insert.yaml"
+MAX_TOP_LEVEL_RECIPES = 5
+
+
+def _make_variable(name: str) -> str:
+    match = re.search(rf"^{name}\s*\?=\s*(\S+)", (REPO / "Makefile").read_text(), re.M)
+    assert match, f"Makefile sets no {name}"
+    return match.group(1)
+
+
+def test_the_shipped_recipe_stands_alone() -> None:
+    assert "base" not in yaml.safe_load(SHIPPED.read_text())
+
+
+def test_make_trains_the_shipped_recipe_and_its_seeds_the_same() -> None:
+    assert _make_variable("INSERT_RECIPE") == "recipes/insert.yaml"
+    assert _make_variable("SEED_RECIPE") == "$(INSERT_RECIPE)"
+
+
+def test_the_shipped_recipe_is_what_models_insert_was_trained_with() -> None:
+    """Every value of models/insert/policy.yaml's resolved recipe but the run's name and
+    training seed (models/insert is seed 1 of this recipe)."""
+    shipped = flatten(to_dict(load_recipe(SHIPPED)))
+    trained = flatten(yaml.safe_load((REPO / "models/insert/policy.yaml").read_text())["recipe"])
+    differ = {k for k in set(shipped) | set(trained) if shipped.get(k) != trained.get(k)}
+    assert differ == {"name", "seed"}
+    assert (shipped["seed"], trained["seed"]) == (0, 1)
+
+
+def test_the_shipped_recipe_is_its_history_written_out() -> None:
+    """recipes/history/insert-tool75.yaml (the chain it was built as) resolves the same."""
+    a = flatten(to_dict(load_recipe(SHIPPED)))
+    b = flatten(to_dict(load_recipe(RECIPES / "history" / "insert-tool75.yaml")))
+    assert {k for k in a if a[k] != b[k]} == {"name"}
+
+
+def test_the_recipe_folder_top_level_is_a_short_menu() -> None:
+    top = sorted(p.name for p in RECIPES.glob("*.yaml"))
+    assert top == ["insert.yaml", "search.yaml", "smoke.yaml"]
+    assert len(top) <= MAX_TOP_LEVEL_RECIPES
