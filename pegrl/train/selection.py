@@ -9,7 +9,8 @@ every time, so the candidates are compared on equal terms) and keeps a copy of t
 one's weights. The ranking is lexicographic: more successes, then fewer aborts; a tie
 keeps the later, longer-trained actor. Steps to complete are recorded but not ranked: on
 five seeds of the paper scene (`recipes/history/insert-paper-scene.yaml`) a ranking that
-broke ties by fewer steps kept an earlier, faster actor that did worse on held-out seeds in two of five runs (90 % vs the last
+broke ties by fewer steps kept an earlier, faster actor that did worse on held-out seeds in
+two of five runs (90 % vs the last
 actor's 95 %, with a 71 N peak; docs/results.md, "Seed reliability"). The test runs after
 the batch's learning, so it scores the actor the collector acts with next, and the run's
 last test scores the last actor itself. The final evaluation then runs on held-out seeds
