@@ -18,7 +18,6 @@ from typing import Any
 import torch
 from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModule, TensorDictModuleBase
-from torch import nn
 from torchrl.data import TensorSpec
 from torchrl.objectives import TD3Loss, ValueEstimators
 from torchrl.objectives.utils import distance_loss
@@ -231,43 +230,11 @@ class PegrlTD3Loss(TD3Loss):
         self, module: TensorDictModule, params: dict[str, torch.Tensor], *inputs: torch.Tensor
     ) -> torch.Tensor:
         """`module`'s network (a TensorDictModule's inner module) on `inputs`, with `params`
-        in place of its own tensors for the call: `torch.func.functional_call`, which
-        writes each tensor into its submodule's `_parameters` / `_buffers` entry and puts
-        the module's own back after. Eager, the entries are looked up once per network
-        (`_slots`) instead of on every call (that search cost about 10 us a call here)."""
-        net = module.module
-        if torch.compiler.is_compiling():
-            return torch.func.functional_call(net, params, inputs, tie_weights=False)
-        slots = self._slots(net, params)
-        own = [entries[name] for entries, name, _ in slots]
-        try:
-            for entries, name, key in slots:
-                entries[name] = params[key]
-            return net(*inputs)
-        finally:
-            for (entries, name, _), tensor in zip(slots, own, strict=True):
-                entries[name] = tensor
-
-    def _slots(
-        self, net: nn.Module, params: dict[str, torch.Tensor]
-    ) -> list[tuple[dict, str, str]]:
-        """(the submodule's `_parameters` or `_buffers`, attribute, key in `params`) for
-        each of `params`' names ("0.weight": submodule "0", attribute "weight"), per
-        network; a name the network lacks raises, as functional_call's strict mode."""
-        cache = self.__dict__.setdefault("_slots_cache", {})
-        hit = cache.get(id(net))
-        if hit is not None and hit[0] is net and hit[1] == params.keys():
-            return hit[2]
-        slots = []
-        for key in params:
-            path, _, name = key.rpartition(".")
-            sub = net.get_submodule(path)
-            entries = sub._parameters if name in sub._parameters else sub._buffers
-            if name not in entries:
-                raise KeyError(f"{type(net).__name__} has no parameter or buffer {key!r}")
-            slots.append((entries, name, key))
-        cache[id(net)] = (net, params.keys(), slots)
-        return slots
+        in place of its own tensors for the call: torch's public `functional_call`. (Until
+        December 2026 this swapped the submodules' `_parameters` entries by hand to save the
+        lookup, about 10 us a call: measured 1.0x on the learner, docs/results.md, "Learner
+        speed".)"""
+        return torch.func.functional_call(module.module, params, inputs, tie_weights=False)
 
     def _tensors(self, params: TensorDictBase) -> dict[str, torch.Tensor]:
         """`params`'s tensors by name relative to a TensorDictModule's inner module
