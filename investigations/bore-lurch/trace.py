@@ -1,10 +1,10 @@
-"""Where the fast rim law's friction-0.3 force aborts happen (docs/robustness.md, "A slow
-upper bore"): the guide alone on recipes/insert-fast.yaml, randomisation off, friction 0.3,
+"""Where the fast rim law's friction-0.3 force aborts happen (docs/journal/, "A slow
+upper bore"): the guide alone on recipes/history/insert-fast.yaml, randomisation off, friction 0.3,
 30 screen episodes (seeds 600000+i); for each failure, the tip height and the last six
 (pz mm, Fz N, commanded vz / full speed) before it.
 
-    python results/investigations/bore-lurch/trace.py insert.guide.rim.bore_fast_z=null
-    python results/investigations/bore-lurch/trace.py          # bore_fast_z as the recipe sets it
+    python investigations/bore-lurch/trace.py insert.guide.rim.bore_fast_z=null
+    python investigations/bore-lurch/trace.py          # bore_fast_z as the recipe sets it
 """
 
 import sys
@@ -21,7 +21,7 @@ FACTORS = tuple(f.name for f in fields(RandomizeConfig))  # every per-episode dr
 SEED, EPISODES = 600000, 30
 
 overrides = [f"sim.randomize.{f}=null" for f in FACTORS] + ["sim.contact.friction=0.3"]
-cfg = load_recipe("recipes/insert-fast.yaml", overrides + sys.argv[1:])
+cfg = load_recipe("recipes/history/insert-fast.yaml", overrides + sys.argv[1:])
 env = make_composer_env(cfg, "insert", seed=SEED)
 phase = get_phase("insert")
 steps = []

@@ -1,13 +1,14 @@
 """A student's descent against its privileged teacher's on the student's own states
-(docs/robustness.md, "Training the episode's first steps"): the nominal scene with
+(docs/journal/, "Training the episode's first steps"): the nominal scene with
 randomisation off, episodes from seeds 500000+i; at every step the teacher (the recipe's
 privileged guide, told the episode's friction) is asked what it would do in the
 observation the student acted in. Prints the mean vz action (-1: the recipe's cap,
 50 mm/s unless `insert.max_linear_speed` sets it) of both by episode step for the first
 steps, and by tip-height band after them.
 
-    python results/investigations/privileged-teacher/actions.py \
-        results/robust/insert-privileged-s1/policy recipes/insert-privileged.yaml 20 [key=value ...]
+    python investigations/privileged-teacher/actions.py \
+        results/robust/insert-privileged-s1/policy recipes/history/insert-privileged.yaml 20 \\
+        [key=value ...]
 """
 
 import sys

@@ -1,4 +1,4 @@
-"""Does the student know the friction when it reaches the bore entry? (docs/robustness.md,
+"""Does the student know the friction when it reaches the bore entry? (docs/journal/,
 "Training the episode's first steps"). Episodes with the friction drawn per episode from
 the training range (every other randomised factor off, the nominal start rule), seeds
 600000+i; each is played by the student until the tip first reaches 26.5 mm (the entry),
@@ -10,7 +10,7 @@ friction) is the baseline; a small MLP beside it is the nonlinear read. The same
 where the tip first reaches 25.5 and 24.5 mm, inside the entry (an episode that ends above
 a height counts where it ended).
 
-    python results/investigations/privileged-teacher/probe.py \
+    python investigations/privileged-teacher/probe.py \
         results/robust/insert-privileged-s1/policy 200 [key=value ...]
 """
 

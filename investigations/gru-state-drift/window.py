@@ -3,9 +3,9 @@ horizon its 16-step training slices cover), computed here from the learner's unr
 (`pegrl.agents.memory.unroll`), not through the acting module: N episodes from seed 500000
 per condition (comma-separated overrides, or `nominal`), randomisation off; prints the
 insertions, the mean steps and the fraction of steps with |vx| or |vy| > 0.9
-(docs/robustness.md, "Acting on the trained horizon").
+(docs/journal/, "Acting on the trained horizon").
 
-    python results/investigations/gru-state-drift/window.py \\
+    python investigations/gru-state-drift/window.py \\
         results/robust/insert-memory-bc1-s0/policy 16 20 sim.contact.friction=0.3 nominal
 """
 

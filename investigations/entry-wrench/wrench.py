@@ -1,12 +1,12 @@
-"""The wrench in the rim law's bore entry, per condition (docs/robustness.md, "A
+"""The wrench in the rim law's bore entry, per condition (docs/journal/, "A
 force-limited entry"): can the axial force tell a peg that slides in from one that wedges?
 
-The rim-law guide of recipes/insert-memory.yaml with the command line's overrides,
+The rim-law guide of recipes/history/insert-memory.yaml with the command line's overrides,
 randomisation off, episodes from the screening seeds 600000+i. Per condition: successes,
 mean steps, and in the entry band (26.5 -> 24.5 mm) the steps, the step-mean Fz (mean,
 max) and |T| (mean, max); then a line per failed episode.
 
-    python results/investigations/entry-wrench/wrench.py 10 insert.guide.rim.entry_descent=-0.03 \
+    python investigations/entry-wrench/wrench.py 10 insert.guide.rim.entry_descent=-0.03 \
         insert.guide.rim.entry_force_gain=0.003
 """
 
@@ -32,7 +32,7 @@ CONDITIONS = {
 episodes, extra = int(sys.argv[1]), sys.argv[2:]
 for name, condition in CONDITIONS.items():
     overrides = [f"sim.randomize.{f}=null" for f in FACTORS] + extra + condition
-    policy = load_guide("insert", "recipes/insert-memory.yaml").with_overrides(overrides)
+    policy = load_guide("insert", "recipes/history/insert-memory.yaml").with_overrides(overrides)
     env = policy.make_env(seed=SEED)
     # the recipe's ObservationScale (pz, Fx, Fy, Fz, Tx, Ty): back to m, N, N m
     scale = next(t for t in env.transform if hasattr(t, "scales")).scales.numpy()

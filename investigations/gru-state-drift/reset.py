@@ -1,10 +1,11 @@
 """Does the seed-0 GRU policy's lateral push come from a hidden state that drifts over a
 long episode? Act with the GRU state zeroed every K steps (K = 16: the training slices'
 length) against the carried state, friction 0.3 and nominal, 20 episodes from 500000
-(docs/robustness.md, "Seed 0 of the same recipe collapses").
+(docs/journal/, "Seed 0 of the same recipe collapses").
 
-    python results/investigations/gru-state-drift/reset.py results/robust/insert-memory-bc1-s0/policy 16
-    python results/investigations/gru-state-drift/reset.py results/robust/insert-memory-bc1-s0/policy 0  # carried
+    python investigations/gru-state-drift/reset.py results/robust/insert-memory-bc1-s0/policy 16
+    python investigations/gru-state-drift/reset.py \\
+        results/robust/insert-memory-bc1-s0/policy 0  # carried
 """
 
 import sys

@@ -1,9 +1,9 @@
-"""Step by step through the bore entry (docs/robustness.md, "A privileged teacher"): the
+"""Step by step through the bore entry (docs/journal/, "A privileged teacher"): the
 tip height, the wrench and the guide's action at every other step from the first chamfer
 contact (pz <= 26.6 mm), 20 steps per episode, randomisation off, screening seeds
 600000+i, so that a wedged episode can be told from one that slides in.
 
-    python results/investigations/privileged-teacher/wedge.py sim.contact.friction=0.3 5 \
+    python investigations/privileged-teacher/wedge.py sim.contact.friction=0.3 5 \
         insert.guide.rim.entry_descent=-0.05 insert.guide.rim.entry_force_gain=0.005
 """
 
@@ -21,7 +21,7 @@ SEED = 600000
 condition, episodes, extra = sys.argv[1], int(sys.argv[2]), sys.argv[3:]
 overrides = [f"sim.randomize.{f}=null" for f in FACTORS] + extra
 overrides += [] if condition == "nominal" else [condition]
-policy = load_guide("insert", "recipes/insert-memory.yaml").with_overrides(overrides)
+policy = load_guide("insert", "recipes/history/insert-memory.yaml").with_overrides(overrides)
 env = policy.make_env(seed=SEED)
 scale = next(t for t in env.transform if hasattr(t, "scales")).scales.numpy()
 for i in range(episodes):

@@ -1,13 +1,13 @@
 """A guide on a few conditions of the screening seeds (600000+i), randomisation off
-(docs/robustness.md, "A privileged teacher"): per condition the success rate, the mean
+(docs/journal/, "A privileged teacher"): per condition the success rate, the mean
 steps of the successes, the peak step-mean |F| (mean, max over episodes) and the failures
 by abort code (0: truncated at the step limit, 1: FORCE, as `pegrl.sim.phases.AbortReason`).
 
-    RECIPE=recipes/insert-privileged.yaml \
-        python results/investigations/privileged-teacher/screen.py 30 nominal,fr0.2,fr0.3,tilt3 \
+    RECIPE=recipes/history/insert-privileged.yaml \
+        python investigations/privileged-teacher/screen.py 30 nominal,fr0.2,fr0.3,tilt3 \
         [key=value ...]
 
-A condition `fr<x>` sets the friction to x; RECIPE defaults to recipes/insert-memory.yaml.
+A condition `fr<x>` sets the friction to x; RECIPE defaults to recipes/history/insert-memory.yaml.
 Each 30-episode condition takes 15-30 s on one core.
 """
 
@@ -24,7 +24,7 @@ from pegrl.policies.sources import load_guide
 
 FACTORS = tuple(f.name for f in fields(RandomizeConfig))  # every per-episode draw, off
 SEED = 600000
-RECIPE = os.environ.get("RECIPE", "recipes/insert-memory.yaml")
+RECIPE = os.environ.get("RECIPE", "recipes/history/insert-memory.yaml")
 NAMED = {
     "nominal": [],
     "tilt3": ["insert.start_tilt_deg=3.0"],

@@ -1,12 +1,12 @@
-"""Where an insert controller's failed episodes end (docs/robustness.md, "A faster tool in
+"""Where an insert controller's failed episodes end (docs/journal/, "A faster tool in
 the bore"): randomisation off, episodes from seeds 500000+i (the reporting seeds), one
 line per failed episode with its abort code (0: truncated, 1: FORCE), the tip's final
 height, its height 100 steps earlier (or at the start), the last Fz and the peak
 step-mean |F|.
 
-    python results/investigations/tool75/failures.py results/robust/insert-tool75-s1/policy 100 \
+    python investigations/tool75/failures.py results/robust/insert-tool75-s1/policy 100 \
         sim.contact.friction=0.3
-    python results/investigations/tool75/failures.py guide:recipes/insert-tool75.yaml 100 \
+    python investigations/tool75/failures.py guide:recipes/history/insert-tool75.yaml 100 \
         sim.contact.friction=0.3
 """
 

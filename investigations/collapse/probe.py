@@ -1,7 +1,7 @@
-"""Probe a pegrl insert checkpoint for the HEIGHT-abort collapse (docs/results.md,
+"""Probe a pegrl insert checkpoint for the HEIGHT-abort collapse (docs/journal/,
 "Why the robust recipe collapses").
 
-    python results/investigations/collapse/probe.py CHECKPOINT [CHECKPOINT ...] --out DIR
+    python investigations/collapse/probe.py CHECKPOINT [CHECKPOINT ...] --out DIR
 
 For each checkpoint (the run's checkpoint.pt, or a copy taken during a run):
 

@@ -1,13 +1,13 @@
-"""Where an insert controller spends its steps, by tip height (docs/robustness.md, "Where
+"""Where an insert controller spends its steps, by tip height (docs/journal/, "Where
 the steps go"): the nominal scene with randomisation off, episodes from seeds 500000+i,
 the mean number of agent steps (5 ms each) the tip spends in each height band. At the
 50 mm/s tool-speed cap a step moves the tip 0.25 mm, so a band of h mm takes at least
 4 h steps (the 28.5 mm stroke: 114); the floor printed is the recipe's own cap's
-(`insert.max_linear_speed`, recipes/insert-tool75.yaml: 75 mm/s, 0.375 mm per step).
+(`insert.max_linear_speed`, recipes/history/insert-tool75.yaml: 75 mm/s, 0.375 mm per step).
 
-    python results/investigations/steps-by-height/trace.py models/insert 20
-    python results/investigations/steps-by-height/trace.py guide:recipes/paper/insert.yaml 20
-    python results/investigations/steps-by-height/trace.py guide:recipes/insert-fast.yaml 20 \
+    python investigations/steps-by-height/trace.py models/insert 20
+    python investigations/steps-by-height/trace.py guide:recipes/paper/insert.yaml 20
+    python investigations/steps-by-height/trace.py guide:recipes/history/insert-fast.yaml 20 \
         [key=value ...]
 """
 

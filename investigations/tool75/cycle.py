@@ -1,10 +1,10 @@
 """One episode of a student, its state and action every 15 steps beside what its teacher
-(the recipe's guide) would do in the same observation (docs/robustness.md, "A faster
+(the recipe's guide) would do in the same observation (docs/journal/, "A faster
 tool in the bore": the wedge's limit cycle at friction 0.3). Randomisation off, the
 episode from seed 500000 + EPISODE; actions are normalised (vz -1: the recipe's cap).
 
-    python results/investigations/tool75/cycle.py results/robust/insert-tool75-s1/policy \
-        recipes/insert-tool75.yaml 40 sim.contact.friction=0.3
+    python investigations/tool75/cycle.py results/robust/insert-tool75-s1/policy \
+        recipes/history/insert-tool75.yaml 40 sim.contact.friction=0.3
 """
 
 import sys

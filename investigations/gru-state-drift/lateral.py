@@ -1,7 +1,8 @@
-"""Where a GRU insert policy pushes (docs/robustness.md, "Seed 0 of the same recipe collapses"):
+"""Where a GRU insert policy pushes (docs/journal/, "Seed 0 of the same recipe collapses"):
 the command line's overrides, 10 episodes (seeds 500000+i), the last 10 steps' mean action of each.
 
-    python results/investigations/gru-state-drift/lateral.py runs/insert-memory-bc1-s0 sim.contact.friction=0.3
+    python investigations/gru-state-drift/lateral.py runs/insert-memory-bc1-s0 \\
+        sim.contact.friction=0.3
 """
 
 import sys
