@@ -95,8 +95,18 @@ def _show_warning(message, category, filename, lineno, file=None, line=None):  #
     _SHOW_WARNING(message, category, filename, lineno, file, line)
 
 
+MOVED: dict[str, str] = {
+    "guide": "pegrl eval guide --phase P --penetration (episode i from seed S + i, as before)",
+}
+"""Sub-commands that became part of another, and what to type instead."""
+
+
 def main(argv: list[str] | None = None) -> int:
     """Parse `argv` (default: the command line), run the sub-command, return its status."""
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if argv and argv[0] in MOVED:
+        print(f"pegrl: error: `pegrl {argv[0]}` is now `{MOVED[argv[0]]}`", file=sys.stderr)
+        return 2
     warnings.showwarning = _show_warning
     # TorchRL logs INFO lines ("Initialized LazyTensorStorage ...") to stdout, where they
     # would break `--json` output; its own variable, read when torchrl is first imported

@@ -1,4 +1,4 @@
-"""The command line: bad input to `pegrl guide` (one line, exit 2), the guide's figures, and
+"""The command line: bad input to `pegrl eval guide` (one line, exit 2), the guide's figures, and
 the one grammar of every command (help, unknown flags, overrides, seeds)."""
 
 from __future__ import annotations
@@ -20,17 +20,29 @@ def _pegrl(*args: str) -> subprocess.CompletedProcess:
 @pytest.mark.parametrize(
     ("args", "named"),
     [
-        (["guide", "--phase", "drill", "--episodes", "1"], "drill"),
-        (["guide", "--phase", "insert", "--episodes", "0"], "--episodes"),
-        (["guide", "--phase", "insert", "sim.geometry.peg_diameter=0.025"], "peg_diameter"),
-        (["guide", "--phase", "insert", "sim.geometry.hole_diameter=0.0249"], "hole_diameter"),
-        (["guide", "--phase", "insert", "sim.geometry.hole_depth=-0.036"], "hole_depth"),
-        (["guide", "--phase", "insert", "sim.geometry.chamfer_depth=0"], "chamfer_depth"),
-        (["guide", "--phase", "insert", "sim.geometry.hole_size=1"], "sim.geometry.hole_size"),
+        (["eval", "guide", "--phase", "drill", "--episodes", "1"], "drill"),
+        (["eval", "guide", "--phase", "insert", "--episodes", "0"], "--episodes"),
+        (["eval", "guide", "--phase", "insert", "sim.geometry.peg_diameter=0.025"], "peg_diameter"),
+        (
+            ["eval", "guide", "--phase", "insert", "sim.geometry.hole_diameter=0.0249"],
+            "hole_diameter",
+        ),
+        (["eval", "guide", "--phase", "insert", "sim.geometry.hole_depth=-0.036"], "hole_depth"),
+        (["eval", "guide", "--phase", "insert", "sim.geometry.chamfer_depth=0"], "chamfer_depth"),
+        (
+            ["eval", "guide", "--phase", "insert", "sim.geometry.hole_size=1"],
+            "sim.geometry.hole_size",
+        ),
         # the hand-over box must lie inside the chamfer ((40 - 24.95) / 2 = 7.525 mm)
-        (["guide", "--phase", "search", "search.handover_lateral=0.008"], "handover_lateral"),
-        (["guide", "--phase", "insert", "train.loss.guide_bc_descent_weight=-1"], "descent"),
-        (["guide", "--phase", "insert", "--recipe", "no/such.yaml"], "no/such.yaml"),
+        (
+            ["eval", "guide", "--phase", "search", "search.handover_lateral=0.008"],
+            "handover_lateral",
+        ),
+        (
+            ["eval", "guide", "--phase", "insert", "train.loss.guide_bc_descent_weight=-1"],
+            "descent",
+        ),
+        (["eval", "guide", "--phase", "insert", "--recipe", "no/such.yaml"], "no/such.yaml"),
     ],
 )
 def test_bad_input_is_one_line(args, named):
@@ -43,11 +55,14 @@ def test_bad_input_is_one_line(args, named):
 
 
 def test_guide_json_reports_consistent_figures():
-    """`pegrl guide --json`: the one summary's figures plus the guide's own, each within its
-    range and consistent with the episode count."""
+    """`pegrl eval guide --penetration --json`: the one summary's figures with the axial
+    force and the penetration, each within its range and consistent with the episode count."""
     from pegrl.sim.phases import AbortReason
 
-    proc = _pegrl("guide", "--phase", "search", "--episodes", "2", "--seed", "3", "--json")
+    proc = _pegrl(
+        "eval", "guide", "--phase", "search", "--episodes", "2", "--seed", "3", "--json",
+        "--penetration",
+    )  # fmt: skip
     assert proc.returncode == 0, proc.stderr
     out = json.loads(proc.stdout)
     assert out["phase"] == "search" and out["seed"] == 3 and out["episodes"] == 2
@@ -63,8 +78,7 @@ def test_guide_json_reports_consistent_figures():
     else:
         assert out["mean_steps"] is None and out["peak_abs_fz_success_n"] is None
     assert out["peak_substep_force_n"] >= out["peak_force_n"] >= out["mean_abs_force_n"] >= 0
-    assert out["peak_force_n"] >= out["mean_abs_fz_n"] >= 0
-    assert out["max_penetration_mm"] >= 0 and out["env_steps_per_s"] > 0
+    assert out["max_penetration_mm"] >= 0
 
 
 # --------------------------------------------------------------------------------------
@@ -143,12 +157,14 @@ def test_extra_arguments_are_recipe_overrides_or_errors():
     assert split_extra_args(["a=1"], False) == ([], ["a=1"])  # the command takes none
 
 
-def test_guide_and_eval_guide_play_the_same_starts(monkeypatch, capsys):
-    """Episode i of `pegrl guide --seed S` and of `pegrl eval guide --seed S` start from the
-    same state (seed S + i): the same joint positions after the start draw."""
+def test_eval_guide_episode_i_starts_from_seed_s_plus_i(monkeypatch, capsys):
+    """Episode i of `pegrl eval guide --seed S` starts from the state the composer env draws
+    from seed S + i (the same joint positions after the start draw), so episode 1 of seed 7
+    is episode 0 of seed 8."""
     import numpy as np
 
     from pegrl.cli import main
+    from pegrl.config import load_recipe
     from pegrl.sim import tasks
 
     starts: list[np.ndarray] = []
@@ -160,18 +176,30 @@ def test_guide_and_eval_guide_play_the_same_starts(monkeypatch, capsys):
 
     monkeypatch.setattr(tasks.PegTask, "initialize_episode", spy)
     argv = ["--phase", "search", "--episodes", "3", "--seed", "7", "--json"]
-    assert main(["guide", *argv]) == 0
-    guide, starts[:] = list(starts), []
     assert main(["eval", "guide", *argv]) == 0
-    evaluated = list(starts)
-    capsys.readouterr()
-    assert len(guide) == len(evaluated) == 3
+    evaluated, starts[:] = list(starts), []
+    raw = tasks.make_composer_env(load_recipe(None, ["phase=search"]), "search", seed=0)
     for i in range(3):
-        np.testing.assert_array_equal(guide[i], evaluated[i])
-    assert not np.array_equal(guide[0], guide[1])  # different seeds, different starts
-    starts[:] = []
-    assert main(["guide", "--phase", "search", "--episodes", "1", "--seed", "8", "--json"]) == 0
-    np.testing.assert_array_equal(starts[0], guide[1])  # episode 1 of seed 7 = seed 8
+        raw.random_state.seed(7 + i)  # what ComposerEnv.set_seed(7 + i) does
+        raw.reset()
+    drawn, starts[:] = list(starts), []
+    capsys.readouterr()
+    assert len(drawn) == len(evaluated) == 3
+    for i in range(3):
+        np.testing.assert_array_equal(drawn[i], evaluated[i])
+    assert not np.array_equal(evaluated[0], evaluated[1])  # different seeds, different starts
+    argv = ["eval", "guide", "--phase", "search", "--episodes", "1", "--seed", "8", "--json"]
+    assert main(argv) == 0
+    np.testing.assert_array_equal(starts[0], evaluated[1])  # episode 1 of seed 7 = seed 8
+
+
+def test_the_guide_command_moved_to_eval_guide(capsys):
+    from pegrl.cli import main
+
+    assert main(["guide", "--phase", "insert", "--episodes", "1"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0
+    assert err.startswith("pegrl: error: `pegrl guide` is now `pegrl eval guide --phase P")
 
 
 def test_eval_takes_shipped_policies_and_applies_overrides(capsys):

@@ -44,15 +44,15 @@ def files(tmp_path_factory) -> dict[str, str]:
     return {key: str(d / name) for key, name in names.items()}
 
 
-GUIDE = ["guide", "--phase", "insert", "--episodes", "1"]
+GUIDE = ["eval", "guide", "--phase", "insert", "--episodes", "1"]
 TRAIN = ["train", SMOKE]
 
 # (argv with {file} placeholders, text the one line must contain, extra environment)
 CASES = [
     # recipe files
-    (["guide", "--phase", "insert", "--recipe", "{self}"], "loops back", None),
-    (["guide", "--phase", "insert", "--recipe", "{latin1}"], "UTF-8", None),
-    (["guide", "--phase", "insert", "--recipe", "{empty}"], "empty", None),
+    (["eval", "guide", "--phase", "insert", "--recipe", "{self}"], "loops back", None),
+    (["eval", "guide", "--phase", "insert", "--recipe", "{latin1}"], "UTF-8", None),
+    (["eval", "guide", "--phase", "insert", "--recipe", "{empty}"], "empty", None),
     (["train", "{empty}", "--runs-dir", "{runs}"], "empty.yaml", None),
     # values
     ([*TRAIN, "sim.physics.cone=foo", "--runs-dir", "{runs}"], "'foo'", None),

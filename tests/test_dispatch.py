@@ -186,7 +186,7 @@ def test_a_grid_on_ray_plays_the_episodes_it_plays_here(local_ray, tmp_path) -> 
     assert here[0] != here[1]
 
     out = tmp_path / "out"
-    argv = ["eval", "models/insert", "--grid", path, "--out", str(out), SHORT, "--ray", "auto"]
+    argv = ["grid", "run", "models/insert", path, "--out", str(out), SHORT, "--ray", "auto"]
     assert main(argv) == 0
     written = json.loads((out / "grid.json").read_text())
     assert [c["name"] for c in written["conditions"]] == ["nominal", "friction-0.2"]

@@ -1,4 +1,4 @@
-"""Evaluation grids (`pegrl eval SRC --grid FILE`): the file and every condition are checked
+"""Evaluation grids (`pegrl grid run SRC FILE`): the file and every condition are checked
 before any episode runs, a bad one is one line naming it, the policy and the guide play the
 same seeds as `pegrl eval`, and a rerun resumes."""
 
@@ -134,7 +134,7 @@ def test_cli_checks_every_condition_before_running_any(tmp_path, capsys, monkeyp
     monkeypatch.setattr(grid_module, "play_cell", lambda *a, **k: played.append(a))
     path = _write(tmp_path, TINY + "  - name: typo\n    overrides: [sim.holder.stifness=1]\n")
     out = tmp_path / "out"
-    assert main(["eval", "models/insert", "--grid", path, "--out", str(out)]) == 2
+    assert main(["grid", "run", "models/insert", path, "--out", str(out)]) == 2
     err = capsys.readouterr().err.strip()
     assert err.count("\n") == 0
     assert err.startswith(f"pegrl: error: {path}: condition 'typo': ")
@@ -145,20 +145,33 @@ def test_cli_checks_every_condition_before_running_any(tmp_path, capsys, monkeyp
 @pytest.mark.parametrize(
     ("extra", "fragment"),
     [
-        ([], "--grid needs --out DIR"),
-        (["--out", "{out}", "--noise", "bias:force:1"], "--noise does not go with --grid"),
-        (["--out", "{out}", "--guide"], "--guide does not go with --grid"),
+        ([], "pegrl grid run needs --out DIR"),
         (["--out", "{out}", "--resume", "--force"], "--resume continues"),
     ],
 )
 def test_cli_grid_option_errors(tmp_path, capsys, extra, fragment):
     path = _write(tmp_path, TINY)
     extra = [e.replace("{out}", str(tmp_path / "out")) for e in extra]
-    assert main(["eval", "models/insert", "--grid", path, *extra]) == 2
+    assert main(["grid", "run", "models/insert", path, *extra]) == 2
     err = capsys.readouterr().err.strip()
     assert fragment in err and err.count("\n") == 0
     assert main(["eval", "models/insert", "--resume"]) == 2
-    assert "--resume goes with --grid FILE" in capsys.readouterr().err
+    assert "--resume goes with --noise" in capsys.readouterr().err
+
+
+def test_the_old_grid_command_lines_say_where_grids_went(tmp_path, capsys):
+    path = _write(tmp_path, TINY)
+    out = str(tmp_path / "out")
+    assert main(["eval", "models/insert", "--grid", path, "--out", out]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err == (
+        f"pegrl: error: grids are their own command now: pegrl grid run models/insert {path} "
+        "--out DIR"
+    )
+    assert main(["results", "grids", f"x={out}", "--out", out]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "pegrl grid merge LABEL=DIR ... --out DIR" in err
+    assert not Path(out).exists()
 
 
 def test_grid_plays_the_policy_and_the_guide_on_eval_seeds_and_resumes(
@@ -166,7 +179,7 @@ def test_grid_plays_the_policy_and_the_guide_on_eval_seeds_and_resumes(
 ):
     path = _write(tmp_path, TINY)
     out = tmp_path / "out"
-    argv = ["eval", "models/insert", "--grid", path, "--out", str(out), SHORT]
+    argv = ["grid", "run", "models/insert", path, "--out", str(out), SHORT]
     assert main(argv) == 0
     result = json.loads((out / "grid.json").read_text())
     assert [c["name"] for c in result["conditions"]] == ["nominal", "friction-0.2"]
@@ -232,7 +245,7 @@ def test_grid_of_the_guide_alone(tmp_path):
     # SRC guide: one column, the guide on the recipe given (here the defaults)
     path = _write(tmp_path, "episodes: 1\nconditions: [{name: nominal}]\n")
     out = tmp_path / "guide"
-    argv = ["eval", "guide", "--phase", "insert", "--grid", path, "--out", str(out), SHORT]
+    argv = ["grid", "run", "guide", path, "--phase", "insert", "--out", str(out), SHORT]
     assert main(argv) == 0
     result = json.loads((out / "grid.json").read_text())
     assert result["controllers"] == ["guide"] and result["seed"] == GRID_SEED
@@ -252,10 +265,10 @@ def test_grid_of_one_column_plays_it_alone_on_the_same_seeds(tmp_path, capsys, m
 
     monkeypatch.setattr(grid_module, "play_cell", spy)
     full, alone = tmp_path / "full", tmp_path / "alone"
-    base = ["eval", "models/insert", "--grid", path, SHORT]
+    base = ["grid", "run", "models/insert", path, SHORT]
     assert main([*base, "--out", str(full)]) == 0
     # overrides may follow the option (it takes one comma-separated argument)
-    assert main(["eval", "models/insert", "--grid", path, "--out", str(alone),
+    assert main(["grid", "run", "models/insert", path, "--out", str(alone),
                  "--controllers", "policy", SHORT]) == 0  # fmt: skip
     assert played == ["policy", "guide", "policy"]
     one = json.loads((alone / "grid.json").read_text())
@@ -269,14 +282,15 @@ def test_grid_of_one_column_plays_it_alone_on_the_same_seeds(tmp_path, capsys, m
     capsys.readouterr()
     assert main([*base, "--out", str(alone), "--resume"]) == 2
     assert "has controllers ['policy'], this run ['policy', 'guide']" in capsys.readouterr().err
-    # the guide has no policy column; --controllers needs --grid
-    argv = ["eval", "guide", "--phase", "insert", "--grid", path, "--out", str(tmp_path / "g")]
+    # the guide has no policy column
+    argv = ["grid", "run", "guide", path, "--phase", "insert", "--out", str(tmp_path / "g")]
     assert main([*argv, "--controllers", "policy"]) == 2
     assert "--controllers: 'policy' is not a controller of this grid" in capsys.readouterr().err
     assert main([*argv, "--controllers", ","]) == 2
     assert "--controllers: name at least one of guide" in capsys.readouterr().err
-    assert main(["eval", "models/insert", "--controllers", "policy"]) == 2
-    assert "--controllers goes with --grid FILE" in capsys.readouterr().err
+    with pytest.raises(SystemExit):  # --controllers is an option of `pegrl grid run` alone
+        main(["eval", "models/insert", "--controllers", "policy"])
+    assert "unrecognized arguments: --controllers" in capsys.readouterr().err
 
 
 def _figures(rate: float, steps: float, peak: float) -> dict:
@@ -314,7 +328,7 @@ def test_grids_side_by_side_label_columns_on_the_shared_conditions(tmp_path, cap
         (tmp_path / name).mkdir()
         (tmp_path / name / "grid.json").write_text(json.dumps(result))
     out = tmp_path / "both"
-    argv = ["results", "grids", f"full={tmp_path / 'ref'}", f"no-friction={tmp_path / 'abl'}"]
+    argv = ["grid", "merge", f"full={tmp_path / 'ref'}", f"no-friction={tmp_path / 'abl'}"]
     assert main([*argv, "--out", str(out)]) == 0
     merged = json.loads((out / "grid.json").read_text())
     # the shared conditions in the first grid's order; columns label + controller
@@ -337,20 +351,20 @@ def test_grids_side_by_side_label_columns_on_the_shared_conditions(tmp_path, cap
     (tmp_path / "abl" / "grid.json").write_text(json.dumps(abl))
     assert main([*argv, "--out", str(out)]) == 2
     assert "condition 'friction-0.3' ran other overrides" in capsys.readouterr().err
-    assert main(["results", "grids", f"x={tmp_path / 'none'}", "--out", str(out)]) == 2
+    assert main(["grid", "merge", f"x={tmp_path / 'none'}", "--out", str(out)]) == 2
     assert f"{tmp_path / 'none' / 'grid.json'} not found" in capsys.readouterr().err
     (tmp_path / "bad").mkdir()
     (tmp_path / "bad" / "grid.json").write_text("{not json")
-    assert main(["results", "grids", f"x={tmp_path / 'bad'}", "--out", str(out)]) == 2
+    assert main(["grid", "merge", f"x={tmp_path / 'bad'}", "--out", str(out)]) == 2
     assert "is not a grid result" in capsys.readouterr().err
     (tmp_path / "bad" / "grid.json").write_text("{}")  # JSON, but no conditions
-    assert main(["results", "grids", f"x={tmp_path / 'bad'}", "--out", str(out)]) == 2
+    assert main(["grid", "merge", f"x={tmp_path / 'bad'}", "--out", str(out)]) == 2
     assert "is not a grid result" in capsys.readouterr().err
     # a label may hold "=": the last one splits label from folder
-    assert main(["results", "grids", f"bc=0.15={tmp_path / 'ref'}", "--out", str(out)]) == 0
+    assert main(["grid", "merge", f"bc=0.15={tmp_path / 'ref'}", "--out", str(out)]) == 0
     assert json.loads((out / "grid.json").read_text())["controllers"][0].startswith("bc=0.15")
     # LABEL=DIR:guide picks that column alone
-    argv = ["results", "grids", f"rim={tmp_path / 'ref'}:guide", f"full={tmp_path / 'ref'}:policy"]
+    argv = ["grid", "merge", f"rim={tmp_path / 'ref'}:guide", f"full={tmp_path / 'ref'}:policy"]
     assert main([*argv, "--out", str(out)]) == 0
     merged = json.loads((out / "grid.json").read_text())
     assert merged["controllers"] == ["rim", "full"] and len(merged["conditions"]) == 3
@@ -359,7 +373,7 @@ def test_grids_side_by_side_label_columns_on_the_shared_conditions(tmp_path, cap
     assert main([*argv, "--out", str(tmp_path / "ref")]) == 2
     assert "is an evaluated grid, not a merge" in capsys.readouterr().err
     assert json.loads((tmp_path / "ref" / "grid.json").read_text()) == ref
-    assert main(["results", "grids", "nolabel", "--out", str(out)]) == 2
+    assert main(["grid", "merge", "nolabel", "--out", str(out)]) == 2
     assert "'nolabel' is not LABEL=DIR" in capsys.readouterr().err
 
 

@@ -93,26 +93,23 @@ def test_render_applies_overrides_to_a_learned_policy():
 
 
 def test_guide_command_applies_overrides(capsys):
-    argv = ["guide", "--phase", "insert", "--episodes", "2", "--json", "insert.max_steps=4"]
+    argv = ["eval", "guide", "--phase", "insert", "--episodes", "2", "--json", "insert.max_steps=4"]
     assert main(argv) == 0
     summary = json.loads(capsys.readouterr().out)
     assert summary["truncated"] == 2 and summary["mean_episode_steps"] == 4
 
 
-def test_guide_command_refuses_noise_it_would_ignore(capsys):
-    # `pegrl guide` runs the raw composer env: no chain, so a sensor bias would do nothing
-    argv = ["guide", "--phase", "insert", "--episodes", "1", "env.torque_noise.bias=0.05"]
-    assert main(argv) == 2
-    err = capsys.readouterr().err.strip()
-    assert err.count("\n") == 0 and "env.torque_noise.bias=0.05 would change nothing" in err
-    assert "pegrl eval guide --phase insert" in err
-
-
-def test_guide_command_refuses_the_tare_it_would_ignore(capsys):
-    # the tare is a transform of the TorchRL chain, which `pegrl guide` does not run
-    argv = ["guide", "--phase", "insert", "--episodes", "1", "env.tare=true"]
-    assert main(argv) == 2
-    err = capsys.readouterr().err.strip()
-    assert err.count("\n") == 0
-    assert err.startswith("pegrl: error: env.tare=true would change nothing")
-    assert "pegrl eval guide --phase insert" in err
+def test_eval_guide_plays_the_chain_noise_and_tare(capsys):
+    """The guide runs through the recipe's TorchRL chain: a torque bias reaches its input
+    (the same starts, other figures), and the tare takes it out again."""
+    base = ["eval", "guide", "--phase", "insert", "--episodes", "1", "--seed", "0", "--json"]
+    figures = {}
+    for name, extra in (
+        ("plain", []),
+        ("biased", ["env.torque_noise.bias=0.05"]),
+        ("tared", ["env.torque_noise.bias=0.05", "env.tare=true"]),
+    ):
+        assert main([*base, *extra]) == 0
+        figures[name] = json.loads(capsys.readouterr().out)["mean_reward_per_step"]
+    assert figures["biased"] != figures["plain"]
+    assert figures["tared"] != figures["biased"]

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 import pytest
@@ -327,23 +328,29 @@ def test_no_nan_under_random_and_saturated_actions(cfg, phase):
         assert env.task.abort_reason != AbortReason.UNSTABLE
 
 
+def _guide_episodes(phase: str, episodes: int) -> tuple[Any, dict]:
+    """The guide alone (`pegrl eval guide --penetration`) on the defaults, seeds 0.."""
+    from pegrl.evaluation.episodes import evaluate_policy
+    from pegrl.policies.sources import GUIDE, load_policy
+
+    cfg = load_recipe(None, [f"phase={phase}"])
+    guide = load_policy(GUIDE, phase, recipe=cfg).module
+    summary = evaluate_policy(
+        cfg, guide, episodes, 0, with_episodes=True, progress=False, track_penetration=True
+    )
+    return cfg, summary
+
+
 def test_short_guide_run_inserts():
     """The guide alone, 10 insert episodes from the start distribution."""
-    from pegrl.evaluation.guide import run_guide_episodes, summarize_guide
-
-    cfg = load_recipe(None, [])
-    run = run_guide_episodes(cfg, "insert", 10, seed=0)
-    records, summary = run.records, summarize_guide(run)
-    assert sum(r.success for r in records) >= 8
+    cfg, summary = _guide_episodes("insert", 10)
+    assert summary["success_rate"] >= 0.8
     assert summary["peak_abs_fz_success_n"] <= cfg.insert.force_abort
     # Accuracy bar (method §1): penetration below half the radial clearance.
     assert summary["max_penetration_mm"] < 0.5 * cfg.sim.geometry.radial_clearance * 1e3
 
 
 def test_short_guide_run_searches():
-    from pegrl.evaluation.guide import run_guide_episodes
-
-    cfg = load_recipe(None, [])
-    records = run_guide_episodes(cfg, "search", 10, seed=0).records
-    assert sum(r.success for r in records) >= 9
-    assert max(r.steps for r in records) <= cfg.search.max_steps
+    cfg, summary = _guide_episodes("search", 10)
+    assert summary["success_rate"] >= 0.9
+    assert max(r["steps"] for r in summary["per_episode"]) <= cfg.search.max_steps

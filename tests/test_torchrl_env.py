@@ -256,13 +256,29 @@ def test_guide_module_unscales_before_the_law(cfg):
     assert GuidePolicy.from_env(make_env("insert", cfg)).scaled
 
 
-def test_guide_module_reproduces_pegrl_guide_insert(cfg):
-    from pegrl.evaluation.guide import run_guide_episodes, summarize_guide
+def _raw_guide_episode(composer, cfg, seed: int) -> tuple[bool, int, int]:
+    """(success, steps, abort reason) of the guide law on the raw composer env's float64
+    observations, the episode starting from seed `seed` as `ComposerEnv.set_seed` does."""
+    from pegrl.sim.phases import INSERT
+
+    composer.random_state.seed(seed)
+    ts = composer.reset()
+    while not ts.last():
+        obs = ts.observation
+        ts = composer.step(INSERT.guide_action(cfg, obs["observation"], obs["friction"]))
+    task = composer.task
+    return bool(task.success), int(task.steps), int(task.abort_reason)
+
+
+def test_guide_module_reproduces_the_raw_guide_law_insert(cfg):
+    """The guide as a TorchRL module (float32, scaled observations un-scaled) plays the law
+    of the raw composer env (float64 observations): the same starts, the same outcomes,
+    nearly the same lengths."""
     from pegrl.sim.tasks import make_composer_env
 
     episodes, seed = 3, 0
-    guide_run = run_guide_episodes(cfg, "insert", episodes, seed)  # what `pegrl guide` runs
-    records = guide_run.records
+    raw = make_composer_env(cfg, "insert", seed)
+    records = [_raw_guide_episode(raw, cfg, seed + i) for i in range(episodes)]
     env = make_env("insert", cfg, seed=seed)
     policy = GuidePolicy.from_env(env)
     runs = [env.rollout(cfg.insert.max_steps, policy) for _ in range(episodes)]
@@ -274,11 +290,10 @@ def test_guide_module_reproduces_pegrl_guide_insert(cfg):
     # ... the same outcome, and (float32 observations round the law's input, contact is
     # chaotic) nearly the same episode length
     ours = [bool(d["next", "success"][-1]) for d in runs]
-    assert ours == [r.success for r in records]
-    assert sum(ours) / episodes == summarize_guide(guide_run)["success_rate"]
-    for data, r in zip(runs, records, strict=True):
-        assert int(data["next", "abort_reason"][-1]) == int(r.abort_reason)
-        assert abs(data.shape[0] - r.steps) <= max(2, 0.1 * r.steps)
+    assert ours == [success for success, _, _ in records]
+    for data, (_, steps, abort) in zip(runs, records, strict=True):
+        assert int(data["next", "abort_reason"][-1]) == abort
+        assert abs(data.shape[0] - steps) <= max(2, 0.1 * steps)
 
 
 # ---------------------------------------------------------------- bad input

@@ -12,7 +12,7 @@ from __future__ import annotations
 COMMANDS: tuple[str, ...] = (
     "train",
     "eval",
-    "guide",
+    "grid",
     "assemble",
     "render",
     "export",

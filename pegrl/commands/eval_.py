@@ -12,7 +12,6 @@ from pegrl.commands._args import (
     add_ray_arg,
     add_recipe_args,
     add_seed,
-    comma_list,
     positive_int,
 )
 
@@ -23,21 +22,22 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help="evaluate a policy on seeded episodes (success, steps, forces)",
         description="Deterministic episodes of a policy on seeds S, S+1, ... (success rate, "
         "Wilson bound, steps, forces); with --noise / --noise-sweep, the robustness "
-        "evaluation (one trace per setting, merged JSON); with --grid FILE, every named "
-        "condition of the file for the policy and the guide on the same seeds (JSON, "
-        "markdown table, heat map in --out DIR). `pegrl eval RECIPE.yaml --guide` "
-        "is short for `pegrl eval guide --recipe RECIPE.yaml`.",
+        "evaluation (one trace per setting, merged JSON); named conditions are `pegrl "
+        "grid`. `pegrl eval RECIPE.yaml --guide` is short for `pegrl eval guide --recipe "
+        "RECIPE.yaml`.",
     )
     p.add_argument("src", metavar="SRC", help=SRC_HELP + ", or a recipe file with --guide")
     p.add_argument("--phase", choices=["search", "insert"], default=None,
                    help="the phase of 'pretrained' or 'guide' (a folder says its own)")  # fmt: skip
     p.add_argument("--episodes", type=positive_int, default=None,
-                   help="episodes (default: the recipe's train.eval.episodes; with --grid, "
-                   "per condition and controller, the file's)")  # fmt: skip
-    add_seed(p, None, " (default: the recipe's train.eval.seed; with --grid, the file's)")
+                   help="episodes (default: the recipe's train.eval.episodes)")  # fmt: skip
+    add_seed(p, None, " (default: the recipe's train.eval.seed)")
     p.add_argument("--guide", action="store_true",
                    help="evaluate the guide on the policy's recipe and the same seeds")  # fmt: skip
     p.add_argument("--per-episode", action="store_true", help="include per-episode figures")
+    p.add_argument("--penetration", action="store_true",
+                   help="track the deepest contact penetration at every physics substep "
+                   "(slower; adds max_penetration_mm, the accuracy bar of method §1)")  # fmt: skip
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     p.add_argument(
         "--video",
@@ -54,47 +54,34 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "--noise-sweep", nargs="+", action="extend", metavar="KIND:TARGET:L1,L2",
         help="one setting per level, e.g. gaussian:force:0,1,2,5",
     )  # fmt: skip
-    p.add_argument(
-        "--grid", default=None, metavar="FILE",
-        help="a grid file of named conditions (recipe overrides), e.g. "
-        "recipes/grids/robustness.yaml; --episodes and --seed replace the file's",
-    )  # fmt: skip
+    # moved to its own command; kept hidden so that an old command line gets one line
+    p.add_argument("--grid", default=None, help=argparse.SUPPRESS)
     p.add_argument("--jobs", type=positive_int, default=1, metavar="N",
-                   help="--grid / --noise: grid cells (condition x controller) or noise "
-                   "settings N at a time, in local worker processes")  # fmt: skip
-    add_ray_arg(p, "--grid / --noise: every grid cell or noise setting a task of one CPU")
-    p.add_argument("--controllers", type=comma_list, default=None, metavar="NAMES",
-                   help="--grid: only these columns, e.g. policy (default: both)")  # fmt: skip
+                   help="--noise: noise settings N at a time, in local worker "
+                   "processes")  # fmt: skip
+    add_ray_arg(p, "--noise: every noise setting a task of one CPU")
     p.add_argument("--resume", action="store_true",
-                   help="--grid: skip the conditions in --out DIR/grid.json; --noise: skip "
-                   "the settings in --out DIR/robustness/<policy>.json evaluated on the "
-                   "same seeds and episodes")  # fmt: skip
-    p.add_argument("--force", action="store_true",
-                   help="--grid: replace the results in --out DIR")  # fmt: skip
+                   help="--noise: skip the settings in --out DIR/robustness/<policy>.json "
+                   "evaluated on the same seeds and episodes")  # fmt: skip
     add_recipe_args(p, set_alias=True)
     p.add_argument(
         "--out",
         default=None,
         metavar="DIR",
         help="folder of robustness/ (default: the run folder; runs/guide-<recipe name> for "
-        "a guide, runs/model-<folder name> for a policy folder); with --grid, the folder of "
-        "grid.json, grid.md and grid.png (required)",
+        "a guide, runs/model-<folder name> for a policy folder)",
     )
 
 
 SUMMARY_KEYS = (
     "policy", "phase", "episodes", "seed", "success_rate", "wilson_low", "mean_steps",
-    "p95_steps", "peak_force_n", "mean_abs_force_n", "mean_reward_per_step", "aborts",
-    "truncated",
+    "p95_steps", "peak_force_n", "mean_abs_force_n", "peak_abs_fz_success_n",
+    "max_penetration_mm", "mean_reward_per_step", "aborts", "truncated",
 )  # fmt: skip
 """The figures of the human-readable `pegrl eval` table, in order."""
 
 ROBUSTNESS_OPTIONS = ("noise", "noise_sweep", "out")
 """Options that make `pegrl eval` a robustness evaluation."""
-NOT_WITH_GRID = ("noise", "noise_sweep", "guide", "video", "per_episode", "json")
-"""Options of the other modes, refused with --grid (a grid runs the guide itself)."""
-GRID_ONLY = ("force", "controllers")
-"""Options only --grid takes."""
 
 
 def format_summary(summary: dict[str, Any]) -> str:
@@ -104,7 +91,7 @@ def format_summary(summary: dict[str, Any]) -> str:
     return format_table(summary, SUMMARY_KEYS)
 
 
-def _source(args: argparse.Namespace) -> tuple[str, str | None]:
+def source_of(args: argparse.Namespace) -> tuple[str, str | None]:
     """(source, recipe): a recipe file given as SRC is the guide on that recipe."""
     from pegrl.errors import PegrlError
 
@@ -123,7 +110,7 @@ def _load(args: argparse.Namespace) -> tuple[Any, Any, str]:
     from pegrl.commands._policy import load_one
     from pegrl.policies.sources import GUIDE, load_policy
 
-    src, recipe = _source(args)
+    src, recipe = source_of(args)
     policy = load_one(src, args.phase, recipe, overrides_of(args))
     cfg = policy.recipe
     if args.guide and policy.kind != "guide":  # the guide on the policy's recipe and seeds
@@ -138,17 +125,16 @@ def run(args: argparse.Namespace) -> int:
     from pegrl.errors import PegrlError
 
     if args.grid is not None:
-        return run_grid(args)
-    given = [k for k in GRID_ONLY if getattr(args, k)]
-    if given:
-        raise PegrlError(f"--{given[0]} goes with --grid FILE")
+        raise PegrlError(
+            f"grids are their own command now: pegrl grid run {args.src} {args.grid} --out DIR"
+        )
     if any(getattr(args, k, None) for k in ROBUSTNESS_OPTIONS):
         return run_robustness(args)
     if args.resume:
-        raise PegrlError("--resume goes with --grid FILE or --noise / --noise-sweep")
+        raise PegrlError("--resume goes with --noise / --noise-sweep")
     if args.jobs != 1 or args.ray is not None:
         option = "--ray" if args.ray is not None else "--jobs"
-        raise PegrlError(f"{option} goes with --grid or --noise / --noise-sweep")
+        raise PegrlError(f"{option} goes with --noise / --noise-sweep")
     if args.video:
         from pegrl.core.gl import check_gl_backend
         from pegrl.policies.sources import is_run_dir
@@ -163,7 +149,10 @@ def run(args: argparse.Namespace) -> int:
     cfg, module, label = _load(args)
     seed = cfg.train.eval.seed if args.seed is None else args.seed
     episodes = cfg.train.eval.episodes if args.episodes is None else args.episodes
-    summary = evaluate_policy(cfg, module, episodes, seed, with_episodes=args.per_episode)
+    summary = evaluate_policy(
+        cfg, module, episodes, seed, with_episodes=args.per_episode,
+        track_penetration=args.penetration,
+    )  # fmt: skip
     summary["policy"] = label
     summary["run"] = str(args.src)
     if args.video:  # an mp4 of episode `seed`, logged to wandb if the run uses it
@@ -198,8 +187,9 @@ def run_robustness(args: argparse.Namespace) -> int:
     from pegrl.evaluation.robustness import build_settings
     from pegrl.io import writable_dir
 
-    if args.video:
-        raise PegrlError("--video renders a plain evaluation; drop --noise/--out for it")
+    for flag in ("video", "penetration"):
+        if getattr(args, flag):
+            raise PegrlError(f"--{flag} goes with a plain evaluation; drop --noise/--out for it")
     settings = build_settings(args.noise, args.noise_sweep)  # bad specs fail first
     from pegrl.core.dispatch import placement_of
 
@@ -224,67 +214,4 @@ def run_robustness(args: argparse.Namespace) -> int:
     else:
         kept = f" ({len(result['resumed'])} kept from before)" if result["resumed"] else ""
         print(f"pegrl: {len(settings)} setting(s){kept} written to {result['path']}")
-    return 0
-
-
-def _grid_out(args: argparse.Namespace) -> Path:
-    """--out DIR of a grid: writable, and holding no earlier results unless --resume or
-    --force says what to do with them."""
-    from pegrl.errors import PegrlError
-    from pegrl.evaluation.grid import GRID_JSON
-    from pegrl.io import writable_dir
-    from pegrl.report.grid import GRID_MD, GRID_PNG
-
-    if args.out is None:
-        raise PegrlError("--grid needs --out DIR (grid.json, grid.md and grid.png go there)")
-    if args.resume and args.force:
-        raise PegrlError("--resume continues the results in --out, --force replaces them: one")
-    out = Path(args.out)
-    held = [name for name in (GRID_JSON, GRID_MD, GRID_PNG) if (out / name).exists()]
-    if held and not (args.resume or args.force):
-        raise PegrlError(
-            f"--out {args.out}: holds {', '.join(held)}; pass --resume to continue it or "
-            "--force to replace it"
-        )
-    return writable_dir(out, "--out")
-
-
-def run_grid(args: argparse.Namespace) -> int:
-    """`pegrl eval SRC --grid FILE --out DIR [--episodes N] [--seed S] [--resume | --force]
-    [--jobs N | --ray ADDRESS] [key=value ...]`: the grid file and every condition are
-    checked, then the output folder, before any episode runs (`pegrl.evaluation.grid`)."""
-    from pegrl.errors import PegrlError
-
-    given = [k for k in NOT_WITH_GRID if getattr(args, k, None)]
-    if given:
-        raise PegrlError(f"--{given[0].replace('_', '-')} does not go with --grid")
-    from pegrl.evaluation.grid import condition_policies, controllers_of, load_grid
-
-    grid = load_grid(args.grid).with_run(args.episodes, args.seed)
-    from pegrl.core.dispatch import placement_of
-
-    placement = placement_of(args.jobs, args.ray)
-
-    from pegrl.commands._args import overrides_of
-    from pegrl.commands._policy import load_one
-
-    src, recipe = _source(args)
-    overrides = overrides_of(args)
-    policy = load_one(src, args.phase, recipe, overrides)
-    condition_policies(grid, policy)  # every condition's overrides, before the folder
-    controllers_of(policy, args.controllers)
-    out = _grid_out(args)
-
-    from pegrl.evaluation.grid import run_grid as evaluate_grid
-    from pegrl.report.grid import write_grid_outputs
-
-    result = evaluate_grid(
-        grid, policy, out, resume=args.resume,
-        on_condition=lambda r: write_grid_outputs(r, out), placement=placement,
-        controllers=args.controllers, overrides=overrides,
-    )  # fmt: skip
-    print(
-        f"pegrl: {len(result['conditions'])} condition(s) x {len(result['controllers'])} "
-        f"controller(s) x {grid.episodes} episodes in {out}/ (grid.json, grid.md, grid.png)"
-    )
     return 0

@@ -4,8 +4,9 @@ to complete, contact force, reward.
 One record (`EpisodeRecord`), one rollout (`rollout_episode`) and one summary
 (`summarize`) serve every caller: `pegrl eval`, the in-training tests of the annealing
 schedule (Algorithm 3) and the final evaluation, the robustness settings, both phases of an
-assembly episode, `pegrl render` and the guide-alone runs of `pegrl guide`. So every number
-is computed one way.
+assembly episode and `pegrl render`. So every number is computed one way; the guide is one
+more policy here (`pegrl eval guide`), with the contact penetration tracked on request
+(`track_penetration`: the accuracy bar of method §1).
 
 Seeds: episode `i` of an evaluation with seed `S` starts from `env.set_seed(S + i)`, so the
 learned policy and the guide can be compared on exactly the same start states.
@@ -100,7 +101,7 @@ class EpisodeRecord:
     max_penetration_m: float | None = None
     """Deepest contact penetration, m (only where the task tracks it)."""
     peak_abs_fz_n: float | None = None
-    """Largest |Fz| of the step-mean wrench, N (`pegrl guide`)."""
+    """Largest |Fz| of the step-mean wrench, N (the axial push)."""
 
     @property
     def failure(self) -> str | None:
@@ -182,6 +183,7 @@ def episode_record(
         max_penetration_m=(
             float(task.max_penetration) if task is not None and task.track_penetration else None
         ),
+        peak_abs_fz_n=float(nxt["force"].reshape(-1, 3)[:, 2].double().abs().max()),
     )
 
 
@@ -227,7 +229,10 @@ def summarize(records: Sequence[EpisodeRecord]) -> dict[str, Any]:
       instantaneous |F|;
     - mean_reward_per_step: total reward / total steps (the paper's "mean reward per step");
     - episodes, mean_episode_steps; aborts (count per `AbortReason` name), truncated (the
-      episodes the step limit ended).
+      episodes the step limit ended);
+    - where every record has it: peak_abs_fz_success_n (the largest |Fz| of the successful
+      episodes, None without one) and max_penetration_mm (the deepest contact penetration,
+      where the task tracked it).
     """
     n = len(records)
     if n == 0:
@@ -250,6 +255,10 @@ def summarize(records: Sequence[EpisodeRecord]) -> dict[str, Any]:
     substep = [r.peak_substep_force_n for r in records]
     if all(v is not None for v in substep):
         out["peak_substep_force_n"] = max(substep)  # type: ignore[type-var]
+    if all(r.peak_abs_fz_n is not None for r in records):
+        out["peak_abs_fz_success_n"] = max((r.peak_abs_fz_n for r in wins), default=None)
+    if all(r.max_penetration_m is not None for r in records):
+        out["max_penetration_mm"] = 1e3 * max(r.max_penetration_m for r in records)
     return out
 
 
@@ -262,6 +271,7 @@ def evaluate_policy(
     with_episodes: bool = False,
     progress: bool | None = None,
     progress_stream: IO[str] | None = None,
+    track_penetration: bool = False,
 ) -> dict[str, Any]:
     """Summary figures of `episodes` deterministic episodes of `policy` (an actor or the
     guide) in `cfg.phase`, on the seeds `seed .. seed + episodes - 1` (`env`: default, a
@@ -271,12 +281,19 @@ def evaluate_policy(
     default stderr) shows the episodes done and the success rate so far. Runs under the
     recipe's `train.eval.threads` torch threads wherever it is called (the training's final
     evaluation, `pegrl eval`, an export's replay), so that the figures do not depend on the
-    caller."""
+    caller. `track_penetration` records the deepest contact at every physics substep
+    (slower; `max_penetration_mm`)."""
     if episodes < 1:
         raise PegrlError(f"episodes must be >= 1, got {episodes}")
     own_env = env is None
     if env is None:
         env = make_env(cfg.phase, recipe=cfg, seed=seed)
+    composer = composer_env_of(env)
+    tracked = composer is not None and composer.task.track_penetration
+    if track_penetration:
+        if composer is None:
+            raise PegrlError("penetration tracking needs a pegrl env (make_env)")
+        composer.task.track_penetration = True
     max_steps = cfg.phase_config().max_steps
     records: list[EpisodeRecord] = []
     try:
@@ -287,6 +304,8 @@ def evaluate_policy(
                 wins = sum(r.success for r in records)
                 bar.update(1, success_rate=round(wins / len(records), 3))
     finally:
+        if composer is not None:
+            composer.task.track_penetration = tracked  # a caller's env as it was
         if own_env:
             env.close()
     out = summarize(records)

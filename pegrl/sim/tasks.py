@@ -119,7 +119,8 @@ class PegTask(composer.Task):
         )
         self._controller: CartesianVelocityController | None = None
         self.track_penetration = False
-        """Record the deepest contact at every substep (costs time; `pegrl guide` sets it)."""
+        """Record the deepest contact at every substep (costs time; `pegrl eval --penetration`
+        sets it)."""
         self._state_cache: tuple[float, PegState] | None = None
         self._reset_bookkeeping()
 
