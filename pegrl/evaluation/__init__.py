@@ -4,10 +4,12 @@
   bound, `evaluate_policy`;
 - `robustness`: the same under control or F/T-sensor noise settings (paper Figs. 9-10);
 - `assembly`: hole search then hole insert in one physics (`Assembly`);
-- `guide`: the guide controller alone on the raw composer env (`pegrl guide`).
+- `grid`: named conditions of the scene for a policy and the guide (`pegrl grid run`);
+- `video`: an episode as an mp4 with a force inset (`pegrl render`).
 
-This layer sits above `pegrl.policies.sources` and below the commands, `train` and `render`; it
-prints nothing but progress.
+The guide is one more policy here (`pegrl eval guide`). This layer sits above
+`pegrl.policies` and below the commands, `train` and `report`; it prints nothing but
+progress.
 """
 
 from pegrl.evaluation.episodes import (

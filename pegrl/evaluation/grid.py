@@ -1,4 +1,4 @@
-"""Evaluation grids (`pegrl eval SRC --grid FILE`): named conditions of the scene, each one a
+"""Evaluation grids (`pegrl grid run SRC FILE`): named conditions of the scene, each one a
 set of recipe overrides, played by the policy and by the guide on the same seeds.
 
 A grid file is YAML:
@@ -29,8 +29,8 @@ sensor bias reaches the guide too). The figures come from the one `run_episode` 
 
 The default seed, `GRID_SEED` = 500000, is held out: training's final evaluation uses
 10000 + i (`train.eval.seed`), the selection tests 20000 + i (`train.selection.seed`),
-the annealing tests hashed seeds (`pegrl.core.seeding.derive_seed`), `pegrl guide` and the
-tests small seeds (0-20); none of them reaches 500000-500999.
+the annealing tests hashed seeds (`pegrl.core.seeding.derive_seed`), the guide
+baselines and the tests small seeds (0-20); none of them reaches 500000-500999.
 
 Results go to one JSON file (`GRID_JSON`), written by this process, atomically, after
 every condition whose cells are all in, so that `--resume` skips the conditions it already

@@ -11,8 +11,8 @@ read from `results/` (the repository's finished runs, `pegrl.runs.results`) and 
 - robustness results `abl-full-s<seed>/robustness/actor.json` and their force traces
   (`pegrl eval RUN --noise ...`);
 - a guide evaluation JSON (default `guide-insert/robustness/guide.json`, written by
-  `pegrl eval recipes/paper/insert.yaml --guide --out runs/guide-insert`; a `pegrl guide --json`
-  or `pegrl eval --json` output with a top-level `mean_steps` works too);
+  `pegrl eval recipes/paper/insert.yaml --guide --out runs/guide-insert`; a `pegrl eval --json`
+  output with a top-level `mean_steps` works too);
 - `results/driver-log.jsonl` (the driver's sessions: machines, commands, wall times).
 
 The claims table has one row per method §7 claim with the paper's figure, pegrl's measured

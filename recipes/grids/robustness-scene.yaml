@@ -2,7 +2,7 @@
 # for a policy with env.tare (recipes/insert-robust.yaml), whose tare subtracts a constant
 # bias (up to float rounding; tests/test_tare.py), those rows are the nominal row again
 # (results/grids/robust-rim-s0: the same figures in all four). Used for the robust policy's
-# ablations (pegrl eval SRC --grid recipes/grids/robustness-scene.yaml --episodes 50
+# ablations (pegrl grid run SRC recipes/grids/robustness-scene.yaml --episodes 50
 # --controllers policy ...; docs/robustness.md).
 episodes: 100
 seed: 500000  # held out: no training, evaluation or test uses 500000-500999

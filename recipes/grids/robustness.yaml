@@ -1,4 +1,4 @@
-# The robustness grid of the insert policy (pegrl eval SRC --grid recipes/grids/robustness.yaml
+# The robustness grid of the insert policy (pegrl grid run SRC recipes/grids/robustness.yaml
 # --out DIR): each condition is a set of recipe overrides on top of the policy's own recipe,
 # played by the policy and by the guide on the same seeds (docs/robustness.md). Values are
 # absolute SI numbers relative to the paper's scene (recipes/insert.yaml): friction 0.05,
