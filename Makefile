@@ -35,8 +35,8 @@ test-fast: $(STAMP)
 	$(BIN)/pytest -q -m "not slow"
 
 lint: $(STAMP)
-	$(BIN)/ruff check pegrl tests
-	$(BIN)/ruff format --check pegrl tests
+	$(BIN)/ruff check pegrl tests investigations
+	$(BIN)/ruff format --check pegrl tests investigations
 
 # The shipped insert agent (models/insert): recipes/insert.yaml, written out whole
 # (randomised scenes with the rim law as teacher, a GRU memory over the last 16
