@@ -1,6 +1,9 @@
 """Test-wide settings, before any test module imports dm_control."""
 
 import os
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
 
 os.environ.setdefault("WANDB_MODE", "offline")
 
@@ -9,6 +12,24 @@ os.environ.setdefault("WANDB_MODE", "offline")
 import pytest  # noqa: E402
 
 import pegrl  # noqa: E402,F401
+
+SMOKE_RECIPE = Path(__file__).resolve().parents[1] / "recipes" / "smoke.yaml"
+"""The tiny end-to-end recipe every training test starts from."""
+
+
+def _tiny_recipe(overrides: Sequence[str] = (), **keys: Any):
+    """recipes/smoke.yaml with `overrides` ("key=value", as `load_recipe` takes them) and
+    `keys` (`train__collector__sync=True`, as `with_overrides` reads a mapping)."""
+    from pegrl.config import load_recipe, with_overrides
+
+    cfg = load_recipe(SMOKE_RECIPE, list(overrides))
+    return with_overrides(cfg, keys) if keys else cfg
+
+
+@pytest.fixture(scope="session")
+def tiny_recipe():
+    """`tiny_recipe(overrides=(), **keys)`: the smoke recipe, overridden (`_tiny_recipe`)."""
+    return _tiny_recipe
 
 
 @pytest.fixture

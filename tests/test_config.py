@@ -103,15 +103,15 @@ def test_overrides_as_strings_or_mapping_agree() -> None:
         ),
     ],
 )
-def test_bad_values_fail_at_load_naming_the_key(override: str, named: str) -> None:
+def test_bad_values_fail_at_load_naming_the_key(override: str, named: str, tiny_recipe) -> None:
     with pytest.raises(PegrlError, match=named.replace(".", r"\.")):
-        load_recipe("recipes/smoke.yaml", override.split())
+        tiny_recipe(override.split())
 
 
-def test_collector_workers_split_the_batch() -> None:
+def test_collector_workers_split_the_batch(tiny_recipe) -> None:
     """60 frames per batch: 2, 3, 4, 5 and 6 workers take equal shares, 7 cannot."""
     for workers in (2, 3, 4, 5, 6):
-        cfg = load_recipe("recipes/smoke.yaml", [f"train.collector.workers={workers}"])
+        cfg = tiny_recipe([f"train.collector.workers={workers}"])
         assert cfg.train.collector.frames_per_batch % cfg.train.collector.workers == 0
     cfg = load_recipe(None, ["train.collector.backend=ray", "train.collector.ray_address=auto"])
     assert (cfg.train.collector.backend, cfg.train.collector.ray_address) == ("ray", "auto")

@@ -10,7 +10,6 @@ import sys
 import pytest
 import torch
 
-from pegrl.config import load_recipe
 from pegrl.envs.factory import make_env
 from pegrl.errors import PegrlError
 from pegrl.evaluation.episodes import (
@@ -81,10 +80,10 @@ def test_summarize_without_successes_has_no_steps():
     assert s["mean_steps"] is None and s["p95_steps"] is None
 
 
-def test_guide_evaluation_is_reproducible_per_seed():
+def test_guide_evaluation_is_reproducible_per_seed(tiny_recipe):
     """Episode i of an evaluation with seed S starts from set_seed(S + i): the same seeds
     give the same episodes (so actor and guide can be compared on the same starts)."""
-    cfg = load_recipe(SMOKE, ["insert.max_steps=20"])
+    cfg = tiny_recipe(["insert.max_steps=20"])
     guide = load_policy("guide", cfg.phase, recipe=cfg).module
     a = evaluate_policy(cfg, guide, 2, seed=5, with_episodes=True)
     b = evaluate_policy(cfg, guide, 2, seed=5, with_episodes=True)
@@ -106,10 +105,10 @@ def test_guide_evaluation_is_reproducible_per_seed():
         assert ep["truncated"] == (not ep["success"] and ep["abort_reason"] == 0)
 
 
-def test_rollout_callback_sees_the_reset_and_every_step():
+def test_rollout_callback_sees_the_reset_and_every_step(tiny_recipe):
     """The callback of the one rollout (the video renderer's hook) runs after the reset and
     after every step, the last included; it does not change the episode."""
-    cfg = load_recipe(SMOKE, ["insert.max_steps=12"])
+    cfg = tiny_recipe(["insert.max_steps=12"])
     guide = load_policy("guide", cfg.phase, recipe=cfg).module
     env = make_env(cfg.phase, recipe=cfg, seed=0)
     try:
@@ -144,10 +143,11 @@ def test_eval_bad_run_dir_is_one_line_error(args):
 
 def test_evaluate_policy_acts_under_the_recipe_eval_threads_and_restores_the_caller_s(
     thread_probe,
+    tiny_recipe,
 ):
     """Every evaluation (a training's final one, `pegrl eval`, an export's replay) acts
     under `train.eval.threads`, whatever the caller set, and leaves the caller's setting."""
-    cfg = load_recipe(SMOKE, ["insert.max_steps=3", "train.eval.threads=1"])
+    cfg = tiny_recipe(["insert.max_steps=3", "train.eval.threads=1"])
     guide = load_policy("guide", cfg.phase, recipe=cfg).module
     evaluate_policy(cfg, thread_probe.wrap(guide), 1, seed=5)
     thread_probe.assert_acted_under(1)

@@ -377,14 +377,14 @@ def test_grids_side_by_side_label_columns_on_the_shared_conditions(tmp_path, cap
     assert "'nolabel' is not LABEL=DIR" in capsys.readouterr().err
 
 
-def test_a_cell_plays_under_the_recipe_eval_threads_and_restores_the_caller_s(thread_probe):
+def test_a_cell_plays_under_the_recipe_eval_threads_and_restores_the_caller_s(
+    thread_probe, tiny_recipe
+):
     """A cell acts under its recipe's `train.eval.threads` wherever it runs; in the
     command's own process (`--jobs 1`) the caller's thread count is back afterwards."""
     import dataclasses
 
-    from pegrl.config import load_recipe
-
-    cfg = load_recipe("recipes/smoke.yaml", [SHORT, "train.eval.threads=1"])
+    cfg = tiny_recipe([SHORT, "train.eval.threads=1"])
     guide = load_policy("guide", "insert", recipe=cfg)
     probed = dataclasses.replace(guide, module=thread_probe.wrap(guide.module))
     records = grid_module.play_cell(grid_module.Cell("nominal", "policy", probed), 1, GRID_SEED)

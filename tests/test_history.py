@@ -113,7 +113,9 @@ def test_history_out_of_range_is_one_line(bad: str) -> None:
 
 
 @pytest.mark.slow
-def test_a_300_frame_run_with_history_3_trains_loads_and_refuses_export(tmp_path) -> None:
+def test_a_300_frame_run_with_history_3_trains_loads_and_refuses_export(
+    tmp_path, tiny_recipe
+) -> None:
     from pegrl.policies.formats import controller_policy
     from pegrl.runs.folder import CHECKPOINT_FILE, load_checkpoint
     from pegrl.train import Trainer, train
@@ -129,7 +131,7 @@ def test_a_300_frame_run_with_history_3_trains_loads_and_refuses_export(tmp_path
         "train.eval.episodes=2",
         "train.device=cpu",
     ]
-    result = train(load_recipe("recipes/smoke.yaml", overrides), tmp_path, progress=False)
+    result = train(tiny_recipe(overrides), tmp_path, progress=False)
     assert result.status == "complete"
     assert result.counters.frames == 300 and result.counters.updates > 0
     policy = load_policy(result.run_dir, phase="insert")

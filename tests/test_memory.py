@@ -308,7 +308,7 @@ def test_an_update_trains_the_acting_actors_own_weights() -> None:
     assert len(set(written.tolist())) > 1  # no longer all at the insertion maximum
 
 
-def test_pretraining_shows_still_slices() -> None:
+def test_pretraining_shows_still_slices(tiny_recipe) -> None:
     cfg = _cfg()
     obs = torch.randn(3, 6)
     s = still_slice(cfg, obs)
@@ -317,7 +317,7 @@ def test_pretraining_shows_still_slices() -> None:
     actions = torch.randn(3, 2)
     a = still_slice(cfg, actions, 2)  # a critic's actions: the trained steps only
     assert a.shape == torch.Size([3, 2, 2]) and torch.equal(a[:, 1], actions)
-    plain = load_recipe("recipes/smoke.yaml")
+    plain = tiny_recipe()
     assert still_slice(plain, obs) is obs
 
 
@@ -368,13 +368,13 @@ SHORT = [f"{k}={v}" for k, v in GRU.items() if k != "train.network.actor_hidden"
 
 
 @pytest.mark.slow
-def test_sync_mode_same_seed_gives_identical_recurrent_runs(tmp_path) -> None:
+def test_sync_mode_same_seed_gives_identical_recurrent_runs(tmp_path, tiny_recipe) -> None:
     from pegrl.runs.folder import read_metrics
     from pegrl.train import train
 
     logs = []
     for name in ("a", "b"):
-        cfg = load_recipe("recipes/smoke.yaml", [*SHORT, "train.collector.total_frames=360",
+        cfg = tiny_recipe([*SHORT, "train.collector.total_frames=360",
                                                  f"name={name}"])  # fmt: skip
         assert train(cfg, tmp_path, progress=False).status == "complete"
         rows = read_metrics(tmp_path / name / "metrics.csv")
@@ -386,7 +386,7 @@ def test_sync_mode_same_seed_gives_identical_recurrent_runs(tmp_path) -> None:
 
 
 @pytest.mark.slow
-def test_a_recurrent_run_resumes_with_its_slices(tmp_path) -> None:
+def test_a_recurrent_run_resumes_with_its_slices(tmp_path, tiny_recipe) -> None:
     """A finished recurrent run extended with more frames: the replay buffer (its slice
     sampler's priorities included) comes back from the checkpoint, the run trains on and
     its policy evaluates with the memory."""
@@ -395,7 +395,7 @@ def test_a_recurrent_run_resumes_with_its_slices(tmp_path) -> None:
     from pegrl.runs.folder import CHECKPOINT_FILE, load_checkpoint
     from pegrl.train import resume, train
 
-    cfg = load_recipe("recipes/smoke.yaml", [*SHORT, "train.collector.total_frames=300",
+    cfg = tiny_recipe([*SHORT, "train.collector.total_frames=300",
                                              "name=r"])  # fmt: skip
     first = train(cfg, tmp_path, progress=False)
     assert first.status == "complete"

@@ -85,7 +85,7 @@ def test_settings_sweep_and_dedup():
     assert labels == ["none", "gaussian-ft-1", "gaussian-ft-2", "bias-ft-0.5"]
 
 
-def test_setting_recipe_zeroes_then_sets():
+def test_setting_recipe_zeroes_then_sets(tiny_recipe):
     cfg = load_recipe(
         SMOKE,
         [
@@ -100,7 +100,7 @@ def test_setting_recipe_zeroes_then_sets():
     assert out.env.force_noise.bias == out.env.torque_noise.bias == 0.0
     assert out.env.action_noise.gaussian_std == 0.0
     assert cfg.env.force_noise.bias == 3.0  # the input is not modified
-    no_action = load_recipe(SMOKE, ["env.transforms=[scale]"])
+    no_action = tiny_recipe(["env.transforms=[scale]"])
     with pytest.raises(PegrlError, match="needs 'action_noise' in env.transforms"):
         setting_recipe(no_action, parse_noise_setting("gaussian:control:0.1"))
 
@@ -215,13 +215,14 @@ def test_resume_without_a_grid_or_noise_is_refused(capsys):
 
 def test_a_noise_setting_runs_under_the_recipe_eval_threads_and_restores_the_caller_s(
     thread_probe,
+    tiny_recipe,
 ):
     """A noise setting acts under `train.eval.threads` wherever it runs, and leaves the
     caller's thread count as it was (`pegrl eval --noise` with one job runs it in-process)."""
     from pegrl.envs.guide_policy import GuidePolicy
     from pegrl.evaluation.robustness import evaluate_setting
 
-    cfg = load_recipe(SMOKE, ["insert.max_steps=3", "train.eval.threads=1"])
+    cfg = tiny_recipe(["insert.max_steps=3", "train.eval.threads=1"])
     policy = thread_probe.wrap(GuidePolicy("insert", cfg))
     figures, _ = evaluate_setting(cfg, parse_noise_setting("bias:force:1"), policy, 1, 5)
     assert figures["episodes"] == 1

@@ -20,7 +20,7 @@ from pathlib import Path
 
 import pytest
 
-from pegrl.config import load_recipe, save_recipe
+from pegrl.config import save_recipe
 from pegrl.errors import PegrlError
 from pegrl.experiments.ablations import PlannedRun, execute
 from pegrl.io import atomic_write_bytes, atomic_write_json, atomic_write_text
@@ -88,10 +88,10 @@ def _cli(*args: str) -> subprocess.CompletedProcess[str]:
     )
 
 
-def test_a_second_trainer_is_refused_while_the_lock_is_held(tmp_path):
+def test_a_second_trainer_is_refused_while_the_lock_is_held(tmp_path, tiny_recipe):
     run = tmp_path / "held"
     run.mkdir()
-    save_recipe(load_recipe(SMOKE, ["name=held"]), run / CONFIG_FILE)
+    save_recipe(tiny_recipe(["name=held"]), run / CONFIG_FILE)
     (run / "metrics.csv").write_text(",".join(METRICS_HEADER) + "\n")
     holder = subprocess.Popen(
         [sys.executable, "-c", HOLD, str(run)], stdout=subprocess.PIPE, text=True
@@ -118,7 +118,7 @@ def test_a_second_trainer_is_refused_while_the_lock_is_held(tmp_path):
         with pytest.raises(PegrlError, match=f"PID {holder.pid}"):
             resume(run)
         with pytest.raises(PegrlError, match=f"PID {holder.pid}"):
-            train(load_recipe(SMOKE, ["name=held"]), tmp_path, overwrite=True)
+            train(tiny_recipe(["name=held"]), tmp_path, overwrite=True)
         assert _snapshot(tmp_path) == before
     finally:
         holder.send_signal(signal.SIGKILL)
@@ -161,8 +161,8 @@ def test_metrics_sink_cuts_back_to_a_checkpoint(tmp_path):
     assert path.read_bytes() == (",".join(METRICS_HEADER) + "\r\n").encode()
 
 
-def test_resume_may_change_only_what_learning_does_not_depend_on():
-    cfg = load_recipe(SMOKE)
+def test_resume_may_change_only_what_learning_does_not_depend_on(tiny_recipe):
+    cfg = tiny_recipe()
     new = resume_config(
         cfg,
         [

@@ -34,20 +34,20 @@ from pegrl.runs.info import (
 SMOKE = "recipes/smoke.yaml"
 
 
-def test_config_yaml_keeps_loading_and_names_the_hash(tmp_path):
-    cfg = load_recipe(SMOKE)
+def test_config_yaml_keeps_loading_and_names_the_hash(tmp_path, tiny_recipe):
+    cfg = tiny_recipe()
     save_run_config(cfg, tmp_path)
     text = (tmp_path / CONFIG_FILE).read_text()
     assert text.splitlines()[0].startswith(f"# pegrl run recipe (sha256 {recipe_hash(cfg)} ")
     assert RUN_FILE in text.splitlines()[0]
     assert load_recipe(tmp_path / CONFIG_FILE) == cfg
-    assert recipe_hash(load_recipe(SMOKE, ["name=other"])) == recipe_hash(cfg)
-    assert recipe_hash(load_recipe(SMOKE, ["seed=1"])) != recipe_hash(cfg)
-    assert recipe_hash(load_recipe(SMOKE, ["train.threads=2"])) != recipe_hash(cfg)
+    assert recipe_hash(tiny_recipe(["name=other"])) == recipe_hash(cfg)
+    assert recipe_hash(tiny_recipe(["seed=1"])) != recipe_hash(cfg)
+    assert recipe_hash(tiny_recipe(["train.threads=2"])) != recipe_hash(cfg)
 
 
-def test_each_session_appends_its_environment(tmp_path):
-    cfg = load_recipe(SMOKE, ["train.threads=2", "train.eval.threads=1"])
+def test_each_session_appends_its_environment(tmp_path, tiny_recipe):
+    cfg = tiny_recipe(["train.threads=2", "train.eval.threads=1"])
     first = record_session(tmp_path, cfg, 0)
     record_session(tmp_path, cfg, 600)
     sessions = read_sessions(tmp_path)

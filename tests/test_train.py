@@ -78,17 +78,17 @@ def _cli(*args, env=None, timeout=300):
 
 
 @pytest.fixture(scope="module")
-def smoke_run(tmp_path_factory):
+def smoke_run(tmp_path_factory, tiny_recipe):
     """One complete smoke run (concurrent collector thread, the recipe's default)."""
     runs = tmp_path_factory.mktemp("runs")
-    cfg = load_recipe(SMOKE)
+    cfg = tiny_recipe()
     assert cfg.train.collector.sync is False
     return train(cfg, runs, progress=False)
 
 
 @pytest.mark.slow
-def test_smoke_run_writes_a_complete_run_folder(smoke_run):
-    cfg = load_recipe(SMOKE)
+def test_smoke_run_writes_a_complete_run_folder(smoke_run, tiny_recipe):
+    cfg = tiny_recipe()
     run = smoke_run.run_dir
     assert smoke_run.status == "complete"
     c = smoke_run.counters
@@ -137,11 +137,11 @@ def test_smoke_run_writes_a_complete_run_folder(smoke_run):
 
 
 @pytest.mark.slow
-def test_every_reward_term_is_logged(smoke_run):
+def test_every_reward_term_is_logged(smoke_run, tiny_recipe):
     """`reward/<term>`: the batch mean of each of the phase's reward terms, logged with the
     other per-batch figures; every term of a step lies in [-1, 1] (method §4), so does the
     mean."""
-    cfg = load_recipe(SMOKE)
+    cfg = tiny_recipe()
     rows = read_metrics(smoke_run.run_dir / "metrics.csv")
     names = get_phase(cfg.phase).reward_term_names
     assert names
@@ -218,8 +218,8 @@ def _send_sigint_when(path: Path, min_step: int, done: threading.Event) -> None:
 
 
 @pytest.mark.slow
-def test_sigint_checkpoints_and_resume_finishes(tmp_path):
-    cfg = load_recipe(SMOKE, ["name=intr", "train.logger.backend=none"])
+def test_sigint_checkpoints_and_resume_finishes(tmp_path, tiny_recipe):
+    cfg = tiny_recipe(["name=intr", "train.logger.backend=none"])
     run = tmp_path / "intr"
     done = threading.Event()
     killer = threading.Thread(
@@ -368,10 +368,10 @@ def _sigint_after(path: Path, wait_s: float, sent: list[float]) -> None:
 
 
 @pytest.mark.slow
-def test_ctrl_c_during_pretraining_stops_within_a_step_and_resume_pretrains(tmp_path):
+def test_ctrl_c_during_pretraining_stops_within_a_step_and_resume_pretrains(tmp_path, tiny_recipe):
     overrides = ["name=pre", "train.pretrain.steps=1500", "train.logger.backend=none",
                  "train.collector.total_frames=240", "train.eval.episodes=1"]  # fmt: skip
-    cfg = load_recipe(SMOKE, overrides)
+    cfg = tiny_recipe(overrides)
     run = tmp_path / "pre"
     sent: list[float] = []
     # metrics.csv opens right before pretraining, which takes ~10 s at these sizes
@@ -393,12 +393,12 @@ def test_ctrl_c_during_pretraining_stops_within_a_step_and_resume_pretrains(tmp_
 
 
 @pytest.mark.slow
-def test_sync_mode_same_seed_gives_identical_losses(tmp_path):
+def test_sync_mode_same_seed_gives_identical_losses(tmp_path, tiny_recipe):
     overrides = ["train.collector.sync=true", "train.collector.total_frames=600",
                  "train.logger.backend=none", "train.eval.episodes=1"]  # fmt: skip
     logs = []
     for name in ("a", "b"):
-        cfg = load_recipe(SMOKE, [*overrides, f"name={name}"])
+        cfg = tiny_recipe([*overrides, f"name={name}"])
         assert train(cfg, tmp_path, progress=False).status == "complete"
         rows = read_metrics(tmp_path / name / "metrics.csv")
         logs.append(
@@ -412,13 +412,13 @@ def test_sync_mode_same_seed_gives_identical_losses(tmp_path):
 
 
 @pytest.mark.slow
-def test_different_seed_changes_the_run(tmp_path):
+def test_different_seed_changes_the_run(tmp_path, tiny_recipe):
     """The seed drives the run (guards against a test above passing by ignoring it)."""
     overrides = ["train.collector.sync=true", "train.collector.total_frames=240",
                  "train.logger.backend=none", "train.eval.episodes=1"]  # fmt: skip
     vals = []
     for seed in (0, 1):
-        cfg = load_recipe(SMOKE, [*overrides, f"name=s{seed}", f"seed={seed}"])
+        cfg = tiny_recipe([*overrides, f"name=s{seed}", f"seed={seed}"])
         train(cfg, tmp_path, progress=False)
         rows = read_metrics(tmp_path / f"s{seed}" / "metrics.csv")
         vals.append([r["value"] for r in rows if r["key"] == "train/loss_qvalue"])
@@ -570,13 +570,11 @@ def test_each_stage_runs_at_its_thread_count(tmp_path, monkeypatch):
 
 
 @pytest.mark.slow
-def test_thread_benchmark_times_every_stage_at_each_count():
+def test_thread_benchmark_times_every_stage_at_each_count(tiny_recipe):
     from pegrl.bench.threads import bench_threads
 
     before = torch.get_num_threads()
-    r = bench_threads(
-        "insert", load_recipe(SMOKE), repeats=2, pretrain_steps=2, updates=2, episodes=1
-    )
+    r = bench_threads("insert", tiny_recipe(), repeats=2, pretrain_steps=2, updates=2, episodes=1)
     assert torch.get_num_threads() == before
     stages = {"pretrain", "learn", "learn_collecting", "eval"}
     assert set(r["figures"]) == stages == set(r["best_threads"]) == set(r["units"])

@@ -70,8 +70,8 @@ def _first_batch(cfg, explore, session=0):
 
 
 @pytest.mark.slow
-def test_two_workers_draw_their_own_episodes_and_repeat_them() -> None:
-    cfg = load_recipe(SMOKE, WORKERS)
+def test_two_workers_draw_their_own_episodes_and_repeat_them(tiny_recipe) -> None:
+    cfg = tiny_recipe(WORKERS)
     explore = _explore(cfg)
     a, b = _first_batch(cfg, explore), _first_batch(cfg, explore)
     assert a.batch_size == torch.Size([2, 30])  # 60 frames per batch, 30 from each worker
@@ -87,8 +87,8 @@ def test_two_workers_draw_their_own_episodes_and_repeat_them() -> None:
 
 
 @pytest.mark.slow
-def test_weights_and_epsilon_reach_the_workers() -> None:
-    cfg = load_recipe(SMOKE, [*WORKERS, "train.collector.exploration_std=0"])
+def test_weights_and_epsilon_reach_the_workers(tiny_recipe) -> None:
+    cfg = tiny_recipe([*WORKERS, "train.collector.exploration_std=0"])
     explore = _explore(cfg)
     with torch.no_grad():  # weights the workers cannot have by chance
         for p in explore.actor.parameters():
@@ -137,24 +137,24 @@ def test_two_worker_training_run(tmp_path, sync) -> None:
     assert result.final_eval is not None
 
 
-def test_ray_backend_without_ray_is_one_line_naming_the_package(monkeypatch) -> None:
-    cfg = load_recipe(SMOKE, RAY)
+def test_ray_backend_without_ray_is_one_line_naming_the_package(monkeypatch, tiny_recipe) -> None:
+    cfg = tiny_recipe(RAY)
     explore = _explore(cfg)
     monkeypatch.setitem(sys.modules, "ray", None)  # `import ray` fails as when not installed
     with pytest.raises(PegrlError, match=r"needs the ray package \(pip install 'pegrl\[ray\]'\)"):
         make_collector(cfg, explore, 120, 0)
 
 
-def test_learner_device_resolves_auto_and_rejects_a_missing_gpu() -> None:
-    cfg = load_recipe(SMOKE, ["train.device=cpu"])
+def test_learner_device_resolves_auto_and_rejects_a_missing_gpu(tiny_recipe) -> None:
+    cfg = tiny_recipe(["train.device=cpu"])
     assert learner_device(cfg) == torch.device("cpu")
-    auto = learner_device(load_recipe(SMOKE, ["train.device=auto"]))
+    auto = learner_device(tiny_recipe(["train.device=auto"]))
     assert auto.type == ("cuda" if torch.cuda.is_available() else "cpu")
     if not torch.cuda.is_available():
         with pytest.raises(PegrlError, match="train.device=cuda"):
-            learner_device(load_recipe(SMOKE, ["train.device=cuda"]))
+            learner_device(tiny_recipe(["train.device=cuda"]))
         with pytest.raises(PegrlError, match="train.cuda_graph"):
-            learner_device(load_recipe(SMOKE, ["train.cuda_graph=true"]))
+            learner_device(tiny_recipe(["train.cuda_graph=true"]))
 
 
 @pytest.mark.slow
@@ -198,9 +198,9 @@ def _collector_pids() -> list[int]:
 
 
 @pytest.mark.slow
-def test_ray_workers_collect_what_local_workers_collect(local_ray) -> None:
-    cfg = load_recipe(SMOKE, [*RAY, "train.collector.sync=true"])
-    local = load_recipe(SMOKE, ["train.collector.workers=2", "train.collector.sync=true"])
+def test_ray_workers_collect_what_local_workers_collect(local_ray, tiny_recipe) -> None:
+    cfg = tiny_recipe([*RAY, "train.collector.sync=true"])
+    local = tiny_recipe(["train.collector.workers=2", "train.collector.sync=true"])
     explore = _explore(cfg)
     remote, here = _first_batch(cfg, explore), _first_batch(local, explore)
     assert remote.batch_size == torch.Size([2, 30])
@@ -210,8 +210,8 @@ def test_ray_workers_collect_what_local_workers_collect(local_ray) -> None:
 
 
 @pytest.mark.slow
-def test_two_ray_workers_train(local_ray, tmp_path) -> None:
-    cfg = load_recipe(SMOKE, [*RAY, "name=ray", "train.collector.total_frames=480"])
+def test_two_ray_workers_train(local_ray, tmp_path, tiny_recipe) -> None:
+    cfg = tiny_recipe([*RAY, "name=ray", "train.collector.total_frames=480"])
     result = train(cfg, tmp_path, progress=False)
     assert result.status == "complete"
     assert result.counters.frames == 480 and result.counters.batches == 8
@@ -238,8 +238,10 @@ def _kill_a_worker_after(path: Path, frames: int, done: threading.Event, killed:
 
 
 @pytest.mark.slow
-def test_a_killed_ray_worker_is_reported_and_the_run_resumes(local_ray, tmp_path) -> None:
-    cfg = load_recipe(SMOKE, [*RAY, "name=kill", "train.collector.total_frames=720"])
+def test_a_killed_ray_worker_is_reported_and_the_run_resumes(
+    local_ray, tmp_path, tiny_recipe
+) -> None:
+    cfg = tiny_recipe([*RAY, "name=kill", "train.collector.total_frames=720"])
     run = tmp_path / "kill"
     done, killed = threading.Event(), []
     killer = threading.Thread(
@@ -283,9 +285,9 @@ def test_worker_lost_reads_each_way_a_worker_dies() -> None:
 
 
 @pytest.mark.slow
-def test_collector_benchmark_times_each_worker_count() -> None:
+def test_collector_benchmark_times_each_worker_count(tiny_recipe) -> None:
     """A benchmark, not a timed test: it runs both counts on whole batches and reports."""
-    r = bench_collector(load_recipe(SMOKE), workers=(1, 2), frames=100)
+    r = bench_collector(tiny_recipe(), workers=(1, 2), frames=100)
     assert [f["workers"] for f in r["figures"]] == [1, 2]
     assert [f["frames"] for f in r["figures"]] == [120, 120]  # 100 frames: 2 batches of 60
     assert r["figures"][0]["speedup"] == 1.0
