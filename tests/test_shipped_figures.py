@@ -1,0 +1,104 @@
+"""The README's five figures of the shipped insert policy are the committed results of that
+policy (and of the paper guide on the same seeds), read from results/ here: a figure that
+moves in results/ without the README, or a README that names another run, fails."""
+
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+
+import pytest
+import yaml
+
+REPO = Path(__file__).resolve().parents[1]
+RESULTS = REPO / "results"
+SHIPPED_RUN = yaml.safe_load((REPO / "models/insert/policy.yaml").read_text())["run"]
+
+
+def _section(title: str) -> str:
+    text = (REPO / "README.md").read_text()
+    match = re.search(rf"^## {re.escape(title)}\n(.*?)(?=^## )", text, re.M | re.S)
+    assert match, f"README.md has no section {title!r}"
+    return match.group(1)
+
+
+def _bullet(label: str) -> str:
+    lines = [line for line in _section("Shipped policies").splitlines() if line.startswith("- ")]
+    found = [line for line in lines if line.startswith(f"- {label}:")]
+    assert len(found) == 1, f"README's shipped policies list no single '{label}:' figure"
+    return found[0]
+
+
+def _grid(name: str) -> dict:
+    return json.loads((RESULTS / "grids" / name / "grid.json").read_text())
+
+
+def _cell(grid: dict, condition: str, controller: str) -> dict:
+    (cond,) = [c for c in grid["conditions"] if c["name"] == condition]
+    return cond["results"][controller]
+
+
+def _numbers(line: str) -> list[float]:
+    return [float(x) for x in re.findall(r"\d+(?:\.\d+)?", line.split(":", 1)[1])]
+
+
+def _percent(rate: float) -> int:
+    return round(100 * rate)
+
+
+@pytest.fixture(scope="module")
+def shipped_grids() -> tuple[dict, dict]:
+    """(the nominal grid of 200 episodes, the scene grid of 100 per row) of the shipped run."""
+    nominal, rows = _grid("tool75-a015-s1-nominal200"), _grid("tool75-a015-s1")
+    for grid in (nominal, rows):
+        assert grid["policy"]["run"] == SHIPPED_RUN and grid["seed"] == 500000
+    return nominal, rows
+
+
+def test_nominal_steps_and_their_ratio_to_the_paper_guide(shipped_grids) -> None:
+    nominal, _ = shipped_grids
+    policy = _cell(nominal, "nominal", "policy")
+    guide = _cell(_grid("guide-paper-nominal200"), "nominal", "guide")
+    assert nominal["episodes"] == 200
+    wins, episodes, steps, ratio, guide_steps = _numbers(_bullet("nominal"))
+    assert (wins, episodes) == (round(policy["success_rate"] * 200), 200)
+    assert steps == round(policy["mean_steps"])
+    assert guide_steps == round(guide["mean_steps"])
+    assert ratio == round(policy["mean_steps"] / guide["mean_steps"], 2)
+
+
+@pytest.mark.parametrize(("label", "condition"), [("friction 0.3", "friction-0.3"),
+                                                  ("tilt 3 deg", "tilt-3deg")])  # fmt: skip
+def test_hard_rows_beside_the_paper_guide(shipped_grids, label: str, condition: str) -> None:
+    _, rows = shipped_grids
+    figures = _numbers(_bullet(label))
+    shown_policy, shown_guide = figures[-2], figures[-1]
+    assert shown_policy == _percent(_cell(rows, condition, "policy")["success_rate"])
+    assert shown_guide == _percent(_cell(_grid("guide-paper"), condition, "guide")["success_rate"])
+
+
+def test_the_assembly_with_the_shipped_search_policy() -> None:
+    def assembly(name: str) -> dict:
+        return json.loads((RESULTS / "assembly" / f"asm-{name}.json").read_text())
+
+    ours = [assembly(f"tool75-a015-s1-fr{f}") for f in ("0.05", "0.3")]
+    guides = [assembly(f"guide-paper-fr{f}") for f in ("0.05", "0.3")]
+    for a in ours:
+        assert a["policies"]["insert"]["run"] == SHIPPED_RUN
+        assert a["policies"]["search"]["source"] == "models/search" and a["episodes"] == 200
+    wins, episodes, _, nominal_guide, friction_guide = _numbers(
+        _bullet("assembly with `models/search`")
+    )
+    assert (wins, episodes) == (200, 200)
+    assert all(round(a["success_rate"] * 200) == 200 for a in ours)
+    assert (nominal_guide, friction_guide) == tuple(_percent(g["success_rate"]) for g in guides)
+
+
+def test_the_nominal_peak_force_beside_the_paper_guide(shipped_grids) -> None:
+    nominal, _ = shipped_grids
+    ours, guide = _numbers(_bullet("peak step-mean force"))
+    assert ours == round(_cell(nominal, "nominal", "policy")["peak_force_n"], 1)
+    assert guide == round(
+        _cell(_grid("guide-paper-nominal200"), "nominal", "guide")["peak_force_n"], 1
+    )
