@@ -3,7 +3,7 @@ critics that read the observation history, trained on trajectory slices.
 
 Why: the insert observation `[pz, F, T]` has no angles, and a tilted peg that wedges in
 the bore's first millimetre gives a wrench that no longer says which way it leans
-(docs/robustness.md, "What is out of reach for an observation-only scripted controller").
+(docs/journal/, "What is out of reach for an observation-only scripted controller").
 The contact torques before the wedge locked do; a memory can keep them.
 
 The layout is TorchRL's for recurrent policies:
@@ -20,7 +20,7 @@ The layout is TorchRL's for recurrent policies:
   [..., K, obs + 1], each row flagged 1 once observed, zeros at reset) and at every step
   the GRU re-reads them from a zero state (`WindowedGRU`, `window_memory`): the state the
   head sees is one of the ages the learner trains on, never one carried for hundreds of
-  steps (docs/robustness.md, "Acting on the trained horizon").
+  steps (docs/journal/, "Acting on the trained horizon").
 - **Learning**: the replay buffer samples slices of `train.replay.slice_len` consecutive
   steps of one trajectory (TorchRL's `SliceSampler` / `PrioritizedSliceSampler` on the
   trajectory ids the training loop stores, `pegrl.collection.replay.trajectory_segments`).

@@ -62,7 +62,7 @@ def descent_anchor_weights(
     `weights` on every axis, except on the descent axis where the actor descends slower than
     the guide (pi_vz > guide_vz; descending is negative), which weighs `slower_weight`.
 
-    Why one-sided (docs/results.md, "Why the robust recipe collapsed"): the loose descent
+    Why one-sided (docs/journal/, "Why the robust recipe collapsed"): the loose descent
     weight is there so that the critic may make the descent faster than the guide's; the
     other side lets Q slopes at the critic's noise level turn the descent into a stop or a
     withdrawal, which tanh then saturates at vz = +1, where no gradient reaches the actor."""

@@ -25,14 +25,14 @@ class NetworkConfig:
     memory_hidden: int = 32
     """Hidden units of each GRU (`memory: gru`). 32: with 64 the GRUs' backward over the
     slices dominates the update (6 updates/s beside another training, against about 8
-    with 32; docs/robustness.md, "Memory: a recurrent policy")."""
+    with 32; docs/journal/, "Memory: a recurrent policy")."""
     memory_window: int = 0
     """How far back the acting GRU actor reads (`memory: gru`). 0: its state is carried
     over the whole episode (TorchRL's GRUModule, one step at a time). K >= 1: at every step
     the GRU re-reads the episode's last K observations from a zero state, the horizon the
     learner trains it on (slices of `train.replay.slice_len` steps from zero); at most
     slice_len. Why: a state carried for hundreds of steps is one the learner never saw,
-    and it can drift (docs/robustness.md, "Acting on the trained horizon"). An acting
+    and it can drift (docs/journal/, "Acting on the trained horizon"). An acting
     setting, not a weight: a trained recurrent policy may be evaluated with another."""
 
     @property
@@ -88,7 +88,7 @@ class LossConfig:
     The loose vz weight exists to let the critic speed the descent up; both ways it also
     lets noise-level Q slopes (~0.01 per unit vz at a 5 ms step) turn the descent around,
     and once tanh saturates at vz = +1 no gradient brings it back (measured on the
-    randomised recipe: HEIGHT aborts from ~8,000 frames on; docs/results.md, "Why the
+    randomised recipe: HEIGHT aborts from ~8,000 frames on; docs/journal/, "Why the
     robust recipe collapsed"). 1 anchors the slower side like the other axes."""
     guide_bc_alpha: float = 1.0
     """alpha of the TD3+BC actor loss, the weight of the normalised Q term (their default
@@ -99,7 +99,7 @@ class LossConfig:
     time the annealing test halves epsilon and the actor may leave the guide where the
     guide fails; needs `train.guidance.epsilon` > 0). It acts only where epsilon is halved:
     at Algorithm 3's test every 100 episodes a 36,000-frame run tests once or twice and never
-    halves. Measured with tests every 20 episodes (docs/robustness.md, "The paper's
+    halves. Measured with tests every 20 episodes (docs/journal/, "The paper's
     annealing, made to fire", two seeds): the teacher's speed, peaks on the grid the
     same or lower, and no gain where the teacher fails."""
     actor_lr: float = 1e-4
@@ -130,7 +130,7 @@ class ReplayConfig:
     from zero (R2D2's burn-in); the losses use the other slice_len - burn_in. A state
     younger than burn_in + 1 steps is then in no loss, and the actor acts from such states
     in every episode's first burn_in steps (a window or a carried state starts from zero
-    at reset): 0 trains every age from 1 to slice_len (docs/robustness.md, "Training the
+    at reset): 0 trains every age from 1 to slice_len (docs/journal/, "Training the
     episode's first steps")."""
 
 
@@ -234,7 +234,7 @@ class SelectionConfig:
     pegrl departs from the paper").
 
     A run's tested completion rate can swing between 0.0 and 1.0 within a few batches
-    (docs/results.md, "Why seed 0 differs"), so the last actor is one draw of a bimodal
+    (docs/journal/, "Why seed 0 differs"), so the last actor is one draw of a bimodal
     outcome. With `every_frames > 0` the run tests the deterministic actor on one fixed set
     of start states every `every_frames` frames (and once more at the end) and keeps the
     best; these tests feed nothing back into training (the annealer has its own)."""

@@ -89,7 +89,7 @@ class RimGuideConfig:
     with sets the force peak there (approach_descent at the cap alone: +7 N), so a fast
     approach that slows down above the highest first contact was meant to keep the time in
     free space and the gentle first touch; measured, it does not (+1.7 N at 28 mm, and
-    friction 0.3 loses episodes: docs/robustness.md, "Where the steps go"). Where the rim
+    friction 0.3 loses episodes: docs/journal/, "Where the steps go"). Where the rim
     first touches: the chamfer's foot
     (26.5 mm at the defaults) plus 0.27 mm per mm of lateral offset (the 15 deg chamfer)
     plus r sin(tilt) (a tilt lowers the rim edge: 0.44 mm at 2 deg), 27.2 mm for the
@@ -107,7 +107,7 @@ class RimGuideConfig:
     resists; None: kz5. A fast entry_descent with a gain that keeps that force (-0.03 and
     0.003: 10 N, as -0.01 with kz5) is fast where the peg slides in freely and slow where it
     drags; measured, it removes the force aborts of a fast entry but not its wedges at
-    friction 0.3 (docs/robustness.md, "A force-limited entry"). Must be >= 0."""
+    friction 0.3 (docs/journal/, "A force-limited entry"). Must be >= 0."""
     bore_descent: float | None = None
     """Constant descent below bore_fast_z (unset: entry_z), m/s (< 0: down), where the bore
     guides the peg and the contact force is small; None: eq. 10's b2, as on the chamfer. A
@@ -122,7 +122,7 @@ class RimGuideConfig:
     bore below the entry). Between entry_z and bore_fast_z the descent is eq. 10's b2 (with
     bore_force_gain): at high friction the peg sticks and slips in the first millimetre
     below the entry, and a fast descent there lurches into the next stick at > 50 N when
-    the peg slips free (docs/robustness.md, "A slow upper bore"). Must not lie above
+    the peg slips free (docs/journal/, "A slow upper bore"). Must not lie above
     entry_z."""
     angular_gain: float = 10.0
     """wx, wy per unit Tx, Ty below rim_z, rad/s/(N m) (eq. 10's kx6, ky6 there; zero
@@ -137,7 +137,7 @@ class InsertGuideConfig:
     law: str = "paper"
     """Which insert guide law acts (`pegrl.sim.guide.INSERT_GUIDE_LAWS`): `paper`, eq. 10
     with these gains; `rim`, eq. 10 with the torque-driven chamfer correction of
-    `insert.guide.rim` (docs/robustness.md, "The best scripted controller"). Guided
+    `insert.guide.rim` (docs/journal/, "The best scripted controller"). Guided
     exploration, pretraining and every evaluation of the guide use the law selected here."""
 
     kx5: float = 0.004
@@ -159,7 +159,7 @@ class InsertGuideConfig:
     which no sensor measures) at or below which the `rim` law acts with
     `low_friction_rim` instead of `rim`; None: `rim` everywhere. Where the peg slides
     freely a bore entry at the tool-speed cap inserts as surely as the slow one, and at
-    friction 0.2-0.3 it wedges (docs/robustness.md, "A privileged teacher"); a
+    friction 0.2-0.3 it wedges (docs/journal/, "A privileged teacher"); a
     recurrent student, which sees only the wrench, is meant to tell the two apart from
     the chamfer's force history. Without a scene (pretraining's drawn states) `rim`
     acts. Needs law `rim`; >= 0."""
@@ -242,7 +242,7 @@ class InsertConfig:
     sim.control.max_linear_speed. A phase's own value, because the two agents share one
     cell but not one action scale: a policy trained at one speed acts at another in the
     assembly otherwise (the scene comes from the insert policy's recipe). The speed cap sets
-    the insert stroke's floor (28.5 mm at 50 mm/s: 114 steps of 5 ms; docs/robustness.md,
+    the insert stroke's floor (28.5 mm at 50 mm/s: 114 steps of 5 ms; docs/journal/,
     "A faster tool in the bore"); eq. 10's gains are in m/s and do not change with it."""
     reward: RewardConfig = field(default_factory=RewardConfig)
     guide: InsertGuideConfig = field(default_factory=InsertGuideConfig)

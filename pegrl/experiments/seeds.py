@@ -1,7 +1,7 @@
 """`pegrl seeds` / `make seeds`: one recipe trained on several seeds, and the spread.
 
 A recipe that works on one seed and collapses on another is what a user meets the first
-time they run it (docs/results.md, "Why seed 0 differs"), so the shipped insert recipe is
+time they run it (docs/journal/, "Why seed 0 differs"), so the shipped insert recipe is
 judged on five seeds, not one. The driver
 
 1. trains `RECIPE` once per seed as `<runs-dir>/<name>-s<seed>` through the ablation

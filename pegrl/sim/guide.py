@@ -12,7 +12,7 @@ position gains are < 0 (drive p to 0) and b1, b2 < 0 (descend).
 
 The insert guide has two laws (`insert.guide.law`): `paper`, eq. 10, and `rim`, eq. 10
 with a lateral correction from the torque while the rim rests on the chamfer, a slow bore
-entry and a faster rotational compliance (docs/robustness.md, "The best scripted
+entry and a faster rotational compliance (docs/journal/, "The best scripted
 controller", measures why and how well). `insert_guide_action` is the one entry point;
 given the episode's contact friction (a scene fact, not an observation) it is also the
 privileged teacher of `insert.guide.low_friction_below`: the rim law with a second gain

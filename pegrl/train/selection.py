@@ -2,7 +2,7 @@
 "Where pegrl departs from the paper").
 
 A run's tested completion rate can fall from 1.0 to 0.0 within a few batches and recover
-later (docs/results.md, "Why seed 0 differs"): the actor a run ends with is one draw of a
+later (docs/journal/, "Why seed 0 differs"): the actor a run ends with is one draw of a
 bimodal outcome. `ActorSelection` tests the deterministic actor every
 `train.selection.every_frames` frames on one fixed set of start states (the same seeds
 every time, so the candidates are compared on equal terms) and keeps a copy of the best
@@ -11,7 +11,7 @@ keeps the later, longer-trained actor. Steps to complete are recorded but not ra
 five seeds of the paper scene (`recipes/history/insert-paper-scene.yaml`) a ranking that
 broke ties by fewer steps kept an earlier, faster actor that did worse on held-out seeds in
 two of five runs (90 % vs the last
-actor's 95 %, with a 71 N peak; docs/results.md, "Seed reliability"). The test runs after
+actor's 95 %, with a 71 N peak; docs/journal/, "Seed reliability"). The test runs after
 the batch's learning, so it scores the actor the collector acts with next, and the run's
 last test scores the last actor itself. The final evaluation then runs on held-out seeds
 (`train.eval.seed`), which the selection never saw.

@@ -1,6 +1,6 @@
 # Screening grid: four hard conditions at 30 episodes on seeds 600000+i, disjoint from the
 # reporting grids' 500000+i, so that a candidate recipe is chosen on other episodes than
-# the ones it is reported on (docs/robustness.md, "A faster teacher"). 30 episodes decide
+# the ones it is reported on (docs/journal/, "A faster teacher"). 30 episodes decide
 # little: a 83 % screen row became 68 % on the 100 reporting episodes.
 episodes: 30
 seed: 600000  # held out: no training, evaluation or test uses 600000-600999

@@ -1,6 +1,6 @@
 # The memoryless insert recipe (models/insert until 2026-12-18; recipes/insert-memory.yaml
 # adds a GRU memory over it): recipes/insert-robust.yaml
-# with a faster teacher and wider friction and tilt draws (docs/robustness.md, "A slow upper
+# with a faster teacher and wider friction and tilt draws (docs/journal/, "A slow upper
 # bore"). The rim law descends at the 50 mm/s tool-speed cap inside the bore, where the
 # contact force is small (a jam there settles at 0.05 / 0.003 = 17 N), except in the first
 # millimetre below the entry, where at high friction the peg sticks and slips and a fast
@@ -9,7 +9,7 @@
 # that the student keeps the slow millimetre too (at 0.02 it did not: 70 % at friction 0.3).
 # Seed 1: 200 of 200 nominal insertions in 141 steps (0.67x the paper guide's 212;
 # recipes/insert-robust.yaml's: 151), 95 % at friction 0.3 (93 %); seed 0: 141 steps, 77 % at
-# friction 0.3 (docs/robustness.md, "A second seed of the recipe").
+# friction 0.3 (docs/journal/, "A second seed of the recipe").
 # Train: `pegrl train recipes/insert-fast.yaml [key=value ...]`.
 base: insert-robust.yaml
 name: insert-fast

@@ -37,7 +37,7 @@ train:
   logger:
     backend: wandb            # offline unless WANDB_MODE=online; files in runs/<name>/wandb
   # train.selection (keep the best tested actor) stays off: at this budget the last actor
-  # completed 95-98 % on each of 5 seeds (docs/results.md, "Seed reliability"); shorter
+  # completed 95-98 % on each of 5 seeds (docs/journal/, "Seed reliability"); shorter
   # budgets, where runs can collapse late, should set train.selection.every_frames
   eval:
     episodes: 100

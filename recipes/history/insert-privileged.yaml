@@ -2,7 +2,7 @@
 # reads the episode's contact friction, which no sensor gives, and enters the bore at the
 # tool-speed cap where the peg slides freely (friction <= 0.15), slowly where it drags.
 # Why: every faster stateless teacher measured wedges at friction 0.2-0.3, and the 0.6x
-# steps bar needs the fast entry nominally (docs/robustness.md, "A privileged teacher").
+# steps bar needs the fast entry nominally (docs/journal/, "A privileged teacher").
 # The student sees only the wrench: it has to tell the two scenes apart from the
 # chamfer's force history, through its GRU. Both gain sets approach at the cap down to
 # 28 mm (above the highest first contact), at b2 below.

@@ -6,7 +6,7 @@
 # clearance 0.0125 to 0.1 mm, holder stiffness x0.5 to x2, 3 deg tilt, 1.5 mm offset,
 # 1 N / 0.05 N m bias). The teacher is the rim law (insert.guide.law: rim, method §5):
 # the paper's eq. 10 hangs on the chamfer edge at high friction (69 % over these scenes),
-# the rim law completes 97 %, and its student 96 % in 0.71x its steps (docs/robustness.md,
+# the rim law completes 97 %, and its student 96 % in 0.71x its steps (docs/journal/,
 # "Learning over randomised scenes"). Everything else is recipes/insert.yaml.
 # Train: `pegrl train recipes/insert-robust.yaml [key=value ...]`.
 base: insert-paper-scene.yaml
@@ -31,5 +31,5 @@ train:
     # the TD3+BC anchor on vz stays loose (0.02) for a faster descent than the guide's, and
     # weighs 1 where the actor descends slower than the guide: both ways loose, the actor's
     # vz followed noise-level Q slopes up to a saturated withdrawal (HEIGHT aborts from
-    # ~8,000 frames on, seed 0; docs/results.md, "Why the robust recipe collapsed")
+    # ~8,000 frames on, seed 0; docs/journal/, "Why the robust recipe collapsed")
     guide_bc_slower_weight: 1.0
