@@ -8,9 +8,9 @@
 # marked `# paper recipe: ...`): scenes randomised per episode (friction, clearance, holder
 # stiffness, peg mass, start tilt and offset, sensor bias) with a sensor tare; the rim law
 # as the teacher (guide and TD3+BC anchor); a GRU memory over the last 16 observations;
-# the best tested actor kept (train.selection); and an insert tool that may move at
-# 75 mm/s (insert.max_linear_speed; the search agent keeps 50 mm/s), with the learning's
-# noise and anchor in the same m/s. Why each value is what it is, with the measurements:
+# and an insert tool that may move at 75 mm/s (insert.max_linear_speed; the search agent
+# keeps 50 mm/s), with the learning's noise and anchor in the same m/s. The last actor is
+# shipped (train.selection off). Why each value is what it is, with the measurements:
 # docs/robustness.md ("The shipped recipe") and the dated entries of docs/journal/.
 # Train: `pegrl train recipes/insert.yaml [key=value ...]`.
 name: insert
