@@ -233,7 +233,7 @@ def test_a_setting_that_fails_on_ray_is_one_line_and_exit_2(local_ray, tmp_path,
 
 def test_jobs_and_ray_go_with_units_only(capsys) -> None:
     assert main(["eval", "models/insert", "--jobs", "2"]) == 2
-    assert "--jobs goes with --grid or --noise" in capsys.readouterr().err
+    assert "--jobs goes with --noise" in capsys.readouterr().err
     assert main(["ablations", "--ray", "auto", "--jobs", "2", "--dry-run"]) == 2
     err = capsys.readouterr().err.strip()
     assert "--jobs is for this machine, --ray for Ray" in err and "\n" not in err

@@ -210,7 +210,7 @@ def test_an_interrupted_noise_evaluation_keeps_the_settings_it_finished(
 
 def test_resume_without_a_grid_or_noise_is_refused(capsys):
     assert main(["eval", SMOKE, "--guide", "--episodes", "1", "--resume"]) == 2
-    assert "--resume goes with --grid FILE or --noise" in capsys.readouterr().err
+    assert "--resume goes with --noise" in capsys.readouterr().err
 
 
 def test_a_noise_setting_runs_under_the_recipe_eval_threads_and_restores_the_caller_s(

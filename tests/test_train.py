@@ -542,6 +542,7 @@ def test_each_stage_runs_at_its_thread_count(tmp_path, monkeypatch):
     """train.pretrain.threads while pretraining, train.threads while learning,
     train.eval.threads for the annealing tests and the final evaluation; the caller's
     count is back afterwards."""
+    import pegrl.train.final_eval as final_eval
     import pegrl.train.loop as loop
 
     seen: dict[str, set[int]] = {"pretrain": set(), "learn": set(), "test": set(), "eval": set()}
@@ -555,7 +556,7 @@ def test_each_stage_runs_at_its_thread_count(tmp_path, monkeypatch):
 
     monkeypatch.setattr(loop, "pretrain", spy("pretrain", loop.pretrain))
     monkeypatch.setattr(loop, "run_annealing_test", spy("test", loop.run_annealing_test))
-    monkeypatch.setattr(loop, "evaluate_policy", spy("eval", loop.evaluate_policy))
+    monkeypatch.setattr(final_eval, "evaluate_policy", spy("eval", final_eval.evaluate_policy))
     monkeypatch.setattr(loop.Trainer, "_learn", spy("learn", loop.Trainer._learn))
     cfg = load_recipe(
         SMOKE,

@@ -19,8 +19,8 @@ Rules:
   evaluations made after the run was first collected), and keeps the files the run folder
   no longer has.
 
-The ablation driver (`pegrl.experiments.ablations`) collects each run it finishes and appends what it
-did to `results/driver-log.jsonl` (`append_log`); `pegrl results collect RUN...` collects
+The ablation driver (`pegrl.experiments.ablations`) collects each run it finishes and appends
+what it did to `results/driver-log.jsonl` (`append_log`); `pegrl results collect RUN...` collects
 by hand.
 """
 
@@ -37,8 +37,8 @@ from typing import Any
 
 from pegrl.errors import PegrlError
 from pegrl.io import atomic_write_bytes, current_umask
-from pegrl.runs.info import RUN_FILE
 from pegrl.runs.folder import CONFIG_FILE, FINAL_EVAL_FILE, METRICS_FILE, POLICY_DIR
+from pegrl.runs.info import RUN_FILE
 
 RESULTS_DIR = "results"
 """The repository's results folder, beside `runs/`."""

@@ -93,7 +93,7 @@ def make_collector(
     if cc.workers > 1 or cc.backend != "local":
         return make_worker_collector(cfg, policy, total_frames, session)
     return Collector(
-        make_env(cfg, f"collect:{session}"),
+        make_tagged_env(cfg, f"collect:{session}"),
         policy,
         frames_per_batch=cc.frames_per_batch,
         total_frames=total_frames,
