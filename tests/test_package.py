@@ -30,7 +30,10 @@ WHEEL_DATA = (
     "pegrl/_data/recipes/ablations/full.yaml",
     "pegrl/_data/recipes/sweeps/insert_td3.yaml",
 )
-NOT_COPIED = (".venv", ".git", "runs", "wandb", "build", "dist", "__pycache__", "*.egg-info")
+NOT_COPIED = (".venv", ".git", "wandb", "build", "dist", "__pycache__", "*.egg-info")
+"""Names left out wherever they are."""
+TOP_LEVEL_NOT_COPIED = ("runs",)
+"""Left out at the top level only (`pegrl/runs/` is a package)."""
 
 
 def test_source_checkout_reads_the_top_level_folders(monkeypatch):
@@ -84,7 +87,13 @@ def test_readme_example_runs(one_torch_thread, capsys):
 
 def _copy_checkout(dest: Path) -> Path:
     """The working tree as a fresh clone would build it (no venv, runs or old builds)."""
-    shutil.copytree(REPO, dest, ignore=shutil.ignore_patterns(*NOT_COPIED))
+    anywhere = shutil.ignore_patterns(*NOT_COPIED)
+
+    def ignore(folder: str, names: list[str]) -> set[str]:
+        top = {n for n in names if n in TOP_LEVEL_NOT_COPIED} if Path(folder) == REPO else set()
+        return set(anywhere(folder, names)) | top
+
+    shutil.copytree(REPO, dest, ignore=ignore)
     return dest
 
 

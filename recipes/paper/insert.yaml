@@ -191,7 +191,7 @@ train:
     insert_z_margin: 0.001      # NOT GIVEN: states from 1 mm past the goal
     threads: 1
   selection:                    # the paper keeps the run's last actor; pegrl's best-tested
-    every_frames: 0             # actor selection (recipes/insert.yaml turns it on) stays off,
+    every_frames: 0             # actor selection (off in recipes/insert.yaml too) stays off,
     episodes: 20                # so that the final evaluation is of the paper's actor
     seed: 20000
   logger:
