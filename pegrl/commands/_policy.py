@@ -13,6 +13,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from pegrl.errors import PegrlError
+
 PHASE_FREE = ("guide", "pretrained")
 """Sources that name no phase of their own (`pegrl.policies.sources.GUIDE`, `SHIPPED_NAMES`)."""
 
@@ -20,8 +22,6 @@ PHASE_FREE = ("guide", "pretrained")
 def needs_phase(src: str, phase: str | None, recipe: str | None = None) -> str | None:
     """The phase of `src` (None: a folder says its own); a guide without `--phase` takes
     the `--recipe`'s phase. A phase-free source without one is a one-line error."""
-    from pegrl.errors import PegrlError
-
     if phase is not None or src not in PHASE_FREE:
         return phase
     if src == "guide" and recipe is not None:
@@ -33,8 +33,6 @@ def needs_phase(src: str, phase: str | None, recipe: str | None = None) -> str |
 
 def check_recipe_use(sources: list[str], recipe: str | None) -> None:
     """`--recipe` sets a guide's recipe; with no guide it would be silently ignored."""
-    from pegrl.errors import PegrlError
-
     if recipe is not None and "guide" not in sources:
         raise PegrlError(
             f"--recipe {recipe}: sets the recipe of a guide, and no policy here is 'guide' (a "

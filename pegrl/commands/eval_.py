@@ -14,6 +14,7 @@ from pegrl.commands._args import (
     add_seed,
     positive_int,
 )
+from pegrl.errors import PegrlError
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -93,8 +94,6 @@ def format_summary(summary: dict[str, Any]) -> str:
 
 def source_of(args: argparse.Namespace) -> tuple[str, str | None]:
     """(source, recipe): a recipe file given as SRC is the guide on that recipe."""
-    from pegrl.errors import PegrlError
-
     if Path(args.src).is_file():
         if not args.guide:
             raise PegrlError(f"{args.src} is a recipe file: evaluating it needs --guide")
@@ -122,8 +121,6 @@ def run(args: argparse.Namespace) -> int:
     """`pegrl eval SRC [--phase P] [--episodes N] [--seed S] [--guide] [--recipe R]
     [key=value ...] [--json] [--per-episode] [--video]`; with noise settings or --out, the
     robustness evaluation (`pegrl.evaluation.robustness`)."""
-    from pegrl.errors import PegrlError
-
     if args.grid is not None:
         raise PegrlError(
             f"grids are their own command now: pegrl grid run {args.src} {args.grid} --out DIR"
@@ -183,7 +180,6 @@ def run_robustness(args: argparse.Namespace) -> int:
     """`pegrl eval SRC [--guide] [--noise ...] [--noise-sweep ...] [key=value ...]
     [--out DIR] [--jobs N | --ray ADDRESS] [--resume]`: every noise setting, its trace and
     the merged JSON."""
-    from pegrl.errors import PegrlError
     from pegrl.evaluation.robustness import build_settings
     from pegrl.io import writable_dir
 

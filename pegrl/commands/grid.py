@@ -14,6 +14,7 @@ from pegrl.commands._args import (
     comma_list,
     positive_int,
 )
+from pegrl.errors import PegrlError
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -69,7 +70,6 @@ def run(args: argparse.Namespace) -> int:
 def _grid_out(args: argparse.Namespace) -> Path:
     """--out DIR of a grid: writable, and holding no earlier results unless --resume or
     --force says what to do with them."""
-    from pegrl.errors import PegrlError
     from pegrl.evaluation.grid import GRID_JSON
     from pegrl.io import writable_dir
     from pegrl.report.grid import GRID_MD, GRID_PNG
@@ -131,7 +131,6 @@ def merge_grid_dirs(items: list[str], out: str | None) -> int:
     import json
     from pathlib import Path
 
-    from pegrl.errors import PegrlError
     from pegrl.evaluation.grid import GRID_JSON, read_grid_result
     from pegrl.io import atomic_write_json, writable_dir
     from pegrl.report.grid import merge_grids, write_grid_outputs

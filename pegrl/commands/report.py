@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from pegrl.errors import PegrlError
+
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
@@ -52,7 +54,6 @@ def run(args: argparse.Namespace) -> int:
     replace a report with one from reduced-budget or missing runs without --force)."""
     from pathlib import Path
 
-    from pegrl.errors import PegrlError
     from pegrl.io import writable_dir, writable_file
 
     for flag, value in (("--results-dir", args.results_dir), ("--runs-dir", args.runs_dir)):

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import argparse
 
+from pegrl.errors import PegrlError
+
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
@@ -27,7 +29,6 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """Collect every run or stop at the first that cannot be (a one-line error, exit 2);
     or merge grid results."""
-    from pegrl.errors import PegrlError
     from pegrl.io import writable_dir
 
     if args.action == "grids":

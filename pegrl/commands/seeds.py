@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 from pegrl.commands._args import add_recipe_args, seed_int
+from pegrl.errors import PegrlError
 
 DEFAULT_SEEDS = [0, 1, 2, 3, 4]
 
@@ -39,7 +40,6 @@ def run(args: argparse.Namespace) -> int:
     is still written from the finished ones), 130 when interrupted."""
     from pegrl.commands._args import overrides_of
     from pegrl.config import load_recipe
-    from pegrl.errors import PegrlError
     from pegrl.experiments.ablations import DRIVER_KEYS, execute, plan_run
     from pegrl.experiments.seeds import guide_on_eval_seeds, seed_rows, write_table
     from pegrl.io import writable_dir

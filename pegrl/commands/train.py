@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 from typing import TYPE_CHECKING
 
+from pegrl.errors import PegrlError
+
 if TYPE_CHECKING:
     from pegrl.train import TrainResult
 
@@ -45,7 +47,6 @@ def _resume_overrides(args: argparse.Namespace) -> list[str]:
     """With --resume every positional is an override (argparse takes the first for the
     recipe)."""
     from pegrl.config import normalise_override
-    from pegrl.errors import PegrlError
 
     given = [*([args.recipe] if args.recipe else []), *args.overrides]
     for text in given:
@@ -62,7 +63,6 @@ def run(args: argparse.Namespace) -> int:
     [key=value ...]`; exit status 130 when Ctrl-C interrupted the run (resume it), 0 when
     it completed or was finished already."""
     from pegrl.config import load_recipe
-    from pegrl.errors import PegrlError
     from pegrl.experiments.sweeps import sweep_run_overrides
     from pegrl.runs.folder import CONFIG_FILE, check_unlocked, resume_config, run_dir_of
 
