@@ -102,3 +102,62 @@ def test_the_nominal_peak_force_beside_the_paper_guide(shipped_grids) -> None:
     assert guide == round(
         _cell(_grid("guide-paper-nominal200"), "nominal", "guide")["peak_force_n"], 1
     )
+
+
+def _robustness_rows() -> dict[str, list[str]]:
+    """docs/robustness.md's bar table: first cell -> the other cells."""
+    text = (REPO / "docs" / "robustness.md").read_text()
+    rows = {}
+    for line in text.splitlines():
+        if line.startswith("| ") and not line.startswith("|---"):
+            cells = [c.strip() for c in re.split(r"(?<!\\)\|", line.strip().strip("|"))]
+            rows[cells[0]] = cells[1:]
+    return rows
+
+
+def _interval(cell: dict) -> str:
+    def pct(x: float) -> str:
+        return "100" if x == 1.0 else f"{100 * x:.1f}"
+
+    return f"[{pct(cell['wilson_low'])}, {pct(cell['wilson_high'])}]"
+
+
+@pytest.mark.parametrize(
+    ("row", "grid", "condition", "with_interval"),
+    [
+        ("nominal, 200 episodes: >= 99 %, Wilson low >= 97 %", "tool75-a015-s1-nominal200",
+         "nominal", True),
+        ("friction 0.2 (100 episodes): >= 95 %", "tool75-a015-s1", "friction-0.2", False),
+        ("friction 0.3: >= 95 %", "tool75-a015-s1", "friction-0.3", True),
+        ("tilt 3 deg: >= 95 %", "tool75-a015-s1", "tilt-3deg", True),
+        ("lateral 1.5 mm: >= 95 %", "tool75-a015-s1", "lateral-1.5mm", False),
+        ("clearance 0.0125 mm: >= 95 %", "tool75-a015-s1", "clearance-0.0125mm", True),
+    ],
+)  # fmt: skip
+def test_the_robustness_page_shows_the_shipped_policys_grid(
+    shipped_grids, row: str, grid: str, condition: str, with_interval: bool
+) -> None:
+    """The shipped policy's column of docs/robustness.md's bar table (success, and its
+    Wilson interval where shown) is its committed grid's."""
+    rows = _robustness_rows()
+    assert row in rows, f"docs/robustness.md has no row {row!r}"
+    cell = _cell(_grid(grid), condition, "policy")
+    shown = f"**{_percent(cell['success_rate'])} %"
+    if with_interval:
+        shown += f" {_interval(cell)}"
+    assert rows[row][0].startswith(shown + "**"), (rows[row][0], shown)
+
+
+def test_the_robustness_page_shows_the_shipped_policys_nominal_steps_and_force(
+    shipped_grids,
+) -> None:
+    nominal, _ = shipped_grids
+    rows = _robustness_rows()
+    policy = _cell(nominal, "nominal", "policy")
+    guide = _cell(_grid("guide-paper-nominal200"), "nominal", "guide")
+    ratio = policy["mean_steps"] / guide["mean_steps"]
+    steps_row = rows["nominal: mean steps <= 0.6x the guide's (127)"]
+    assert steps_row[0] == f"**{round(policy['mean_steps'])} ({ratio:.2f}x)**"
+    assert steps_row[3] == f"{round(guide['mean_steps'])}"
+    force_row = rows["nominal: peak step-mean \\|F\\| <= the guide's"]
+    assert force_row[0].startswith(f"max **{policy['peak_force_n']:.1f} N**")
