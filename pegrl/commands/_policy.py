@@ -44,10 +44,17 @@ def check_recipe_use(sources: list[str], recipe: str | None) -> None:
 
 def load_one(src: str, phase: str | None, recipe: str | None, overrides: list[str]) -> Any:
     """The `LoadedPolicy` of `src` with the command line's recipe and overrides."""
-    from pegrl.policies.sources import GUIDE, load_policy
-
     check_recipe_use([src], recipe)
     phase = needs_phase(src, phase, recipe)
+    if src == "guide":
+        # The guide's whole recipe is known here: bad input fails in one line before the
+        # policy machinery (torch, TorchRL, MuJoCo) is imported, as `assemble` checks its
+        # sources first.
+        from pegrl.config import load_recipe
+
+        load_recipe(recipe, [*overrides, *([f"phase={phase}"] if phase else [])])
+    from pegrl.policies.sources import GUIDE, load_policy
+
     policy = load_policy(src, phase, recipe=recipe if src == GUIDE else None)
     return policy.with_overrides(overrides)
 

@@ -107,10 +107,11 @@ def _load(args: argparse.Namespace) -> tuple[Any, Any, str]:
     """(the policy's recipe for its phase, the module to evaluate, its label)."""
     from pegrl.commands._args import overrides_of
     from pegrl.commands._policy import load_one
-    from pegrl.policies.sources import GUIDE, load_policy
 
     src, recipe = source_of(args)
     policy = load_one(src, args.phase, recipe, overrides_of(args))
+    from pegrl.policies.sources import GUIDE, load_policy
+
     cfg = policy.recipe
     if args.guide and policy.kind != "guide":  # the guide on the policy's recipe and seeds
         return cfg, load_policy(GUIDE, policy.phase, recipe=cfg).module, "guide"
@@ -140,10 +141,11 @@ def run(args: argparse.Namespace) -> int:
             raise PegrlError(f"--video writes into a run folder's videos/: {args.src} is none")
         check_gl_backend()
 
+    cfg, module, label = _load(args)  # bad input fails here, before the episode machinery
+
     from pegrl.commands._format import write_json
     from pegrl.evaluation.episodes import evaluate_policy
 
-    cfg, module, label = _load(args)
     seed = cfg.train.eval.seed if args.seed is None else args.seed
     episodes = cfg.train.eval.episodes if args.episodes is None else args.episodes
     summary = evaluate_policy(
