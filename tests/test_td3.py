@@ -263,6 +263,53 @@ def test_guide_bc_anchor_by_hand_with_a_per_sample_weight() -> None:
     assert float(weighted) == pytest.approx((d2[0] + 2 * d2[2]) / 3)
 
 
+def _critic_q_equals_vx(loss: TD3Loss) -> None:
+    """Both critics by hand: Q(s, a) = relu(a_vx) - relu(-a_vx) = a_vx, whatever s (first
+    layer: hidden units 0 and 1 read +a_vx and -a_vx; second: identity on them; output:
+    h0 - h1)."""
+    params = loss.qvalue_network_params
+    for key in params.keys(True, True):
+        params.get(key).data.zero_()
+    first, second, out = (params.get(("module", i, "weight")).data for i in ("0", "2", "4"))
+    first[:, 0, OBS] = 1.0
+    first[:, 1, OBS] = -1.0
+    second[:, 0, 0] = second[:, 1, 1] = 1.0
+    out[:, 0, 0], out[:, 0, 1] = 1.0, -1.0
+
+
+def test_q_filter_anchors_exactly_where_the_critic_prefers_the_teacher() -> None:
+    """`guide_bc_filter: q` (Nair et al. 2018): with a hand-built critic Q(s, a) = a_vx and
+    an actor whose vx is 0.2 everywhere (zero weights, bias atanh(0.2)), the anchor acts on
+    the samples whose teacher vx is above 0.2 and on no other: the anchor term is
+    mean_b 1[g_vx > 0.2] sum_i (pi_i - g_i)^2, by hand, and anchor_kept the share kept.
+    Without the filter the same step anchors every sample."""
+    got = {}
+    for kind in ("q", "none"):
+        cfg, loss, guide = _bc_only(f"train.loss.guide_bc_filter={kind}")
+        _critic_q_equals_vx(loss)
+        params = loss.actor_network_params
+        layers = [k for k in params.keys(True, True) if k[-1] in ("weight", "bias")]
+        for k in layers:
+            params.get(k).data.zero_()
+        params.get(layers[-1]).data[0] = math.atanh(0.2)
+        observation = torch.zeros(4, OBS)
+        teacher = torch.tensor(
+            [[0.5, 0, 0, 0, 0], [-0.1, 0.3, 0, 0, 0], [0.15, 0, 1, 0, 0], [0.9, 0, 0, 0, 0.4]]
+        )
+        with torch.no_grad():
+            q_teacher = loss.q1_tensors(observation, teacher)
+        assert q_teacher.tolist() == pytest.approx([0.5, -0.1, 0.15, 0.9], abs=1e-6)
+        updater = TD3Updater(cfg, loss, guide)
+        got[kind] = updater._actor_step_eager(observation, None, teacher)
+    pi = torch.tensor([0.2, 0, 0, 0, 0])
+    d2 = ((pi - teacher) ** 2).sum(-1).tolist()  # [0.09, 0.18, 1.0025, 0.65]
+    # kept: rows 0 and 3 (teacher vx 0.5, 0.9 > 0.2); not rows 1 and 2 (-0.1, 0.15)
+    assert float(got["q"]["loss_actor_bc"]) == pytest.approx((d2[0] + d2[3]) / 4, rel=1e-5)
+    assert float(got["q"]["anchor_kept"]) == 0.5
+    assert float(got["none"]["loss_actor_bc"]) == pytest.approx(sum(d2) / 4, rel=1e-5)
+    assert "anchor_kept" not in got["none"]
+
+
 def test_descent_anchor_weights_are_one_sided_on_vz() -> None:
     """vz (axis 2) weighs the slower weight only where pi_vz > guide_vz (slower descent,
     stop or withdrawal); equal or faster keeps the axis's own weight; other axes unchanged."""

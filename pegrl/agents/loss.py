@@ -123,6 +123,15 @@ class PegrlTD3Loss(TD3Loss):
             self._tensors(self._cached_detach_qvalue_network_params),
         )
 
+    def q1_tensors(self, observation: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
+        """Q1(s, a) [B] with the first critic's parameters detached (no gradient reaches the
+        critic or, through `action`, anything upstream): the Q-filter's rating of the
+        teacher's action (`TD3Updater._guide_bc_loss`)."""
+        critics = self._tensors(self._cached_detach_qvalue_network_params)
+        q1 = {name: stacked[0] for name, stacked in critics.items()}
+        with torch.no_grad():
+            return self._call(self.qvalue_network, q1, observation, action).squeeze(-1)
+
     def value_loss_tensors(
         self, batch: LearnerBatch
     ) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:

@@ -101,6 +101,8 @@ class TD3Updater:
         lc = cfg.train.loss
         self.guide = guide
         self.bc_alpha = float(lc.guide_bc_alpha)
+        self.q_filter = lc.guide_bc_filter == "q"
+        """The anchor acts only where Q1(s, guide) > Q1(s, pi) (`_guide_bc_loss`)."""
         spec = get_phase(cfg.phase)
         self.loss = loss
         # on the learner's device (`train.device`), where the loss's networks are
@@ -172,8 +174,14 @@ class TD3Updater:
         loss_a, meta_a = self.loss.actor_loss_tensors(observation, weight)
         out = {}
         if self.guide is not None:
+            q_pi = meta_a["state_action_value_actor"]
+            keep = None
+            if self.q_filter:
+                q_guide = self.loss.q1_tensors(observation, guide_action)
+                keep = (q_guide > q_pi).to(q_pi.dtype)
+                out["anchor_kept"] = keep.mean()
             loss_a, out["loss_actor_bc"] = self._guide_bc_loss(
-                loss_a, meta_a["state_action_value_actor"], meta_a["action"], guide_action
+                loss_a, q_pi, meta_a["action"], guide_action, keep
             )
         self.actor_optim.zero_grad(set_to_none=True)
         loss_a.backward()
@@ -186,7 +194,8 @@ class TD3Updater:
         target update, on a batch of tensors. Returns the batch's new priorities (`td_error`
         [B], |delta|) and the step's figures as 0-d tensors, read by nobody here (no
         device sync on the hot path): loss_qvalue, q_mean, target_mean, td_error_mean,
-        actor_updated (0/1) and, on actor steps, loss_actor (and loss_actor_bc)."""
+        actor_updated (0/1) and, on actor steps, loss_actor (and loss_actor_bc, and
+        anchor_kept: the Q-filter's share of anchored samples)."""
         critic = self._critic_step(batch)
         td_error = critic.pop("td_error")
         self.num_updates += 1
@@ -254,7 +263,9 @@ class TD3Updater:
         `guide_bc_slower_weight` where pi descends slower than the guide,
         `descent_anchor_weights`), others 1, c the anchor scale (`set_anchor_scale`, 1
         unless scheduled) and v an optional per-sample weight [B] (None: 1 for every
-        sample). `loss_q` is TD3's actor loss -mean(w Q), `q` = Q1(s, pi(s)) [B], `pi` the
+        sample; with `train.loss.guide_bc_filter=q`, v = 1[Q1(s, guide) > Q1(s, pi)], the
+        Q-filter of Nair et al. 2018, and the mean stays over all B samples, so a filtered
+        sample's anchor is zero rather than renormalised). `loss_q` is TD3's actor loss -mean(w Q), `q` = Q1(s, pi(s)) [B], `pi` the
         actor's actions and `guide` the guide's [B, act_dim]. Returns the loss and the
         weighted anchor term c * mean(...)."""
         lam = self.bc_alpha / q.abs().mean().clamp_min(1e-6)

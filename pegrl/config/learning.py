@@ -93,6 +93,13 @@ class LossConfig:
     guide_bc_alpha: float = 1.0
     """alpha of the TD3+BC actor loss, the weight of the normalised Q term (their default
     2.5 let the actor collapse once, after ~15k updates at batch 1024; docs/results.md)."""
+    guide_bc_filter: str = "none"
+    """Where the TD3+BC anchor acts: `none` (on every sample) or `q` (the Q-filter of Nair
+    et al. 2018, "Overcoming exploration in reinforcement learning with demonstrations",
+    eq. 7: only on the samples where the first critic rates the teacher's action above the
+    actor's, Q1(s, guide(s)) > Q1(s, pi(s))). With `q` the actor follows the teacher where
+    the critic says the teacher is right and is free of it where the critic has learned
+    better (method §6); the share of samples kept is logged as `train/anchor_kept`."""
     guide_bc_schedule: str = "constant"
     """Weight of the TD3+BC anchor over training: `constant` (1, always) or `epsilon` (the
     annealer's current epsilon over `train.guidance.epsilon`, so that the anchor halves each

@@ -28,6 +28,8 @@ DEVICES = ("auto", "cpu", "cuda")
 """`train.device` values (auto: cuda when torch.cuda.is_available())."""
 GUIDE_BC_SCHEDULES = ("constant", "epsilon")
 """`train.loss.guide_bc_schedule` values (`pegrl.agents.updater.TD3Updater.set_anchor_scale`)."""
+GUIDE_BC_FILTERS = ("none", "q")
+"""`train.loss.guide_bc_filter` values (`pegrl.agents.updater.TD3Updater._guide_bc_loss`)."""
 INSERT_GUIDE_LAWS = ("paper", "rim")
 """`insert.guide.law` values (`pegrl.sim.guide.insert_guide_action`): `paper`, eq. 10;
 `rim`, eq. 10 with the torque-driven chamfer correction of `insert.guide.rim`."""
@@ -359,6 +361,7 @@ def _check_train(cfg: RecipeConfig) -> None:
     _within("train.replay.beta", r.beta, 0.0, 1.0)
     _within("train.guidance.epsilon", g.epsilon, 0.0, 1.0)
     _one_of("train.loss.guide_bc_schedule", lo.guide_bc_schedule, GUIDE_BC_SCHEDULES)
+    _one_of("train.loss.guide_bc_filter", lo.guide_bc_filter, GUIDE_BC_FILTERS)
     if lo.guide_bc_slower_weight is not None:
         _at_least({"train.loss.guide_bc_slower_weight": lo.guide_bc_slower_weight}, 0)
     if lo.guide_bc_schedule == "epsilon" and g.epsilon == 0:
