@@ -4,6 +4,8 @@ same seeds as `pegrl eval`, and a rerun resumes."""
 
 from __future__ import annotations
 
+import dataclasses
+import itertools
 import json
 from pathlib import Path
 
@@ -79,6 +81,54 @@ def test_shipped_grid_holds_the_issue_conditions():
         holder = by_name[name].sim.holder
         assert holder.lateral_stiffness == factor * nominal.lateral_stiffness
         assert holder.angular_stiffness == factor * nominal.angular_stiffness
+
+
+def test_hard_grid_fixes_each_scene_at_the_training_box_corners():
+    """recipes/grids/hard.yaml: the recipe's randomisation off under every condition (the
+    file's `overrides`), the 16 corners of recipes/insert.yaml's training box at exactly
+    their values, and the levels outside it; on the screening seeds 700000+."""
+    grid = load_grid("recipes/grids/hard.yaml")
+    assert (grid.episodes, grid.seed, len(grid.conditions)) == (20, 700_000, 26)
+    shipped = load_policy("guide", "insert", recipe="recipes/insert.yaml")
+    box = shipped.cfg.sim.randomize
+    by_name = {c.name: p.cfg for c, p in condition_policies(grid, shipped)}
+    nominal = by_name["nominal"].sim.randomize
+    assert all(getattr(nominal, f.name) is None for f in dataclasses.fields(nominal))
+    corners = set()
+    for cfg in by_name.values():
+        r = cfg.sim.randomize
+        if r.clearance is not None and r.start_tilt_deg is not None and r.start_lateral is not None:
+            assert r.friction is None and r.peg_mass is None and r.force_bias is None
+            corners.add(
+                (cfg.sim.contact.friction, *r.clearance, *r.start_tilt_deg, *r.start_lateral)
+            )
+    ends = [box.friction, box.clearance, box.start_tilt_deg, box.start_lateral]
+    assert corners == set(itertools.product(*ends))  # 2^4 = 16, each a single value
+    assert by_name["friction-0.5"].sim.contact.friction == 0.5
+    assert by_name["clearance-5um"].sim.randomize.clearance == [5e-6]
+    assert by_name["rigid-holder"].sim.holder.compliant is False
+    assert by_name["tilt-4deg"].insert.start_tilt_deg == 4.0
+
+
+def test_grid_overrides_go_under_every_condition(tmp_path):
+    """A grid file's `overrides` apply under each condition's own (a condition may set the
+    same key again); a bad one is one line naming the file."""
+    text = "overrides: [sim.contact.friction=0.3, insert.max_steps=12]\n" + TINY.replace(
+        "episodes: 2\n", ""
+    )
+    grid = load_grid(_write(tmp_path, text))
+    by_name = {c.name: p.cfg for c, p in condition_policies(grid, load_policy("guide", "insert"))}
+    assert by_name["nominal"].sim.contact.friction == 0.3
+    assert by_name["friction-0.2"].sim.contact.friction == 0.2
+    assert by_name["nominal"].insert.max_steps == by_name["friction-0.2"].insert.max_steps == 12
+    for bad, fragment in (("[x]", "override 'x' must look"), ("3", "must be a list")):
+        path = _write(tmp_path, f"overrides: {bad}\n" + TINY, "bad.yaml")
+        with pytest.raises(PegrlError, match=fragment) as info:
+            load_grid(path)
+        assert str(info.value).startswith(f"{path}: overrides")
+    path = _write(tmp_path, "overrides: [sim.contact.frction=1]\n" + TINY, "typo.yaml")
+    with pytest.raises(PegrlError, match=f"^{path}: overrides: .*frction"):
+        condition_policies(load_grid(path), load_policy("guide", "insert"))
 
 
 @pytest.mark.parametrize(

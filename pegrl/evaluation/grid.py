@@ -5,6 +5,7 @@ A grid file is YAML:
 
     episodes: 100            # per condition and controller (default 100)
     seed: 500000             # episode i of every condition starts from seed + i
+    overrides: [sim.randomize.friction=null]         # optional: under every condition
     conditions:
       - name: nominal
         overrides: []
@@ -45,7 +46,7 @@ import functools
 import json
 import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -65,7 +66,7 @@ GRID_SEED = 500_000
 GRID_EPISODES = 100
 """Default episodes per condition and controller."""
 GRID_JSON = "grid.json"
-GRID_KEYS = ("episodes", "seed", "conditions")
+GRID_KEYS = ("episodes", "seed", "overrides", "conditions")
 """The keys of a grid file."""
 CONDITION_KEYS = ("name", "overrides")
 """The keys of one condition."""
@@ -99,13 +100,16 @@ class Grid:
     episodes: int
     seed: int
     conditions: tuple[Condition, ...]
+    overrides: tuple[str, ...] = ()
+    """`key=value`s (normalised) applied under every condition's own, e.g. a grid of
+    fixed scenes that switches the recipe's scene randomisation off once."""
 
     def with_run(self, episodes: int | None, seed: int | None) -> Grid:
         """The grid with the command line's `--episodes` / `--seed` (None: the file's)."""
         episodes = self.episodes if episodes is None else episodes
         seed = self.seed if seed is None else seed
         _check_seeds(self.path, episodes, seed)
-        return Grid(self.path, episodes, seed, self.conditions)
+        return replace(self, episodes=episodes, seed=seed)
 
 
 def _check_seeds(where: str, episodes: int, seed: int) -> None:
@@ -160,7 +164,7 @@ def _condition(item: Any, index: int, path: str, seen: set[str]) -> Condition:
 def load_grid(path: str | Path) -> Grid:
     """A grid file checked for its shape: a mapping with `conditions` (a non-empty list of
     `{name, overrides}`, names unique) and optional `episodes` (>= 1, default
-    `GRID_EPISODES`) and `seed` (default `GRID_SEED`). One-line `PegrlError`s naming the
+    `GRID_EPISODES`), `seed` (default `GRID_SEED`) and `overrides` (under every condition). One-line `PegrlError`s naming the
     file, the condition and the key."""
     where = str(path)
     data = read_yaml_file(path, "grid file")
@@ -173,9 +177,16 @@ def load_grid(path: str | Path) -> Grid:
     episodes = _int(data.get("episodes", GRID_EPISODES), "episodes", where, 1)
     seed = _int(data.get("seed", GRID_SEED), "seed", where, 0, SEED_LIMIT)
     _check_seeds(where, episodes, seed)
+    common = data.get("overrides") or []
+    if not isinstance(common, list) or not all(isinstance(o, str) for o in common):
+        raise PegrlError(f"{where}: overrides must be a list of key=value strings, got {common!r}")
+    try:
+        common = tuple(normalise_override(o) for o in common)
+    except PegrlError as exc:
+        raise PegrlError(f"{where}: overrides: {exc}") from None
     seen: set[str] = set()
     conditions = tuple(_condition(item, i, where, seen) for i, item in enumerate(items))
-    return Grid(where, episodes, seed, conditions)
+    return Grid(where, episodes, seed, conditions, common)
 
 
 def _check_noise_transforms(policy: LoadedPolicy, condition: Condition) -> None:
@@ -195,6 +206,10 @@ def condition_policies(grid: Grid, policy: LoadedPolicy) -> list[tuple[Condition
     episode runs: a bad key or value, or an override a learned policy refuses, is a
     one-line `PegrlError` naming the grid file and the condition."""
     out = []
+    try:
+        policy = policy.with_overrides(grid.overrides)
+    except PegrlError as exc:
+        raise PegrlError(f"{grid.path}: overrides: {exc}") from None
     for condition in grid.conditions:
         try:
             moved = policy.with_overrides(condition.overrides)
@@ -283,6 +298,7 @@ def _header(
         "seed": grid.seed,
         "controllers": list(controllers),
         "command_overrides": list(overrides),
+        "grid_overrides": list(grid.overrides),
     }
 
 
@@ -311,8 +327,8 @@ def read_previous(
     data = read_grid_result(path, "--resume")
     done = {c["name"]: c for c in data["conditions"]}
     for key, value in _header(grid, policy, controllers, overrides).items():
-        # a file written before command_overrides were recorded ran none it knows of
-        if data.get(key, [] if key == "command_overrides" else None) != value:
+        # a file written before the overrides were recorded ran none it knows of
+        if data.get(key, [] if key.endswith("_overrides") else None) != value:
             raise PegrlError(
                 f"--resume: {path} has {key} {data.get(key)!r}, this run {value!r} "
                 "(use another --out, or --force to start again)"

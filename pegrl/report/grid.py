@@ -41,6 +41,9 @@ def grid_markdown(result: dict[str, Any]) -> str:
         f"{result['seed']} + i for every controller.",
         "",
     ]
+    if result.get("grid_overrides"):
+        overrides = ", ".join(f"`{o}`" for o in result["grid_overrides"])
+        lines += [f"Under every condition, the grid file's overrides: {overrides}.", ""]
     if result.get("command_overrides"):
         overrides = ", ".join(f"`{o}`" for o in result["command_overrides"])
         lines += [f"Every cell also ran the command line's overrides: {overrides}.", ""]
@@ -167,6 +170,7 @@ def merge_grids(labelled: dict[str, dict[str, Any]]) -> dict[str, Any]:
             for label, r in labelled.items()
         },
         "phase": first["phase"],
+        "grid_overrides": first.get("grid_overrides", []),
         "episodes": first["episodes"],
         "seed": first["seed"],
         "controllers": columns,
