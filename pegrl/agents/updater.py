@@ -265,8 +265,9 @@ class TD3Updater:
         unless scheduled) and v an optional per-sample weight [B] (None: 1 for every
         sample; with `train.loss.guide_bc_filter=q`, v = 1[Q1(s, guide) > Q1(s, pi)], the
         Q-filter of Nair et al. 2018, and the mean stays over all B samples, so a filtered
-        sample's anchor is zero rather than renormalised). `loss_q` is TD3's actor loss -mean(w Q), `q` = Q1(s, pi(s)) [B], `pi` the
-        actor's actions and `guide` the guide's [B, act_dim]. Returns the loss and the
+        sample's anchor is zero rather than renormalised). `loss_q` is TD3's actor loss
+        -mean(w Q), `q` = Q1(s, pi(s)) [B], `pi` the actor's actions and `guide` the
+        guide's [B, act_dim]. Returns the loss and the
         weighted anchor term c * mean(...)."""
         lam = self.bc_alpha / q.abs().mean().clamp_min(1e-6)
         weights = self.bc_weights

@@ -164,8 +164,8 @@ def _condition(item: Any, index: int, path: str, seen: set[str]) -> Condition:
 def load_grid(path: str | Path) -> Grid:
     """A grid file checked for its shape: a mapping with `conditions` (a non-empty list of
     `{name, overrides}`, names unique) and optional `episodes` (>= 1, default
-    `GRID_EPISODES`), `seed` (default `GRID_SEED`) and `overrides` (under every condition). One-line `PegrlError`s naming the
-    file, the condition and the key."""
+    `GRID_EPISODES`), `seed` (default `GRID_SEED`) and `overrides` (under every
+    condition). One-line `PegrlError`s naming the file, the condition and the key."""
     where = str(path)
     data = read_yaml_file(path, "grid file")
     if not isinstance(data, dict):
