@@ -43,7 +43,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help="episodes per condition and controller (default: the file's)")  # fmt: skip
     add_seed(r, None, " (default: the file's)")
     r.add_argument("--controllers", type=comma_list, default=None, metavar="NAMES",
-                   help="only these columns, e.g. policy (default: both)")  # fmt: skip
+                   help="only these columns: policy, guide and (an insert grid) bound, the "
+                   "feasibility bound, the true state's servo (default: policy,guide)")  # fmt: skip
     r.add_argument("--resume", action="store_true",
                    help="skip the conditions in --out DIR/grid.json")  # fmt: skip
     r.add_argument("--force", action="store_true", help="replace the results in --out DIR")

@@ -57,9 +57,11 @@ from pegrl.core.threads import torch_threads
 from pegrl.envs.factory import make_env
 from pegrl.envs.guide_policy import GuidePolicy
 from pegrl.errors import PegrlError
+from pegrl.evaluation.bound import PrivilegedServo
 from pegrl.evaluation.episodes import EpisodeRecord, run_episodes, summarize, wilson_interval
 from pegrl.io import atomic_write_json
 from pegrl.policies.sources import LoadedPolicy
+from pegrl.sim.phases import INSERT, get_phase
 
 GRID_SEED = 500_000
 """Default seed of a grid: held out from training, its evaluations and the tests."""
@@ -221,17 +223,23 @@ def condition_policies(grid: Grid, policy: LoadedPolicy) -> list[tuple[Condition
 
 
 CONTROLLERS = ("policy", "guide")
-"""The grid's columns, in order: the learned policy and the recipe's guide law."""
+"""The grid's default columns, in order: the learned policy and the recipe's guide law."""
+BOUND = "bound"
+"""The optional column of the feasibility bound (`pegrl.evaluation.bound.PrivilegedServo`,
+the true state's servo), played when `--controllers` names it."""
 
 
 def controllers_of(policy: LoadedPolicy, only: Sequence[str] | None = None) -> tuple[str, ...]:
     """The grid's columns: the policy and the guide (the guide alone for SRC `guide`), or
-    those of them named in `only` (`--controllers`: e.g. the policy alone, when the guide's
-    cells of the same grid, seeds and recipe are already in another result); a name that
-    is not a column, or the policy of SRC `guide`, is a one-line `PegrlError`."""
+    those of them and of the feasibility bound (`bound`, an insert grid's) named in `only`
+    (`--controllers`: e.g. the policy alone, when the guide's cells of the same grid, seeds
+    and recipe are already in another result); a name that is not a column, or the policy
+    of SRC `guide`, is a one-line `PegrlError`."""
     columns = ("guide",) if policy.kind == "guide" else CONTROLLERS
     if only is None:
         return columns
+    if get_phase(policy.phase) is INSERT:  # the bound servoes an insert
+        columns = (*columns, BOUND)
     if not only:
         raise PegrlError(f"--controllers: name at least one of {', '.join(columns)}")
     for name in only:
@@ -259,7 +267,7 @@ class Cell:
 
     condition: str
     controller: str
-    """`policy` or `guide` (`controllers_of`)."""
+    """`policy`, `guide` or `bound` (`controllers_of`)."""
     policy: LoadedPolicy
     """The condition's policy (`condition_policies`)."""
 
@@ -280,8 +288,12 @@ def play_cell(cell: Cell, episodes: int, seed: int) -> list[EpisodeRecord]:
         torch_threads(cfg.train.eval.threads),
         contextlib.closing(make_env(cfg.phase, recipe=cfg, seed=seed)) as env,
     ):
-        guide = cell.controller == "guide"
-        module = GuidePolicy.from_env(env) if guide else cell.policy.module
+        if cell.controller == "guide":
+            module = GuidePolicy.from_env(env)
+        elif cell.controller == BOUND:
+            module = PrivilegedServo.from_env(env)
+        else:
+            module = cell.policy.module
         return run_episodes(env, module, episodes, seed, cfg.phase_config().max_steps)
 
 
