@@ -588,3 +588,31 @@ def test_thread_benchmark_times_every_stage_at_each_count(tiny_recipe):
         means = {t: r["figures"][stage][str(t)]["mean_s"] for t in (1, 2)}
         assert means[best] == min(means.values())
     assert len(r["load_before"]) == len(r["load_after"]) == 3 and r["cpus"] >= 1
+
+
+@pytest.mark.slow
+def test_fine_tuning_stage_turns_the_guide_off(tmp_path, tiny_recipe):
+    """`train.guidance.finetune_frames`: over the run's last 360 of 1,200 frames (batches of
+    60, a synchronous collector) epsilon and the anchor's weight are 0: from the batch that
+    reaches frame 840 on the logged epsilon and anchor scale are 0 and the batches collected
+    after it hold no guide action; before it, the recipe's epsilon 0.5 (the test's
+    threshold of 5 completions out of 2 cannot pass, so it never halves) and weight 1."""
+    cfg = tiny_recipe(["train.guidance.finetune_frames=360", "train.collector.sync=true"])
+    assert (cfg.train.collector.total_frames, cfg.train.collector.frames_per_batch) == (1200, 60)
+    run = train(cfg, tmp_path, progress=False)
+    rows = read_metrics(run.run_dir / "metrics.csv")
+
+    def series(key):
+        return {r["step"]: r["value"] for r in rows if r["key"] == key}
+
+    epsilon, scale = series("train/epsilon"), series("train/anchor_scale")
+    guided = series("train/guided_fraction")
+    assert set(epsilon) == set(range(60, 1201, 60)) and set(scale) <= set(epsilon)
+    assert all(v == 0.5 for s, v in epsilon.items() if s < 840)
+    assert all(v == 0.0 for s, v in epsilon.items() if s >= 840)
+    assert all(v == 1.0 for s, v in scale.items() if s < 840) and scale[780] == 1.0
+    assert all(v == 0.0 for s, v in scale.items() if s >= 840)
+    assert all(v == 0.0 for s, v in guided.items() if s > 840)
+    assert sum(v for s, v in guided.items() if s <= 840) > 0
+    bc = series("train/loss_actor_bc")
+    assert max(v for s, v in bc.items() if s > 840) == 0.0 < max(bc.values())

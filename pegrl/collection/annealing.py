@@ -17,7 +17,20 @@ from typing import Any, Protocol
 from pegrl.config import RecipeConfig
 from pegrl.core.seeding import derive_seed
 
-__all__ = ["EpsilonAnnealer", "EpisodeOutcome", "run_annealing_test", "first_test_seed"]
+__all__ = [
+    "EpsilonAnnealer",
+    "EpisodeOutcome",
+    "fine_tuning",
+    "run_annealing_test",
+    "first_test_seed",
+]
+
+
+def fine_tuning(cfg: RecipeConfig, frames: int) -> bool:
+    """Whether a run that has collected `frames` frames is in its fine-tuning stage
+    (`train.guidance.finetune_frames`: its last frames, where epsilon and the anchor are 0)."""
+    stage = cfg.train.guidance.finetune_frames
+    return stage > 0 and frames >= cfg.train.collector.total_frames - stage
 
 
 class EpsilonAnnealer:

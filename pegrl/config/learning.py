@@ -183,6 +183,11 @@ class GuidanceConfig:
     """Deterministic test episodes per test."""
     passes_to_halve: int = 3
     """Consecutive passes that halve epsilon (and raise N by one)."""
+    finetune_frames: int = 0
+    """The run's last this many frames are a fine-tuning stage: epsilon and the TD3+BC
+    anchor's weight are 0 there, so the guide neither acts nor anchors and only the reward
+    drives the actor (method §6: what the teacher taught is where the stage starts, not a
+    bound on where it ends). 0: no such stage."""
 
 
 @dataclass

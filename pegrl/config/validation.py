@@ -350,6 +350,11 @@ def _check_train(cfg: RecipeConfig) -> None:
         }
     )
     _check_memory(cfg)
+    if not 0 <= g.finetune_frames <= c.total_frames:
+        raise PegrlError(
+            f"train.guidance.finetune_frames must be in [0, train.collector.total_frames = "
+            f"{c.total_frames}], got {g.finetune_frames}"
+        )
     if c.total_frames < c.init_random_frames:
         raise PegrlError(
             f"train.collector.total_frames ({c.total_frames}) is below "

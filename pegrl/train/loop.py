@@ -58,7 +58,7 @@ from tensordict.nn import TensorDictModule
 
 from pegrl.agents.pretrain import pretrain
 from pegrl.agents.updater import guide_anchor_scale
-from pegrl.collection.annealing import run_annealing_test
+from pegrl.collection.annealing import fine_tuning, run_annealing_test
 from pegrl.collection.replay import TRAJ_KEY, next_segment, replay_keys, trajectory_segments
 from pegrl.config import RecipeConfig
 from pegrl.core.progress import Progress
@@ -167,9 +167,12 @@ class Trainer:
         the TD3+BC anchor's weight under `train.loss.guide_bc_schedule` (so the anchor is
         checkpointed through the annealer's epsilon)."""
         epsilon = self.state.annealer.epsilon
+        scale = guide_anchor_scale(self.cfg, epsilon)
+        if fine_tuning(self.cfg, self.counters.frames):  # the reward alone drives the actor
+            epsilon = scale = 0.0
         self.explore.set_epsilon(epsilon)
         if self.state.updater is not None:
-            self.state.updater.set_anchor_scale(guide_anchor_scale(self.cfg, epsilon))
+            self.state.updater.set_anchor_scale(scale)
 
     def _hand_off_from_learner(self) -> None:
         """Once the updater is built (the networks on the learner's device): the weight
@@ -346,14 +349,18 @@ class Trainer:
         c.frames += n
         c.episodes += int(stats.pop("n"))
         c.batches += 1
+        if fine_tuning(self.cfg, c.frames):
+            self._apply_epsilon()  # from the first batch of the stage on
         if c.frames >= self.cfg.train.collector.init_random_frames:
             c.updates_target += self.updates_per_batch
         self.clock.add("collect", seconds, n)
         if "guided" in batch:
             stats["train/guided_fraction"] = float(batch["guided"].float().mean())
-        stats["train/epsilon"] = self.state.annealer.epsilon
-        if self.cfg.train.loss.guide_bc_schedule != "constant":
-            stats["train/anchor_scale"] = guide_anchor_scale(self.cfg, self.state.annealer.epsilon)
+        stats["train/epsilon"] = float(self.explore.epsilon)
+        g = self.cfg.train
+        scheduled = g.loss.guide_bc_schedule != "constant" or g.guidance.finetune_frames
+        if scheduled and self.state.updater is not None:
+            stats["train/anchor_scale"] = float(self.state.updater.anchor_scale)
         stats.update(reward_term_means(batch, self.reward_terms))
         stats["time/fps"] = n / max(seconds, 1e-9)
         return stats if c.batches % self.cfg.train.logger.log_every == 0 else {}
@@ -377,6 +384,8 @@ class Trainer:
             c.tests = annealer.tests_done
             c.last_completion = metrics["eval/completion_rate"]
             self._apply_epsilon()
+            # the epsilon in effect: the annealer's, or 0 in the fine-tuning stage
+            metrics["train/epsilon"] = float(self.explore.epsilon)
         return {**metrics, "time/test_s": lap.seconds}
 
     def _maybe_select(self, final: bool = False) -> dict[str, float]:
