@@ -85,6 +85,13 @@ class NormalizedTD0Estimator(TD0Estimator):
         return numerator / _eq13_denominator(gamma, terminated, numerator.dtype)
 
 
+def critic_input(observation: torch.Tensor, privileged: torch.Tensor | None) -> torch.Tensor:
+    """What the critics read: the observation, or cat(observation, privileged) for
+    asymmetric critics (`train.network.critic_privileged`; the actor reads the observation
+    alone)."""
+    return observation if privileged is None else torch.cat([observation, privileged], -1)
+
+
 class PegrlTD3Loss(TD3Loss):
     """TorchRL's `TD3Loss` (its modules, parameters, target parameters, value estimator and
     settings) with a hot path on plain tensors.
@@ -109,28 +116,39 @@ class PegrlTD3Loss(TD3Loss):
     def actor_loss(self, tensordict: TensorDictBase) -> tuple[torch.Tensor, dict]:
         """`actor_loss_tensors` on a TensorDict batch (TorchRL's signature)."""
         batch = LearnerBatch.from_tensordict(tensordict)
-        return self.actor_loss_tensors(batch.observation, batch.weight)
+        return self.actor_loss_tensors(batch.observation, batch.weight, batch.privileged)
 
     def actor_loss_tensors(
-        self, observation: torch.Tensor, weight: torch.Tensor | None = None
+        self,
+        observation: torch.Tensor,
+        weight: torch.Tensor | None = None,
+        privileged: torch.Tensor | None = None,
     ) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
-        """-mean(w * Q1(s, pi(s))) and {"state_action_value_actor": Q1 [B], "action": pi(s)}."""
+        """-mean(w * Q1(s, pi(s))) and {"state_action_value_actor": Q1 [B], "action": pi(s)};
+        with `privileged` (asymmetric critics) Q1 reads cat(s, privileged), pi still s."""
         # Q1 with its parameters detached: the actor step must not move the critic.
         return self._actor_loss(
             observation,
             weight,
             self._tensors(self.actor_network_params),
             self._tensors(self._cached_detach_qvalue_network_params),
+            privileged,
         )
 
-    def q1_tensors(self, observation: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
+    def q1_tensors(
+        self,
+        observation: torch.Tensor,
+        action: torch.Tensor,
+        privileged: torch.Tensor | None = None,
+    ) -> torch.Tensor:
         """Q1(s, a) [B] with the first critic's parameters detached (no gradient reaches the
         critic or, through `action`, anything upstream): the Q-filter's rating of the
         teacher's action (`TD3Updater._guide_bc_loss`)."""
         critics = self._tensors(self._cached_detach_qvalue_network_params)
         q1 = {name: stacked[0] for name, stacked in critics.items()}
+        seen = critic_input(observation, privileged)
         with torch.no_grad():
-            return self._call(self.qvalue_network, q1, observation, action).squeeze(-1)
+            return self._call(self.qvalue_network, q1, seen, action).squeeze(-1)
 
     def value_loss_tensors(
         self, batch: LearnerBatch
@@ -159,11 +177,13 @@ class PegrlTD3Loss(TD3Loss):
         weight: torch.Tensor | None,
         actor: dict[str, torch.Tensor],
         critics: dict[str, torch.Tensor],
+        privileged: torch.Tensor | None = None,
     ) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
         """`actor_loss_tensors` on explicit parameters (`critics` stacked [2, ...])."""
         action = self._call(self.actor_network, actor, observation)
         q1 = {name: stacked[0] for name, stacked in critics.items()}
-        q = self._call(self.qvalue_network, q1, observation, action).squeeze(-1)
+        seen = critic_input(observation, privileged)
+        q = self._call(self.qvalue_network, q1, seen, action).squeeze(-1)
         loss = self._reduce_loss(-q, weights=self._weight(weight))
         return loss, {"state_action_value_actor": q.detach(), "action": action}
 
@@ -183,9 +203,11 @@ class PegrlTD3Loss(TD3Loss):
         with torch.no_grad():
             next_action = self._call(self.actor_network, target_actor, batch.next_observation)
             next_action = (next_action + noise).clamp(self.min_action, self.max_action)
-            next_q1q2 = self._twin_q(target_critics, batch.next_observation, next_action)
+            next_seen = critic_input(batch.next_observation, batch.next_privileged)
+            next_q1q2 = self._twin_q(target_critics, next_seen, next_action)
         next_value = next_q1q2.min(0)[0]
-        current = self._twin_q(critics, batch.observation, batch.action)
+        seen = critic_input(batch.observation, batch.privileged)
+        current = self._twin_q(critics, seen, batch.action)
         target = self.target_value(batch.reward, batch.terminated, next_value.unsqueeze(-1))
         target = target.squeeze(-1)
         td_error = (current - target).pow(2)

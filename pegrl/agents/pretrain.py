@@ -24,6 +24,7 @@ from tensordict.nn import TensorDictModule
 from pegrl.agents.networks import learner_actor
 from pegrl.config import RecipeConfig
 from pegrl.envs.chain import network_scale
+from pegrl.envs.privileged import PRIVILEGED_DIM
 from pegrl.sim.phases import get_phase
 
 __all__ = [
@@ -169,9 +170,11 @@ def pretrain_critic(
 ) -> list[float]:
     """method §6 (b): regress each critic on the immediate reward (gamma = 0) of uniformly
     drawn (state, action) pairs: Q(s, a) ~ reward_fn(s), or `pretrain.done_reward` (0.7)
-    where done_fn(s). Actions are uniform in [-1, 1]^action_dim (action_dim read from the
-    critic's input width). `critic` is one module or both twins; every given critic takes
-    `pretrain.steps` Adam steps on the same minibatches; `on_step()` runs before each.
+    where done_fn(s); asymmetric critics also get privileged channels uniform in [-1, 1]
+    (the reward does not depend on them). Actions are uniform in [-1, 1]^action_dim
+    (action_dim read from the critic's input width). `critic` is one module or both
+    twins; every given critic takes `pretrain.steps` Adam steps on the same minibatches;
+    `on_step()` runs before each.
     Returns, per step, the mean of the critics' MSE losses."""
     pc = cfg.train.pretrain
     critics = [critic] if isinstance(critic, TensorDictModule) else list(critic)
@@ -183,6 +186,11 @@ def pretrain_critic(
     obs = network_observation(cfg, phase, states)
     action_dim = get_phase(phase).action_dim
     actions = torch.rand(len(obs), action_dim, generator=generator) * 2.0 - 1.0
+    if cfg.train.network.critic_privileged:
+        # asymmetric critics: the privileged channels uniform over their scaled box too
+        # (drawn after the actions, so that the other draws are a plain run's)
+        privileged = torch.rand(len(obs), PRIVILEGED_DIM, generator=generator) * 2.0 - 1.0
+        obs = torch.cat([obs, privileged.to(obs.dtype)], -1)
     trained = cfg.train.replay.slice_len - cfg.train.replay.burn_in
     optims = [torch.optim.Adam(c.parameters(), lr=pc.lr) for c in critics]
     losses: list[float] = []

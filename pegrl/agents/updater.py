@@ -167,17 +167,22 @@ class TD3Updater:
         }
 
     def _actor_step_eager(
-        self, observation: torch.Tensor, weight: torch.Tensor | None, guide_action: torch.Tensor
+        self,
+        observation: torch.Tensor,
+        weight: torch.Tensor | None,
+        guide_action: torch.Tensor,
+        privileged: torch.Tensor | None = None,
     ) -> dict[str, torch.Tensor]:
         """Adam on the actor (`PegrlTD3Loss.actor_loss_tensors`, with the TD3+BC anchor on
-        `guide_action` when a guide is given; unused otherwise)."""
-        loss_a, meta_a = self.loss.actor_loss_tensors(observation, weight)
+        `guide_action` when a guide is given; unused otherwise). `privileged`: the
+        asymmetric critics' extra input (the actor never reads it)."""
+        loss_a, meta_a = self.loss.actor_loss_tensors(observation, weight, privileged)
         out = {}
         if self.guide is not None:
             q_pi = meta_a["state_action_value_actor"]
             keep = None
             if self.q_filter:
-                q_guide = self.loss.q1_tensors(observation, guide_action)
+                q_guide = self.loss.q1_tensors(observation, guide_action, privileged)
                 keep = (q_guide > q_pi).to(q_pi.dtype)
                 out["anchor_kept"] = keep.mean()
             loss_a, out["loss_actor_bc"] = self._guide_bc_loss(
@@ -214,7 +219,11 @@ class TD3Updater:
                         obs[FRICTION_KEY] = batch.friction.reshape(-1, 1)
                     with torch.no_grad():
                         guide_action = self.guide(obs)["action"].reshape(batch.action.shape)
-                critic.update(self._actor_step(batch.observation, batch.weight, guide_action))
+                critic.update(
+                    self._actor_step(
+                        batch.observation, batch.weight, guide_action, batch.privileged
+                    )
+                )
                 critic["actor_updated"] = self._flags[1]
             self._soft_update()
         return td_error, critic

@@ -22,6 +22,7 @@ from torchrl.data.replay_buffers import (
 
 from pegrl.config import RecipeConfig
 from pegrl.core.seeding import replay_seed
+from pegrl.envs.privileged import PRIVILEGED_KEY
 from pegrl.sim.phases import FRICTION_KEY, get_phase
 
 __all__ = [
@@ -92,11 +93,15 @@ def replay_keys(cfg: RecipeConfig) -> tuple:
     """What the run's buffer keeps of each step: `REPLAY_KEYS`, plus `TRAJ_KEY` when the
     learner samples trajectory slices (`train.network.memory` other than none), plus the
     scene entries the phase's guide reads (`Phase.guide_scene_keys`: the learner
-    re-evaluates the guide on replayed steps for the TD3+BC anchor)."""
+    re-evaluates the guide on replayed steps for the TD3+BC anchor), plus the privileged
+    state before and after each step for asymmetric critics
+    (`train.network.critic_privileged`)."""
+    privileged = (PRIVILEGED_KEY, ("next", PRIVILEGED_KEY))
     return (
         REPLAY_KEYS
         + ((TRAJ_KEY,) if cfg.train.network.recurrent else ())
         + get_phase(cfg.phase).guide_scene_keys(cfg)
+        + (privileged if cfg.train.network.critic_privileged else ())
     )
 
 
@@ -194,6 +199,11 @@ class LearnerBatch(NamedTuple):
     friction: torch.Tensor | None = None
     """[B, 1] (a slice batch: [B, T, 1], the acted steps) the scene's friction at each
     acted step, for a privileged guide; None when the buffer does not keep it"""
+    privileged: torch.Tensor | None = None
+    """[B, P] (a slice batch: [B, L, P], like `observation`) the privileged state the
+    asymmetric critics read beside the observation; None when the buffer does not keep it"""
+    next_privileged: torch.Tensor | None = None
+    """[B, P] (or [B, L, P]) likewise after the step"""
 
     def acted_observation(self) -> torch.Tensor:
         """The observations the batch's actions were taken in: `observation` itself, or for
@@ -218,6 +228,8 @@ class LearnerBatch(NamedTuple):
             weight=batch.get("priority_weight", None),
             index=batch.get("index", None),
             friction=batch.get(FRICTION_KEY, None),
+            privileged=batch.get(PRIVILEGED_KEY, None),
+            next_privileged=nxt.get(PRIVILEGED_KEY, None),
         )
 
 
@@ -251,6 +263,7 @@ def sample_learner_batch(
         return tensor.index_select(0, index)  # a third of `tensor[index]`'s time
 
     friction = data.get(FRICTION_KEY, None)
+    privileged, next_privileged = data.get(PRIVILEGED_KEY, None), nxt.get(PRIVILEGED_KEY, None)
 
     return LearnerBatch(
         observation=rows(data.get("observation")),
@@ -261,6 +274,8 @@ def sample_learner_batch(
         weight=None if weight is None else torch.as_tensor(weight, device=device),
         index=index,
         friction=None if friction is None else rows(friction),
+        privileged=None if privileged is None else rows(privileged),
+        next_privileged=None if next_privileged is None else rows(next_privileged),
     )
 
 
@@ -284,6 +299,7 @@ def _slice_batch(
         return tensor.index_select(0, at.reshape(-1)).reshape(*at.shape, *tensor.shape[1:])
 
     friction = data.get(FRICTION_KEY, None)
+    privileged, next_privileged = data.get(PRIVILEGED_KEY, None), nxt.get(PRIVILEGED_KEY, None)
     w = None
     if weight is not None:
         w = torch.as_tensor(weight, device=index.device).reshape(index.shape)[:, burn_in:]
@@ -296,6 +312,8 @@ def _slice_batch(
         weight=w,
         index=trained,
         friction=None if friction is None else rows(friction, trained),
+        privileged=None if privileged is None else rows(privileged, index),
+        next_privileged=None if next_privileged is None else rows(next_privileged, index),
     )
 
 

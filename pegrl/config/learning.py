@@ -35,6 +35,15 @@ class NetworkConfig:
     and it can drift (docs/journal/, "Acting on the trained horizon"). An acting
     setting, not a weight: a trained recurrent policy may be evaluated with another."""
 
+    critic_privileged: bool = False
+    """An asymmetric actor-critic (Pinto et al. 2018, "Asymmetric actor critic for
+    image-based robot learning"): the critics read cat(observation, privileged), the scene
+    state the simulator knows and no sensor gives (true tip position and tilt, true contact
+    force, friction, clearance; pegrl.envs.privileged), while the actor still reads the
+    observation alone and stays deployable. Why: the critic that rates the teacher's action
+    against the actor's (`train.loss.guide_bc_filter`) can then tell the scenes where the
+    teacher fails from those where it succeeds, which pz and F/T alone blur."""
+
     @property
     def recurrent(self) -> bool:
         """Whether the networks carry a memory (`memory` is not none): the one test the

@@ -38,6 +38,7 @@ from torchrl.data import Unbounded
 from torchrl.envs.transforms import CatFrames, InitTracker, TensorDictPrimer, Transform
 
 from pegrl.envs.channels import NOISE_GROUP_OF, OBSERVATION_KEY
+from pegrl.envs.privileged import PrivilegedState
 from pegrl.envs.transforms import ActionNoise, Deadband, ObservationScale, SensorNoise, SensorTare
 from pegrl.errors import PegrlError
 from pegrl.sim.phases import get_phase
@@ -112,6 +113,9 @@ def build_transforms(cfg: RecipeConfig, phase: str) -> list[Transform]:
     if cfg.env.history > 1:
         # last, after the scale: every frame of the stack is what the memoryless policy sees
         out.append(CatFrames(cfg.env.history, dim=-1, in_keys=[OBSERVATION_KEY]))
+    if cfg.train.network.critic_privileged:
+        # the asymmetric critics' input beside the observation (pegrl.envs.privileged)
+        out.append(PrivilegedState(cfg.sim.geometry.radial_clearance))
     if cfg.train.network.recurrent:
         # the recurrent actor's hidden state and episode-start flag (pegrl.agents.memory)
         net = cfg.train.network

@@ -24,6 +24,7 @@ from pegrl.config import RecipeConfig, to_dict
 from pegrl.core.seeding import derive_seed
 from pegrl.envs.factory import make_env
 from pegrl.envs.guide_policy import GuidePolicy
+from pegrl.envs.privileged import PRIVILEGED_DIM
 from pegrl.errors import PegrlError
 from pegrl.train.workers import make_worker_collector
 
@@ -51,7 +52,9 @@ def make_agent(cfg: RecipeConfig, env: EnvBase) -> tuple[TensorDictModule, nn.Mo
     obs_dim = env.observation_spec["observation"].shape[-1]
     action_spec = env.action_spec
     actor = make_actor(cfg, obs_dim, action_spec)
-    critics = nn.ModuleList([make_critic(cfg, obs_dim, action_spec.shape[-1]) for _ in range(2)])
+    # asymmetric critics read cat(observation, privileged) (pegrl.envs.privileged)
+    seen = obs_dim + (PRIVILEGED_DIM if cfg.train.network.critic_privileged else 0)
+    critics = nn.ModuleList([make_critic(cfg, seen, action_spec.shape[-1]) for _ in range(2)])
     return actor, critics
 
 

@@ -358,8 +358,7 @@ class Trainer:
             stats["train/guided_fraction"] = float(batch["guided"].float().mean())
         stats["train/epsilon"] = float(self.explore.epsilon)
         g = self.cfg.train
-        scheduled = g.loss.guide_bc_schedule != "constant" or g.guidance.finetune_frames
-        if scheduled and self.state.updater is not None:
+        if g.loss.guide_bc_schedule != "constant" or g.guidance.finetune_frames:
             stats["train/anchor_scale"] = float(self.state.updater.anchor_scale)
         stats.update(reward_term_means(batch, self.reward_terms))
         stats["time/fps"] = n / max(seconds, 1e-9)
@@ -384,8 +383,7 @@ class Trainer:
             c.tests = annealer.tests_done
             c.last_completion = metrics["eval/completion_rate"]
             self._apply_epsilon()
-            # the epsilon in effect: the annealer's, or 0 in the fine-tuning stage
-            metrics["train/epsilon"] = float(self.explore.epsilon)
+            metrics["train/epsilon"] = float(self.explore.epsilon)  # 0 when fine-tuning
         return {**metrics, "time/test_s": lap.seconds}
 
     def _maybe_select(self, final: bool = False) -> dict[str, float]:
