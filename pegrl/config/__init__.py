@@ -8,6 +8,7 @@ loads, overrides, builds and saves them (`recipes`).
 from pegrl.config.envs import EnvConfig
 from pegrl.config.learning import (
     CollectorConfig,
+    CurriculumConfig,
     EvalConfig,
     GuidanceConfig,
     LoggerConfig,
@@ -59,6 +60,7 @@ __all__ = [
     "ArmConfig",
     "CollectorConfig",
     "ContactConfig",
+    "CurriculumConfig",
     "ControlConfig",
     "EnvConfig",
     "EvalConfig",

@@ -271,6 +271,20 @@ class SelectionConfig:
 
 
 @dataclass
+class CurriculumConfig:
+    """A scene curriculum (pegrl.sim.curriculum): the ranged `sim.randomize` fields drawn
+    more often where the training episodes fail."""
+
+    bins: int = 0
+    """Bins per ranged field (the ends of each range are bins of their own). 0: off, every
+    field uniform over its range. Needs one local collector worker (the curriculum is
+    shared in-process with the collector's env)."""
+    mix: float = 0.5
+    """The share of each field's draws that stays uniform over its bins, so that no scene
+    of the range is forgotten; the rest follows the bins' smoothed failure rates."""
+
+
+@dataclass
 class TrainConfig:
     network: NetworkConfig = field(default_factory=NetworkConfig)
     loss: LossConfig = field(default_factory=LossConfig)
@@ -281,6 +295,7 @@ class TrainConfig:
     logger: LoggerConfig = field(default_factory=LoggerConfig)
     eval: EvalConfig = field(default_factory=EvalConfig)
     selection: SelectionConfig = field(default_factory=SelectionConfig)
+    curriculum: CurriculumConfig = field(default_factory=CurriculumConfig)
     checkpoint_every: int = 20
     """Checkpoint every this many collector batches."""
     threads: int = 1

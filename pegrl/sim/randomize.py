@@ -38,6 +38,7 @@ import mujoco
 import numpy as np
 
 from pegrl.config import RandomizeConfig, RecipeConfig
+from pegrl.sim.curriculum import SceneCurriculum
 from pegrl.sim.entities import HoleBlock, Peg, holder_damping, tip_inertia
 
 RANDOMIZED: tuple[str, ...] = tuple(f.name for f in dataclasses.fields(RandomizeConfig))
@@ -89,6 +90,8 @@ class SceneRandomizer:
         self.names = randomized_names(self._randomize)
         """The randomised quantities (set fields), in drawing order."""
         self._writes_model = any(n in self.names for n in _MODEL_FIELDS)
+        self.curriculum: SceneCurriculum | None = None
+        """Where the ranged fields draw from instead of uniformly (`PegTask.use_curriculum`)."""
 
     @property
     def active(self) -> bool:
@@ -117,8 +120,12 @@ class SceneRandomizer:
         """The episode's values by name, drawn in `RANDOMIZED` order (SI units; the tilt in
         degrees; a bias is its vector: the drawn magnitude times a uniform direction)."""
         values: dict[str, float | np.ndarray] = {}
+        curriculum = self.curriculum
         for name in self.names:
-            value = _draw(getattr(self._randomize, name), random_state)
+            if curriculum is not None and name in curriculum.ranges:
+                value = curriculum.draw(name, random_state)
+            else:
+                value = _draw(getattr(self._randomize, name), random_state)
             values[name] = value * unit_vector(random_state) if name in VECTORS else value
         return values
 

@@ -20,6 +20,7 @@ from dm_control.composer.observation import observable
 from pegrl.config import RecipeConfig
 from pegrl.sim import rewards
 from pegrl.sim.controller import CartesianVelocityController
+from pegrl.sim.curriculum import SceneCurriculum
 from pegrl.sim.entities import HoleBlock, Peg, UR5Arm
 from pegrl.sim.environment import PegEnvironment
 from pegrl.sim.phases import PHASE_SPECS, AbortReason, PegState, Phase, get_phase
@@ -344,6 +345,11 @@ class PegTask(composer.Task):
             self._cfg, random_state, **start_magnitudes(self.randomized)
         )
         self.place_peg(physics, position, roll, pitch)
+
+    def use_curriculum(self, curriculum: SceneCurriculum | None) -> None:
+        """Draw the ranged `sim.randomize` fields from `curriculum` from the next episode
+        on (None: uniformly again; pegrl.sim.curriculum)."""
+        self._randomizer.curriculum = curriculum
 
     def randomize_scene(self, physics, random_state) -> None:
         """Draw this episode's `sim.randomize` values and write them into the physics

@@ -9,22 +9,29 @@ from collections.abc import Sequence
 
 from tensordict import TensorDictBase
 
-__all__ = ["EpisodeTracker", "reward_term_means"]
+from pegrl.sim.curriculum import SceneCurriculum
+
+__all__ = ["EpisodeTracker", "record_finished_episodes", "reward_term_means"]
 
 
 class EpisodeTracker:
     """Sums the reward and steps of each environment's training episode in flight across
     batches. A batch is [T] steps of one environment or [W, T] of W collector workers
-    (`pegrl.train.workers`): row w continues row w of the previous batch."""
+    (`pegrl.train.workers`): row w continues row w of the previous batch. With a scene
+    `curriculum` (`train.curriculum`) each finished episode is also recorded into it
+    (`record_finished_episodes`)."""
 
-    def __init__(self) -> None:
+    def __init__(self, curriculum: SceneCurriculum | None = None) -> None:
         self.reward: list[float] = []
         self.steps: list[int] = []
+        self.curriculum = curriculum
 
     def add(self, batch: TensorDictBase) -> dict[str, float]:
         """The finished-episode figures of `batch` (`n`: how many finished; `train/`
         episode_reward, episode_steps, success_rate, reward_per_step when any did)."""
         rows = math.prod(batch.batch_size[:-1])
+        if self.curriculum is not None:
+            record_finished_episodes(self.curriculum, batch)
         if len(self.reward) != rows:
             self.reward, self.steps = [0.0] * rows, [0] * rows
         reward = batch["next", "reward"].reshape(rows, -1).tolist()
@@ -47,6 +54,20 @@ class EpisodeTracker:
             out["train/success_rate"] = sum(wins) / len(wins)
             out["train/reward_per_step"] = sum(returns) / sum(lengths)
         return out
+
+
+def record_finished_episodes(curriculum: SceneCurriculum, batch: TensorDictBase) -> None:
+    """Each episode that ends in `batch` into the scene curriculum: its drawn values (the
+    env's `("next", "randomized", <name>)`, a bias as its magnitude) and its success."""
+    nxt = batch["next"].reshape(-1)
+    ended = nxt["done"].reshape(-1).nonzero().reshape(-1).tolist()
+    if not ended:
+        return
+    drawn = nxt["randomized"][ended]
+    success = nxt["success"][ended].reshape(-1).tolist()
+    for i, won in enumerate(success):
+        values = {name: float(drawn[name][i].norm()) for name in curriculum.ranges}
+        curriculum.record(values, bool(won))
 
 
 def reward_term_means(batch: TensorDictBase, names: Sequence[str]) -> dict[str, float]:

@@ -26,6 +26,8 @@ from pegrl.envs.factory import make_env
 from pegrl.envs.guide_policy import GuidePolicy
 from pegrl.envs.privileged import PRIVILEGED_DIM
 from pegrl.errors import PegrlError
+from pegrl.evaluation.episodes import composer_env_of
+from pegrl.sim.curriculum import SceneCurriculum
 from pegrl.train.workers import make_worker_collector
 
 __all__ = [
@@ -84,19 +86,27 @@ def make_exploration_policy(
 
 
 def make_collector(
-    cfg: RecipeConfig, policy: GuidedExplorationPolicy, total_frames: int, session: int
+    cfg: RecipeConfig,
+    policy: GuidedExplorationPolicy,
+    total_frames: int,
+    session: int,
+    curriculum: SceneCurriculum | None = None,
 ) -> BaseCollector:
     """The session's collector. One local worker (`train.collector.workers: 1`, the
     default): TorchRL's single-env `Collector` in this process, acting with `policy`, on an
     env seeded for "collect:<session>". More, or backend ray: `pegrl.train.workers`
     (TorchRL's multi-process or Ray collector, each worker seeded on its own, `policy`'s
     weights sent to them). `init_random_frames` is not passed on: the first steps come
-    from the guided policy (pretrained actor + guide), the learner just waits."""
+    from the guided policy (pretrained actor + guide), the learner just waits. A
+    `curriculum` (`train.curriculum`, one local worker) is what the env draws scenes from."""
     cc = cfg.train.collector
     if cc.workers > 1 or cc.backend != "local":
         return make_worker_collector(cfg, policy, total_frames, session)
+    env = make_tagged_env(cfg, f"collect:{session}")
+    if curriculum is not None:
+        composer_env_of(env).task.use_curriculum(curriculum)
     return Collector(
-        make_tagged_env(cfg, f"collect:{session}"),
+        env,
         policy,
         frames_per_batch=cc.frames_per_batch,
         total_frames=total_frames,

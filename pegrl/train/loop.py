@@ -33,10 +33,9 @@ network is not kept, the next session pretrains again.
 Threads: torch's intra-op thread count is set per stage, `train.pretrain.threads` while
 pretraining, `train.threads` while learning, `train.eval.threads` for the tests and the
 final evaluation (the figures behind the defaults: docs/results.md, `pegrl bench threads`).
-Progress (`pegrl.core.progress.Progress`): a bar on a terminal, else a log line every 30 s, for
-pretraining (steps), training (frames, updates/s, epsilon, last test) and the final
-evaluation, on stdout, which otherwise carries only the session's last line: `pegrl train
-... | tee log` keeps them in the log.
+Progress (`pegrl.core.progress.Progress`, on stdout, beside only the session's last line): a
+bar on a terminal, else a log line every 30 s, for pretraining, training (frames, updates/s,
+epsilon, last test) and the final evaluation; `pegrl train ... | tee log` keeps them.
 """
 
 from __future__ import annotations
@@ -134,7 +133,7 @@ class Trainer:
         """The CPU copy of a GPU learner's actor for the tests and the final evaluation."""
         self.stop = threading.Event()
         """Set to end the session after the current batch (with a checkpoint)."""
-        self._episodes = EpisodeTracker()
+        self._episodes = EpisodeTracker(self.state.curriculum)
         self._loss_acc: dict[str, list[torch.Tensor]] = defaultdict(list)
         """Each update's figures (0-d tensors), read once per `updates_per_batch`."""
         self._learn_chunks = 0
@@ -294,7 +293,8 @@ class Trainer:
         cc = cfg.train.collector
         # The collector runs whole batches: round the remainder up.
         fpb = cc.frames_per_batch
-        collector = make_collector(cfg, self.explore, -(-remaining // fpb) * fpb, c.resumes)
+        frames = -(-remaining // fpb) * fpb
+        collector = make_collector(cfg, self.explore, frames, c.resumes, self.state.curriculum)
         self.pbar = Progress(
             cc.total_frames, "train", "frame",
             initial=c.frames, enabled=self.progress, stream=sys.stdout,

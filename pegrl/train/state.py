@@ -27,6 +27,7 @@ from pegrl.collection.annealing import EpsilonAnnealer
 from pegrl.collection.replay import load_replay_state, make_replay_buffer, replay_state
 from pegrl.config import RecipeConfig, to_dict
 from pegrl.core.seeding import derive_seed, rng_state, set_rng_state
+from pegrl.sim.curriculum import SceneCurriculum
 from pegrl.train.factories import learner_device, make_agent, make_updater
 from pegrl.train.selection import ActorSelection
 
@@ -78,6 +79,8 @@ class TrainState:
         """Where the learner runs (`train.device`): the networks move there when the
         updater is built (pretraining runs on the CPU, like the guide it regresses)."""
         self.annealer = EpsilonAnnealer(cfg)
+        self.curriculum = SceneCurriculum(cfg) if cfg.train.curriculum.bins else None
+        """The scene curriculum the collector's env draws from (`train.curriculum`)."""
         self.selection = ActorSelection(cfg.train.selection)
         """The best tested actor so far (`train.selection`; off by default)."""
         self.replay = make_replay_buffer(cfg, device=self.device)
@@ -102,6 +105,7 @@ class TrainState:
             "critic": self.critic_state_dict(),
             "updater": self.updater.state_dict() if self.updater is not None else None,
             "annealer": self.annealer.state_dict(),
+            "curriculum": None if self.curriculum is None else self.curriculum.state_dict(),
             "selection": self.selection.state_dict(),
             "rng": {**rng_state(), "explore": self.explore_generator.get_state()},
             "replay": replay_state(self.replay),
@@ -132,6 +136,8 @@ class TrainState:
         if state["updater"] is not None:
             self.build_updater().load_state_dict(state["updater"])
         self.annealer.load_state_dict(state["annealer"])
+        if self.curriculum is not None:
+            self.curriculum.load_state_dict(state["curriculum"])
         self.selection.load_state_dict(state.get("selection"))
         load_replay_state(self.replay, state["replay"])
         set_rng_state(state["rng"])
