@@ -1,5 +1,7 @@
 # pegrl: every target depends on the virtual environment, so a fresh clone needs only
-# `make test` or `make train-insert`. Python 3.11 only (pyproject.toml's requires-python):
+# `make test` or `make train-insert`. A file target (results/...) has it as an order-only
+# prerequisite (`| $(STAMP)`): the venv is made first when missing, but a stamp newer than a
+# committed result never makes it stale, so a fresh clone never rewrites its own results. Python 3.11 only (pyproject.toml's requires-python):
 # with another `python3`, pass one, e.g. `make PY=python3.11 test`.
 PY      ?= python3
 VENV    := .venv
@@ -105,36 +107,44 @@ ablations-dry: $(STAMP)
 	$(BIN)/pegrl ablations $(ABLATION_ARGS) --dry-run
 
 # The guide alone on the paper's recipe: the reference line of the steps-to-complete plots,
-# kept in results/guide-insert (skipped when its JSON is there; delete it to redo it).
+# kept in results/guide-insert (skipped when its JSON is there; delete it to redo it), on
+# GUIDE_EPISODES seeds (100, the figure docs/report.md compares; fewer for a quick check).
 guide-eval: results/guide-insert/robustness/guide.json
 
-results/guide-insert/robustness/guide.json: $(STAMP)
-	$(BIN)/pegrl eval recipes/paper/insert.yaml --guide --episodes 100 --out runs/guide-insert \
+GUIDE_EPISODES ?= 100
+results/guide-insert/robustness/guide.json: | $(STAMP)
+	$(BIN)/pegrl eval recipes/paper/insert.yaml --guide --episodes $(GUIDE_EPISODES) \
+		--out runs/guide-insert \
 		--noise $(ROBUST_NOISE)
 	$(BIN)/pegrl results collect runs/guide-insert
 
 # The learned-vs-guide table of the report: the matrix's full-method seed 0 (its exported
 # actor, results/$(MAIN_RUN)/policy: no run folder needed, so any machine can redo it) and
-# the guide on the same 100 seeds, with and without noise; kept in results/main-insert
-# (skipped when its JSON is there; delete it to redo it). ~1 h here on one core.
+# the guide on the same GUIDE_EPISODES (100) seeds, with and without noise; kept in
+# results/main-insert (skipped when its JSON is there; delete it to redo it). ~1 h here on
+# one core.
 MAIN_RUN ?= abl-full-s0
 main-robustness: results/main-insert/robustness/actor.json
 
-results/main-insert/robustness/actor.json: $(STAMP)
-	$(BIN)/pegrl eval results/$(MAIN_RUN)/policy --episodes 100 --out results/main-insert \
+results/main-insert/robustness/actor.json: | $(STAMP)
+	$(BIN)/pegrl eval results/$(MAIN_RUN)/policy --episodes $(GUIDE_EPISODES) \
+		--out results/main-insert \
 		--noise $(ROBUST_NOISE)
 
 # Noise robustness of each finished full-method run (Figs. 9-10), then its copy in results/
 # refreshed; runs whose results/ copy has robustness/actor.json are skipped unless FORCE=1.
 # It needs the run folder (its checkpoint), i.e. the machine that trained the run.
+NO_FULL_RUNS := robustness: no runs/abl-full-s* folder here, nothing to evaluate (it needs \
+	the machine that trained them: make ablations)
 robustness: $(STAMP)
 	@for d in runs/abl-full-s*; do \
-		n=$$(basename $$d); \
-		if [ -f results/$$n/robustness/actor.json ] && [ -z "$(FORCE)" ]; then \
+		[ -d "$$d" ] || { echo "$(NO_FULL_RUNS)"; break; }; \
+		n=$$(basename "$$d"); \
+		if [ -f "results/$$n/robustness/actor.json" ] && [ -z "$(FORCE)" ]; then \
 			echo "robustness: skip $$n (results/$$n has robustness/actor.json; FORCE=1 redoes it)"; \
-		elif [ -f $$d/final_eval.json ]; then \
-			$(BIN)/pegrl eval $$d --episodes $(EVAL_EPISODES) --noise $(ROBUST_NOISE) \
-				&& $(BIN)/pegrl results collect $$d || exit $$?; \
+		elif [ -f "$$d/final_eval.json" ]; then \
+			$(BIN)/pegrl eval "$$d" --episodes $(EVAL_EPISODES) --noise $(ROBUST_NOISE) \
+				&& $(BIN)/pegrl results collect "$$d" || exit $$?; \
 		else echo "robustness: skip $$d (unfinished)"; fi; \
 	done
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import tempfile
 from pathlib import Path
 from typing import Any
@@ -56,6 +57,24 @@ def atomic_write_bytes(path: Path, data: bytes) -> None:
 
 def atomic_write_text(path: Path, text: str) -> None:
     atomic_write_bytes(path, text.encode())
+
+
+def replace_text(path: Path, text: str, volatile: re.Pattern[str] | None = None) -> bool:
+    """Write `text` to `path` atomically unless `path` already holds it, or holds it but for
+    what `volatile` matches (a build date, the machine that built it): a rebuild that changes
+    nothing else leaves a committed file untouched. True when the file was written."""
+    path = Path(path)
+    try:
+        old = path.read_text()
+    except (OSError, UnicodeDecodeError):
+        old = None
+    if old is not None:
+        if old == text:
+            return False
+        if volatile is not None and volatile.sub("", old) == volatile.sub("", text):
+            return False
+    atomic_write_text(path, text)
+    return True
 
 
 def atomic_write_json(path: Path, obj: Any) -> None:

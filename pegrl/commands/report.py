@@ -70,8 +70,9 @@ def run(args: argparse.Namespace) -> int:
         results_dir=results_dir, force=args.force,
     )  # fmt: skip
     done = sum(1 for r in result.rows if r.holds not in (NOT_RUN, REDUCED))
+    verb = "wrote" if result.written else "kept (the same but its build date and machine)"
     print(
-        f"pegrl: wrote {result.path} ({len(result.rows)} claims, {done} decided, "
+        f"pegrl: {verb} {result.path} ({len(result.rows)} claims, {done} decided, "
         f"{len(result.reduced)} run(s) below budget) and {len(result.figures)} figure(s)"
     )
     return 0

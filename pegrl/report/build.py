@@ -15,7 +15,7 @@ from pegrl.experiments.ablations import (
     plan,
     run_name,
 )
-from pegrl.io import atomic_write_text
+from pegrl.io import replace_text
 from pegrl.report.claims import claim_marks, claim_rows
 from pegrl.report.data import (
     DEFAULT_GUIDE_JSON,
@@ -33,6 +33,7 @@ from pegrl.report.data import (
 from pegrl.report.evidence import ClaimRow, Evidence
 from pegrl.report.figures import GUIDE_TRACE, draw_figures
 from pegrl.report.markdown import (
+    BUILD_STAMP,
     budget_section,
     claims_section,
     commands_section,
@@ -60,6 +61,9 @@ class ReportResult:
     """`run: why` for every run below its recipe's budget."""
     missing: list[str]
     """The runs of the full matrix (every variant x `DEFAULT_SEEDS`) not found."""
+    written: bool = True
+    """False: `path` already held this report but for its build date and machine, and was
+    left untouched."""
 
 
 def _first_file(*paths: Path) -> Path:
@@ -166,5 +170,5 @@ def build_report(
         *budget_section(read_budgets(runs)),
         *machine_section(launched, machine_info()),
     ]
-    atomic_write_text(out, "\n".join(md))
-    return ReportResult(out, drawn.paths, rows, runs, reduced, missing)
+    written = replace_text(out, "\n".join(md), BUILD_STAMP)
+    return ReportResult(out, drawn.paths, rows, runs, reduced, missing, written)

@@ -7,6 +7,7 @@ joins them. Nothing here reads a file or measures a run.
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
@@ -30,6 +31,11 @@ MEASURES = (
     "speed), F/T noise in N (forces) and N m (torques)."
 )
 """How the claims table's measures are defined."""
+BUILD_STAMP = re.compile(
+    r"(?<=Built by `pegrl report` on )\d{4}-\d\d-\d\d \d\d:\d\d|(?m:^Report built on: .*$)"
+)
+"""What differs between two builds of the same report: its date and the building machine
+(`pegrl.io.replace_text` leaves the file alone when nothing else changed)."""
 LOG_NAME = "results/driver-log.jsonl"
 """The driver's log as the report names it."""
 
