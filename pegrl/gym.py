@@ -35,10 +35,20 @@ from __future__ import annotations
 
 from typing import Any
 
-import gymnasium
 import numpy as np
 import torch
-from gymnasium import spaces
+
+from pegrl.core.extras import install_hint
+
+try:  # an optional extra (pegrl[gym]): the fix in the message, not a bare ModuleNotFoundError
+    import gymnasium
+    from gymnasium import spaces
+except ModuleNotFoundError as exc:
+    if exc.name != "gymnasium":
+        raise
+    raise ModuleNotFoundError(
+        f"pegrl.gym needs the gymnasium package: {install_hint('gymnasium')}", name="gymnasium"
+    ) from None
 
 from pegrl.config import RecipeLike, check_phase
 from pegrl.envs.factory import PegrlEnv, make_env

@@ -15,6 +15,7 @@ import numpy as np
 import torch
 
 from pegrl.config import RecipeConfig, check_phase
+from pegrl.core.extras import require
 from pegrl.policies.formats import (
     INPUT_NAME,
     STATE_INPUT_NAME,
@@ -52,6 +53,7 @@ def bench_inference(
 
     `recipe`: unused (the policy `src` carries the recipe that defines its inputs); taken
     so that every bench has one signature."""
+    require("pegrl bench inference", "onnx", "onnxruntime")
     import onnxruntime as ort  # an optional dependency (pegrl[export]): only this bench
 
     check_phase(phase)

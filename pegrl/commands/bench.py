@@ -55,6 +55,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.what == "inference":
+        from pegrl.core.extras import require
+
+        require("pegrl bench inference", "onnx", "onnxruntime")  # before torch is imported
     from pegrl.bench.collector import bench_collector
     from pegrl.bench.env import bench_env, bench_physics
     from pegrl.bench.inference import bench_inference

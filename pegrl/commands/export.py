@@ -40,6 +40,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """`pegrl export SRC --out DIR [--format F] [--phase P] [--force] [key=value ...]`."""
+    if args.format == "onnx":
+        from pegrl.core.extras import require
+
+        require("pegrl export --format onnx", "onnx")  # before torch or any folder
     if args.format == "policy":
         from pegrl.runs.folder import require_run_dir
 

@@ -62,7 +62,7 @@ def run(args: argparse.Namespace) -> int:
     """`pegrl train RECIPE [key=value ...]` or `pegrl train --resume runs/<name>
     [key=value ...]`; exit status 130 when Ctrl-C interrupted the run (resume it), 0 when
     it completed or was finished already."""
-    from pegrl.config import load_recipe
+    from pegrl.config import load_recipe, require_extras
     from pegrl.experiments.sweeps import sweep_run_overrides
     from pegrl.runs.folder import CONFIG_FILE, check_unlocked, resume_config, run_dir_of
 
@@ -89,6 +89,7 @@ def run(args: argparse.Namespace) -> int:
             raise PegrlError("pegrl train needs a recipe file (or --resume runs/<name>)")
         # Under a wandb sweep agent each trial gets its own run folder (first: `name=` wins).
         cfg = load_recipe(args.recipe, [*sweep_run_overrides(), *args.overrides])
+        require_extras(cfg)
         check_unlocked(run_dir_of(args.runs_dir, cfg.name))
 
     from pegrl.train import resume, train

@@ -51,7 +51,7 @@ from pegrl.config.sim import (
     RandomizeConfig,
     SimConfig,
 )
-from pegrl.config.validation import LOGGER_BACKENDS, validate
+from pegrl.config.validation import LOGGER_BACKENDS, require_extras, validate
 
 __all__ = [
     "PHASES",
@@ -90,6 +90,7 @@ __all__ = [
     "load_recipe",
     "normalise_override",
     "override_keys",
+    "require_extras",
     "parse_overrides",
     "recipe_from_dict",
     "resolve_recipe",

@@ -12,6 +12,7 @@ from collections.abc import Iterable
 from pegrl.config.learning import CollectorConfig
 from pegrl.config.phases import NoiseConfig, RimGuideConfig
 from pegrl.config.schema import PHASES, RecipeConfig, check_phase
+from pegrl.core.extras import require
 from pegrl.errors import PegrlError
 
 LOGGER_BACKENDS = ("wandb", "csv", "tensorboard", "none")
@@ -439,3 +440,14 @@ def validate(cfg: RecipeConfig) -> RecipeConfig:
     _check_env(cfg)
     _check_train(cfg)
     return cfg
+
+
+def require_extras(cfg: RecipeConfig) -> None:
+    """The optional packages a recipe's training needs (`train.logger.backend=tensorboard`,
+    `train.collector.backend=ray`), checked before a run folder is made: a one-line
+    `PegrlError` naming the `pip install 'pegrl[...]'` that fixes it. Not part of `validate`:
+    a run trained with TensorBoard can be evaluated where tensorboard is not installed."""
+    if cfg.train.logger.backend == "tensorboard":
+        require("train.logger.backend=tensorboard", "tensorboard")
+    if cfg.train.collector.backend == "ray":
+        require("train.collector.backend=ray", "ray")

@@ -55,6 +55,7 @@ from torch import nn
 
 from pegrl.agents.memory import RecurrentActor, window_step
 from pegrl.config import RecipeLike, resolve_recipe
+from pegrl.core.extras import require
 from pegrl.envs.transforms import Deadband, ObservationScale
 from pegrl.errors import PegrlError
 from pegrl.io import atomic_write_bytes, atomic_write_text
@@ -379,6 +380,8 @@ def export_policy(
     gets its `evaluation` (`export_run`)."""
     if fmt not in FORMATS:
         raise PegrlError(f"unknown export format {fmt!r}: expected one of {', '.join(FORMATS)}")
+    if fmt == "onnx":
+        require("pegrl export --format onnx", "onnx")
     out = Path(out)
     _check_out(out, fmt, force)
     if fmt == "policy":

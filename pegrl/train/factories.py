@@ -4,7 +4,6 @@ collector and the logger (method §6)."""
 
 from __future__ import annotations
 
-import importlib.util
 import os
 from pathlib import Path
 
@@ -21,6 +20,7 @@ from pegrl.agents.networks import make_actor, make_critic
 from pegrl.agents.updater import TD3Updater
 from pegrl.collection.guided import GuidedExplorationPolicy
 from pegrl.config import RecipeConfig, to_dict
+from pegrl.core.extras import require
 from pegrl.core.seeding import derive_seed
 from pegrl.envs.factory import make_env
 from pegrl.envs.guide_policy import GuidePolicy
@@ -137,11 +137,7 @@ def make_logger(cfg: RecipeConfig, run_dir: Path, run_id: str) -> Logger | None:
     if backend == "csv":
         return CSVLogger(exp_name=cfg.name, log_dir=str(run_dir / "csv"))
     if backend == "tensorboard":
-        if importlib.util.find_spec("tensorboard") is None:
-            raise PegrlError(
-                "train.logger.backend=tensorboard needs the tensorboard package "
-                "(pip install 'pegrl[tensorboard]')"
-            )
+        require("train.logger.backend=tensorboard", "tensorboard")  # pegrl.train checked it
         return TensorboardLogger(exp_name=cfg.name, log_dir=str(run_dir / "tensorboard"))
     assert backend == "wandb", backend  # config.validate admits only LOGGER_BACKENDS
     # TorchRL's WandbLogger imports wandb when built, so csv/none runs never load it.

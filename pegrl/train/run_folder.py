@@ -24,7 +24,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-from pegrl.config import RecipeConfig, load_recipe
+from pegrl.config import RecipeConfig, load_recipe, require_extras
 from pegrl.errors import PegrlError
 from pegrl.policies.export import export_run
 from pegrl.runs.folder import (
@@ -67,11 +67,20 @@ def sigint_stops(stop: threading.Event) -> Iterator[None]:
 
 
 def _refuse_existing(run_dir: Path, overwrite: bool) -> None:
-    if run_files(run_dir) and not overwrite:
+    """A one-line refusal of a run folder that holds a run (without `overwrite`): a finished
+    one can be extended, an unfinished one resumed."""
+    if not run_files(run_dir) or overwrite:
+        return
+    if (run_dir / FINAL_EVAL_FILE).is_file():
         raise PegrlError(
-            f"{run_dir} already exists: resume it with `pegrl train --resume {run_dir}`, "
-            "pick another name=..., or pass --overwrite"
+            f"{run_dir} holds a finished run: train it on with `pegrl train --resume "
+            f"{run_dir} train.collector.total_frames=N`, pick another name=..., or pass "
+            "--overwrite"
         )
+    raise PegrlError(
+        f"{run_dir} already exists: resume it with `pegrl train --resume {run_dir}`, "
+        "pick another name=..., or pass --overwrite"
+    )
 
 
 def prepare_run_dir(cfg: RecipeConfig, runs_dir: str | Path, overwrite: bool = False) -> Path:
@@ -99,6 +108,7 @@ def train(
 ) -> TrainResult:
     """Train a fresh run of `cfg` in `runs_dir/<cfg.name>/`."""
     run_dir = run_dir_of(runs_dir, cfg.name)
+    require_extras(cfg)  # an optional package missing: one line, and no folder left behind
     _refuse_existing(run_dir, overwrite)  # before anything is created or locked
     run_dir.mkdir(parents=True, exist_ok=True)
     with RunLock(run_dir):
@@ -138,14 +148,17 @@ def resume(
         counters = Counters(**state["counters"]) if state is not None else Counters()
         cfg = resume_config(saved, overrides, counters.frames)
         finished = _finished_at(path) == counters.frames
-        if cfg != saved:
-            save_run_config(cfg, path)
         if (
             finished
             and counters.frames >= cfg.train.collector.total_frames
             and cfg.train.eval == saved.train.eval
         ):
+            if cfg != saved:
+                save_run_config(cfg, path)
             return TrainResult(path, "finished", counters)
+        require_extras(cfg)  # before config.yaml changes or a session starts
+        if cfg != saved:
+            save_run_config(cfg, path)
         trainer = Trainer(cfg, path, progress)
         if state is not None:
             # The rows logged after a finished run's last checkpoint (its timings and

@@ -39,9 +39,9 @@ from torchrl.weight_update import SharedMemWeightSyncScheme
 
 from pegrl.collection.guided import GuidedExplorationPolicy
 from pegrl.config import RecipeConfig
+from pegrl.core.extras import require
 from pegrl.core.seeding import derive_seed
 from pegrl.envs.factory import make_env
-from pegrl.errors import PegrlError
 
 __all__ = [
     "describe",
@@ -120,12 +120,7 @@ def _ray_collector(
     total_frames: int,
 ) -> BaseCollector:
     """TorchRL's `RayCollector`: one Ray actor (one CPU, no GPU) per worker."""
-    try:  # ray is an optional extra: imported only when a recipe asks for it
-        import ray  # noqa: F401
-    except ImportError as exc:
-        raise PegrlError(
-            "train.collector.backend=ray needs the ray package (pip install 'pegrl[ray]')"
-        ) from exc
+    require("train.collector.backend=ray", "ray")  # pegrl.train checked it before the run
     with warnings.catch_warnings():
         # as in pegrl.train: TorchRL's deprecated weight updaters warn at import
         warnings.filterwarnings(
