@@ -10,9 +10,9 @@
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Any
 
+from pegrl.core.resources import locate
 from pegrl.errors import PegrlError
 
 PHASE_FREE = ("guide", "pretrained")
@@ -38,7 +38,7 @@ def check_recipe_use(sources: list[str], recipe: str | None) -> None:
             f"--recipe {recipe}: sets the recipe of a guide, and no policy here is 'guide' (a "
             "learned policy carries its own recipe; change it with key=value overrides)"
         )
-    if recipe is not None and not Path(recipe).is_file():
+    if recipe is not None and not locate(recipe).is_file():
         raise PegrlError(f"recipe file not found: {recipe}")
 
 

@@ -14,6 +14,7 @@ from pegrl.commands._args import (
     add_seed,
     positive_int,
 )
+from pegrl.core.resources import locate
 from pegrl.errors import PegrlError
 
 
@@ -94,7 +95,7 @@ def format_summary(summary: dict[str, Any]) -> str:
 
 def source_of(args: argparse.Namespace) -> tuple[str, str | None]:
     """(source, recipe): a recipe file given as SRC is the guide on that recipe."""
-    if Path(args.src).is_file():
+    if locate(args.src).is_file():  # recipes/...: also the packaged recipe
         if not args.guide:
             raise PegrlError(f"{args.src} is a recipe file: evaluating it needs --guide")
         if args.recipe is not None:
@@ -170,7 +171,7 @@ def _default_out(args: argparse.Namespace, cfg: Any) -> Path:
     may be the installed package's read-only copy) goes under runs/."""
     from pegrl.policies.sources import is_run_dir
 
-    src = Path(args.src)
+    src = locate(args.src)
     if src.is_dir() and is_run_dir(src):
         return src
     if src.is_file() or args.src == "guide":

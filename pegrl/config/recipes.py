@@ -21,6 +21,7 @@ from omegaconf.errors import OmegaConfBaseException
 
 from pegrl.config.schema import RecipeConfig
 from pegrl.config.validation import validate
+from pegrl.core.resources import locate
 from pegrl.errors import PegrlError, PegrlWarning
 from pegrl.io import atomic_write_text
 
@@ -170,10 +171,13 @@ def load_recipe(
     overrides: Mapping[str, Any] | Sequence[str] | None = None,
 ) -> RecipeConfig:
     """Load a recipe YAML (or the defaults when `path` is None), apply overrides and
-    validate. Errors name the key and the file (or "command line" for an override)."""
+    validate. Errors name the key and the file (or "command line" for an override). A
+    relative `path` not found in the working directory is looked up among the packaged
+    recipes (`pegrl.core.resources.locate`)."""
     layers: list[tuple[str, dict[str, Any]]] = []
     if path is not None:
-        layers.append((str(path), _read_yaml(Path(path))))
+        path = locate(path)  # recipes/smoke.yaml: the packaged one outside a checkout
+        layers.append((str(path), _read_yaml(path)))
     if overrides:
         layers.append(("command line", parse_overrides(overrides)))
     return _build(layers)

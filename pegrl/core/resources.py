@@ -5,7 +5,9 @@ wheel (`pip install .`) carries copies of the three as package data under `pegrl
 (setup.py copies them at build time, so the repository holds each file once). These
 functions find them through `importlib.resources` either way: the wheel's `pegrl/_data/`
 when it is there, else the source checkout the package was imported from (a clone, an
-editable install). `$PEGRL_MODELS_DIR` replaces the shipped policies' folder.
+editable install). `$PEGRL_MODELS_DIR` replaces the shipped policies' folder. `locate`
+maps a relative path the user names (`recipes/smoke.yaml`) to the packaged copy when the
+working directory has no such file.
 
 pegrl needs them as files on disk (MuJoCo parses the UR5 XML from a path, recipes name
 their `base:` relative to their own file), so an installation must not be zipped.
@@ -57,3 +59,20 @@ def models_dir() -> Path:
     if env:
         return Path(env)
     return data_root() / "models"
+
+
+def locate(path: str | Path) -> Path:
+    """A path the user named, found: as given when it exists (relative to the working
+    directory) or is absolute; else, for a relative path inside one of `DATA_FOLDERS`
+    (`recipes/smoke.yaml`, `recipes/grids/nominal.yaml`, `models/insert`), the packaged copy
+    when there is one, so that an installed pegrl takes the recipes it ships by the names
+    the README gives from any directory; else `path` unchanged (its absence is the caller's
+    one-line error)."""
+    given = Path(path)
+    if given.is_absolute() or given.exists():
+        return given
+    parts = given.parts
+    if len(parts) < 2 or parts[0] not in DATA_FOLDERS:
+        return given
+    packaged = data_root().joinpath(*parts)
+    return packaged if packaged.exists() else given

@@ -52,6 +52,7 @@ from typing import Any
 from pegrl.config import normalise_override, override_keys
 from pegrl.config.recipes import read_yaml_file
 from pegrl.core.dispatch import HERE, Placement, dispatch
+from pegrl.core.resources import locate
 from pegrl.core.threads import torch_threads
 from pegrl.envs.factory import make_env
 from pegrl.envs.guide_policy import GuidePolicy
@@ -162,6 +163,7 @@ def load_grid(path: str | Path) -> Grid:
     `{name, overrides}`, names unique) and optional `episodes` (>= 1, default
     `GRID_EPISODES`) and `seed` (default `GRID_SEED`). One-line `PegrlError`s naming the
     file, the condition and the key."""
+    path = locate(path)  # recipes/grids/nominal.yaml: the packaged one outside a checkout
     where = str(path)
     data = read_yaml_file(path, "grid file")
     if not isinstance(data, dict):

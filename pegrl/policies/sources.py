@@ -50,6 +50,7 @@ from pegrl.config import (
     resolve_recipe,
     with_overrides,
 )
+from pegrl.core.resources import locate
 from pegrl.core.resources import models_dir as shipped_models_dir
 from pegrl.envs.chain import build_transforms, network_scale, stacked_dim
 from pegrl.envs.factory import PegrlEnv, make_env
@@ -258,7 +259,7 @@ def resolve_source(src: str | Path, phase: str | None = None) -> tuple[str, Path
                 f"(write one with `pegrl export RUN --out {folder}`)"
             )
         return "model", folder
-    path = Path(text)
+    path = locate(text)  # models/insert: the packaged one outside a checkout
     if not path.is_dir():
         names = ", ".join((GUIDE, *SHIPPED_NAMES))
         raise PegrlError(f"policy source {text!r} is neither a folder nor one of: {names}")
