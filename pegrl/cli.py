@@ -2,7 +2,8 @@
 
 Each sub-command is a module of `pegrl.commands` (`add_parser`, `run`). A `PegrlError`
 (bad input) prints one line on stderr and exits with status 2, and so does an `OSError` on a
-file the user named (a folder that cannot be created, a full disk); Ctrl-C exits with 130.
+file the user named (a folder that cannot be created, a full disk); Ctrl-C exits with 130,
+and output into a pipe its reader closed (`| head`) with 141, quietly.
 Arguments argparse does not know are recipe overrides only in the forms `key=value` and
 `--key=value` with `key` a recipe key (`pegrl.commands._args.split_extra_args`), for the
 commands that take overrides; anything else (`--episode 3`) is `unrecognized arguments`.
@@ -101,6 +102,19 @@ MOVED: dict[str, str] = {
 """Sub-commands that became part of another, and what to type instead."""
 
 
+def _quiet_stdout() -> None:
+    """Point stdout at /dev/null after its pipe closed, so that the interpreter's last flush
+    at exit does not print a second BrokenPipeError (Python's documented recipe, "Note on
+    SIGPIPE")."""
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):  # stdout replaced by something without a descriptor
+        pass
+    finally:
+        os.close(devnull)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Parse `argv` (default: the command line), run the sub-command, return its status."""
     argv = sys.argv[1:] if argv is None else list(argv)
@@ -127,6 +141,9 @@ def main(argv: list[str] | None = None) -> int:
     except PegrlError as exc:
         print(f"pegrl: error: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # `pegrl train --help-config | head`: the reader has had enough
+        _quiet_stdout()
+        return 141  # 128 + SIGPIPE, what a shell reports for a writer the pipe stopped
     except OSError as exc:
         if exc.filename is None:  # not about a file: a bug, keep its traceback
             raise

@@ -96,6 +96,18 @@ def save_checkpoint(path: Path, state: dict[str, Any]) -> int:
     return len(data)
 
 
+def checkpoint_failure(path: Path, frames: int, exc: OSError) -> str:
+    """The one line of a checkpoint that could not be written (`exc`: a full disk, ENOSPC,
+    above all): the write is atomic, so the previous checkpoint, if any, is intact."""
+    why = exc.strerror or str(exc)
+    if path.is_file():
+        kept = f"the previous checkpoint {path} is intact: free space, then `pegrl train "
+        kept += f"--resume {path.parent}` continues from it"
+    else:
+        kept = "no checkpoint was written before this one: free space and train again"
+    return f"{path}: cannot write the checkpoint at {frames} frames ({why}); {kept}"
+
+
 def load_checkpoint(path: Path) -> dict[str, Any]:
     """Load a checkpoint written by `save_checkpoint` (our own file, so not weights-only:
     it holds RNG states and replay data)."""
