@@ -8,6 +8,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 from pegrl.cli import main
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -61,3 +63,38 @@ def test_help_config_into_a_closed_pipe(tmp_path: Path) -> None:
     proc.stdout.close()  # type: ignore[union-attr]
     err = proc.stderr.read().decode()  # type: ignore[union-attr]
     assert (proc.wait(timeout=60), err) == (141, "")
+
+
+@pytest.mark.parametrize(
+    ("argv", "line"),
+    [
+        (["render", "guide", "--width", "8000", "--height", "8000"],
+         "pegrl: error: video size 8000x8000 is over the limit of 3840 pixels a side and "
+         "8,294,400 pixels a frame (3840x2160)"),
+        (["render", "guide", "--width", "3840", "--height", "3840"],
+         "pegrl: error: video size 3840x3840 is over the limit of 3840 pixels a side and "
+         "8,294,400 pixels a frame (3840x2160)"),
+        (["render", "guide", "--width", "641"],
+         "pegrl: error: video size must be even and >= 16 pixels, got 641x480"),
+        (["render", "guide", "--fps", "1000"], "pegrl: error: fps must be in [1, 240], got 1000"),
+        (["eval", "guide", "--phase", "insert", "--episodes", "1000000"],
+         "pegrl eval: error: argument --episodes: must be <= 100,000, got 1,000,000"),
+        (["assemble", "--episodes", "100001"],
+         "pegrl assemble: error: argument --episodes: must be <= 100,000, got 100,001"),
+        (["bench", "inference", "--steps", "100000000"],
+         "pegrl bench: error: argument --steps: must be <= 1,000,000, got 100,000,000"),
+    ],
+)  # fmt: skip
+def test_values_that_would_exhaust_the_machine(argv, line, capsys, tmp_path: Path) -> None:
+    out = tmp_path / "v.mp4"
+    assert _status([*argv, "--out", str(out)] if argv[0] == "render" else argv) == 2
+    assert capsys.readouterr().err == line + "\n"
+    assert not out.exists()
+
+
+def _status(argv: list[str]) -> int | str | None:
+    """`pegrl ARGV`'s exit status, argparse's own exit included."""
+    try:
+        return main(argv)
+    except SystemExit as exc:
+        return exc.code

@@ -46,6 +46,29 @@ def positive_int(text: str) -> int:
     return value
 
 
+MAX_EPISODES = 100_000
+"""The most episodes a command plays (`--episodes`): at the 0.2-2 s an episode takes here,
+a day or more of one core; a larger count is a typo more often than a plan."""
+MAX_BENCH_STEPS = 1_000_000
+"""The most `pegrl bench --steps` (the inference bench holds every input in memory)."""
+
+
+def episode_count(text: str) -> int:
+    """argparse type: an episode count, an integer in [1, `MAX_EPISODES`]."""
+    value = positive_int(text)
+    if value > MAX_EPISODES:
+        raise argparse.ArgumentTypeError(f"must be <= {MAX_EPISODES:,}, got {value:,}")
+    return value
+
+
+def bench_steps(text: str) -> int:
+    """argparse type: `pegrl bench --steps`, an integer in [1, `MAX_BENCH_STEPS`]."""
+    value = positive_int(text)
+    if value > MAX_BENCH_STEPS:
+        raise argparse.ArgumentTypeError(f"must be <= {MAX_BENCH_STEPS:,}, got {value:,}")
+    return value
+
+
 def comma_list(text: str) -> list[str]:
     """argparse type: `a,b` -> ["a", "b"] (one argument, so that key=value overrides may
     follow the option; empty items dropped)."""

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from pegrl.commands._args import SRC_HELP, add_recipe_args, add_seed, positive_int
+from pegrl.commands._args import SRC_HELP, add_recipe_args, add_seed, episode_count
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -18,7 +18,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--search", required=True, metavar="SRC", help="search " + SRC_HELP)
     p.add_argument("--insert", required=True, metavar="SRC", help="insert " + SRC_HELP)
-    p.add_argument("--episodes", type=positive_int, default=10, help="assembly episodes")
+    p.add_argument("--episodes", type=episode_count, default=10, help="assembly episodes")
     add_seed(p, 0)
     add_recipe_args(p, recipe_help="recipe YAML of a guide (default: the other policy's)")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")

@@ -6,7 +6,7 @@ import argparse
 import json
 from typing import Any
 
-from pegrl.commands._args import add_recipe_args, positive_int
+from pegrl.commands._args import add_recipe_args, bench_steps, positive_int
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -24,7 +24,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "each --workers count, --steps frames each)",
     )
     p.add_argument("--phase", choices=["search", "insert"], default="insert", help="the phase")
-    p.add_argument("--steps", type=positive_int, default=2000, help="agent steps per timing")
+    p.add_argument("--steps", type=bench_steps, default=2000, help="agent steps per timing")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     p.add_argument(
         "--repeats", type=positive_int, default=3, help="timed rounds (threads; default 3)"

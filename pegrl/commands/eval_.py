@@ -12,6 +12,7 @@ from pegrl.commands._args import (
     add_ray_arg,
     add_recipe_args,
     add_seed,
+    episode_count,
     positive_int,
 )
 from pegrl.core.resources import locate
@@ -31,7 +32,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("src", metavar="SRC", help=SRC_HELP + ", or a recipe file with --guide")
     p.add_argument("--phase", choices=["search", "insert"], default=None,
                    help="the phase of 'pretrained' or 'guide' (a folder says its own)")  # fmt: skip
-    p.add_argument("--episodes", type=positive_int, default=None,
+    p.add_argument("--episodes", type=episode_count, default=None,
                    help="episodes (default: the recipe's train.eval.episodes)")  # fmt: skip
     add_seed(p, None, " (default: the recipe's train.eval.seed)")
     p.add_argument("--guide", action="store_true",

@@ -12,6 +12,7 @@ from pegrl.commands._args import (
     add_recipe_args,
     add_seed,
     comma_list,
+    episode_count,
     positive_int,
 )
 from pegrl.errors import PegrlError
@@ -39,7 +40,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help="the folder of grid.json, grid.md and grid.png (required)")  # fmt: skip
     r.add_argument("--phase", choices=["search", "insert"], default=None,
                    help="the phase of 'pretrained' or 'guide' (a folder says its own)")  # fmt: skip
-    r.add_argument("--episodes", type=positive_int, default=None,
+    r.add_argument("--episodes", type=episode_count, default=None,
                    help="episodes per condition and controller (default: the file's)")  # fmt: skip
     add_seed(r, None, " (default: the file's)")
     r.add_argument("--controllers", type=comma_list, default=None, metavar="NAMES",

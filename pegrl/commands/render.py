@@ -24,9 +24,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help="assemble: the search policy (default: SRC if it is 'guide' or "
                    "'pretrained', else 'guide')")  # fmt: skip
     add_recipe_args(p)
-    p.add_argument("--width", type=positive_int, default=640, help="frame width, pixels")
-    p.add_argument("--height", type=positive_int, default=480, help="frame height, pixels")
-    p.add_argument("--fps", type=positive_int, default=30, help="video frame rate")
+    p.add_argument("--width", type=positive_int, default=640,
+                   help="frame width, pixels (even; at most 3840x2160 a frame)")  # fmt: skip
+    p.add_argument("--height", type=positive_int, default=480,
+                   help="frame height, pixels (even; at most 3840)")  # fmt: skip
+    p.add_argument("--fps", type=positive_int, default=30, help="video frame rate (at most 240)")
     p.add_argument("--json", action="store_true", help="print the episode's figures as JSON")
 
 
@@ -37,14 +39,15 @@ def run(args: argparse.Namespace) -> int:
 
     check_gl_backend()  # before dm_control loads (pegrl.evaluation.video imports it)
     from pegrl.commands._args import overrides_of
+    from pegrl.evaluation.video import check_video_size, render_video
     from pegrl.io import writable_file
 
+    check_video_size(args.width, args.height, args.fps)  # before the policy or the file
     writable_file(args.out, "--out", suffix=".mp4")
     overrides = overrides_of(args)
     import json
 
     from pegrl.commands._policy import check_recipe_use
-    from pegrl.evaluation.video import render_video
 
     if args.phase == "assemble":
         search = args.search or (args.src if args.src in ("guide", "pretrained") else "guide")

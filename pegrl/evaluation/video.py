@@ -60,6 +60,26 @@ ASSEMBLE = "assemble"
 RENDER_PHASES = (*PHASES, ASSEMBLE)
 MAX_FRAMES = 1800
 """The default cap on a video's frames (60 s at 30 fps)."""
+MAX_SIDE = 3840
+MAX_PIXELS = 3840 * 2160
+"""The largest video: 4K UHD (25 MB a frame in memory, against 192 MB at 8000 x 8000, which
+took over 10 minutes and 17 GB between pegrl and ffmpeg)."""
+MAX_FPS = 240
+
+
+def check_video_size(width: int, height: int, fps: int = 30) -> None:
+    """A one-line `PegrlError` for a frame size or rate that is not a video (odd, under 16
+    pixels) or that would exhaust the machine (over `MAX_SIDE`, `MAX_PIXELS`, `MAX_FPS`),
+    checked before anything is loaded or written."""
+    if width < 16 or height < 16 or width % 2 or height % 2:
+        raise PegrlError(f"video size must be even and >= 16 pixels, got {width}x{height}")
+    if max(width, height) > MAX_SIDE or width * height > MAX_PIXELS:
+        raise PegrlError(
+            f"video size {width}x{height} is over the limit of {MAX_SIDE} pixels a side and "
+            f"{MAX_PIXELS:,} pixels a frame (3840x2160)"
+        )
+    if not 1 <= fps <= MAX_FPS:
+        raise PegrlError(f"fps must be in [1, {MAX_FPS}], got {fps}")
 
 
 class FrameLayout:
@@ -366,8 +386,7 @@ def render_episode(
     check_gl_backend()
     if phase not in RENDER_PHASES:
         raise PegrlError(f"unknown render phase {phase!r}: expected {', '.join(RENDER_PHASES)}")
-    if width < 16 or height < 16 or width % 2 or height % 2:
-        raise PegrlError(f"video size must be even and >= 16 pixels, got {width}x{height}")
+    check_video_size(width, height)
     if phase == ASSEMBLE:
         if search_src is None:
             search_src = src if src in (GUIDE, *SHIPPED_NAMES) else GUIDE
@@ -428,8 +447,7 @@ def render_video(
     out = Path(out)
     # before any frame is rendered: ffmpeg would fail only at the end, with a broken pipe
     writable_file(out, "video path", suffix=".mp4")
-    if fps < 1:
-        raise PegrlError(f"fps must be >= 1, got {fps}")
+    check_video_size(kwargs.get("width", 640), kwargs.get("height", 480), fps)
     writer = imageio.get_writer(
         str(out), fps=fps, codec="libx264", quality=7, macro_block_size=1,
         ffmpeg_log_level="error", pixelformat="yuv420p",
