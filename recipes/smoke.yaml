@@ -6,7 +6,7 @@ insert:
   max_steps: 60
 train:
   loss:
-    actor_warmup_updates: 100   # the run has ~300 updates in all
+    actor_warmup_updates: 100   # the run has 570 updates in all (30 a batch from 120 frames)
   network:
     actor_hidden: [64, 64]
     critic_hidden: [64, 64]

@@ -1,0 +1,79 @@
+"""What the README promises about training, checked against the code: the recipe and seed
+`make train-insert` trains against what `models/insert` was trained with, `make seeds`'
+recipe and seeds against the Makefile, the smoke run's sample output and its recipe's
+comment against the numbers of recipes/smoke.yaml, the train-insert times against
+docs/robustness.md."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import yaml
+
+from pegrl.config import load_recipe
+
+REPO = Path(__file__).resolve().parents[1]
+README = (REPO / "README.md").read_text()
+
+
+def _make_variable(name: str) -> str:
+    match = re.search(rf"^{name}\s*\?=\s*(.+)$", (REPO / "Makefile").read_text(), re.M)
+    assert match, f"Makefile sets no {name}"
+    return match.group(1).strip()
+
+
+def _smoke_updates() -> tuple[int, int]:
+    """(frames, updates) of a smoke run from its recipe's numbers: `updates_per_batch` for
+    every batch that ends at or past `init_random_frames` (pegrl.train.loop)."""
+    cc = load_recipe(REPO / "recipes" / "smoke.yaml").train.collector
+    batches = range(1, cc.total_frames // cc.frames_per_batch + 1)
+    learning = sum(1 for k in batches if k * cc.frames_per_batch >= cc.init_random_frames)
+    return cc.total_frames, learning * cc.updates_per_batch
+
+
+def test_train_insert_seed_is_said_as_it_is() -> None:
+    said = re.search(r"at\s+the recipe's seed (\d+) \(the shipped actor is its seed (\d+): "
+                     r"`make train-insert ARGS=seed=(\d+)`", README)  # fmt: skip
+    assert said, "README does not say which seed make train-insert trains"
+    default, shipped, again = map(int, said.groups())
+    assert default == load_recipe(REPO / _make_variable("INSERT_RECIPE")).seed == 0
+    meta = yaml.safe_load((REPO / "models" / "insert" / "policy.yaml").read_text())
+    assert shipped == again == meta["seed"] == 1
+
+
+def test_make_seeds_row_names_its_recipe_and_seeds() -> None:
+    row = next(line for line in README.splitlines() if line.startswith("| `make seeds` |"))
+    assert _make_variable("SEED_RECIPE") == "$(INSERT_RECIPE)"
+    assert f"`{_make_variable('INSERT_RECIPE')}`, on seeds {_make_variable('SEED_LIST')} " in row
+
+
+def test_smoke_recipe_comment_and_sample_output_match_its_numbers() -> None:
+    frames, updates = _smoke_updates()
+    assert (frames, updates) == (1200, 570)
+    comment = re.search(r"the run has (\d+) updates in all",
+                        (REPO / "recipes" / "smoke.yaml").read_text())  # fmt: skip
+    assert comment and int(comment.group(1)) == updates
+    sample = re.search(r"```text\n(pretrain: .*?)```", README, re.S)
+    assert sample, "README shows no sample of the smoke run's output"
+    lines = sample.group(1).splitlines()
+    assert [line.split(":")[0] for line in lines] == ["pretrain", "train", "eval", "pegrl"]
+    assert lines[1].startswith(f"train: {frames}/{frames} frame, ")
+    assert lines[1].endswith(f", updates {updates}")
+    assert lines[3] == (
+        f"pegrl: run runs/smoke complete: {frames} frames, {updates} updates, final success "
+        "rate 0.000"
+    )
+    assert f"{frames:,}\nframes, 64-unit networks and 60-step insert episodes" in README
+    cfg = load_recipe(REPO / "recipes" / "smoke.yaml")
+    assert (cfg.train.network.actor_hidden, cfg.insert.max_steps) == ([64, 64], 60)
+
+
+def test_train_insert_times_are_the_measured_ones() -> None:
+    line = next(line for line in README.splitlines() if line.startswith("make train-insert "))
+    low, high = map(int, re.search(r"(\d+) to (\d+) min", line).groups())
+    said = re.search(r"time is the host's: (\d+) min alone on a 2-core AMD EPYC, (\d+) min",
+                     README)  # fmt: skip
+    assert said and tuple(map(int, said.groups())) == (low, high) == (28, 85)
+    cost = (REPO / "docs" / "robustness.md").read_text()
+    assert f"{low} min wall alone" in cost and f"took {high}.1 min" in cost
