@@ -127,6 +127,9 @@ def main(argv: list[str] | None = None) -> int:
     # (the commands import it lazily, after this line), keeps warnings and errors only.
     os.environ.setdefault("RL_LOGGING_LEVEL", "WARNING")
     parser = build_parser()
+    if not argv:  # bare `pegrl`: the commands, not "the following arguments are required"
+        parser.print_help()
+        return 2
     args, extra = parser.parse_known_args(argv)
     module = command_module(args.command)
     if extra:

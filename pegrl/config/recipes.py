@@ -50,7 +50,16 @@ def read_yaml_file(path: str | Path, what: str) -> Any:
     except UnicodeDecodeError:
         raise PegrlError(f"{path}: not a UTF-8 text file") from None
     except yaml.YAMLError as exc:
-        raise PegrlError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
+        raise PegrlError(f"{path}: {yaml_problem(exc)}") from None
+
+
+def yaml_problem(exc: yaml.YAMLError) -> str:
+    """`not valid YAML at line L, column C (what the parser found)`, lines and columns
+    counted from 1 as an editor does; without a position where the parser gave none."""
+    mark = getattr(exc, "problem_mark", None)
+    problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+    where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+    return f"not valid YAML{where} ({problem})"
 
 
 def _read_yaml(path: Path, chain: tuple[Path, ...] = ()) -> dict[str, Any]:
@@ -145,6 +154,40 @@ def override_keys(overrides: Mapping[str, Any] | Sequence[str] | None) -> list[s
     return leaves(parse_overrides(overrides), "") if overrides else []
 
 
+def _section_problem(data: Mapping[str, Any], section: Any, prefix: str = "") -> str | None:
+    """`train is a section of keys, got [1, 2]` for the first value of `data` given where
+    the schema (`section`, a config dataclass instance) has a section; None if there is none
+    (OmegaConf names no key for such a value)."""
+    for key, value in data.items():
+        child = getattr(section, str(key), None)
+        if not dataclasses.is_dataclass(child):
+            continue
+        if not isinstance(value, Mapping):
+            return f"{prefix}{key} is a section of keys ({prefix}{key}.*), got {value!r}"
+        inner = _section_problem(value, child, f"{prefix}{key}.")
+        if inner:
+            return inner
+    return None
+
+
+def _merge_problem(exc: OmegaConfBaseException, source: str, data: dict[str, Any]) -> str:
+    """The one line of an OmegaConf merge error: an unknown key, a list or a section given
+    something else (said in the recipe's words, not OmegaConf's node types), or OmegaConf's
+    own first line with the key."""
+    key = getattr(exc, "full_key", None)
+    if type(exc).__name__ == "ConfigKeyError":
+        return f"{source}: unknown key {key!r}"
+    msg = str(exc).splitlines()[0]
+    if not key:
+        problem = _section_problem(data, RecipeConfig())
+        if problem:
+            return f"{source}: {problem}"
+    elif "is not a ListConfig" in msg:
+        value = getattr(exc, "value", None)
+        return f"{source}: bad value for {key!r}: expected a list such as [64, 64], got {value!r}"
+    return f"{source}: bad value for {key or '?'!r}: {msg}"
+
+
 def _build(layers: Sequence[tuple[str, dict[str, Any]]]) -> RecipeConfig:
     """Merge `(source, data)` layers into the schema, in order, then validate. An OmegaConf
     error becomes a one-line `PegrlError` naming the key and the layer it came from."""
@@ -154,11 +197,7 @@ def _build(layers: Sequence[tuple[str, dict[str, Any]]]) -> RecipeConfig:
         try:
             merged = OmegaConf.merge(merged, OmegaConf.create(data))
         except OmegaConfBaseException as exc:
-            key = getattr(exc, "full_key", None) or "?"
-            if type(exc).__name__ == "ConfigKeyError":
-                raise PegrlError(f"{source}: unknown key {key!r}") from None
-            msg = str(exc).splitlines()[0]
-            raise PegrlError(f"{source}: bad value for {key!r}: {msg}") from None
+            raise PegrlError(_merge_problem(exc, source, data)) from None
     try:
         cfg: RecipeConfig = OmegaConf.to_object(merged)  # type: ignore[assignment]
     except OmegaConfBaseException as exc:

@@ -28,6 +28,8 @@ from __future__ import annotations
 
 import hashlib
 import io
+import json
+import warnings
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -55,10 +57,11 @@ from pegrl.core.resources import models_dir as shipped_models_dir
 from pegrl.envs.chain import build_transforms, network_scale, stacked_dim
 from pegrl.envs.factory import PegrlEnv, make_env
 from pegrl.envs.guide_policy import GuidePolicy
-from pegrl.errors import PegrlError
+from pegrl.errors import PegrlError, PegrlWarning
 from pegrl.runs.folder import (
     CHECKPOINT_FILE,
     CONFIG_FILE,
+    FINAL_EVAL_FILE,
     load_checkpoint,
     require_run_dir,
 )
@@ -241,6 +244,11 @@ def is_model_dir(path: Path) -> bool:
     return (path / META_FILE).is_file() or (path / MODEL_FILE).is_file()
 
 
+def _a(word: str) -> str:
+    """`word` with its indefinite article: "an insert", "a search"."""
+    return f"an {word}" if word[:1] in "aeiou" else f"a {word}"
+
+
 def resolve_source(src: str | Path, phase: str | None = None) -> tuple[str, Path | None]:
     """("guide" | "model" | "run", folder) for a policy source `src` of `phase` (a shipped
     name and the guide need the phase; a folder says its own)."""
@@ -304,7 +312,7 @@ def load_model_dir(
     meta = read_model_meta(folder)
     phase = meta["phase"] if phase is None else phase
     if meta["phase"] != phase:
-        raise PegrlError(f"{folder}: a {meta['phase']} policy, not a {phase} policy")
+        raise PegrlError(f"{folder}: {_a(meta['phase'])} policy, not {_a(phase)} policy")
     cfg = recipe_from_dict(meta["recipe"], str(folder / META_FILE))
     model = folder / MODEL_FILE
     if not model.is_file():
@@ -321,6 +329,17 @@ def load_model_dir(
     return LoadedPolicy(phase, cfg, actor, "model", source or str(folder), meta)
 
 
+def _finished(run_dir: Path, frames: Any) -> bool:
+    """Whether a run's final evaluation (`final_eval.json`) is of its checkpoint's `frames`
+    (one that records no frames counts); False: the run was interrupted, is still training,
+    or was extended since."""
+    try:
+        final = json.loads((run_dir / FINAL_EVAL_FILE).read_text())
+    except (OSError, ValueError):
+        return False
+    return not isinstance(final, dict) or final.get("frames", frames) == frames
+
+
 def load_run_dir(
     run_dir: str | Path, phase: str | None = None, source: str | None = None
 ) -> LoadedPolicy:
@@ -331,7 +350,7 @@ def load_run_dir(
     cfg = load_recipe(path / CONFIG_FILE)
     phase = cfg.phase if phase is None else phase
     if cfg.phase != phase:
-        raise PegrlError(f"{path}: a {cfg.phase} run, not a {phase} policy")
+        raise PegrlError(f"{path}: {_a(cfg.phase)} run, not {_a(phase)} policy")
     state = load_checkpoint(path / CHECKPOINT_FILE)
     if "actor" not in state:
         raise PegrlError(f"{path / CHECKPOINT_FILE}: no actor in the checkpoint")
@@ -346,7 +365,17 @@ def load_run_dir(
         "frames": counters.get("frames"),
         "updates": counters.get("updates"),
         "actor": f"best tested at {selection['best']['frames']} frames" if selected else "last",
+        # a checkpoint without counters is not a trainer's: nothing to say of its frames
+        "finished": "frames" not in counters or _finished(path, counters["frames"]),
     }
+    if not meta["finished"]:
+        warnings.warn(
+            f"{path} is an unfinished run ({meta['frames']} of "
+            f"{cfg.train.collector.total_frames} frames, no final evaluation at them): this is "
+            "its last checkpoint's actor",
+            PegrlWarning,
+            stacklevel=2,
+        )
     return LoadedPolicy(phase, cfg, actor, "run", source or str(path), meta)
 
 

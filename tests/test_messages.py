@@ -1,0 +1,120 @@
+"""The smaller messages of a stranger's third try, each as one line: bare `pegrl`, articles,
+a section or a list given something else, YAML errors with their line and column, the
+refusal of a finished run's folder, an unfinished run evaluated."""
+
+from __future__ import annotations
+
+import json
+import warnings
+from pathlib import Path
+
+import pytest
+
+from pegrl.cli import main
+from pegrl.errors import PegrlError, PegrlWarning
+
+ROOT = Path(__file__).resolve().parent.parent
+SMOKE = str(ROOT / "recipes" / "smoke.yaml")
+
+
+def test_bare_pegrl_lists_the_commands(capsys) -> None:
+    assert main([]) == 2
+    out = capsys.readouterr().out
+    assert out.startswith("usage: pegrl [-h] [--version] COMMAND ...")
+    for command in ("train", "eval", "grid", "render", "export", "report", "results"):
+        assert f"\n    {command} " in out, command
+
+
+@pytest.mark.parametrize(
+    ("text", "line"),
+    [
+        ("train: [1, 2]\n", "{f}: train is a section of keys (train.*), got [1, 2]"),
+        ("train:\n  network: 3\n",
+         "{f}: train.network is a section of keys (train.network.*), got 3"),
+        ("train:\n  loss: {gamma: 0.9\n",
+         "{f}: not valid YAML at line 3, column 1 (expected ',' or '}}', but got '<stream end>')"),
+        ("a: 1\n b: 2\n", "{f}: not valid YAML at line 2, column 3 (mapping values are not "
+         "allowed here)"),
+    ],
+)  # fmt: skip
+def test_recipe_file_errors_say_where(tmp_path: Path, text: str, line: str) -> None:
+    from pegrl.config import load_recipe
+
+    path = tmp_path / "r.yaml"
+    path.write_text(text)
+    with pytest.raises(PegrlError) as caught:
+        load_recipe(path)
+    assert str(caught.value) == line.format(f=path)
+
+
+def test_a_list_given_a_word_says_a_list() -> None:
+    from pegrl.config import load_recipe
+
+    with pytest.raises(PegrlError) as caught:
+        load_recipe(None, ["train.network.actor_hidden=abc"])
+    assert str(caught.value) == (
+        "command line: bad value for 'train.network.actor_hidden': expected a list such as "
+        "[64, 64], got 'abc'"
+    )
+
+
+def _run_folder(tmp_path: Path, tiny_recipe, frames: int, evaluated_at: int | None) -> Path:
+    """A run folder of the smoke recipe with an untrained actor's checkpoint at `frames`
+    and, unless `evaluated_at` is None, a final evaluation at that many frames."""
+    from pegrl.policies.sources import build_actor
+    from pegrl.runs.folder import save_checkpoint
+    from pegrl.runs.info import save_run_config
+
+    cfg = tiny_recipe()
+    run = tmp_path / "smoke"
+    run.mkdir()
+    save_run_config(cfg, run)
+    actor = build_actor(cfg, "insert")
+    state = {"actor": actor.state_dict(), "counters": {"frames": frames, "updates": 30}}
+    save_checkpoint(run / "checkpoint.pt", state)
+    if evaluated_at is not None:
+        (run / "final_eval.json").write_text(json.dumps({"frames": evaluated_at}))
+    return run
+
+
+def test_unfinished_run_is_said_unfinished(tmp_path: Path, tiny_recipe) -> None:
+    from pegrl.policies.sources import load_run_dir
+
+    run = _run_folder(tmp_path, tiny_recipe, 600, None)
+    with pytest.warns(PegrlWarning) as caught:
+        policy = load_run_dir(run)
+    assert policy.meta["finished"] is False
+    assert [str(w.message) for w in caught] == [
+        f"{run} is an unfinished run (600 of 1200 frames, no final evaluation at them): this "
+        "is its last checkpoint's actor"
+    ]
+
+
+def test_finished_run_loads_without_a_warning(tmp_path: Path, tiny_recipe) -> None:
+    from pegrl.policies.sources import load_run_dir
+
+    run = _run_folder(tmp_path, tiny_recipe, 1200, 1200)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", PegrlWarning)
+        assert load_run_dir(run).meta["finished"] is True
+
+
+def test_wrong_phase_has_its_article(tmp_path: Path, tiny_recipe) -> None:
+    from pegrl.policies.sources import load_run_dir
+
+    run = _run_folder(tmp_path, tiny_recipe, 1200, 1200)
+    with pytest.raises(PegrlError) as caught:
+        load_run_dir(run, "search")
+    assert str(caught.value) == f"{run}: an insert run, not a search policy"
+
+
+def test_finished_run_folder_is_refused_with_how_to_extend_it(tmp_path: Path, capsys) -> None:
+    run = tmp_path / "runs" / "smoke"
+    run.mkdir(parents=True)
+    (run / "config.yaml").write_text("name: smoke\n")
+    (run / "final_eval.json").write_text("{}")
+    assert main(["train", SMOKE, "--runs-dir", str(tmp_path / "runs")]) == 2
+    assert capsys.readouterr().err == (
+        f"pegrl: error: {run} holds a finished run: train it on with `pegrl train --resume "
+        f"{run} train.collector.total_frames=N`, pick another name=..., or pass --overwrite\n"
+    )
