@@ -118,3 +118,35 @@ def test_finished_run_folder_is_refused_with_how_to_extend_it(tmp_path: Path, ca
         f"pegrl: error: {run} holds a finished run: train it on with `pegrl train --resume "
         f"{run} train.collector.total_frames=N`, pick another name=..., or pass --overwrite\n"
     )
+
+
+@pytest.mark.parametrize(
+    ("argv", "options"),
+    [
+        (["train", "r.yaml"], []),
+        (["eval", "guide"], []),
+        (["grid", "run", "guide", "g.yaml"], []),
+        (["assemble"], ["--search", "guide", "--insert", "guide"]),
+        (["render", "guide"], ["--out", "v.mp4"]),
+        (["export", "pretrained"], ["--out", "d"]),
+        (["bench", "env"], []),
+        (["seeds", "r.yaml"], ["--seeds", "0"]),
+        (["ablations"], []),
+    ],
+)
+def test_set_is_accepted_by_every_command_that_takes_overrides(argv, options) -> None:
+    """One grammar: `--set key=value ...` wherever positional `key=value` is taken."""
+    from pegrl.cli import build_parser
+    from pegrl.commands._args import overrides_of
+
+    given = [*argv, "seed=2", "--set", "seed=3", "env.deadband=0.001", *options]
+    args = build_parser().parse_args(given)
+    assert overrides_of(args) == ["seed=2", "seed=3", "env.deadband=0.001"]
+
+
+def test_train_applies_set(tmp_path: Path, capsys) -> None:
+    run = tmp_path / "runs" / "other"
+    run.mkdir(parents=True)
+    (run / "config.yaml").write_text("name: other\n")
+    assert main(["train", SMOKE, "--runs-dir", str(tmp_path / "runs"), "--set", "name=other"]) == 2
+    assert capsys.readouterr().err.startswith(f"pegrl: error: {run} already exists: resume it")

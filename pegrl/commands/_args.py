@@ -9,8 +9,8 @@ The grammar, the same in every command:
 - `--recipe FILE`: the recipe of a guide (a learned policy carries its own recipe, so
   `--recipe` with no guide among the policies is an error, never silently ignored);
 - positional `key=value` recipe overrides (also `--key=value`, the form a wandb sweep agent
-  passes, accepted for recipe keys only; `--set key=value ...` stays an alias where it
-  existed): they apply to every policy's recipe, learned ones included
+  passes, accepted for recipe keys only, and `--set key=value ...`, the same in every
+  command that takes overrides): they apply to every policy's recipe, learned ones included
   (`pegrl.policies.sources.LoadedPolicy.with_overrides`);
 - `--seed S` (an integer in [0, 2**31)): episode i starts from seed S + i in every command;
 - `--jobs N` / `--ray ADDRESS` where a command has independent units (ablation runs, grid
@@ -30,7 +30,7 @@ OVERRIDES_HELP = (
     "recipe overrides key=value (also --key=value), applied to every policy's recipe; "
     "`pegrl train --help-config` lists the keys"
 )
-SET_HELP = "the same as positional key=value overrides (kept as an alias)"
+SET_HELP = "the same as positional key=value overrides (the form of every command)"
 SEED_LIMIT = 2**31
 """Seeds are in [0, 2**31), like the recipe's `seed`."""
 
@@ -106,20 +106,20 @@ def add_ray_arg(p: argparse.ArgumentParser, what: str) -> None:
     p.add_argument("--ray", default=None, metavar="ADDRESS", help=f"{what} on Ray; {RAY_HELP}")
 
 
-def add_recipe_args(
-    p: argparse.ArgumentParser,
-    *,
-    recipe_help: str | None = RECIPE_HELP,
-    set_alias: bool = False,
-) -> None:
-    """`[--recipe FILE] [key=value ...]` (and `--set key=value ...` where `set_alias`): the
-    same options in every command that builds a recipe (`recipe_help=None`: no --recipe)."""
+def add_recipe_args(p: argparse.ArgumentParser, *, recipe_help: str | None = RECIPE_HELP) -> None:
+    """`[--recipe FILE] [key=value ...] [--set key=value ...]`: the same options in every
+    command that builds a recipe (`recipe_help=None`: no --recipe)."""
     if recipe_help is not None:
         p.add_argument("--recipe", default=None, metavar="FILE", help=recipe_help)
     p.add_argument("overrides", nargs="*", default=[], metavar="KEY=VALUE", help=OVERRIDES_HELP)
-    if set_alias:
-        p.add_argument("--set", nargs="+", action="extend", default=None, metavar="KEY=VALUE",
-                       help=SET_HELP)  # fmt: skip
+    add_set_arg(p)
+
+
+def add_set_arg(p: argparse.ArgumentParser) -> None:
+    """`--set key=value ...`, the same as positional overrides, in every command that takes
+    them (`pegrl train` has its own positionals)."""
+    p.add_argument("--set", nargs="+", action="extend", default=None, metavar="KEY=VALUE",
+                   help=SET_HELP)  # fmt: skip
 
 
 def overrides_of(args: argparse.Namespace) -> list[str]:

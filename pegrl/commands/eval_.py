@@ -66,7 +66,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--resume", action="store_true",
                    help="--noise: skip the settings in --out DIR/robustness/<policy>.json "
                    "evaluated on the same seeds and episodes")  # fmt: skip
-    add_recipe_args(p, set_alias=True)
+    add_recipe_args(p)
     p.add_argument(
         "--out",
         default=None,

@@ -52,7 +52,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help="grid cells (condition x controller) N at a time, in local worker "
                    "processes")  # fmt: skip
     add_ray_arg(r, "every grid cell a task of one CPU")
-    add_recipe_args(r, set_alias=True)
+    add_recipe_args(r)
     m = actions.add_parser("merge", help="grid results side by side")
     m.add_argument("inputs", nargs="+", metavar="LABEL=DIR",
                    help="DIR holding grid.json, or LABEL=DIR:policy|guide for that column "

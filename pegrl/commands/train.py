@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from typing import TYPE_CHECKING
 
+from pegrl.commands._args import add_set_arg
 from pegrl.errors import PegrlError
 
 if TYPE_CHECKING:
@@ -28,6 +29,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("recipe", nargs="?", default=None, help="recipe YAML (recipes/*.yaml)")
     p.add_argument("overrides", nargs="*", help="recipe overrides key=value")
+    add_set_arg(p)
     p.add_argument(
         "--resume",
         metavar="RUN_DIR",
@@ -48,7 +50,7 @@ def _resume_overrides(args: argparse.Namespace) -> list[str]:
     recipe)."""
     from pegrl.config import normalise_override
 
-    given = [*([args.recipe] if args.recipe else []), *args.overrides]
+    given = [*([args.recipe] if args.recipe else []), *args.overrides, *(args.set or [])]
     for text in given:
         if "=" not in text:
             raise PegrlError(
@@ -88,7 +90,8 @@ def run(args: argparse.Namespace) -> int:
         if not args.recipe:
             raise PegrlError("pegrl train needs a recipe file (or --resume runs/<name>)")
         # Under a wandb sweep agent each trial gets its own run folder (first: `name=` wins).
-        cfg = load_recipe(args.recipe, [*sweep_run_overrides(), *args.overrides])
+        given = [*args.overrides, *(args.set or [])]
+        cfg = load_recipe(args.recipe, [*sweep_run_overrides(), *given])
         require_extras(cfg)
         check_unlocked(run_dir_of(args.runs_dir, cfg.name))
 
