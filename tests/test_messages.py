@@ -150,3 +150,15 @@ def test_train_applies_set(tmp_path: Path, capsys) -> None:
     (run / "config.yaml").write_text("name: other\n")
     assert main(["train", SMOKE, "--runs-dir", str(tmp_path / "runs"), "--set", "name=other"]) == 2
     assert capsys.readouterr().err.startswith(f"pegrl: error: {run} already exists: resume it")
+
+
+def test_per_episode_and_video_show_in_text_mode(capsys) -> None:
+    from pegrl.commands.eval_ import format_summary
+
+    assert main(["eval", "guide", "--phase", "insert", "--episodes", "2", "--per-episode"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[-3].split() == ["seed", "success", "steps", "peak_force_n",
+                                 "mean_abs_force_n", "abort_name"]  # fmt: skip
+    assert [line.split()[:2] for line in lines[-2:]] == [["10000", "True"], ["10001", "True"]]
+    text = format_summary({"policy": "actor", "video": "runs/x/videos/eval-actor-seed0.mp4"})
+    assert text.splitlines()[-1] == "                 video: runs/x/videos/eval-actor-seed0.mp4"

@@ -79,9 +79,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 SUMMARY_KEYS = (
     "policy", "phase", "episodes", "seed", "success_rate", "wilson_low", "mean_steps",
     "p95_steps", "peak_force_n", "mean_abs_force_n", "peak_abs_fz_success_n",
-    "max_penetration_mm", "mean_reward_per_step", "aborts", "truncated",
+    "max_penetration_mm", "mean_reward_per_step", "aborts", "truncated", "video",
 )  # fmt: skip
 """The figures of the human-readable `pegrl eval` table, in order."""
+EPISODE_COLUMNS = ("seed", "success", "steps", "peak_force_n", "mean_abs_force_n", "abort_name")
+"""The columns of `--per-episode`'s table in text mode (`--json` has every figure)."""
 
 ROBUSTNESS_OPTIONS = ("noise", "noise_sweep", "out")
 """Options that make `pegrl eval` a robustness evaluation."""
@@ -89,9 +91,18 @@ ROBUSTNESS_OPTIONS = ("noise", "noise_sweep", "out")
 
 def format_summary(summary: dict[str, Any]) -> str:
     """Human-readable lines of `pegrl.evaluation.episodes.evaluate_policy` output."""
-    from pegrl.commands._format import format_table
+    from pegrl.commands._format import format_table, format_value
 
-    return format_table(summary, SUMMARY_KEYS)
+    text = format_table(summary, SUMMARY_KEYS)
+    rows = summary.get("per_episode")
+    if rows:  # --per-episode: one line per episode under the figures
+        widths = [max(len(c), 6) for c in EPISODE_COLUMNS]
+        lines = ["  ".join(f"{c:>{w}}" for c, w in zip(EPISODE_COLUMNS, widths, strict=True))]
+        for row in rows:
+            cells = (format_value(row.get(c)) for c in EPISODE_COLUMNS)
+            lines.append("  ".join(f"{v:>{w}}" for v, w in zip(cells, widths, strict=True)))
+        text += "\n" + "\n".join(lines)
+    return text
 
 
 def source_of(args: argparse.Namespace) -> tuple[str, str | None]:
