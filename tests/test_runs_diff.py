@@ -153,3 +153,30 @@ def test_cli_text_json_and_errors(tmp_path, capsys):
         main(["runs", "diff", str(a), str(b), "--rtol", "-1"])
     with pytest.raises(PegrlError, match="not a pegrl run folder"):
         diff_runs(a, tmp_path)
+
+
+def test_a_session_one_run_lacks_is_one_line(tmp_path, capsys):
+    """Runs with 1 and 2 sessions: the common session compared key by key, the extra one a
+    single `session2` entry (not one `| None` line per key)."""
+    a = _fake_run(tmp_path / "a", [], ROWS)
+    b = _fake_run(tmp_path / "b", [], ROWS)
+    record_session(b, load_recipe(SMOKE), 60)
+    d = diff_runs(a, b)
+    assert d.sessions == (1, 2)
+    assert d.environment == [("session2", "none", "from 60 frames")]
+    assert main(["runs", "diff", str(a), str(b)]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert out[3:5] == [
+        "environment: 1 key(s) differ (1 | 2 session(s))",
+        "  session2: none | from 60 frames",
+    ]
+
+
+def test_no_divergence_says_where_the_shorter_run_stops(tmp_path, capsys):
+    a = _fake_run(tmp_path / "a", [], ROWS)
+    c = _fake_run(tmp_path / "c", [], [r for r in ROWS if r[0] < 120])
+    assert main(["runs", "diff", str(a), str(c)]) == 0
+    assert capsys.readouterr().out.splitlines()[-1] == (
+        "metrics: no divergence (exact) in 3 rows up to step 60, where B's metrics stop; A goes "
+        "on to step 120, not compared"
+    )

@@ -66,10 +66,15 @@ def run(args: argparse.Namespace) -> int:
     if la is None or lb is None:
         print("metrics: nothing to compare (a run has no metrics.csv rows)")
     elif div is None:
-        print(
-            f"metrics: no divergence ({tol}) in {d.rows_compared} rows up to step {min(la, lb)}"
-            f" (last steps {la} | {lb})"
-        )
+        line = f"metrics: no divergence ({tol}) in {d.rows_compared} rows up to step {min(la, lb)}"
+        if la == lb:
+            print(f"{line} (last steps {la} | {lb})")
+        else:  # the longer run's rest is not compared: say so, not a bare "no divergence"
+            short, long_ = ("A", "B") if la < lb else ("B", "A")
+            print(
+                f"{line}, where {short}'s metrics stop; {long_} goes on to step {max(la, lb)}, "
+                "not compared"
+            )
     else:
         rel = "" if div.relative is None else f" (relative {div.relative:.3g})"
         print(

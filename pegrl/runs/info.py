@@ -330,8 +330,9 @@ def first_divergence(
 
 def diff_runs(a: str | Path, b: str | Path, rtol: float = 0.0) -> RunsDiff:
     """Where runs `a` and `b` differ: their recipes (dotted keys), their recorded
-    environments (session by session, start times left out) and their metrics (the first
-    divergence beyond `rtol`, relative; 0 is exact)."""
+    environments (session by session, start times left out; a session one run has and the
+    other has not is one entry, `sessionN`, with the frames it started from) and their
+    metrics (the first divergence beyond `rtol`, relative; 0 is exact)."""
     if rtol < 0 or not math.isfinite(rtol):
         raise PegrlError(f"--rtol {rtol} must be a finite number >= 0")
     pa, pb = _require_run(a), _require_run(b)
@@ -340,9 +341,15 @@ def diff_runs(a: str | Path, b: str | Path, rtol: float = 0.0) -> RunsDiff:
     sa, sb = read_sessions(pa), read_sessions(pb)
     out.sessions = (len(sa), len(sb))
     for i in range(max(len(sa), len(sb))):
-        ea = {k: v for k, v in (sa[i] if i < len(sa) else {}).items() if k not in VOLATILE_KEYS}
-        eb = {k: v for k, v in (sb[i] if i < len(sb) else {}).items() if k not in VOLATILE_KEYS}
         prefix = f"session{i + 1}." if max(len(sa), len(sb)) > 1 else ""
+        if i >= min(len(sa), len(sb)):  # one line for a session the other run did not have
+            extra = (sa if i < len(sa) else sb)[i]
+            held = f"from {extra.get('frames', '?')} frames"
+            pair = ("none", held) if i >= len(sa) else (held, "none")
+            out.environment.append((prefix[:-1], *pair))
+            continue
+        ea = {k: v for k, v in sa[i].items() if k not in VOLATILE_KEYS}
+        eb = {k: v for k, v in sb[i].items() if k not in VOLATILE_KEYS}
         out.environment += [(prefix + k, x, y) for k, x, y in _side_by_side(ea, eb)]
     ma, mb = _metric_rows(pa), _metric_rows(pb)
     out.last_steps = (
