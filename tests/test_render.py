@@ -75,7 +75,7 @@ def test_layout_views_on_top_plot_and_text_below() -> None:
 def test_text_panel_lines() -> None:
     assert TextPanel.lines("insert", 7, 0.0125, 3.25, 0.035) == [
         "insert  step 7",
-        "depth pz  12.50 mm",
+        "pz  12.50 mm above goal",
         "|F|    3.2 N",
         "t  0.035 s",
     ]
@@ -92,6 +92,23 @@ def test_overlay_draws_trace() -> None:
     col = int(ov._to_px(0.5, np.zeros(1))[0, 0])  # the pixel column of t = 0.5 s
     new_red = np.all(ov.image == (220, 40, 40), axis=-1) & changed
     assert new_red.any() and not new_red[:, col + 2 :].any()  # Fx drawn up to t = 0.5 s
+
+
+def test_overlay_axis_spans_the_episode_not_the_step_limit() -> None:
+    """An episode that ends at a quarter of `t_max` (here 0.25 s of 1 s) gets an axis of
+    0.25 s (1/8, doubled once), not 1 s; the trace drawn before the doubling is redrawn."""
+    ov = ForceOverlay(200, 100, t_max=1.0, f_max=50.0)
+    assert ov.t_max == 0.125
+    ov.add(0.0, np.array([0.0, 0.0, 0.0]))
+    ov.add(0.1, np.array([40.0, 0.0, 0.0]))
+    ov.add(0.25, np.array([40.0, 0.0, 0.0]))
+    assert ov.t_max == 0.25
+    red = np.all(ov.image == (220, 40, 40), axis=-1)
+    start, end = (int(ov._to_px(t, np.zeros(1))[0, 0]) for t in (0.0, 0.25))
+    assert set(np.flatnonzero(red.any(axis=0))) <= set(range(start, end + 2))
+    assert red[:, end - 1].any()  # the trace reaches the right end of the axis
+    ov.add(5.0, np.array([0.0, 0.0, 0.0]))  # past t_max: the axis stops at it
+    assert ov.t_max == 1.0
 
 
 def test_search_steps_are_held() -> None:
