@@ -5,6 +5,7 @@ refusal of a finished run's folder, an unfinished run evaluated."""
 from __future__ import annotations
 
 import json
+import os
 import warnings
 from pathlib import Path
 
@@ -162,3 +163,25 @@ def test_per_episode_and_video_show_in_text_mode(capsys) -> None:
     assert [line.split()[:2] for line in lines[-2:]] == [["10000", "True"], ["10001", "True"]]
     text = format_summary({"policy": "actor", "video": "runs/x/videos/eval-actor-seed0.mp4"})
     assert text.splitlines()[-1] == "                 video: runs/x/videos/eval-actor-seed0.mp4"
+
+
+def test_wandb_start_has_no_opentelemetry_warning(tmp_path: Path) -> None:
+    """wandb 0.31's import warns that opentelemetry._logs is deprecated (two lines at every
+    run's start); make_logger keeps it out. An offline wandb run in a subprocess (~5 s)."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys; from pathlib import Path; from pegrl.config import load_recipe; "
+        "from pegrl.train.factories import close_logger, make_logger; "
+        "cfg = load_recipe(sys.argv[1], ['train.logger.backend=wandb']); "
+        "close_logger(make_logger(cfg, Path(sys.argv[2]), 'wb-test'))"
+    )
+    done = subprocess.run(
+        [sys.executable, "-W", "default::DeprecationWarning", "-c", code, SMOKE, str(tmp_path)],
+        capture_output=True, text=True, timeout=120, cwd=tmp_path,
+        env={**os.environ, "WANDB_MODE": "offline", "WANDB_SILENT": "true"},
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert "opentelemetry" not in done.stderr
+    assert (tmp_path / "wandb").is_dir()  # the run did start

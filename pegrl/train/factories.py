@@ -5,6 +5,7 @@ collector and the logger (method §6)."""
 from __future__ import annotations
 
 import os
+import warnings
 from pathlib import Path
 
 import torch
@@ -126,6 +127,10 @@ def close_logger(logger: Logger | None) -> None:
             return
 
 
+WANDB_OTEL_WARNING = r"The opentelemetry\._logs module is deprecated"
+"""The DeprecationWarning wandb's import raises (opentelemetry's, not pegrl's)."""
+
+
 def make_logger(cfg: RecipeConfig, run_dir: Path, run_id: str) -> Logger | None:
     """TorchRL logger for `train.logger.backend` (checked at recipe load). csv, tensorboard
     and none never import wandb; wandb runs offline unless WANDB_MODE=online, with its files
@@ -141,12 +146,16 @@ def make_logger(cfg: RecipeConfig, run_dir: Path, run_id: str) -> Logger | None:
         return TensorboardLogger(exp_name=cfg.name, log_dir=str(run_dir / "tensorboard"))
     assert backend == "wandb", backend  # config.validate admits only LOGGER_BACKENDS
     # TorchRL's WandbLogger imports wandb when built, so csv/none runs never load it.
-    return WandbLogger(
-        exp_name=cfg.name,
-        offline=os.environ.get("WANDB_MODE", "offline") != "online",
-        save_dir=str(run_dir),
-        id=run_id,
-        project=cfg.train.logger.project,
-        config=to_dict(cfg),
-        log_env_packages=False,
-    )
+    with warnings.catch_warnings():
+        # wandb 0.31 imports opentelemetry._logs, deprecated since opentelemetry 1.46: two
+        # lines at every start that say nothing about the run
+        warnings.filterwarnings("ignore", WANDB_OTEL_WARNING, DeprecationWarning)
+        return WandbLogger(
+            exp_name=cfg.name,
+            offline=os.environ.get("WANDB_MODE", "offline") != "online",
+            save_dir=str(run_dir),
+            id=run_id,
+            project=cfg.train.logger.project,
+            config=to_dict(cfg),
+            log_env_packages=False,
+        )
