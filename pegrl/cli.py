@@ -21,6 +21,7 @@ from types import ModuleType
 
 from pegrl.commands import COMMANDS, module_name
 from pegrl.commands._args import split_extra_args
+from pegrl.core.extras import require
 from pegrl.errors import PegrlError, PegrlWarning
 
 
@@ -140,6 +141,8 @@ def main(argv: list[str] | None = None) -> int:
             parser.error(f"unrecognized arguments: {' '.join(unknown)}")
         args.overrides = [*args.overrides, *overrides]
     try:
+        if getattr(args, "ray", None) and not getattr(args, "dry_run", False):
+            require("--ray", "ray")  # before the command makes its output folder
         return module.run(args)
     except PegrlError as exc:
         print(f"pegrl: error: {exc}", file=sys.stderr)

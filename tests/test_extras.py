@@ -136,3 +136,20 @@ def test_extras_match_pyproject_and_readme() -> None:
     assert (
         sorted(listed) == sorted(set(declared) - {"dev"}) == ["export", "gym", "ray", "tensorboard"]
     )
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["eval", "guide", "--phase", "insert", "--episodes", "2", "--noise", "gaussian:force:1"],
+        ["grid", "run", "guide", "recipes/grids/nominal.yaml", "--phase", "insert"],
+    ],
+)
+def test_ray_dispatch_without_ray_leaves_no_folder(monkeypatch, capsys, tmp_path, argv) -> None:
+    _hide(monkeypatch, "ray")
+    out = tmp_path / "out"
+    assert main([*argv, "--ray", "local", "--out", str(out)]) == 2
+    assert (
+        _one_line(capsys) == "pegrl: error: --ray needs the ray package: pip install 'pegrl[ray]'"
+    )
+    assert not out.exists()

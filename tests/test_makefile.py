@@ -6,6 +6,7 @@ says so in one line."""
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -108,3 +109,12 @@ def test_report_on_committed_results_leaves_the_file_alone(tmp_path: Path) -> No
     assert out.stat().st_mtime_ns == before
     for png in sorted((REPO / "docs" / "figures").glob("*.png")):
         assert (out.parent / "figures" / png.name).read_bytes() == png.read_bytes(), png.name
+
+
+def test_every_file_target_takes_the_stamp_order_only() -> None:
+    """A rule whose target is a path (results/...) lists `$(STAMP)` after `|` only."""
+    rules = re.findall(r"^([\w./-]+/[\w./-]+):([^=\n]*)$", (REPO / "Makefile").read_text(), re.M)
+    assert {target for target, _ in rules} == set(COMMITTED)
+    for target, prerequisites in rules:
+        normal, _, order_only = prerequisites.partition("|")
+        assert "$(STAMP)" not in normal and "$(STAMP)" in order_only, target
