@@ -12,6 +12,7 @@ commands that take overrides; anything else (`--episode 3`) is `unrecognized arg
 from __future__ import annotations
 
 import argparse
+import errno
 import importlib
 import os
 import sys
@@ -97,6 +98,14 @@ def _show_warning(message, category, filename, lineno, file=None, line=None):  #
     _SHOW_WARNING(message, category, filename, lineno, file, line)
 
 
+FULL_DISK = (
+    "the disk is full (No space left on device): free space and run the command again (a "
+    "training run continues from its last checkpoint, which a full disk leaves intact, with "
+    "`pegrl train --resume RUN`)"
+)
+"""The line of a write the disk refused, where no file is named (atomic writes leave the
+previous file whole)."""
+
 MOVED: dict[str, str] = {
     "guide": "pegrl eval guide --phase P --penetration (episode i from seed S + i, as before)",
 }
@@ -151,6 +160,9 @@ def main(argv: list[str] | None = None) -> int:
         _quiet_stdout()
         return 141  # 128 + SIGPIPE, what a shell reports for a writer the pipe stopped
     except OSError as exc:
+        if exc.errno == errno.ENOSPC and exc.filename is None:  # a write the disk refused
+            print(f"pegrl: error: {FULL_DISK}", file=sys.stderr)
+            return 2
         if exc.filename is None:  # not about a file: a bug, keep its traceback
             raise
         print(f"pegrl: error: {exc.filename}: {exc.strerror or exc}", file=sys.stderr)

@@ -98,3 +98,19 @@ def _status(argv: list[str]) -> int | str | None:
         return main(argv)
     except SystemExit as exc:
         return exc.code
+
+
+def test_any_full_disk_write_is_one_line(monkeypatch, capsys) -> None:
+    """A write the disk refuses anywhere else (metrics, results, a report): one line."""
+    import pegrl.commands.plot as plot
+
+    def full(args):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(plot, "run", full)
+    assert main(["plot", "runs/x"]) == 2
+    assert capsys.readouterr().err == (
+        "pegrl: error: the disk is full (No space left on device): free space and run the "
+        "command again (a training run continues from its last checkpoint, which a full disk "
+        "leaves intact, with `pegrl train --resume RUN`)\n"
+    )
