@@ -45,9 +45,16 @@ def _plan(clone: Path, *targets: str, **variables: str) -> list[str]:
     args = [f"{k}={v}" for k, v in variables.items()]
     out = subprocess.run(
         ["make", "-n", "--no-print-directory", *targets, *args],
-        cwd=clone, capture_output=True, text=True, check=True,
+        cwd=clone, capture_output=True, text=True, check=True, env=_own_make(),
     ).stdout  # fmt: skip
     return [line for line in out.splitlines() if line.strip() and not line.startswith("make:")]
+
+
+def _own_make() -> dict[str, str]:
+    """The environment without a calling make's flags (`make test` runs these tests: its
+    MAKEFLAGS and MAKELEVEL would reach the make under test)."""
+    drop = ("MAKEFLAGS", "MAKELEVEL", "MFLAGS", "MAKEOVERRIDES")
+    return {k: v for k, v in os.environ.items() if k not in drop}
 
 
 def test_fresh_clone_plans_no_rerun_of_committed_results(tmp_path: Path) -> None:
@@ -79,7 +86,7 @@ def test_robustness_without_run_folders_is_one_line(tmp_path: Path) -> None:
     for n in range(2):  # results/ copies make an unexpanded glob name several files
         (clone / "results" / f"abl-full-s{n}").mkdir(parents=True)
     done = subprocess.run(["make", "--no-print-directory", "robustness"], cwd=clone,
-                          capture_output=True, text=True)  # fmt: skip
+                          capture_output=True, text=True, env=_own_make())  # fmt: skip
     assert done.returncode == 0
     assert done.stderr == ""
     assert done.stdout == (

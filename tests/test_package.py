@@ -66,6 +66,20 @@ def test_package_data_wins_over_the_checkout(monkeypatch, tmp_path):
     assert resources.models_dir() == package / "_data" / "models"
 
 
+def test_a_relative_recipe_name_finds_the_wheels_copy(monkeypatch, tmp_path):
+    """`recipes/smoke.yaml` from a folder without it: the installed package's copy."""
+    package = tmp_path / "site-packages" / "pegrl"
+    (package / "_data" / "recipes" / "grids").mkdir(parents=True)
+    (package / "_data" / "recipes" / "smoke.yaml").write_text("name: smoke\n")
+    (package / "_data" / "recipes" / "grids" / "nominal.yaml").write_text("episodes: 1\n")
+    monkeypatch.setattr(resources.resources, "files", lambda name: package)
+    monkeypatch.chdir(tmp_path)
+    data = package / "_data" / "recipes"
+    assert resources.locate("recipes/smoke.yaml") == data / "smoke.yaml"
+    assert resources.locate("recipes/grids/nominal.yaml") == data / "grids" / "nominal.yaml"
+    assert resources.locate("recipes/other.yaml") == Path("recipes/other.yaml")
+
+
 def _readme_example() -> str:
     blocks = re.findall(r"^```python\n(.*?)^```", (REPO / "README.md").read_text(), re.M | re.S)
     assert len(blocks) == 1, "README.md must hold exactly one ```python block (the example)"
@@ -156,6 +170,13 @@ def test_wheel_runs_assemble_from_an_empty_directory(tmp_path):
     assert out["policies"]["insert"]["source"] == "pretrained"
     assert out["policies"]["search"]["kind"] == "model"
     assert 5 <= out["mean_total_steps"] <= 250
+
+    # the README's recipe names from the same empty folder: the wheel's copies
+    named = ["eval", "recipes/smoke.yaml", "--guide", "--episodes", "1", "--json"]
+    proc = subprocess.run([venv / "bin" / "pegrl", *named], cwd=empty, env=env,
+                          capture_output=True, text=True, timeout=300)  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads(proc.stdout)["episodes"] == 1
 
 
 def _fake_python(folder: Path, version: str) -> Path:

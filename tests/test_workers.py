@@ -141,7 +141,7 @@ def test_ray_backend_without_ray_is_one_line_naming_the_package(monkeypatch, tin
     cfg = tiny_recipe(RAY)
     explore = _explore(cfg)
     monkeypatch.setitem(sys.modules, "ray", None)  # `import ray` fails as when not installed
-    with pytest.raises(PegrlError, match=r"needs the ray package \(pip install 'pegrl\[ray\]'\)"):
+    with pytest.raises(PegrlError, match=r"needs the ray package: pip install 'pegrl\[ray\]'"):
         make_collector(cfg, explore, 120, 0)
 
 
