@@ -1,8 +1,9 @@
 # pegrl: every target depends on the virtual environment, so a fresh clone needs only
 # `make test` or `make train-insert`. A file target (results/...) has it as an order-only
-# prerequisite (`| $(STAMP)`): the venv is made first when missing, but a stamp newer than a
-# committed result never makes it stale, so a fresh clone never rewrites its own results. Python 3.11 only (pyproject.toml's requires-python):
-# with another `python3`, pass one, e.g. `make PY=python3.11 test`.
+# prerequisite (`| $(STAMP)`): the venv is made first when missing, but a stamp newer than
+# a committed result never makes it stale, so a fresh clone never rewrites its own results.
+# Python 3.11 only (pyproject.toml's requires-python): with another `python3`, pass one,
+# e.g. `make PY=python3.11 test`.
 PY      ?= python3
 VENV    := .venv
 BIN     := $(VENV)/bin
