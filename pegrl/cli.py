@@ -2,7 +2,8 @@
 
 Each sub-command is a module of `pegrl.commands` (`add_parser`, `run`). A `PegrlError`
 (bad input) prints one line on stderr and exits with status 2, and so does an `OSError` on a
-file the user named (a folder that cannot be created, a full disk); Ctrl-C exits with 130.
+file the user named (a folder that cannot be created, a full disk); Ctrl-C exits with 130,
+and output into a pipe its reader closed (`| head`) with 141, quietly.
 Arguments argparse does not know are recipe overrides only in the forms `key=value` and
 `--key=value` with `key` a recipe key (`pegrl.commands._args.split_extra_args`), for the
 commands that take overrides; anything else (`--episode 3`) is `unrecognized arguments`.
@@ -11,6 +12,7 @@ commands that take overrides; anything else (`--episode 3`) is `unrecognized arg
 from __future__ import annotations
 
 import argparse
+import errno
 import importlib
 import os
 import sys
@@ -20,6 +22,7 @@ from types import ModuleType
 
 from pegrl.commands import COMMANDS, module_name
 from pegrl.commands._args import split_extra_args
+from pegrl.core.extras import require
 from pegrl.errors import PegrlError, PegrlWarning
 
 
@@ -95,10 +98,31 @@ def _show_warning(message, category, filename, lineno, file=None, line=None):  #
     _SHOW_WARNING(message, category, filename, lineno, file, line)
 
 
+FULL_DISK = (
+    "the disk is full (No space left on device): free space and run the command again (a "
+    "training run continues from its last checkpoint, which a full disk leaves intact, with "
+    "`pegrl train --resume RUN`)"
+)
+"""The line of a write the disk refused, where no file is named (atomic writes leave the
+previous file whole)."""
+
 MOVED: dict[str, str] = {
     "guide": "pegrl eval guide --phase P --penetration (episode i from seed S + i, as before)",
 }
 """Sub-commands that became part of another, and what to type instead."""
+
+
+def _quiet_stdout() -> None:
+    """Point stdout at /dev/null after its pipe closed, so that the interpreter's last flush
+    at exit does not print a second BrokenPipeError (Python's documented recipe, "Note on
+    SIGPIPE")."""
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):  # stdout replaced by something without a descriptor
+        pass
+    finally:
+        os.close(devnull)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -113,6 +137,9 @@ def main(argv: list[str] | None = None) -> int:
     # (the commands import it lazily, after this line), keeps warnings and errors only.
     os.environ.setdefault("RL_LOGGING_LEVEL", "WARNING")
     parser = build_parser()
+    if not argv:  # bare `pegrl`: the commands, not "the following arguments are required"
+        parser.print_help()
+        return 2
     args, extra = parser.parse_known_args(argv)
     module = command_module(args.command)
     if extra:
@@ -123,11 +150,19 @@ def main(argv: list[str] | None = None) -> int:
             parser.error(f"unrecognized arguments: {' '.join(unknown)}")
         args.overrides = [*args.overrides, *overrides]
     try:
+        if getattr(args, "ray", None) and not getattr(args, "dry_run", False):
+            require("--ray", "ray")  # before the command makes its output folder
         return module.run(args)
     except PegrlError as exc:
         print(f"pegrl: error: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # `pegrl train --help-config | head`: the reader has had enough
+        _quiet_stdout()
+        return 141  # 128 + SIGPIPE, what a shell reports for a writer the pipe stopped
     except OSError as exc:
+        if exc.errno == errno.ENOSPC and exc.filename is None:  # a write the disk refused
+            print(f"pegrl: error: {FULL_DISK}", file=sys.stderr)
+            return 2
         if exc.filename is None:  # not about a file: a bug, keep its traceback
             raise
         print(f"pegrl: error: {exc.filename}: {exc.strerror or exc}", file=sys.stderr)

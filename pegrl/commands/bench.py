@@ -6,7 +6,7 @@ import argparse
 import json
 from typing import Any
 
-from pegrl.commands._args import add_recipe_args, positive_int
+from pegrl.commands._args import add_recipe_args, bench_steps, positive_int
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -24,7 +24,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "each --workers count, --steps frames each)",
     )
     p.add_argument("--phase", choices=["search", "insert"], default="insert", help="the phase")
-    p.add_argument("--steps", type=positive_int, default=2000, help="agent steps per timing")
+    p.add_argument("--steps", type=bench_steps, default=2000, help="agent steps per timing")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     p.add_argument(
         "--repeats", type=positive_int, default=3, help="timed rounds (threads; default 3)"
@@ -55,6 +55,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.what == "inference":
+        from pegrl.core.extras import require
+
+        require("pegrl bench inference", "onnx", "onnxruntime")  # before torch is imported
     from pegrl.bench.collector import bench_collector
     from pegrl.bench.env import bench_env, bench_physics
     from pegrl.bench.inference import bench_inference

@@ -12,8 +12,10 @@ from pegrl.commands._args import (
     add_ray_arg,
     add_recipe_args,
     add_seed,
+    episode_count,
     positive_int,
 )
+from pegrl.core.resources import locate
 from pegrl.errors import PegrlError
 
 
@@ -30,7 +32,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("src", metavar="SRC", help=SRC_HELP + ", or a recipe file with --guide")
     p.add_argument("--phase", choices=["search", "insert"], default=None,
                    help="the phase of 'pretrained' or 'guide' (a folder says its own)")  # fmt: skip
-    p.add_argument("--episodes", type=positive_int, default=None,
+    p.add_argument("--episodes", type=episode_count, default=None,
                    help="episodes (default: the recipe's train.eval.episodes)")  # fmt: skip
     add_seed(p, None, " (default: the recipe's train.eval.seed)")
     p.add_argument("--guide", action="store_true",
@@ -64,7 +66,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--resume", action="store_true",
                    help="--noise: skip the settings in --out DIR/robustness/<policy>.json "
                    "evaluated on the same seeds and episodes")  # fmt: skip
-    add_recipe_args(p, set_alias=True)
+    add_recipe_args(p)
     p.add_argument(
         "--out",
         default=None,
@@ -77,9 +79,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 SUMMARY_KEYS = (
     "policy", "phase", "episodes", "seed", "success_rate", "wilson_low", "mean_steps",
     "p95_steps", "peak_force_n", "mean_abs_force_n", "peak_abs_fz_success_n",
-    "max_penetration_mm", "mean_reward_per_step", "aborts", "truncated",
+    "max_penetration_mm", "mean_reward_per_step", "aborts", "truncated", "video",
 )  # fmt: skip
 """The figures of the human-readable `pegrl eval` table, in order."""
+EPISODE_COLUMNS = ("seed", "success", "steps", "peak_force_n", "mean_abs_force_n", "abort_name")
+"""The columns of `--per-episode`'s table in text mode (`--json` has every figure)."""
 
 ROBUSTNESS_OPTIONS = ("noise", "noise_sweep", "out")
 """Options that make `pegrl eval` a robustness evaluation."""
@@ -87,14 +91,23 @@ ROBUSTNESS_OPTIONS = ("noise", "noise_sweep", "out")
 
 def format_summary(summary: dict[str, Any]) -> str:
     """Human-readable lines of `pegrl.evaluation.episodes.evaluate_policy` output."""
-    from pegrl.commands._format import format_table
+    from pegrl.commands._format import format_table, format_value
 
-    return format_table(summary, SUMMARY_KEYS)
+    text = format_table(summary, SUMMARY_KEYS)
+    rows = summary.get("per_episode")
+    if rows:  # --per-episode: one line per episode under the figures
+        widths = [max(len(c), 6) for c in EPISODE_COLUMNS]
+        lines = ["  ".join(f"{c:>{w}}" for c, w in zip(EPISODE_COLUMNS, widths, strict=True))]
+        for row in rows:
+            cells = (format_value(row.get(c)) for c in EPISODE_COLUMNS)
+            lines.append("  ".join(f"{v:>{w}}" for v, w in zip(cells, widths, strict=True)))
+        text += "\n" + "\n".join(lines)
+    return text
 
 
 def source_of(args: argparse.Namespace) -> tuple[str, str | None]:
     """(source, recipe): a recipe file given as SRC is the guide on that recipe."""
-    if Path(args.src).is_file():
+    if locate(args.src).is_file():  # recipes/...: also the packaged recipe
         if not args.guide:
             raise PegrlError(f"{args.src} is a recipe file: evaluating it needs --guide")
         if args.recipe is not None:
@@ -170,7 +183,7 @@ def _default_out(args: argparse.Namespace, cfg: Any) -> Path:
     may be the installed package's read-only copy) goes under runs/."""
     from pegrl.policies.sources import is_run_dir
 
-    src = Path(args.src)
+    src = locate(args.src)
     if src.is_dir() and is_run_dir(src):
         return src
     if src.is_file() or args.src == "guide":

@@ -12,6 +12,7 @@ from pegrl.commands._args import (
     add_recipe_args,
     add_seed,
     comma_list,
+    episode_count,
     positive_int,
 )
 from pegrl.errors import PegrlError
@@ -39,7 +40,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help="the folder of grid.json, grid.md and grid.png (required)")  # fmt: skip
     r.add_argument("--phase", choices=["search", "insert"], default=None,
                    help="the phase of 'pretrained' or 'guide' (a folder says its own)")  # fmt: skip
-    r.add_argument("--episodes", type=positive_int, default=None,
+    r.add_argument("--episodes", type=episode_count, default=None,
                    help="episodes per condition and controller (default: the file's)")  # fmt: skip
     add_seed(r, None, " (default: the file's)")
     r.add_argument("--controllers", type=comma_list, default=None, metavar="NAMES",
@@ -52,7 +53,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help="grid cells (condition x controller) N at a time, in local worker "
                    "processes")  # fmt: skip
     add_ray_arg(r, "every grid cell a task of one CPU")
-    add_recipe_args(r, set_alias=True)
+    add_recipe_args(r)
     m = actions.add_parser("merge", help="grid results side by side")
     m.add_argument("inputs", nargs="+", metavar="LABEL=DIR",
                    help="DIR holding grid.json, or LABEL=DIR:policy|guide for that column "

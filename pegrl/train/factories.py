@@ -4,8 +4,8 @@ collector and the logger (method §6)."""
 
 from __future__ import annotations
 
-import importlib.util
 import os
+import warnings
 from pathlib import Path
 
 import torch
@@ -21,6 +21,7 @@ from pegrl.agents.networks import make_actor, make_critic
 from pegrl.agents.updater import TD3Updater
 from pegrl.collection.guided import GuidedExplorationPolicy
 from pegrl.config import RecipeConfig, to_dict
+from pegrl.core.extras import require
 from pegrl.core.seeding import derive_seed
 from pegrl.envs.factory import make_env
 from pegrl.envs.guide_policy import GuidePolicy
@@ -139,6 +140,10 @@ def close_logger(logger: Logger | None) -> None:
             return
 
 
+WANDB_OTEL_WARNING = r"The opentelemetry\._logs module is deprecated"
+"""The DeprecationWarning wandb's import raises (opentelemetry's, not pegrl's)."""
+
+
 def make_logger(cfg: RecipeConfig, run_dir: Path, run_id: str) -> Logger | None:
     """TorchRL logger for `train.logger.backend` (checked at recipe load). csv, tensorboard
     and none never import wandb; wandb runs offline unless WANDB_MODE=online, with its files
@@ -150,20 +155,20 @@ def make_logger(cfg: RecipeConfig, run_dir: Path, run_id: str) -> Logger | None:
     if backend == "csv":
         return CSVLogger(exp_name=cfg.name, log_dir=str(run_dir / "csv"))
     if backend == "tensorboard":
-        if importlib.util.find_spec("tensorboard") is None:
-            raise PegrlError(
-                "train.logger.backend=tensorboard needs the tensorboard package "
-                "(pip install 'pegrl[tensorboard]')"
-            )
+        require("train.logger.backend=tensorboard", "tensorboard")  # pegrl.train checked it
         return TensorboardLogger(exp_name=cfg.name, log_dir=str(run_dir / "tensorboard"))
     assert backend == "wandb", backend  # config.validate admits only LOGGER_BACKENDS
     # TorchRL's WandbLogger imports wandb when built, so csv/none runs never load it.
-    return WandbLogger(
-        exp_name=cfg.name,
-        offline=os.environ.get("WANDB_MODE", "offline") != "online",
-        save_dir=str(run_dir),
-        id=run_id,
-        project=cfg.train.logger.project,
-        config=to_dict(cfg),
-        log_env_packages=False,
-    )
+    with warnings.catch_warnings():
+        # wandb 0.31 imports opentelemetry._logs, deprecated since opentelemetry 1.46: two
+        # lines at every start that say nothing about the run
+        warnings.filterwarnings("ignore", WANDB_OTEL_WARNING, DeprecationWarning)
+        return WandbLogger(
+            exp_name=cfg.name,
+            offline=os.environ.get("WANDB_MODE", "offline") != "online",
+            save_dir=str(run_dir),
+            id=run_id,
+            project=cfg.train.logger.project,
+            config=to_dict(cfg),
+            log_env_packages=False,
+        )
