@@ -56,7 +56,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     add_recipe_args(r)
     m = actions.add_parser("merge", help="grid results side by side")
     m.add_argument("inputs", nargs="+", metavar="LABEL=DIR",
-                   help="DIR holding grid.json, or LABEL=DIR:policy|guide for that column "
+                   help="DIR holding grid.json, or LABEL=DIR:policy|guide|bound for that column "
                    "alone")  # fmt: skip
     m.add_argument("--out", required=True, metavar="DIR",
                    help="the folder of the merged grid.json, grid.md, grid.png")  # fmt: skip
@@ -133,7 +133,7 @@ def merge_grid_dirs(items: list[str], out: str | None) -> int:
     import json
     from pathlib import Path
 
-    from pegrl.evaluation.grid import GRID_JSON, read_grid_result
+    from pegrl.evaluation.grid import BOUND, CONTROLLERS, GRID_JSON, read_grid_result
     from pegrl.io import atomic_write_json, writable_dir
     from pegrl.report.grid import merge_grids, write_grid_outputs
 
@@ -148,12 +148,13 @@ def merge_grid_dirs(items: list[str], out: str | None) -> int:
         if label in labelled:
             raise PegrlError(f"grids: label {label!r} given twice")
         head, _, column = folder.rpartition(":")
-        folder, column = (head, column) if head and column in ("policy", "guide") else (folder, "")
+        columns = (*CONTROLLERS, BOUND)
+        folder, column = (head, column) if head and column in columns else (folder, "")
         path = Path(folder) / GRID_JSON
         if not path.is_file():
             raise PegrlError(f"grids: {path} not found (DIR is a `pegrl grid run --out` folder)")
         result = read_grid_result(path, "grids")
-        if column:  # LABEL=DIR:policy|guide: that column of the grid alone
+        if column:  # LABEL=DIR:policy|guide|bound: that column of the grid alone
             if column not in result.get("controllers", []):
                 raise PegrlError(f"grids: {path} has no {column!r} column")
             result["controllers"] = [column]
