@@ -18,17 +18,17 @@ SMOKE = str(ROOT / "recipes" / "smoke.yaml")
 
 def test_full_disk_at_a_checkpoint_is_one_line(monkeypatch, capsys, tmp_path: Path) -> None:
     """The second checkpoint hits ENOSPC: one line saying the first is intact, exit 2."""
-    import pegrl.train.loop as loop
+    import pegrl.runs.folder as folder
 
-    real, calls = loop.save_checkpoint, []
+    real, calls = folder.atomic_write_bytes, []
 
-    def second_fails(path, state):
+    def second_fails(path, data):
         calls.append(path)
         if len(calls) == 2:
             raise OSError(errno.ENOSPC, "No space left on device")
-        return real(path, state)
+        return real(path, data)
 
-    monkeypatch.setattr(loop, "save_checkpoint", second_fails)
+    monkeypatch.setattr(folder, "atomic_write_bytes", second_fails)
     runs = tmp_path / "runs"
     argv = ["train", SMOKE, "train.collector.sync=true", "train.checkpoint_every=1",
             "train.logger.backend=none", "--runs-dir", str(runs)]  # fmt: skip

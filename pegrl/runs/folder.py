@@ -84,7 +84,8 @@ def require_run_dir(path: str | Path) -> Path:
 
 def save_checkpoint(path: Path, state: dict[str, Any]) -> int:
     """Serialise `state` with torch.save and write it atomically (SIGKILL-safe); returns
-    the number of bytes written."""
+    the number of bytes written. A write that fails (a full disk above all) is a one-line
+    `PegrlError` saying what is kept (`checkpoint_failure`), not a traceback."""
     # Imported here, not at the top: `pegrl report` and the ablation driver read run
     # folders through this module without needing torch.
     import torch
@@ -92,7 +93,11 @@ def save_checkpoint(path: Path, state: dict[str, Any]) -> int:
     buf = io.BytesIO()
     torch.save({"version": CHECKPOINT_VERSION, **state}, buf)
     data = buf.getvalue()
-    atomic_write_bytes(path, data)
+    try:
+        atomic_write_bytes(path, data)
+    except OSError as exc:
+        frames = int(state.get("counters", {}).get("frames", 0))
+        raise PegrlError(checkpoint_failure(path, frames, exc)) from None
     return len(data)
 
 

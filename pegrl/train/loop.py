@@ -72,7 +72,6 @@ from pegrl.runs.folder import (
     FINAL_EVAL_FILE,
     METRICS_FILE,
     MetricsSink,
-    checkpoint_failure,
     save_checkpoint,
 )
 from pegrl.runs.info import record_session
@@ -453,14 +452,10 @@ class Trainer:
         """Write `checkpoint.pt` atomically (pegrl.io): SIGKILL-safe. It records the length
         of metrics.csv at this moment (`Counters.metrics_bytes`), for a resume to cut back
         to."""
-        path = self.run_dir / CHECKPOINT_FILE
         with self.clock("checkpoint") as lap:
             self.counters.wall_time = self.sink.wall_time
             self.counters.metrics_bytes = self.sink.tell()
-            try:
-                size = save_checkpoint(path, self.state.state_dict())
-            except OSError as exc:  # a full disk above all: one line, not a traceback
-                raise PegrlError(checkpoint_failure(path, self.counters.frames, exc)) from None
+            size = save_checkpoint(self.run_dir / CHECKPOINT_FILE, self.state.state_dict())
         self._last_ckpt_batches = self.counters.batches
         self._log({"time/checkpoint_s": lap.seconds, "time/checkpoint_mb": size / 2**20})
 
