@@ -425,6 +425,19 @@ def test_grids_side_by_side_label_columns_on_the_shared_conditions(tmp_path, cap
     assert json.loads((tmp_path / "ref" / "grid.json").read_text()) == ref
     assert main(["grid", "merge", "nolabel", "--out", str(out)]) == 2
     assert "'nolabel' is not LABEL=DIR" in capsys.readouterr().err
+    # LABEL=DIR:bound picks the feasibility bound's column, where the grid has one
+    assert main(["grid", "merge", f"b={tmp_path / 'ref'}:bound", "--out", str(out)]) == 2
+    assert "has no 'bound' column" in capsys.readouterr().err
+    bounded = _grid_result("ref", ["policy", "guide", "bound"], {
+        "nominal": ([], [_figures(1.0, 150, 30), _figures(1.0, 210, 28), _figures(0.9, 200, 3)]),
+    })  # fmt: skip
+    (tmp_path / "bounded").mkdir()
+    (tmp_path / "bounded" / "grid.json").write_text(json.dumps(bounded))
+    argv = ["grid", "merge", f"bound={tmp_path / 'bounded'}:bound", "--out", str(out)]
+    assert main(argv) == 0
+    merged = json.loads((out / "grid.json").read_text())
+    assert merged["controllers"] == ["bound"]
+    assert merged["conditions"][0]["results"]["bound"]["success_rate"] == 0.9
 
 
 def test_a_cell_plays_under_the_recipe_eval_threads_and_restores_the_caller_s(
