@@ -171,6 +171,7 @@ train:
     memory: gru                             # paper recipe: none
     memory_hidden: 32
     memory_window: 16                       # paper recipe: 0
+    critic_privileged: false
   loss:
     gamma: 0.99
     normalized_return: true
@@ -185,6 +186,7 @@ train:
     guide_bc_slower_weight: 1.0             # paper recipe: null
     guide_bc_alpha: 0.15                    # paper recipe: 1.0
     guide_bc_schedule: constant
+    guide_bc_filter: none
     actor_lr: 0.0001
     critic_lr: 0.0003
     loss_function: smooth_l1
@@ -212,6 +214,7 @@ train:
     test_every_episodes: 100                # paper recipe: 10
     test_episodes: 10
     passes_to_halve: 3
+    finetune_frames: 0
   pretrain:
     actor: true
     critic: true
@@ -234,6 +237,9 @@ train:
     every_frames: 0
     episodes: 20
     seed: 20000
+  curriculum:
+    bins: 0
+    mix: 0.5
   checkpoint_every: 20
   threads: 1
   device: auto

@@ -131,6 +131,7 @@ train:
     memory: none                # the paper's networks are memoryless (memory is its first future direction)
     memory_hidden: 32           # unused without memory
     memory_window: 0            # unused without memory (0: a recurrent actor carries its state)
+    critic_privileged: false    # the paper's critics see what the actor sees
   loss:
     gamma: 0.99                 # the plain-TD3 target's discount (the no-normret variant)
     normalized_return: true     # eq. 13
@@ -148,6 +149,7 @@ train:
     guide_bc_descent_weight: 0.02  # DEVIATION in the anchor: with 1 the actor kept the guide's speed
     guide_bc_schedule: constant # DEVIATION in the anchor (the paper has none): a fixed weight
     guide_bc_slower_weight: null  # the anchor on vz is symmetric here (the one-sided one is recipes/insert-robust.yaml's)
+    guide_bc_filter: none       # the anchor acts on every sample (no Q-filter)
     actor_lr: 0.0001            # NOT GIVEN
     critic_lr: 0.0003           # NOT GIVEN
     # DEVIATION, not measured: eq. 14 is a squared error. With the normalised return every
@@ -180,6 +182,7 @@ train:
     test_every_episodes: 10
     test_episodes: 10
     passes_to_halve: 3
+    finetune_frames: 0          # no stage without the guide at the run's end
   pretrain:                     # the paper's §4
     actor: true
     critic: true
@@ -200,5 +203,8 @@ train:
     episodes: 100               # the final evaluation: 100 fresh seeds
     seed: 10000
     threads: 1
+  curriculum:                   # the paper draws no scene (and has no curriculum)
+    bins: 0
+    mix: 0.5
   checkpoint_every: 20
   threads: 1
