@@ -110,13 +110,15 @@ def test_the_env_draws_its_scenes_from_the_curriculum():
 @pytest.mark.parametrize(
     ("overrides", "fragment"),
     [
-        (["train.curriculum.bins=4"], "needs a ranged sim.randomize field"),
         ([*FRICTION, "train.collector.workers=2"], "needs train.collector.workers=1"),
         ([*FRICTION, "train.curriculum.mix=1.5"], "train.curriculum.mix must be in [0, 1]"),
         (["train.curriculum.bins=-1"], "train.curriculum.bins must be >= 0"),
     ],
 )
 def test_bad_curriculum_settings_are_one_line(overrides, fragment):
+    """One line each; a curriculum with no ranged field to weigh is not an error (a policy
+    trained with one is evaluated on fixed scenes: nothing is drawn)."""
+    assert load_recipe(None, ["train.curriculum.bins=4"]).train.curriculum.bins == 4
     with pytest.raises(PegrlError, match=fragment.replace("[", r"\[")) as info:
         load_recipe(None, overrides)
     assert "\n" not in str(info.value)

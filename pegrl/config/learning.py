@@ -278,7 +278,8 @@ class CurriculumConfig:
     bins: int = 0
     """Bins per ranged field (the ends of each range are bins of their own). 0: off, every
     field uniform over its range. Needs one local collector worker (the curriculum is
-    shared in-process with the collector's env)."""
+    shared in-process with the collector's env); a recipe without ranged fields has
+    nothing for it to weigh."""
     mix: float = 0.5
     """The share of each field's draws that stays uniform over its bins, so that no scene
     of the range is forgotten; the rest follows the bins' smoothed failure rates."""

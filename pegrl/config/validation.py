@@ -379,20 +379,15 @@ def _check_train(cfg: RecipeConfig) -> None:
 
 
 def _check_curriculum(cfg: RecipeConfig) -> None:
-    """`train.curriculum`: bins >= 0, mix in [0, 1]; on, it needs a ranged field to weigh
-    and the one local collector worker it is shared with (pegrl.sim.curriculum)."""
+    """`train.curriculum`: bins >= 0, mix in [0, 1]; on, it needs the one local collector
+    worker it is shared with (pegrl.sim.curriculum). Without a ranged `sim.randomize`
+    field it has nothing to weigh and changes nothing: a policy trained with one is
+    evaluated on fixed scenes that way."""
     cur, cc = cfg.train.curriculum, cfg.train.collector
     _within("train.curriculum.mix", cur.mix, 0.0, 1.0)
     if cur.bins < 0:
         raise PegrlError(f"train.curriculum.bins must be >= 0, got {cur.bins}")
-    if not cur.bins:
-        return
-    r = cfg.sim.randomize
-    if not any(
-        getattr(r, n) is not None and len(getattr(r, n)) == 2 for n in r.__dataclass_fields__
-    ):
-        raise PegrlError("train.curriculum.bins > 0 needs a ranged sim.randomize field to weigh")
-    if cc.workers > 1 or cc.backend != "local":
+    if cur.bins and (cc.workers > 1 or cc.backend != "local"):
         raise PegrlError(
             "train.curriculum.bins > 0 needs train.collector.workers=1 and backend local "
             "(the curriculum is shared with the collector's env in this process)"
