@@ -140,6 +140,7 @@ def merge_grid_dirs(items: list[str], out: str | None) -> int:
     if out is None:
         raise PegrlError("grids: --out DIR is required")
     labelled: dict[str, dict] = {}
+    columns = (*CONTROLLERS, BOUND)  # what LABEL=DIR:COLUMN may pick
     for item in items:
         # the last "=" splits: a label may read "bc=0.15", a folder rarely holds one
         label, sep, folder = item.rpartition("=")
@@ -148,7 +149,6 @@ def merge_grid_dirs(items: list[str], out: str | None) -> int:
         if label in labelled:
             raise PegrlError(f"grids: label {label!r} given twice")
         head, _, column = folder.rpartition(":")
-        columns = (*CONTROLLERS, BOUND)
         folder, column = (head, column) if head and column in columns else (folder, "")
         path = Path(folder) / GRID_JSON
         if not path.is_file():

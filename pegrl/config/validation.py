@@ -385,8 +385,7 @@ def _check_curriculum(cfg: RecipeConfig) -> None:
     evaluated on fixed scenes that way."""
     cur, cc = cfg.train.curriculum, cfg.train.collector
     _within("train.curriculum.mix", cur.mix, 0.0, 1.0)
-    if cur.bins < 0:
-        raise PegrlError(f"train.curriculum.bins must be >= 0, got {cur.bins}")
+    _at_least({"train.curriculum.bins": cur.bins}, 0)
     if cur.bins and (cc.workers > 1 or cc.backend != "local"):
         raise PegrlError(
             "train.curriculum.bins > 0 needs train.collector.workers=1 and backend local "
