@@ -87,13 +87,17 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 _SHOW_WARNING = warnings.showwarning
+_SHOWN: set[str] = set()
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None):  # type: ignore[no-untyped-def]
-    """A `PegrlWarning` as one line, `pegrl: warning: ...` (no file, line or source text);
-    every other warning as Python shows it."""
+    """A `PegrlWarning` as one line, `pegrl: warning: ...` (no file, line or source text),
+    each text once per process (a recipe built twice, as a guide's check and its policy,
+    says it once); every other warning as Python shows it."""
     if issubclass(category, PegrlWarning):
-        print(f"pegrl: warning: {message}", file=sys.stderr if file is None else file)
+        if str(message) not in _SHOWN:
+            _SHOWN.add(str(message))
+            print(f"pegrl: warning: {message}", file=sys.stderr if file is None else file)
         return
     _SHOW_WARNING(message, category, filename, lineno, file, line)
 
@@ -132,6 +136,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"pegrl: error: `pegrl {argv[0]}` is now `{MOVED[argv[0]]}`", file=sys.stderr)
         return 2
     warnings.showwarning = _show_warning
+    _SHOWN.clear()  # once per command (main() runs many in one process in the tests)
     # TorchRL logs INFO lines ("Initialized LazyTensorStorage ...") to stdout, where they
     # would break `--json` output; its own variable, read when torchrl is first imported
     # (the commands import it lazily, after this line), keeps warnings and errors only.

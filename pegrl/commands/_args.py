@@ -30,6 +30,10 @@ OVERRIDES_HELP = (
     "recipe overrides key=value (also --key=value), applied to every policy's recipe; "
     "`pegrl train --help-config` lists the keys"
 )
+NOMINAL_HELP = (
+    "the recipe's nominal scene: every sim.randomize draw off (before the overrides, which "
+    "may set one again); sensor noise and the start rule stay the recipe's"
+)
 SET_HELP = "the same as positional key=value overrides (the form of every command)"
 SEED_LIMIT = 2**31
 """Seeds are in [0, 2**31), like the recipe's `seed`."""
@@ -106,13 +110,18 @@ def add_ray_arg(p: argparse.ArgumentParser, what: str) -> None:
     p.add_argument("--ray", default=None, metavar="ADDRESS", help=f"{what} on Ray; {RAY_HELP}")
 
 
-def add_recipe_args(p: argparse.ArgumentParser, *, recipe_help: str | None = RECIPE_HELP) -> None:
-    """`[--recipe FILE] [key=value ...] [--set key=value ...]`: the same options in every
-    command that builds a recipe (`recipe_help=None`: no --recipe)."""
+def add_recipe_args(
+    p: argparse.ArgumentParser, *, recipe_help: str | None = RECIPE_HELP, nominal: bool = True
+) -> None:
+    """`[--recipe FILE] [key=value ...] [--set key=value ...] [--nominal]`: the same options
+    in every command that builds a recipe (`recipe_help=None`: no --recipe; `nominal=False`:
+    no --nominal, for the commands that train)."""
     if recipe_help is not None:
         p.add_argument("--recipe", default=None, metavar="FILE", help=recipe_help)
     p.add_argument("overrides", nargs="*", default=[], metavar="KEY=VALUE", help=OVERRIDES_HELP)
     add_set_arg(p)
+    if nominal:
+        p.add_argument("--nominal", action="store_true", help=NOMINAL_HELP)
 
 
 def add_set_arg(p: argparse.ArgumentParser) -> None:
@@ -124,11 +133,17 @@ def add_set_arg(p: argparse.ArgumentParser) -> None:
 
 def overrides_of(args: argparse.Namespace) -> list[str]:
     """The recipe overrides of a command line (positional, `--key=value` and `--set`), in
-    the normalised `key=value` form; a malformed one is a one-line `PegrlError`."""
+    the normalised `key=value` form, after `--nominal`'s; a malformed one is a one-line
+    `PegrlError`."""
     from pegrl.config import normalise_override
 
     given = [*(getattr(args, "overrides", None) or []), *(getattr(args, "set", None) or [])]
-    return [normalise_override(text) for text in given]
+    given = [normalise_override(text) for text in given]
+    if getattr(args, "nominal", False):  # first: an override may set a draw again
+        from pegrl.config.sim import nominal_overrides
+
+        return [*nominal_overrides(), *given]
+    return given
 
 
 def recipe_key_names() -> frozenset[str]:

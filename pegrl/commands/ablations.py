@@ -35,7 +35,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         metavar="DIR",
         help="the variants' recipes (default: recipes/ablations, else pegrl's own)",
     )
-    add_recipe_args(p, recipe_help=None)
+    add_recipe_args(p, recipe_help=None, nominal=False)
     p.add_argument("--dry-run", action="store_true", help="print what would run, run nothing")
 
 

@@ -35,7 +35,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help="the phase of a shipped name such as 'pretrained' (a folder knows its own)",
     )
     p.add_argument("--force", action="store_true", help="replace files already in DIR")
-    add_recipe_args(p, recipe_help=None)
+    add_recipe_args(p, recipe_help=None, nominal=False)
 
 
 def run(args: argparse.Namespace) -> int:

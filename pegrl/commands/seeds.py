@@ -32,7 +32,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--table-only", action="store_true",
                    help="train nothing: rebuild the table from --out")  # fmt: skip
     p.add_argument("--dry-run", action="store_true", help="print what would run, run nothing")
-    add_recipe_args(p, recipe_help=None)
+    add_recipe_args(p, recipe_help=None, nominal=False)
 
 
 def run(args: argparse.Namespace) -> int:

@@ -20,6 +20,7 @@ from omegaconf import OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
 from pegrl.config.schema import RecipeConfig
+from pegrl.config.sim import RANDOMIZED_BY
 from pegrl.config.validation import validate
 from pegrl.core.resources import locate
 from pegrl.errors import PegrlError, PegrlWarning
@@ -154,6 +155,36 @@ def override_keys(overrides: Mapping[str, Any] | Sequence[str] | None) -> list[s
     return leaves(parse_overrides(overrides), "") if overrides else []
 
 
+def _draws_fixed(base: Mapping[str, Any], nested: dict[str, Any]) -> dict[str, Any]:
+    """`nested` (overrides over the recipe `base`, both nested dicts) with the draw of each
+    randomised quantity it sets turned off: `sim.contact.friction=0.3` on a recipe with a
+    `sim.randomize.friction` range adds `sim.randomize.friction=null`, so every episode
+    plays friction 0.3 (`RANDOMIZED_BY`), and says so in one `PegrlWarning` per quantity.
+    An override that also names the `sim.randomize` field itself is taken as it is."""
+    keys = override_keys(nested)
+    randomize = (base.get("sim") or {}).get("randomize") or {}
+    out = nested
+    for key, name in RANDOMIZED_BY.items():
+        field = f"sim.randomize.{name}"
+        drawn = randomize.get(name)
+        if key not in keys or field in keys or drawn is None:
+            continue
+        if out is nested:
+            out = copy.deepcopy(nested)
+        out.setdefault("sim", {}).setdefault("randomize", {})[name] = None
+        keys.append(field)  # one warning per quantity (two diameters: one clearance)
+        value = nested
+        for part in key.split("."):
+            value = value[part]
+        warnings.warn(
+            f"{key}={value} fixes a quantity the recipe randomises: {field} (drawn from "
+            f"{list(drawn)}) is off for this run",
+            PegrlWarning,
+            stacklevel=3,
+        )
+    return out
+
+
 def _section_problem(data: Mapping[str, Any], section: Any, prefix: str = "") -> str | None:
     """`train is a section of keys, got [1, 2]` for the first value of `data` given where
     the schema (`section`, a config dataclass instance) has a section; None if there is none
@@ -210,7 +241,8 @@ def load_recipe(
     overrides: Mapping[str, Any] | Sequence[str] | None = None,
 ) -> RecipeConfig:
     """Load a recipe YAML (or the defaults when `path` is None), apply overrides and
-    validate. Errors name the key and the file (or "command line" for an override). A
+    validate. Errors name the key and the file (or "command line" for an override). An
+    override of a value the recipe randomises turns that draw off, as `with_overrides`. A
     relative `path` not found in the working directory is looked up among the packaged
     recipes (`pegrl.core.resources.locate`)."""
     layers: list[tuple[str, dict[str, Any]]] = []
@@ -218,7 +250,8 @@ def load_recipe(
         path = locate(path)  # recipes/smoke.yaml: the packaged one outside a checkout
         layers.append((str(path), _read_yaml(path)))
     if overrides:
-        layers.append(("command line", parse_overrides(overrides)))
+        base = layers[0][1] if layers else {}
+        layers.append(("command line", _draws_fixed(base, parse_overrides(overrides))))
     return _build(layers)
 
 
@@ -239,7 +272,9 @@ def with_overrides(
 ) -> RecipeConfig:
     """A validated copy of `cfg` with overrides applied (`["a.b=1"]`, `{"a.b": 1}` or
     `{"a__b": 1}`); `cfg` itself is returned when there are none. Values `cfg` derived
-    from the geometry are derived again, so `sim.geometry.goal_depth=...` moves them."""
+    from the geometry are derived again, so `sim.geometry.goal_depth=...` moves them. A
+    value the recipe randomises (`sim.contact.friction` under a `sim.randomize.friction`
+    range) is fixed: its draw is turned off for this copy, with a one-line warning."""
     nested = parse_overrides(overrides)
     if not nested:
         return cfg
@@ -250,7 +285,7 @@ def with_overrides(
         for part in section.split("."):
             node = node[part]
         node[name] = None
-    return _build([("recipe", base), ("override", nested)])
+    return _build([("recipe", base), ("override", _draws_fixed(base, nested))])
 
 
 def resolve_recipe(recipe: RecipeLike) -> RecipeConfig:

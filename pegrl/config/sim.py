@@ -177,6 +177,30 @@ class RandomizeConfig:
     added to the observation's torque channels like force_bias."""
 
 
+RANDOMIZED_BY: dict[str, str] = {
+    "sim.contact.friction": "friction",
+    "sim.geometry.hole_diameter": "clearance",
+    "sim.geometry.peg_diameter": "clearance",
+    "sim.holder.compliant": "holder_stiffness_scale",
+    "sim.holder.peg_mass": "peg_mass",
+    "insert.start_tilt_deg": "start_tilt_deg",
+    "insert.start_lateral": "start_lateral",
+}
+"""A scene value -> the `sim.randomize` field whose draw replaces it at every episode start.
+An override of the value on a recipe that randomises it turns that draw off for the run
+(`pegrl.config.with_overrides`): otherwise `sim.contact.friction=0.3` would be redrawn
+every episode and change nothing. (Stiffness overrides are absent: the drawn scale
+multiplies them, so they take effect.)"""
+
+
+def nominal_overrides() -> list[str]:
+    """`sim.randomize.<field>=null` for every field: the recipe's nominal scene, no draw
+    (`--nominal` of the commands that play episodes)."""
+    from dataclasses import fields
+
+    return [f"sim.randomize.{f.name}=null" for f in fields(RandomizeConfig)]
+
+
 @dataclass
 class SimConfig:
     """The physical scene: geometry, contacts, solver, arm and controller."""

@@ -32,6 +32,7 @@ from pegrl.envs.composer_env import ComposerEnv
 from pegrl.envs.factory import make_env
 from pegrl.errors import PegrlError
 from pegrl.sim.phases import AbortReason
+from pegrl.sim.randomize import scene_of
 
 WILSON_Z95 = 1.959963984540054
 """Two-sided 95% normal quantile."""
@@ -311,6 +312,7 @@ def evaluate_policy(
     out = summarize(records)
     out["seed"] = seed
     out["phase"] = cfg.phase
+    out["scene"] = scene_of(cfg)  # what the episodes played: drawn ranges or fixed values
     if with_episodes:
         out["per_episode"] = [r.as_dict() for r in records]
     return out

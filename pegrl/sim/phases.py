@@ -110,6 +110,20 @@ class Phase(abc.ABC):
         steps (the TD3+BC anchor)."""
         return ()
 
+    def start_scene(self, cfg: RecipeConfig) -> dict[str, object]:
+        """The start rule an episode of `cfg` plays (`pegrl.sim.randomize.scene_of`): the
+        tilt (deg) and lateral offset (m) as `sim.randomize` magnitude ranges where drawn,
+        else the phase's own per-axis limits (`{"per_axis": v}`)."""
+        pc = self.config(cfg)
+        randomize = cfg.sim.randomize
+        own = {"start_tilt_deg": pc.start_tilt_deg, "start_lateral": pc.start_lateral}
+        return {
+            name: {"per_axis": v}
+            if getattr(randomize, name) is None
+            else list(getattr(randomize, name))
+            for name, v in own.items()
+        }
+
     # ---- the task's rules, on the true state ------------------------------------------
 
     @abc.abstractmethod
@@ -204,6 +218,14 @@ class SearchPhase(Phase):
 
     def observe(self, state: PegState) -> np.ndarray:
         return np.concatenate([state.position, state.force])
+
+    def start_scene(self, cfg):
+        # its own start rule always (sample_start): +-start_xy and +-start_tilt_deg per axis
+        pc = cfg.search
+        return {
+            "start_tilt_deg": {"per_axis": pc.start_tilt_deg},
+            "start_lateral": {"per_axis": pc.start_xy},
+        }
 
     def sample_start(self, cfg, random_state, tilt=None, lateral=None):
         # The search start region (+-start_xy) is its own task and its tilt is held by the

@@ -40,6 +40,7 @@ import numpy as np
 from pegrl.config import RandomizeConfig, RecipeConfig
 from pegrl.sim.curriculum import SceneCurriculum
 from pegrl.sim.entities import HoleBlock, Peg, holder_damping, tip_inertia
+from pegrl.sim.phases import PHASE_SPECS
 
 RANDOMIZED: tuple[str, ...] = tuple(f.name for f in dataclasses.fields(RandomizeConfig))
 """The randomisable quantities, in drawing order (`sim.randomize` field names)."""
@@ -179,3 +180,28 @@ def start_magnitudes(values: dict[str, float | np.ndarray]) -> dict[str, float]:
     if "start_lateral" in values:
         out["lateral"] = float(values["start_lateral"])
     return out
+
+
+def scene_of(cfg: RecipeConfig) -> dict[str, object]:
+    """The scene an episode of `cfg` plays, quantity by quantity (`RANDOMIZED` order): the
+    `sim.randomize` range where it draws (`[low, high]`, or `[v]` fixed at v), else the
+    recipe's own value (friction, radial clearance in m, holder stiffness scale 1.0 or
+    "rigid", peg mass in kg, zero biases). The insert start's tilt (deg) and lateral offset
+    (m) are the phase's (`Phase.start_scene`). What an evaluation records as the scene it
+    ran."""
+    randomize = cfg.sim.randomize
+    holder = cfg.sim.holder
+    own: dict[str, object] = {
+        "friction": cfg.sim.contact.friction,
+        "clearance": cfg.sim.geometry.radial_clearance,
+        "holder_stiffness_scale": 1.0 if holder.compliant else "rigid",
+        "peg_mass": holder.peg_mass,
+        "force_bias": 0.0,
+        "torque_bias": 0.0,
+    }
+    scene = {
+        name: own[name] if getattr(randomize, name) is None else list(getattr(randomize, name))
+        for name in own
+    }
+    scene.update(PHASE_SPECS[cfg.phase].start_scene(cfg))
+    return {name: scene[name] for name in RANDOMIZED}
