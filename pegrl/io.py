@@ -129,3 +129,28 @@ def writable_file(
         raise PegrlError(f"{flag} {path}: exists; pass --force to replace it")
     writable_dir(out.parent, flag, path)
     return out
+
+
+ABSOLUTE_PATH = re.compile(r"(?<![\w.:/~>\]}*-])/(?:[\w.+-]+/)+[\w.+-]*")
+"""An absolute POSIX path in running text (`/work/x/runs/a`), not a URL's `//host/...`, a
+unit (`N/m`) or a relative path (`runs/a`)."""
+
+
+def portable_path(path: str | Path) -> str:
+    """How a results file records `path`: relative to the working directory (the project,
+    where every command runs) when it lies inside it, else its last two parts after
+    `.../` (`/tmp/tmp.x/runs/a` -> `.../runs/a`), so that no committed result names the
+    machine that wrote it. A relative path is kept as it is."""
+    p = Path(path)
+    if not p.is_absolute():
+        return str(path)
+    cwd = Path.cwd()
+    for path, root in ((Path(os.path.abspath(p)), cwd), (p.resolve(), cwd.resolve())):
+        if path.is_relative_to(root):  # as named first (a link), then as resolved
+            return str(path.relative_to(root))
+    return ".../" + "/".join(p.parts[-2:])
+
+
+def portable_text(text: str) -> str:
+    """`text` (a command line, a label) with every absolute path in it `portable_path`'d."""
+    return ABSOLUTE_PATH.sub(lambda m: portable_path(m.group(0)), text)

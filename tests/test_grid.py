@@ -185,8 +185,12 @@ def test_cli_checks_every_condition_before_running_any(tmp_path, capsys, monkeyp
     path = _write(tmp_path, TINY + "  - name: typo\n    overrides: [sim.holder.stifness=1]\n")
     out = tmp_path / "out"
     assert main(["grid", "run", "models/insert", path, "--out", str(out)]) == 2
-    err = capsys.readouterr().err.strip()
-    assert err.count("\n") == 0
+    *warned, err = capsys.readouterr().err.strip().splitlines()
+    # the shipped policy randomises friction: condition friction-0.2 fixes it, and says so
+    assert warned == [
+        "pegrl: warning: sim.contact.friction=0.2 fixes a quantity the recipe randomises: "
+        "sim.randomize.friction (drawn from [0.02, 0.45]) is off for this run"
+    ]
     assert err.startswith(f"pegrl: error: {path}: condition 'typo': ")
     assert "sim.holder.stifness" in err
     assert played == [] and not out.exists()  # nothing ran, nothing was written
@@ -203,8 +207,9 @@ def test_cli_grid_option_errors(tmp_path, capsys, extra, fragment):
     path = _write(tmp_path, TINY)
     extra = [e.replace("{out}", str(tmp_path / "out")) for e in extra]
     assert main(["grid", "run", "models/insert", path, *extra]) == 2
-    err = capsys.readouterr().err.strip()
-    assert fragment in err and err.count("\n") == 0
+    # beside the warning of condition friction-0.2 (it fixes a randomised friction)
+    err = [x for x in capsys.readouterr().err.splitlines() if not x.startswith("pegrl: warning")]
+    assert len(err) == 1 and fragment in err[0]
     assert main(["eval", "models/insert", "--resume"]) == 2
     assert "--resume goes with --noise" in capsys.readouterr().err
 

@@ -16,6 +16,7 @@ import torch
 
 from pegrl.config import RecipeConfig, check_phase
 from pegrl.core.extras import require
+from pegrl.io import portable_path
 from pegrl.policies.formats import (
     INPUT_NAME,
     STATE_INPUT_NAME,
@@ -83,7 +84,7 @@ def bench_inference(
         torch.set_num_threads(threads)
     return {
         "phase": phase,
-        "source": src,
+        "source": portable_path(src),
         "calls": calls,
         "threads": 1,
         "latency_us": {

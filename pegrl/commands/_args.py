@@ -34,6 +34,10 @@ NOMINAL_HELP = (
     "the recipe's nominal scene: every sim.randomize draw off (before the overrides, which "
     "may set one again); sensor noise and the start rule stay the recipe's"
 )
+REPORT_HELP = (
+    "the seeds are in the reporting range (800000-899999), played only to report a choice "
+    'already made (docs/method.md, "Seed ranges"): needed there, refused elsewhere'
+)
 SET_HELP = "the same as positional key=value overrides (the form of every command)"
 SEED_LIMIT = 2**31
 """Seeds are in [0, 2**31), like the recipe's `seed`."""
@@ -103,6 +107,12 @@ RAY_HELP = (
     "cluster: RAY_ADDRESS, else the instance on this machine) or a cluster's address "
     "(HEAD:6379); the results come back here (docs/scaling.md)"
 )
+
+
+def add_report_arg(p: argparse.ArgumentParser) -> None:
+    """`--report`: the command's seeds are in the reporting range (`pegrl.core.seeding`),
+    played only to report a choice already made; needed there, refused elsewhere."""
+    p.add_argument("--report", action="store_true", help=REPORT_HELP)
 
 
 def add_ray_arg(p: argparse.ArgumentParser, what: str) -> None:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from pegrl.commands._args import SRC_HELP, add_recipe_args, add_seed, episode_count
+from pegrl.commands._args import SRC_HELP, add_recipe_args, add_report_arg, add_seed, episode_count
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -20,13 +20,14 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--insert", required=True, metavar="SRC", help="insert " + SRC_HELP)
     p.add_argument("--episodes", type=episode_count, default=10, help="assembly episodes")
     add_seed(p, 0)
+    add_report_arg(p)
     add_recipe_args(p, recipe_help="recipe YAML of a guide (default: the other policy's)")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
 
 
 TOP_KEYS = (
-    "episodes", "seed", "success_rate", "wilson_low", "mean_total_steps", "peak_force_n",
-    "peak_substep_force_n",
+    "episodes", "seed", "seed_range", "success_rate", "wilson_low", "mean_total_steps",
+    "peak_force_n", "peak_substep_force_n",
 )  # fmt: skip
 """The overall figures of the human-readable table, in order."""
 PHASE_KEYS = ("episodes", "success_rate", "mean_steps", "peak_force_n")
@@ -63,6 +64,9 @@ def run(args: argparse.Namespace) -> int:
     resolve_source(args.insert, "insert")
     check_recipe_use([args.search, args.insert], args.recipe)
     overrides = overrides_of(args)
+    from pegrl.core.seeding import check_reporting
+
+    seed_range = check_reporting(args.seed, args.episodes, args.report)
     import torch
 
     from pegrl.commands._format import jsonable, write_json
@@ -72,6 +76,7 @@ def run(args: argparse.Namespace) -> int:
     search, insert = load_pair_with(args.search, args.insert, args.recipe, overrides)
     torch.set_num_threads(max(1, min(search.cfg.train.eval.threads, insert.cfg.train.eval.threads)))
     summary = evaluate_assembly(search, insert, args.episodes, args.seed)
+    summary["seed_range"] = seed_range
     if args.json:
         write_json(jsonable(summary))
     else:

@@ -11,11 +11,13 @@ from pegrl.commands._args import (
     SRC_HELP,
     add_ray_arg,
     add_recipe_args,
+    add_report_arg,
     add_seed,
     episode_count,
     positive_int,
 )
 from pegrl.core.resources import locate
+from pegrl.core.seeding import check_reporting
 from pegrl.errors import PegrlError
 
 
@@ -35,6 +37,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--episodes", type=episode_count, default=None,
                    help="episodes (default: the recipe's train.eval.episodes)")  # fmt: skip
     add_seed(p, None, " (default: the recipe's train.eval.seed)")
+    add_report_arg(p)
     p.add_argument("--guide", action="store_true",
                    help="evaluate the guide on the policy's recipe and the same seeds")  # fmt: skip
     p.add_argument("--per-episode", action="store_true", help="include per-episode figures")
@@ -77,7 +80,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 SUMMARY_KEYS = (
-    "policy", "phase", "episodes", "seed", "success_rate", "wilson_low", "mean_steps",
+    "policy", "phase", "episodes", "seed", "seed_range", "success_rate", "wilson_low", "mean_steps",
     "p95_steps", "peak_force_n", "mean_abs_force_n", "peak_abs_fz_success_n",
     "max_penetration_mm", "mean_reward_per_step", "aborts", "truncated", "video",
 )  # fmt: skip
@@ -161,6 +164,7 @@ def run(args: argparse.Namespace) -> int:
 
     seed = cfg.train.eval.seed if args.seed is None else args.seed
     episodes = cfg.train.eval.episodes if args.episodes is None else args.episodes
+    check_reporting(seed, episodes, args.report)
     summary = evaluate_policy(
         cfg, module, episodes, seed, with_episodes=args.per_episode,
         track_penetration=args.penetration,
@@ -216,6 +220,7 @@ def run_robustness(args: argparse.Namespace) -> int:
     out_dir = Path(args.out) if args.out else writable_dir(_default_out(args, cfg), "--out")
     seed = cfg.train.eval.seed if args.seed is None else args.seed
     episodes = cfg.train.eval.episodes if args.episodes is None else args.episodes
+    check_reporting(seed, episodes, args.report)
     result = evaluate_settings(
         cfg, actor, settings, episodes, seed, out_dir, str(args.src), progress=not args.json,
         placement=placement, resume=args.resume,

@@ -10,6 +10,7 @@ from pegrl.commands._args import (
     SRC_HELP,
     add_ray_arg,
     add_recipe_args,
+    add_report_arg,
     add_seed,
     comma_list,
     episode_count,
@@ -43,6 +44,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     r.add_argument("--episodes", type=episode_count, default=None,
                    help="episodes per condition and controller (default: the file's)")  # fmt: skip
     add_seed(r, None, " (default: the file's)")
+    add_report_arg(r)
     r.add_argument("--controllers", type=comma_list, default=None, metavar="NAMES",
                    help="only these columns: policy, guide and (an insert grid) bound, the "
                    "feasibility bound, the true state's servo (default: policy,guide)")  # fmt: skip
@@ -99,6 +101,9 @@ def run_grid(args: argparse.Namespace) -> int:
     from pegrl.evaluation.grid import condition_policies, controllers_of, load_grid
 
     grid = load_grid(args.file).with_run(args.episodes, args.seed)
+    from pegrl.core.seeding import check_reporting
+
+    check_reporting(grid.seed, grid.episodes, args.report)
     from pegrl.core.dispatch import placement_of
 
     placement = placement_of(args.jobs, args.ray)

@@ -9,6 +9,7 @@ from pathlib import Path
 
 from pegrl.commands._args import add_recipe_args, seed_int
 from pegrl.errors import PegrlError
+from pegrl.io import portable_text
 
 DEFAULT_SEEDS = [0, 1, 2, 3, 4]
 
@@ -76,7 +77,7 @@ def run(args: argparse.Namespace) -> int:
     print(f"pegrl seeds: the guide on the evaluation seeds ({run_cfg.train.eval.episodes})",
           flush=True)  # fmt: skip
     guide = guide_on_eval_seeds(run_cfg, out)
-    command = "pegrl seeds " + " ".join(shlex.quote(a) for a in sys.argv[2:])
+    command = portable_text("pegrl seeds " + " ".join(shlex.quote(a) for a in sys.argv[2:]))
     data = write_table(rows, guide, out, f"{cfg.name}: {len(rows)} seeds", command)
     kept = data["spread"]["kept"]
     print(

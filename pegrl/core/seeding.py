@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import hashlib
 import random
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -64,3 +65,75 @@ def set_rng_state(state: dict[str, Any]) -> None:
     random.setstate(state["python"])
     np.random.set_state(state["numpy"])
     torch.set_rng_state(state["torch"])
+
+
+# ---- the seed protocol: which episode seeds serve what (docs/method.md, "Seed ranges") ----
+
+
+@dataclass(frozen=True)
+class SeedRange:
+    """Episode seeds `first .. stop - 1`, kept for one use."""
+
+    name: str
+    first: int
+    stop: int
+    use: str
+    """What the range is for, in a few words (shown beside every figure measured on it)."""
+
+
+SEED_RANGES: tuple[SeedRange, ...] = (
+    SeedRange("training", 0, 10_000, "run seeds and the tests' episodes"),
+    SeedRange("final-eval", 10_000, 20_000, "a run's own final evaluation (train.eval.seed)"),
+    SeedRange("selection", 20_000, 30_000, "a run's selection tests (train.selection.seed)"),
+    SeedRange("spent", 500_000, 700_000, "earlier grids, where choices were made: no claim"),
+    SeedRange("screening", 700_000, 800_000, "every choice: a recipe value, a seed, a checkpoint"),
+    SeedRange("reporting", 800_000, 900_000, "touched only to report a choice already made"),
+)
+"""The named ranges. A run derives its workers' and its annealing tests' seeds by hashing
+(`derive_seed`), anywhere in [0, 2**31): one of them lands in the 200,000 seeds of the
+screening and reporting ranges with a chance of about 1e-4 per seed."""
+
+REPORTING = "reporting"
+"""The range a command plays only when told it reports (`--report`)."""
+
+
+def seed_range(first: int, episodes: int) -> str:
+    """The name of the range that holds episode seeds `first .. first + episodes - 1`:
+    one of `SEED_RANGES`, "unnamed" (outside them all) or "mixed" (across a boundary)."""
+    last = first + episodes - 1
+    for r in SEED_RANGES:
+        inside = (r.first <= first < r.stop, r.first <= last < r.stop)
+        if all(inside):
+            return r.name
+        if any(inside) or (first < r.first and last >= r.stop):
+            return "mixed"
+    return "unnamed"
+
+
+def check_reporting(first: int, episodes: int, report: bool) -> str:
+    """The range of `first .. first + episodes - 1`; a `PegrlError` when it touches the
+    reporting range without `report` (the protocol: a reporting seed is played only to
+    report a decision already made), or when `report` is asked for elsewhere."""
+    from pegrl.errors import PegrlError
+
+    name = seed_range(first, episodes)
+    touches = name == REPORTING or (
+        name == "mixed" and first < _REPORT.stop and first + episodes > _REPORT.first
+    )
+    if touches and not report:
+        raise PegrlError(
+            f"seeds {first}..{first + episodes - 1} are in the reporting range "
+            f"({_REPORT.first}-{_REPORT.stop - 1}), played only to report a choice already "
+            "made: pass --report to say this is that, or use the screening range "
+            f"({_SCREEN.first}+) to choose"
+        )
+    if report and name != REPORTING:
+        raise PegrlError(
+            f"--report: seeds {first}..{first + episodes - 1} are not in the reporting range "
+            f"({_REPORT.first}-{_REPORT.stop - 1}), they are {name}"
+        )
+    return name
+
+
+_REPORT = next(r for r in SEED_RANGES if r.name == REPORTING)
+_SCREEN = next(r for r in SEED_RANGES if r.name == "screening")

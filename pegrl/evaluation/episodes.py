@@ -27,6 +27,7 @@ from torchrl.envs.utils import ExplorationType, set_exploration_type, step_mdp
 
 from pegrl.config import RecipeConfig
 from pegrl.core.progress import Progress
+from pegrl.core.seeding import seed_range
 from pegrl.core.threads import torch_threads
 from pegrl.envs.composer_env import ComposerEnv
 from pegrl.envs.factory import make_env
@@ -312,6 +313,7 @@ def evaluate_policy(
     out = summarize(records)
     out["seed"] = seed
     out["phase"] = cfg.phase
+    out["seed_range"] = seed_range(seed, episodes)  # docs/method.md, "Seed ranges"
     out["scene"] = scene_of(cfg)  # what the episodes played: drawn ranges or fixed values
     if with_episodes:
         out["per_episode"] = [r.as_dict() for r in records]

@@ -54,13 +54,14 @@ from pegrl.config import normalise_override, override_keys
 from pegrl.config.recipes import read_yaml_file
 from pegrl.core.dispatch import HERE, Placement, dispatch
 from pegrl.core.resources import locate
+from pegrl.core.seeding import seed_range
 from pegrl.core.threads import torch_threads
 from pegrl.envs.factory import make_env
 from pegrl.envs.guide_policy import GuidePolicy
 from pegrl.errors import PegrlError
 from pegrl.evaluation.bound import PrivilegedServo
 from pegrl.evaluation.episodes import EpisodeRecord, run_episodes, summarize, wilson_interval
-from pegrl.io import atomic_write_json
+from pegrl.io import atomic_write_json, portable_path
 from pegrl.policies.sources import LoadedPolicy
 from pegrl.sim.phases import INSERT, get_phase
 
@@ -306,7 +307,7 @@ def _header(
     command line's `key=value`s, applied under every condition's own (a grid of a guide
     variant or of a scene without randomisation says so in its file)."""
     return {
-        "source": policy.source,
+        "source": portable_path(policy.source),  # no machine path in a committed file
         "phase": policy.phase,
         "episodes": grid.episodes,
         "seed": grid.seed,
@@ -387,7 +388,8 @@ def run_grid(
         else {}
     )
     result: dict[str, Any] = {
-        "grid": grid.path,
+        "grid": portable_path(grid.path),
+        "seed_range": seed_range(grid.seed, grid.episodes),  # docs/method.md, "Seed ranges"
         **_header(grid, policy, controllers, overrides),
         "policy": policy.describe(),
         "conditions": [],

@@ -59,7 +59,7 @@ from pegrl.envs.factory import make_env
 from pegrl.envs.guide_policy import GuidePolicy
 from pegrl.errors import PegrlError
 from pegrl.evaluation.episodes import episode_record, rollout_episode, summarize
-from pegrl.io import atomic_write_json, atomic_write_text
+from pegrl.io import atomic_write_json, atomic_write_text, portable_text
 
 KINDS: dict[str, str] = {
     "gaussian": "gaussian_std",
@@ -352,7 +352,7 @@ def run_robustness(
         labels = [*before, *(s.label for s in settings if s.label in previous)]
         result = {
             "policy": policy,
-            "source": source,
+            "source": portable_text(source),
             "phase": cfg.phase,
             "units": UNITS,
             "settings": [previous[k] for k in dict.fromkeys(labels)],

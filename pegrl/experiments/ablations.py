@@ -47,7 +47,7 @@ import yaml
 from pegrl.core.dispatch import Placement, dispatch
 from pegrl.core.resources import recipes_dir
 from pegrl.errors import PegrlError
-from pegrl.io import atomic_write_bytes
+from pegrl.io import atomic_write_bytes, portable_path, portable_text
 from pegrl.runs.folder import CHECKPOINT_FILE, CONFIG_FILE, FINAL_EVAL_FILE
 from pegrl.runs.info import cpu_model
 from pegrl.runs.results import RESULTS_DIR, append_log, collect_run, is_collected, result_files
@@ -340,11 +340,11 @@ def execute(
     placement = Placement(jobs=jobs, ray=ray)
     session = {
         "session": _stamp(time.time()),
-        "command": " ".join(argv) if argv else None,
+        "command": portable_text(" ".join(argv)) if argv else None,
         "jobs": jobs,
         "ray": ray,
         "machine": machine_info(),
-        "runs_dir": str(runs_dir),
+        "runs_dir": portable_path(runs_dir),
     }
     append_log(results_dir, {"event": "session-start", **session})
     t0 = time.time()

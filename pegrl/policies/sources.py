@@ -58,6 +58,7 @@ from pegrl.envs.chain import build_transforms, network_scale, stacked_dim
 from pegrl.envs.factory import PegrlEnv, make_env
 from pegrl.envs.guide_policy import GuidePolicy
 from pegrl.errors import PegrlError, PegrlWarning
+from pegrl.io import portable_path
 from pegrl.runs.folder import (
     CHECKPOINT_FILE,
     CONFIG_FILE,
@@ -129,7 +130,11 @@ class LoadedPolicy:
 
     def describe(self) -> dict[str, Any]:
         """Where the policy came from (for JSON reports)."""
-        out: dict[str, Any] = {"source": self.source, "kind": self.kind, "phase": self.phase}
+        out: dict[str, Any] = {
+            "source": portable_path(self.source),
+            "kind": self.kind,
+            "phase": self.phase,
+        }
         for key in ("run", "commit", "seed", "frames", "updates"):
             if key in self.meta:
                 out[key] = self.meta[key]

@@ -11,6 +11,7 @@ from typing import Any
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from pegrl.core.seeding import SEED_RANGES
 from pegrl.errors import PegrlError
 from pegrl.io import atomic_write_bytes, atomic_write_text
 
@@ -33,12 +34,23 @@ def _cell(figures: dict[str, Any]) -> list[str]:
     return [rate, steps, peak, aborts, str(figures["truncated"])]
 
 
+def seed_range_words(result: dict[str, Any]) -> str:
+    """`, the screening range (every choice: ...)`: which named seed range the figures are
+    on (`pegrl.core.seeding.SEED_RANGES`), so that a table built from a screening grid says
+    so where it shows its figures; empty for a file written before ranges were recorded."""
+    name = result.get("seed_range")
+    if name is None:
+        return ""
+    use = {r.name: r.use for r in SEED_RANGES}.get(name)
+    return f", the {name} range" + (f" ({use})" if use else "")
+
+
 def grid_markdown(result: dict[str, Any]) -> str:
     """The grid's table: one row per condition and controller."""
     lines = [
         f"Grid `{result['grid']}`, source `{result['source']}` ({result['phase']}): "
         f"{result['episodes']} episodes per condition and controller, episode i from seed "
-        f"{result['seed']} + i for every controller.",
+        f"{result['seed']} + i for every controller{seed_range_words(result)}.",
         "",
     ]
     if result.get("grid_overrides"):
@@ -173,6 +185,7 @@ def merge_grids(labelled: dict[str, dict[str, Any]]) -> dict[str, Any]:
         "grid_overrides": first.get("grid_overrides", []),
         "episodes": first["episodes"],
         "seed": first["seed"],
+        "seed_range": first.get("seed_range"),
         "controllers": columns,
         "conditions": conditions,
     }
