@@ -57,8 +57,9 @@ train-search: $(STAMP)
 train-smoke: $(STAMP)
 	$(BIN)/pegrl train recipes/smoke.yaml $(ARGS)
 
-# What `make train-insert` trains, on 5 seeds (about 20 min each here; resumable: rerun to
-# go on), each evaluated on the same 100 held-out seeds beside the guide: results/seeds/.
+# What `make train-insert` trains, on 5 seeds (20-35 min each here; resumable: rerun to go
+# on), each evaluated on the same 100 held-out seeds beside the guide: results/seeds/<recipe
+# file name>/ (results/seeds/insert/ for the shipped recipe).
 SEED_RECIPE ?= $(INSERT_RECIPE)
 SEED_LIST   ?= 0 1 2 3 4
 seeds: $(STAMP)

@@ -27,9 +27,12 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help="the recipe to train")  # fmt: skip
     p.add_argument("--seeds", type=seed_int, nargs="+", default=DEFAULT_SEEDS, metavar="S",
                    help="training seeds")  # fmt: skip
-    p.add_argument("--runs-dir", default="runs/seeds", help="parent folder of the run folders")
-    p.add_argument("--out", default="results/seeds",
-                   help="results folder (committed: small files only)")  # fmt: skip
+    p.add_argument("--runs-dir", default=None,
+                   help="parent folder of the run folders (default runs/seeds/<recipe file "
+                   "name>)")  # fmt: skip
+    p.add_argument("--out", default=None,
+                   help="results folder (committed: small files only; default "
+                   "results/seeds/<recipe file name>, e.g. results/seeds/insert)")  # fmt: skip
     p.add_argument("--table-only", action="store_true",
                    help="train nothing: rebuild the table from --out")  # fmt: skip
     p.add_argument("--dry-run", action="store_true", help="print what would run, run nothing")
@@ -51,7 +54,8 @@ def run(args: argparse.Namespace) -> int:
             raise PegrlError(f"seeds: override {o!r} is set by the driver per run")
     recipe = Path(args.recipe)
     cfg = load_recipe(recipe, overrides)  # a bad recipe or override fails before training
-    runs_dir, out = Path(args.runs_dir), Path(args.out)
+    runs_dir = Path(args.runs_dir) if args.runs_dir else Path("runs/seeds") / recipe.stem
+    out = Path(args.out) if args.out else Path("results/seeds") / recipe.stem  # one per recipe
     rc = 0
     if not args.table_only:
         planned = [

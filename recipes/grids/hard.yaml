@@ -16,7 +16,7 @@
 # jamming angle wedges the peg at the bore entry.
 # Seeds: the screening range of the learn-past-the-teacher work, 700000-700999 (every
 # choice is made there); the reporting range 800000-800999 is touched only to report:
-# `pegrl grid run SRC recipes/grids/hard.yaml --seed 800000 --episodes 100 ...`.
+# `pegrl grid run SRC recipes/grids/hard.yaml --seed 800000 --episodes 100 --report ...`.
 episodes: 20
 seed: 700000
 overrides:
