@@ -41,6 +41,7 @@ from pegrl.runs.folder import (
 from pegrl.runs.info import save_run_config
 from pegrl.train.loop import Trainer, TrainResult
 from pegrl.train.state import Counters
+from pegrl.train.threads import fit_threads
 
 __all__ = ["prepare_run_dir", "resume", "sigint_stops", "train"]
 
@@ -100,6 +101,15 @@ def prepare_run_dir(cfg: RecipeConfig, runs_dir: str | Path, overwrite: bool = F
     return run_dir
 
 
+def _trainer(cfg: RecipeConfig, run_dir: Path, progress: bool | None) -> Trainer:
+    """The session's `Trainer`, its thread counts fitted to the free cores
+    (`pegrl.train.threads`), which its first line says when it lowers one."""
+    fitted, note = fit_threads(cfg)
+    if note is not None:
+        print(f"pegrl train: {note}", flush=True)
+    return Trainer(fitted, run_dir, progress)
+
+
 def train(
     cfg: RecipeConfig,
     runs_dir: str | Path = "runs",
@@ -109,11 +119,12 @@ def train(
     """Train a fresh run of `cfg` in `runs_dir/<cfg.name>/`."""
     run_dir = run_dir_of(runs_dir, cfg.name)
     require_extras(cfg)  # an optional package missing: one line, and no folder left behind
+    fit_threads(cfg)  # more threads than cores: one line, before any folder
     _refuse_existing(run_dir, overwrite)  # before anything is created or locked
     run_dir.mkdir(parents=True, exist_ok=True)
     with RunLock(run_dir):
         prepare_run_dir(cfg, runs_dir, overwrite)
-        trainer = Trainer(cfg, run_dir, progress)
+        trainer = _trainer(cfg, run_dir, progress)
         return _run_session(trainer)
 
 
@@ -159,7 +170,7 @@ def resume(
         require_extras(cfg)  # before config.yaml changes or a session starts
         if cfg != saved:
             save_run_config(cfg, path)
-        trainer = Trainer(cfg, path, progress)
+        trainer = _trainer(cfg, path, progress)
         if state is not None:
             # The rows logged after a finished run's last checkpoint (its timings and
             # final evaluation) are not work the new session redoes: they stay.
