@@ -4,7 +4,7 @@ physics, the arm, its Cartesian control and the per-episode scene randomisation;
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 
 @dataclass
@@ -196,8 +196,6 @@ multiplies them, so they take effect.)"""
 def nominal_overrides() -> list[str]:
     """`sim.randomize.<field>=null` for every field: the recipe's nominal scene, no draw
     (`--nominal` of the commands that play episodes)."""
-    from dataclasses import fields
-
     return [f"sim.randomize.{f.name}=null" for f in fields(RandomizeConfig)]
 
 

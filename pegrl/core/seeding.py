@@ -20,6 +20,8 @@ from typing import Any
 import numpy as np
 import torch
 
+from pegrl.errors import PegrlError
+
 REPLAY_SEED_OFFSET = 7919
 """Added to the run seed for the replay buffer's generator, so that it does not replay the
 stream of any other generator seeded with the run seed."""
@@ -114,8 +116,6 @@ def check_reporting(first: int, episodes: int, report: bool) -> str:
     """The range of `first .. first + episodes - 1`; a `PegrlError` when it touches the
     reporting range without `report` (the protocol: a reporting seed is played only to
     report a decision already made), or when `report` is asked for elsewhere."""
-    from pegrl.errors import PegrlError
-
     name = seed_range(first, episodes)
     touches = name == REPORTING or (
         name == "mixed" and first < _REPORT.stop and first + episodes > _REPORT.first
