@@ -616,3 +616,20 @@ def test_fine_tuning_stage_turns_the_guide_off(tmp_path, tiny_recipe):
     assert sum(v for s, v in guided.items() if s <= 840) > 0
     bc = series("train/loss_actor_bc")
     assert max(v for s, v in bc.items() if s > 840) == 0.0 < max(bc.values())
+
+
+@pytest.mark.slow
+def test_a_real_run_logs_what_the_runs_profile_reads(smoke_run) -> None:
+    """The smoke run (above) logs each stage's busy seconds and its final
+    evaluation's own time; the main thread's stages fit inside its wall time."""
+    from pegrl.runs.profile import run_profile
+
+    run = smoke_run.run_dir
+    p = run_profile(run)
+    final = json.loads((run / "final_eval.json").read_text())
+    assert final["wall_s"] > 0 and p["stages"]["final evaluation"]["s"] == final["wall_s"]
+    rows = (run / "metrics.csv").read_text()
+    assert "time/stage_learn_s" in rows and "time/stage_collect_s" in rows
+    assert "eval/final_wall_s" not in rows and "time/final_eval_s" in rows
+    main_thread = sum(v["s"] for k, v in p["stages"].items() if k != "final evaluation")
+    assert main_thread == pytest.approx(p["wall_s"] - final["wall_s"])

@@ -1,10 +1,13 @@
-"""`pegrl runs diff A B`: where two runs differ (recipe, environment, first metrics divergence)."""
+"""`pegrl runs diff A B`: where two runs differ (recipe, environment, first metrics
+divergence); `pegrl runs profile RUN`: where a run's wall time went."""
 
 from __future__ import annotations
 
 import argparse
 import json
 from typing import Any
+
+from pegrl.errors import PegrlError
 
 
 def _rtol(text: str) -> float:
@@ -20,11 +23,14 @@ def _rtol(text: str) -> float:
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "runs",
-        help="compare run folders (recipes, what each ran on, where their metrics part)",
+        help="compare run folders (recipes, what each ran on, where their metrics part), or "
+        "profile one (its time by stage)",
     )
-    p.add_argument("action", choices=["diff"], help="diff: compare two run folders")
+    p.add_argument("action", choices=["diff", "profile"],
+                   help="diff: compare two run folders; profile: time by stage")  # fmt: skip
     p.add_argument("a", metavar="A", help="a run folder (runs/<name>)")
-    p.add_argument("b", metavar="B", help="the run folder to compare it with")
+    p.add_argument("b", metavar="B", nargs="?", default=None,
+                   help="diff: the run folder to compare it with")  # fmt: skip
     p.add_argument(
         "--rtol",
         type=_rtol,
@@ -42,6 +48,20 @@ def _show(value: Any) -> str:
 def run(args: argparse.Namespace) -> int:
     """Prints the differences; exit 0 whether or not the runs differ (it is a report)."""
     from pegrl.commands._format import jsonable, write_json
+
+    if args.action == "profile":
+        from pegrl.runs.profile import profile_markdown, run_profile
+
+        if args.b is not None:
+            raise PegrlError(f"runs profile takes one run folder, got a second: {args.b}")
+        profile = run_profile(args.a)
+        if args.json:
+            write_json(jsonable(profile), sort_keys=False)
+        else:
+            print(profile_markdown(profile))
+        return 0
+    if args.b is None:
+        raise PegrlError("runs diff needs two run folders: pegrl runs diff A B")
     from pegrl.runs.info import diff_runs
 
     d = diff_runs(args.a, args.b, rtol=args.rtol)

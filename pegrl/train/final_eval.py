@@ -7,6 +7,7 @@ from __future__ import annotations
 import copy
 import math
 import sys
+import time
 from typing import Any
 
 from tensordict.nn import TensorDictModule
@@ -35,6 +36,7 @@ def final_evaluation(
             progress=progress, progress_stream=sys.stdout,
         )  # fmt: skip
 
+    t0 = time.perf_counter()
     last = evaluate(actor)
     if selection.best_actor is None:
         final = last
@@ -47,6 +49,7 @@ def final_evaluation(
     final["frames"] = counters.frames
     final["updates"] = counters.updates
     final["commit"] = git_commit()  # the code that finished the run
+    final["wall_s"] = time.perf_counter() - t0  # its own time (`pegrl runs profile`)
     return final
 
 
@@ -69,8 +72,10 @@ def final_eval_metrics(final: dict[str, Any]) -> dict[str, float]:
     metrics = {
         f"eval/final_{k}": (math.nan if v is None else v)
         for k, v in final.items()
-        if isinstance(v, (int, float)) or v is None
+        if (isinstance(v, (int, float)) or v is None) and k != "wall_s"
     }
+    if "wall_s" in final:  # a time, not a figure of the policy: never compared (runs diff)
+        metrics["time/final_eval_s"] = final["wall_s"]
     if "last" in final:
         metrics["eval/final_last_success_rate"] = final["last"]["success_rate"]
     return metrics

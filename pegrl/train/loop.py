@@ -30,9 +30,8 @@ rows of the work it does again are not logged twice. `stop` (set by Ctrl-C,
 during pretraining after the current pretraining step without one: a half-pretrained
 network is not kept, the next session pretrains again.
 
-Threads: torch's intra-op thread count is set per stage, `train.pretrain.threads` while
-pretraining, `train.threads` while learning, `train.eval.threads` for the tests and the
-final evaluation (the figures behind the defaults: docs/results.md, `pegrl bench threads`).
+Threads: torch's intra-op thread count is set per stage (`train.pretrain.threads`,
+`train.threads`, `train.eval.threads`; fitted to the free cores, `pegrl.train.threads`).
 Progress (`pegrl.core.progress.Progress`, on stdout, beside only the session's last line): a
 bar on a terminal, else a log line every 30 s, for pretraining, training (frames, updates/s,
 epsilon, last test) and the final evaluation; `pegrl train ... | tee log` keeps them.
@@ -476,6 +475,7 @@ class Trainer:
             "collect_fps": self.clock.rate("collect"),
             "learn_updates_per_s": self.clock.rate("learn"),
             "tests_total_s": self.clock.total("test", "select"),
+            **{f"stage_{k}_s": v for k, v in self.clock.seconds.items()},  # runs profile
             "wall_s": self.sink.wall_time if self.sink else 0.0,
         }
 
