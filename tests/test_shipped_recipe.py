@@ -9,6 +9,7 @@ from pathlib import Path
 import yaml
 
 from pegrl.config import load_recipe, to_dict
+from pegrl.core.resources import SHIPPED_INSERT_RECIPE
 from pegrl.runs.folder import flatten
 
 REPO = Path(__file__).resolve().parents[1]
@@ -28,8 +29,13 @@ def test_the_shipped_recipe_stands_alone() -> None:
 
 
 def test_make_trains_the_shipped_recipe_and_its_seeds_the_same() -> None:
-    assert _make_variable("INSERT_RECIPE") == "recipes/insert.yaml"
+    assert _make_variable("INSERT_RECIPE") == SHIPPED_INSERT_RECIPE == "recipes/insert.yaml"
     assert _make_variable("SEED_RECIPE") == "$(INSERT_RECIPE)"
+    from pegrl.cli import build_parser
+    from pegrl.commands.seeds import DEFAULT_SEEDS
+
+    args = build_parser().parse_args(["seeds"])  # pegrl seeds with no recipe: the shipped one
+    assert args.recipe == SHIPPED_INSERT_RECIPE and DEFAULT_SEEDS == [0, 1, 2, 3, 4]
 
 
 def test_the_shipped_recipe_is_what_models_insert_was_trained_with() -> None:

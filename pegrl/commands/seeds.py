@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 from pegrl.commands._args import add_recipe_args, seed_int
+from pegrl.core.resources import SHIPPED_INSERT_RECIPE
 from pegrl.errors import PegrlError
 from pegrl.io import portable_text
 
@@ -23,8 +24,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "--out, run the guide on the same evaluation seeds and write seeds.md, seeds.json "
         "and seeds.png there. key=value overrides go to every fresh run.",
     )
-    p.add_argument("recipe", nargs="?", default="recipes/insert.yaml",
-                   help="the recipe to train")  # fmt: skip
+    p.add_argument("recipe", nargs="?", default=SHIPPED_INSERT_RECIPE,
+                   help=f"the recipe to train (default {SHIPPED_INSERT_RECIPE}, the shipped "
+                   "one)")  # fmt: skip
     p.add_argument("--seeds", type=seed_int, nargs="+", default=DEFAULT_SEEDS, metavar="S",
                    help="training seeds")  # fmt: skip
     p.add_argument("--runs-dir", default=None,

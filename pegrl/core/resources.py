@@ -25,6 +25,10 @@ DATA_DIR = "_data"
 """The package-data folder of a wheel, inside the `pegrl` package."""
 DATA_FOLDERS = ("assets", "recipes", "models")
 """The repository's top-level folders a wheel carries under `pegrl/_data/`."""
+SHIPPED_INSERT_RECIPE = "recipes/insert.yaml"
+"""The recipe of the shipped insert policy (`models/insert`): what `make train-insert` (the
+Makefile's INSERT_RECIPE), `make seeds` and `pegrl seeds` train; tests hold them equal."""
+
 MODELS_DIR_ENV = "PEGRL_MODELS_DIR"
 """Environment variable naming another shipped-policies folder."""
 
