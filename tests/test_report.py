@@ -164,8 +164,13 @@ def test_report_from_synthetic_runs(runs: Path, tmp_path: Path):
     assert r.measured.startswith("0.0 (n=1)") and r.holds == REDUCED
     assert r.budget == "1 seed(s), 20,000 frames, batch 1024, ? eval episodes"
     r = rows[("noise gaussian-ft-1", "forces fluctuate mor")]
-    assert "fluctuation x1.50 (n=1)" in r.measured and "peak x1.05 (n=1)" in r.measured
-    assert "; 20-20 episodes per setting" in r.measured and r.holds == "holds"
+    assert "fluctuation x1.50 (n=1)" in r.measured
+    assert "peak of the maxima x1.05 (n=1)" in r.measured
+    # one traced episode a side gives no interval for the peak: undecided, where the
+    # earlier criterion (the maxima's ratio 42 / 40 = 1.05 within 1 ± 0.25) held
+    assert "peak: 1 / 1 traced episodes (< 3), no interval" in r.measured
+    assert "; 20-20 episodes per setting" in r.measured and r.holds == "inconclusive"
+    assert r.was == "holds" and "(was: holds)" in r.markdown()
     for row in result.rows:
         assert row.markdown() in text
     # runs table and figure links
@@ -392,9 +397,14 @@ def test_fixture_report_decides_only_full_budget_claims(tmp_path: Path):
     r = rows[("without normalised return", "more volatile")]
     assert "0.750 ± 0.000 (n=3) (full: 0.250 ± 0.050 (n=3))" in r.measured
     assert r.holds == "holds"
-    # strict no-guidance at the budget: tests <= 25,000 at 0, 10, 0 % -> 3.3 % < 10 %
+    # strict no-guidance at the budget: tests <= 25,000 at 0, 10, 0 % -> 3.3 % < 10 %, but
+    # the variant with guidance and otherwise the same (paper-actor-loss) has one seed
+    # (20 % at 18,000): 1 against 3 seeds separate by chance 1 in 4, guidance not isolated
     r = rows[("without guidance, strict (no anchor)", "only a few completio")]
-    assert r.measured.startswith("3.3 ± 0.0 % (n=3) of test episodes") and r.holds == "holds"
+    assert r.measured.startswith("3.3 ± 0.0 % (n=3) of test episodes")
+    assert "(`paper-actor-loss`): 20.0 %" in r.measured
+    assert r.holds == "inconclusive" and r.was == "holds"
+    assert "1 against 3 seed(s), too few to tell apart" in r.why
 
     # reduced budgets: measured and shown, never a verdict
     r = rows[("without guidance, anchor kept", "only a few completio")]

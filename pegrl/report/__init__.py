@@ -21,8 +21,13 @@ applied and whether it holds; runs below their recipe's budget decide nothing ("
 budget").
 
 Modules, in import order: `data` (reading run folders), `stats` (spreads and per-run
-measures), `claims` (one object per claim), `figures` (the PNGs, like the paper's),
-`markdown` (the sections), `build` (`build_report`, which ties them together).
+measures), `evidence` (what a claim reads and gives), `intervals` (bootstrap intervals and
+the verdicts drawn from them), `noise` and `claims` (one object per claim), `figures` (the
+PNGs, like the paper's), `markdown` (the sections), `build` (`build_report`, which ties
+them together). A verdict is "holds", "does not hold", "inconclusive" (the runs are at
+their budget but the measure cannot tell the claim from its alternative), "reduced
+budget", "not run" or "n/a"; a row whose criterion was replaced shows the earlier one's
+verdict beside it ("was: ...").
 """
 
 from pegrl.report.build import ReportResult, build_report

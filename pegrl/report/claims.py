@@ -7,7 +7,7 @@ those runs (seeds, frames, batch, evaluation episodes); a claim without runs say
 run", never a guess, and one whose runs are below their recipe's budget says "reduced
 budget" instead of a verdict (`pegrl.report.stats.shortfall`).
 `claims_for` lists them in the table's order: the fixed `CLAIMS`, then one noise claim
-per noise setting found in the robustness results.
+per noise setting found in the robustness results (`pegrl.report.noise`).
 """
 
 from __future__ import annotations
@@ -15,8 +15,9 @@ from __future__ import annotations
 import math
 
 from pegrl.experiments.ablations import VARIANTS
-from pegrl.report.data import MIN_EVAL_EPISODES, RobustnessResult
-from pegrl.report.evidence import Claim, ClaimRow, Evidence, verdict
+from pegrl.report.evidence import HOLDS, INCONCLUSIVE, Claim, ClaimRow, Evidence, verdict
+from pegrl.report.intervals import can_separate, separated_above
+from pegrl.report.noise import noise_claims
 from pegrl.report.stats import (
     NOT_RUN,
     early_steps,
@@ -169,6 +170,12 @@ class NoNormretVolatile(Claim):
         return self.row(ev, measured, verdict(ok))
 
 
+def per_seed(values: list[float], fmt: str = ".1f", unit: str = "") -> str:
+    """The values one by one, `2.1 / 2.1 / 2.8 %`, in seed order."""
+    u = f" {unit}" if unit else ""
+    return " / ".join(f"{v:{fmt}}" for v in values) + u
+
+
 class NoGuidanceFewCompletions(Claim):
     """Fig. 6: without guidance only a few test episodes complete in the first 25,000
     training steps, measured on one of the two "without guidance" variants: `no-guidance`
@@ -176,7 +183,15 @@ class NoGuidanceFewCompletions(Claim):
     or `no-guidance-strict` (epsilon 0 and no anchor: no online use of the guide, the
     paper's experiment). Runs stopped short of the window are measured on a lower bound of
     the window's rate, which can refute "only a few" but never confirm it (and, being
-    below the budget, decides nothing)."""
+    below the budget, decides nothing).
+
+    With a `control`, the variant that differs from this one in guidance alone, "only a
+    few" is credited to the missing guidance only where the control learns: its mean rate
+    in the window at least `max_rate` and every control seed above every seed here
+    (`separated_above`: at least 3 seeds a side). Otherwise few completions here do not
+    tell "no guidance, no learning" from what the two variants share (for
+    `no-guidance-strict` against `paper-actor-loss`: no anchor), and the verdict is
+    "inconclusive"; the verdict without the comparison is kept as the row's "was"."""
 
     window = 25_000
     max_rate = 0.1  # "only a few": under 10% of test episodes
@@ -184,13 +199,20 @@ class NoGuidanceFewCompletions(Claim):
     paper = "a few (Fig. 6)"
     criterion = f"< {100 * max_rate:.0f}% of test episodes"
 
-    def __init__(self, variant: str) -> None:
+    def __init__(self, variant: str, control: str | None = None) -> None:
         self.id = f"{variant}-few"
         self.variant = variant
+        self.control = control
         self.experiment = VARIANTS[variant].title
         self.figure_key = variant
-        self.variants = (variant,)
+        self.variants = (variant,) if control is None else (variant, control)
         self.marks = ((self.window, f"paper's window: {self.window:,}"),)
+        if control is not None:
+            self.criterion = (
+                f"< {100 * self.max_rate:.0f}% of test episodes, and with guidance "
+                f"(`{control}`, otherwise the same) >= {100 * self.max_rate:.0f}% with every "
+                "seed above every seed here (else inconclusive)"
+            )
 
     def measure(self, ev: Evidence) -> ClaimRow:
         ng = ev.runs[self.variant]
@@ -217,7 +239,46 @@ class NoGuidanceFewCompletions(Claim):
                     ok = False
         else:
             measured = NOT_RUN
-        return self.row(ev, measured, verdict(ok))
+        if self.control is None:
+            return self.row(ev, measured, verdict(ok))
+        return self.against_control(ev, measured, rates, ok)
+
+    def against_control(
+        self, ev: Evidence, measured: str, rates: list[float], ok: bool | None
+    ) -> ClaimRow:
+        """The row decided against the `control` variant (see the class): "holds" only if
+        the control clearly learns where this variant does not."""
+        old = verdict(ok)
+        ctrl = finite([window_completion_rate(r, self.window) for r in ev.runs[self.control]])
+        pct, ctrl_pct = [100 * x for x in rates], [100 * x for x in ctrl]
+        if rates:
+            measured += f" ({per_seed(pct, '.1f', '%')})"
+        ctrl_txt = per_seed(ctrl_pct, ".1f", "%") if ctrl else NOT_RUN
+        measured += f"; with guidance, otherwise the same (`{self.control}`): {ctrl_txt}"
+        if ok is not True:
+            # "not run" or "does not hold" stand without the comparison
+            return self.row(ev, measured, old, was=old)
+        if not ctrl:
+            why = f"`{self.control}` not run: guidance cannot be isolated"
+            return self.row(ev, measured, INCONCLUSIVE, why=why, was=old)
+        if mean_sd(ctrl)[0] >= self.max_rate and separated_above(ctrl, rates):
+            return self.row(ev, measured, HOLDS, was=old)
+        if mean_sd(ctrl)[0] < self.max_rate:
+            why = (
+                f"the same without the anchor with guidance (`{self.control}`: {ctrl_txt}, "
+                f"also < {100 * self.max_rate:.0f}%); this budget cannot isolate guidance"
+            )
+        else:
+            short = (
+                "not every seed above every seed here"
+                if can_separate(len(ctrl), len(rates))
+                else f"{len(ctrl)} against {len(rates)} seed(s), too few to tell apart"
+            )
+            why = (
+                f"with guidance (`{self.control}`: {ctrl_txt}) not clearly higher: {short}; "
+                "guidance is not isolated"
+            )
+        return self.row(ev, measured, INCONCLUSIVE, why=why, was=old)
 
 
 class NoPretrainNoCompletion(Claim):
@@ -275,97 +336,6 @@ class OwnAblation(Claim):
         return self.row(ev, measured, "n/a" if succ else NOT_RUN)
 
 
-NOISE_CLAIM = "forces fluctuate more, peak about unchanged, task still completed"
-
-BIAS_CLAIM = "(no paper claim: a constant bias, pegrl's own test)"
-
-PAPER_NOISE_KINDS = ("gaussian", "uniform")
-"""The noise kinds of the paper's noise claim (method §7: Gaussian and uniform)."""
-
-
-def paper_noise_setting(setting: str) -> bool:
-    """Whether a noise setting's label (`kind-target-level`, several joined by `+`, as
-    `pegrl eval --noise` names them) is one the paper's noise claim covers: every part
-    Gaussian or uniform."""
-    return all(part.split("-", 1)[0] in PAPER_NOISE_KINDS for part in setting.split("+"))
-
-
-class NoiseClaim(Claim):
-    """Figs. 9, 10: under noise on the control or the F/T readings the contact forces
-    fluctuate more, their peak stays about the same and the task is still completed;
-    ratios against the same run's noise-free evaluation, one claim per noise setting."""
-
-    peak_ratio_tol = 0.25  # "peak force about unchanged": within +-25%
-    min_success = 0.9
-    claim = NOISE_CLAIM
-    paper = "Fig. 10 vs Fig. 9"
-    criterion = (
-        f"fluctuation ratio > 1, peak ratio within 1 ± {peak_ratio_tol}, "
-        f"success >= {100 * min_success:.0f}%"
-    )
-
-    def __init__(self, setting: str) -> None:
-        self.setting = setting
-        self.id = f"noise-{setting}"
-        self.experiment = f"noise {setting}"
-        self.figure_key = f"forces-{setting}"
-        self.variants = ("full",)
-        self.in_paper = paper_noise_setting(setting)
-        if not self.in_paper:
-            # the paper's noise tests (method §7) are Gaussian and uniform; a constant bias
-            # is pegrl's own test: its figures are reported, nothing is decided
-            self.claim = BIAS_CLAIM
-            self.paper = "-"
-            self.criterion = "-"
-
-    def measure(self, ev: Evidence) -> ClaimRow:
-        fl, pk, sc, short, counts = [], [], [], [], []
-        for result in ev.robustness:
-            by = {s["setting"]: s for s in result.settings}
-            if self.setting in by and "none" in by:
-                base, s = by["none"], by[self.setting]
-                episodes = min(base.get("episodes") or 0, s.get("episodes") or 0)
-                counts.append(episodes)
-                if episodes < MIN_EVAL_EPISODES:
-                    short.append(f"seed {result.seed}: {episodes} < {MIN_EVAL_EPISODES} episodes")
-                if base["force_fluctuation_n"] > 0:
-                    fl.append(s["force_fluctuation_n"] / base["force_fluctuation_n"])
-                if base["peak_force_n"] > 0:
-                    pk.append(s["peak_force_n"] / base["peak_force_n"])
-                sc.append(s["success_rate"])
-        ok = None
-        if fl and pk and sc:
-            ok = (
-                mean_sd(fl)[0] > 1
-                and abs(mean_sd(pk)[0] - 1) <= self.peak_ratio_tol
-                and mean_sd(sc)[0] >= self.min_success
-            )
-        measured = (
-            f"fluctuation x{fmt_mean_sd(fl, '.2f')}, peak x{fmt_mean_sd(pk, '.2f')}, "
-            f"success {fmt_mean_sd([100 * x for x in sc], '.1f', '%')}"
-        )
-        if counts:
-            measured += f"; {min(counts)}-{max(counts)} episodes per setting"
-        if not self.in_paper:
-            return self.row(ev, measured, "n/a" if sc else NOT_RUN)
-        return self.row(ev, measured, verdict(ok), short)
-
-
-class NoiseNotRun(Claim):
-    """The noise claims (Figs. 9, 10) while no robustness result exists."""
-
-    id = "noise"
-    experiment = "noise on control or F/T"
-    claim = NOISE_CLAIM
-    paper = "Figs. 9, 10"
-    criterion = "-"
-    figure_key = None
-    variants = ("full",)
-
-    def measure(self, ev: Evidence) -> ClaimRow:
-        return self.row(ev, NOT_RUN, NOT_RUN)
-
-
 CLAIMS: tuple[Claim, ...] = (
     FullSuccess(),
     FullStepsVsEarly(),
@@ -373,7 +343,9 @@ CLAIMS: tuple[Claim, ...] = (
     NoNormretLaterFirstCompletion(),
     NoNormretVolatile(),
     NoGuidanceFewCompletions("no-guidance"),
-    NoGuidanceFewCompletions("no-guidance-strict"),
+    # strict (epsilon 0, no anchor) against the variant that differs in guidance alone
+    # (epsilon 0.5, no anchor): the paper's no-guidance runs keep the pure TD3 loss too
+    NoGuidanceFewCompletions("no-guidance-strict", control="paper-actor-loss"),
     NoPretrainNoCompletion(),
     OwnAblation("uniform-replay", "uniform replay", "(no paper claim: pegrl's own ablation)"),
     OwnAblation(
@@ -394,20 +366,9 @@ def claim_marks() -> dict[str, list[tuple[int, str]]]:
     return out
 
 
-def noise_settings(robustness: list[RobustnessResult]) -> list[str]:
-    """The noise settings (all but `none`) of the robustness results, first seen first."""
-    labels: list[str] = []
-    for result in robustness:
-        for s in result.settings:
-            if s["setting"] != "none" and s["setting"] not in labels:
-                labels.append(s["setting"])
-    return labels
-
-
 def claims_for(ev: Evidence) -> list[Claim]:
     """Every claim of the table, in order: `CLAIMS`, then one per noise setting."""
-    noise: list[Claim] = [NoiseClaim(s) for s in noise_settings(ev.robustness)]
-    return [*CLAIMS, *(noise or [NoiseNotRun()])]
+    return [*CLAIMS, *noise_claims(ev.robustness)]
 
 
 def claim_rows(ev: Evidence) -> list[ClaimRow]:

@@ -21,6 +21,14 @@ HOLDS = "holds"
 
 DOES_NOT_HOLD = "does not hold"
 
+INCONCLUSIVE = "inconclusive"
+"""The verdict of a claim whose runs are at the budget but whose measure cannot tell the
+paper's statement from its alternative (an interval across the criterion's bound, or a
+comparison that cannot isolate the cause): neither holds nor fails to hold."""
+
+DECIDED = (HOLDS, DOES_NOT_HOLD, INCONCLUSIVE)
+"""The verdicts measured on runs at their budget (anything else: not run, n/a, reduced)."""
+
 
 @dataclass
 class ClaimRow:
@@ -35,10 +43,22 @@ class ClaimRow:
     figure: str
     budget: str = NOT_RUN
     """The runs behind the row: seeds, training frames, batch, evaluation episodes."""
+    why: str = ""
+    """Why the verdict is what it is, where the measured cell does not say (e.g. what an
+    "inconclusive" could not tell apart); empty: nothing to add."""
+    was: str | None = None
+    """The verdict the claim's earlier criterion gave on the same runs, shown beside the
+    new one where a criterion was replaced (None: unchanged criterion)."""
+
+    @property
+    def verdict_cell(self) -> str:
+        """The verdict as the table shows it: `verdict: why (was: old verdict)`."""
+        cell = f"{self.holds}: {self.why}" if self.why else self.holds
+        return cell if self.was is None else f"{cell} (was: {self.was})"
 
     def markdown(self) -> str:
         cells = [self.experiment, self.claim, self.paper, self.measured, self.budget]
-        return "| " + " | ".join([*cells, self.criterion, self.holds, self.figure]) + " |"
+        return "| " + " | ".join([*cells, self.criterion, self.verdict_cell, self.figure]) + " |"
 
 
 @dataclass(frozen=True)
@@ -102,12 +122,23 @@ class Claim(ABC):
     def measure(self, ev: Evidence) -> ClaimRow:
         """The claim's row, measured on `ev`."""
 
-    def row(self, ev: Evidence, measured: str, holds: str, short: Sequence[str] = ()) -> ClaimRow:
+    def row(
+        self,
+        ev: Evidence,
+        measured: str,
+        holds: str,
+        short: Sequence[str] = (),
+        *,
+        why: str = "",
+        was: str | None = None,
+    ) -> ClaimRow:
         """The row with this claim's fixed cells and its runs' budget. A verdict measured on
         runs below their recipe's budget (or on `short`, the claim's own shortfalls)
-        becomes "reduced budget": it can never hold or fail to hold."""
-        if holds in (HOLDS, DOES_NOT_HOLD) and (list(short) or ev.shortfalls(self.variants)):
-            holds = REDUCED
+        becomes "reduced budget": it can never hold, fail to hold or be inconclusive, and
+        neither `why` nor the earlier criterion's verdict `was` (measured on the same runs,
+        so reduced as well) is shown."""
+        if holds in DECIDED and (list(short) or ev.shortfalls(self.variants)):
+            holds, why, was = REDUCED, "", None
         budget = "; ".join(
             f"{v}: {budget_text(ev.runs[v])}" if len(self.variants) > 1 else budget_text(ev.runs[v])
             for v in self.variants
@@ -121,4 +152,6 @@ class Claim(ABC):
             holds,
             ev.figure(self.figure_key),
             budget or "-",
+            why,
+            was,
         )

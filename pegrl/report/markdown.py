@@ -16,7 +16,11 @@ from pegrl.experiments.ablations import DEFAULT_SEEDS, VARIANTS, PlannedRun
 from pegrl.report.data import BUDGET_KEYS, MIN_EVAL_EPISODES, Run
 from pegrl.report.evidence import ClaimRow, Evidence
 from pegrl.report.figures import DrawnFigures
+from pegrl.report.intervals import BOOTSTRAP_DRAWS, CI_LEVEL
+from pegrl.report.noise import NoiseClaim
 from pegrl.report.stats import NOT_RUN, REDUCED, shortfall
+
+TOL = NoiseClaim.peak_ratio_tol
 
 Link = Callable[[Path], str]
 """A path as the report links it (relative to the report's folder where possible)."""
@@ -28,7 +32,17 @@ MEASURES = (
     "every `guidance.test_every_episodes` training episodes). Fluctuation = RMS of the "
     "step-to-step change of the contact force vector; ratios are against the same run's "
     "noise-free (`none`) evaluation. Control noise is in normalised action units (1 = full "
-    "speed), F/T noise in N (forces) and N m (torques)."
+    "speed), F/T noise in N (forces) and N m (torques). Peak ratio = mean per-episode peak "
+    "|F| (the largest step-mean contact force of an episode) under noise over that without, "
+    f"pooled over the seeds, with a {100 * CI_LEVEL:.0f}% percentile bootstrap interval "
+    f"({BOOTSTRAP_DRAWS:,} resamples of each side, seeded): the robustness JSON keeps only "
+    "each setting's maximum over its episodes, so the per-episode peaks are those of the "
+    "stored force traces, one episode per seed and setting (the first successful one). The "
+    f"noise claim's peak part holds if the whole interval lies within 1 ± {TOL}, does not "
+    'hold if it lies wholly outside, and is inconclusive otherwise. "was:" gives the '
+    "verdict of the criterion a row had before (noise: the mean over seeds of the ratio of "
+    f"the two settings' maxima within 1 ± {TOL}; strict no-guidance: under 10% alone, "
+    "without the variant that differs in guidance only)."
 )
 """How the claims table's measures are defined."""
 BUILD_STAMP = re.compile(
