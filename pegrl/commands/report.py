@@ -63,16 +63,20 @@ def run(args: argparse.Namespace) -> int:
     runs_dir = args.runs_dir or "runs"
     out = writable_file(args.out, "--out", suffix=".md")
     writable_dir(args.figures or out.parent / "figures", "--figures")
-    from pegrl.report import NOT_RUN, REDUCED, build_report
+    from pegrl.report import DOES_NOT_HOLD, HOLDS, INCONCLUSIVE, build_report
 
     result = build_report(
         runs_dir, args.out, args.figures, args.guide_json, args.main_run, args.notes,
         results_dir=results_dir, force=args.force,
     )  # fmt: skip
-    done = sum(1 for r in result.rows if r.holds not in (NOT_RUN, REDUCED))
+    # "decided": holds or does not hold; an inconclusive row has runs at the budget but
+    # decides nothing, and "n/a" rows have no claim to decide
+    done = sum(1 for r in result.rows if r.holds in (HOLDS, DOES_NOT_HOLD))
+    open_ = sum(1 for r in result.rows if r.holds == INCONCLUSIVE)
     verb = "wrote" if result.written else "kept (the same but its build date and machine)"
     print(
         f"pegrl: {verb} {result.path} ({len(result.rows)} claims, {done} decided, "
-        f"{len(result.reduced)} run(s) below budget) and {len(result.figures)} figure(s)"
+        f"{open_} inconclusive, {len(result.reduced)} run(s) below budget) and "
+        f"{len(result.figures)} figure(s)"
     )
     return 0

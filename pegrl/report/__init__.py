@@ -31,7 +31,16 @@ verdict beside it ("was: ...").
 """
 
 from pegrl.report.build import ReportResult, build_report
-from pegrl.report.evidence import ClaimRow
+from pegrl.report.evidence import DOES_NOT_HOLD, HOLDS, INCONCLUSIVE, ClaimRow
 from pegrl.report.stats import NOT_RUN, REDUCED
 
-__all__ = ["NOT_RUN", "REDUCED", "ClaimRow", "ReportResult", "build_report"]
+__all__ = [
+    "DOES_NOT_HOLD",
+    "HOLDS",
+    "INCONCLUSIVE",
+    "NOT_RUN",
+    "REDUCED",
+    "ClaimRow",
+    "ReportResult",
+    "build_report",
+]
