@@ -19,8 +19,9 @@ from pegrl.report.evidence import DOES_NOT_HOLD, HOLDS, INCONCLUSIVE
 CI_LEVEL = 0.95
 """The confidence level of the report's intervals."""
 BOOTSTRAP_DRAWS = 10_000
-"""Bootstrap resamples per interval (the percentiles move by < 0.01 between seeds of the
-draw at this count on the committed results)."""
+"""Bootstrap resamples per interval. On the committed results' three traced episodes a
+side the bounds move by up to 0.05 between draw seeds (0-4), and no peak verdict changes
+over seeds 0-19; the fixed `BOOTSTRAP_SEED` makes each build give the same bounds."""
 BOOTSTRAP_SEED = 0
 """The seed of the bootstrap's generator: fixed, so the report is reproducible."""
 SEPARATION_ALPHA = 0.05
