@@ -290,3 +290,19 @@ def test_noise_claim_without_traces_is_inconclusive(tmp_path: Path):
     row = NoiseClaim("gaussian-ft-1").measure(_evidence({"full": full}, results))
     assert row.holds == INCONCLUSIVE and row.why == "fewer than 3 per-episode peaks a side"
     assert "peak: 0 / 0 traced episodes (< 3), no interval" in row.measured
+
+
+def test_stored_per_episode_peaks_win_over_the_traces(tmp_path: Path):
+    """Evaluations since 2026-12-24 store every episode's peak: the interval is built on
+    all of them (here 2 seeds x 3 episodes a side), not on the one traced episode each."""
+    results = _robustness(tmp_path, [99.0, 99.0], [1.0, 1.0])  # traces that would say x0.01
+    for r, (quiet, noisy) in zip(results, [([10.0, 10.0, 10.0], [10.0, 11.0, 9.0])] * 2,
+                                 strict=True):  # fmt: skip
+        by = {s["setting"]: s for s in r.settings}
+        by["none"]["episode_peak_force_n"] = quiet
+        by["gaussian-ft-1"]["episode_peak_force_n"] = noisy
+    full = [_run("full", s, [1.0] * len(TEST_STEPS)) for s in range(2)]
+    row = NoiseClaim("gaussian-ft-1").measure(_evidence({"full": full}, results))
+    # 6 values a side, every resampled noisy mean in [9, 11] over a quiet mean of 10
+    assert row.holds == HOLDS
+    assert "over 6 / 6 episodes (noise / none)" in row.measured

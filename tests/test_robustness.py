@@ -134,6 +134,9 @@ def test_guide_robustness_eval_writes_traces(tmp_path, capsys):
         # abort counts keyed by AbortReason name, like every summary
         assert set(s["aborts"]) <= {r.name for r in AbortReason if r}
         assert s["peak_force_n"] >= s["rms_force_n"] >= 0
+        # every episode's peak, the setting's peak their largest (the report's interval)
+        assert len(s["episode_peak_force_n"]) == 2
+        assert max(s["episode_peak_force_n"]) == s["peak_force_n"]
         path = folder / s["trace"]
         assert path.read_text().splitlines()[0] == ",".join(TRACE_HEADER)
         t = read_trace(path)

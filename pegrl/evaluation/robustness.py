@@ -262,6 +262,8 @@ def evaluate_setting(
             if trace_td is None or (s.success and not trace_success):
                 trace_td, trace_seed, trace_success = td, seed + i, s.success
     out = summarize(records)
+    # each episode's peak step-mean |F|: what the report's peak-ratio interval is built on
+    out["episode_peak_force_n"] = [r.peak_force_n for r in records]
     out["rms_force_n"] = math.sqrt(sq_sum / max(n_steps, 1))
     out["force_fluctuation_n"] = math.sqrt(d_sq_sum / n_diffs) if n_diffs else 0.0
     out["setting"] = setting.label

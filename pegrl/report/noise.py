@@ -6,12 +6,13 @@ the ratio of the mean per-episode peak |F| under noise to that without noise, po
 the seeds, with a seeded percentile bootstrap interval (`pegrl.report.intervals`). It holds
 if the whole interval lies within 1 ± `NoiseClaim.peak_ratio_tol`, does not hold if the
 whole interval lies outside, and is inconclusive otherwise. The robustness JSON stores each
-setting's maximum over its episodes only, not each episode's peak; each setting's force
-trace (`pegrl eval --noise` writes one episode's: the first successful one, else the first)
-is an episode's step-mean contact force, so its largest |F| is that episode's peak
-(`EpisodeRecord.peak_force_n`), one per seed and setting. The earlier criterion (the mean
-over seeds of the ratio of the two settings' maxima within 1 ± 0.25) is kept as the row's
-"was" verdict.
+setting's maximum over its episodes and, since 2026-12-24, each episode's peak
+(`episode_peak_force_n`), which the interval uses where stored; in older files each
+setting's force trace (`pegrl eval --noise` writes one episode's: the first successful
+one, else the first) is an episode's step-mean contact force, so its largest |F| is that
+episode's peak (`EpisodeRecord.peak_force_n`), one per seed and setting. The earlier
+criterion (the mean over seeds of the ratio of the two settings' maxima within 1 ± 0.25)
+is kept as the row's "was" verdict.
 """
 
 from __future__ import annotations
@@ -58,8 +59,12 @@ def trace_peak(path: Path) -> float | None:
 
 
 def episode_peaks(result: RobustnessResult, setting: dict[str, Any]) -> list[float]:
-    """The per-episode peak |F| (N) stored for one setting of one robustness result: the
-    peak of its force trace (one episode); [] without a trace."""
+    """The per-episode peak |F| (N) stored for one setting of one robustness result: every
+    episode's (`episode_peak_force_n`, written by evaluations since 2026-12-24), else the
+    peak of its force trace (one episode); [] without either."""
+    stored = setting.get("episode_peak_force_n")
+    if isinstance(stored, list) and stored:
+        return [float(v) for v in stored]
     name = setting.get("trace")
     peak = None if not name else trace_peak(result.folder / str(name))
     return [] if peak is None else [peak]
@@ -118,6 +123,7 @@ class NoiseClaim(Claim):
     def measure(self, ev: Evidence) -> ClaimRow:
         fl, pk, sc, short, counts = [], [], [], [], []
         noisy, quiet = [], []
+        stored = True  # every episode's peak stored (else the traces' one episode each)
         for result in ev.robustness:
             by = {s["setting"]: s for s in result.settings}
             if self.setting in by and "none" in by:
@@ -133,12 +139,14 @@ class NoiseClaim(Claim):
                 sc.append(s["success_rate"])
                 noisy += episode_peaks(result, s)
                 quiet += episode_peaks(result, base)
+                stored &= all("episode_peak_force_n" in x for x in (s, base))
         interval = peak_interval(noisy, quiet)
+        which = "episodes" if stored and counts else "traced episodes"
         peak_txt = (
-            f"peak {interval.text()} over {interval.n_num} / {interval.n_den} traced episodes "
+            f"peak {interval.text()} over {interval.n_num} / {interval.n_den} {which} "
             "(noise / none)"
             if interval is not None
-            else f"peak: {len(noisy)} / {len(quiet)} traced episodes (< {MIN_PEAKS}), no interval"
+            else f"peak: {len(noisy)} / {len(quiet)} {which} (< {MIN_PEAKS}), no interval"
         )
         measured = (
             f"fluctuation x{fmt_mean_sd(fl, '.2f')}, success "
