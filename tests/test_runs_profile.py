@@ -3,8 +3,6 @@ computed by hand on a hand-written two-session run."""
 
 from __future__ import annotations
 
-import json
-
 import pytest
 
 from pegrl.cli import main
@@ -39,10 +37,11 @@ def _run(tmp_path, final_s: float | None = 10.0):
         _row(400, 300, "time/stage_collect_s", 12.0),
         _row(400, 300, "time/tests_total_s", 3.0),
         _row(400, 300, "time/wall_s", 50.0),
+        _row(400, 300, "time/checkpoint_s", 1.0),
     ]
+    if final_s is not None:  # logged after the session's timings and last checkpoint
+        rows.append(_row(400, 300, "time/final_eval_s", final_s))
     (d / "metrics.csv").write_text(HEADER + "".join(rows))
-    if final_s is not None:
-        (d / "final_eval.json").write_text(json.dumps({"success_rate": 1.0, "wall_s": final_s}))
     return d
 
 
@@ -56,9 +55,9 @@ def test_the_shares_by_hand(tmp_path) -> None:
         "pretraining": 30.0,
         "learner (TD3 updates)": 50.0 + 40.0,
         "annealing and selection tests": 5.0 + 3.0,
-        "checkpoints": 2.0,
-        # the main thread's rest: 140 - (30 + 90 + 8 + 2)
-        "waiting (for a batch, the logger)": 10.0,
+        "checkpoints": 3.0,
+        # the main thread's rest: 140 - (30 + 90 + 8 + 3)
+        "waiting (for a batch, the logger)": 9.0,
         "final evaluation": 10.0,
     }
     assert p["stages"]["learner (TD3 updates)"]["share"] == pytest.approx(90.0 / whole)

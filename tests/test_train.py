@@ -558,6 +558,9 @@ def test_each_stage_runs_at_its_thread_count(tmp_path, monkeypatch):
     monkeypatch.setattr(loop, "run_annealing_test", spy("test", loop.run_annealing_test))
     monkeypatch.setattr(final_eval, "evaluate_policy", spy("eval", final_eval.evaluate_policy))
     monkeypatch.setattr(loop.Trainer, "_learn", spy("learn", loop.Trainer._learn))
+    # an idle 2-core machine: the counts asked for fit (pegrl.train.threads would lower
+    # them on a loaded one; tests/test_thread_fit.py)
+    monkeypatch.setattr("pegrl.train.threads.free_cores", lambda reserved=0: (2, 0.0, 2))
     cfg = load_recipe(
         SMOKE,
         ["name=thr", "train.pretrain.threads=2", "train.threads=1", "train.eval.threads=2",
@@ -626,10 +629,10 @@ def test_a_real_run_logs_what_the_runs_profile_reads(smoke_run) -> None:
 
     run = smoke_run.run_dir
     p = run_profile(run)
-    final = json.loads((run / "final_eval.json").read_text())
-    assert final["wall_s"] > 0 and p["stages"]["final evaluation"]["s"] == final["wall_s"]
+    final_s = p["stages"]["final evaluation"]["s"]
+    assert final_s is not None and final_s > 0
+    assert "wall_s" not in json.loads((run / "final_eval.json").read_text())  # no time there
     rows = (run / "metrics.csv").read_text()
     assert "time/stage_learn_s" in rows and "time/stage_collect_s" in rows
-    assert "eval/final_wall_s" not in rows and "time/final_eval_s" in rows
     main_thread = sum(v["s"] for k, v in p["stages"].items() if k != "final evaluation")
-    assert main_thread == pytest.approx(p["wall_s"] - final["wall_s"])
+    assert main_thread == pytest.approx(p["wall_s"] - final_s)

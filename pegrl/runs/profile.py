@@ -12,20 +12,17 @@ Read from `metrics.csv`, summed over the run's sessions:
   `time/stage_collect_s` where the run logged them, else from each session's rates
   (`time/learn_updates_per_s` over the session's updates, `time/collect_fps` over its
   frames);
-- the final evaluation's seconds, `wall_s` in final_eval.json (runs before 2026-12-24 did
-  not record it: the row says so).
+- the final evaluation's seconds, `time/final_eval_s` (logged after the last session's
+  `time/wall_s`; runs before 2026-12-24 did not log it: the row says so).
 """
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any
 
 from pegrl.errors import PegrlError
 from pegrl.runs.folder import read_metrics
-
-FINAL_EVAL_FILE = "final_eval.json"
 
 
 def _sessions(rows: list[dict[str, Any]]) -> list[dict[str, float]]:
@@ -49,10 +46,12 @@ def _sessions(rows: list[dict[str, Any]]) -> list[dict[str, float]]:
             last_updates, last_frames = row["updates"], row["step"]
             out.append(current)
             current = {}
-    if current and out:  # the checkpoint written after the last wall_s row
+    if current and out:  # the last checkpoint and the final evaluation, after wall_s
         out[-1]["checkpoint_s"] = out[-1].get("checkpoint_s", 0.0) + current.get(
             "checkpoint_s", 0.0
         )
+        if "final_eval_s" in current:
+            out[-1]["final_eval_s"] = current["final_eval_s"]
     return out
 
 
@@ -84,10 +83,7 @@ def run_profile(run_dir: str | Path) -> dict[str, Any]:
     }
     wall = sum(s["wall_s"] for s in sessions)
     total["waiting (for a batch, the logger)"] = max(0.0, wall - sum(total.values()))
-    final_s = None
-    final_path = path / FINAL_EVAL_FILE
-    if final_path.is_file():
-        final_s = json.loads(final_path.read_text()).get("wall_s")
+    final_s = sessions[-1].get("final_eval_s")
     whole = wall + (final_s or 0.0)
     stages = {k: {"s": v, "share": v / whole} for k, v in total.items()}
     stages["final evaluation"] = (

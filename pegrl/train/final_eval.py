@@ -7,7 +7,6 @@ from __future__ import annotations
 import copy
 import math
 import sys
-import time
 from typing import Any
 
 from tensordict.nn import TensorDictModule
@@ -36,7 +35,6 @@ def final_evaluation(
             progress=progress, progress_stream=sys.stdout,
         )  # fmt: skip
 
-    t0 = time.perf_counter()
     last = evaluate(actor)
     if selection.best_actor is None:
         final = last
@@ -49,7 +47,6 @@ def final_evaluation(
     final["frames"] = counters.frames
     final["updates"] = counters.updates
     final["commit"] = git_commit()  # the code that finished the run
-    final["wall_s"] = time.perf_counter() - t0  # its own time (`pegrl runs profile`)
     return final
 
 
@@ -67,15 +64,17 @@ def selection_record(cfg: RecipeConfig, selection: ActorSelection) -> dict[str, 
     }
 
 
-def final_eval_metrics(final: dict[str, Any]) -> dict[str, float]:
-    """The `eval/final_*` figures to log of a final evaluation (None logged as NaN)."""
+def final_eval_metrics(final: dict[str, Any], seconds: float | None = None) -> dict[str, float]:
+    """The `eval/final_*` figures to log of a final evaluation (None logged as NaN), and
+    `time/final_eval_s`, its `seconds`, where given: a time, kept out of final_eval.json,
+    whose figures two identical runs share bit for bit."""
     metrics = {
         f"eval/final_{k}": (math.nan if v is None else v)
         for k, v in final.items()
-        if (isinstance(v, (int, float)) or v is None) and k != "wall_s"
+        if isinstance(v, (int, float)) or v is None
     }
-    if "wall_s" in final:  # a time, not a figure of the policy: never compared (runs diff)
-        metrics["time/final_eval_s"] = final["wall_s"]
+    if seconds is not None:
+        metrics["time/final_eval_s"] = seconds
     if "last" in final:
         metrics["eval/final_last_success_rate"] = final["last"]["success_rate"]
     return metrics

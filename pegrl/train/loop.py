@@ -30,8 +30,7 @@ rows of the work it does again are not logged twice. `stop` (set by Ctrl-C,
 during pretraining after the current pretraining step without one: a half-pretrained
 network is not kept, the next session pretrains again.
 
-Threads: torch's intra-op thread count is set per stage (`train.pretrain.threads`,
-`train.threads`, `train.eval.threads`; fitted to the free cores, `pegrl.train.threads`).
+Threads: a torch thread count per stage, fitted to the free cores (`pegrl.train.threads`).
 Progress (`pegrl.core.progress.Progress`, on stdout, beside only the session's last line): a
 bar on a terminal, else a log line every 30 s, for pretraining, training (frames, updates/s,
 epsilon, last test) and the final evaluation; `pegrl train ... | tee log` keeps them.
@@ -462,11 +461,12 @@ class Trainer:
 
     def _final_eval(self) -> dict[str, Any]:
         """The final evaluation (`train.eval`), written to final_eval.json and logged."""
+        t0 = time.perf_counter()  # its own time goes to metrics.csv only (runs profile)
         final = final_evaluation(
             self.cfg, self.counters, self.state.selection, self.eval_actor(), self.progress
         )
         atomic_write_json(self.run_dir / FINAL_EVAL_FILE, final)
-        self._log(final_eval_metrics(final))
+        self._log(final_eval_metrics(final, time.perf_counter() - t0))
         return final
 
     def _timings(self) -> dict[str, float]:
