@@ -84,6 +84,11 @@ def test_assemble_cli_json(capsys: pytest.CaptureFixture[str]) -> None:
     assert out["episodes"] == 2 and 0.0 <= out["success_rate"] <= 1.0
     for key in ("search", "insert", "peak_force_n", "failure_reasons", "per_episode"):
         assert key in out
+    # seeds 3, 4: the training range; the scene: the defaults' nominal one, from the search
+    # phase's own start (+-9 mm, +-0.5 deg per axis)
+    assert out["seed_range"] == "training"
+    assert out["scene"]["friction"] == 0.05 and out["scene"]["clearance"] == pytest.approx(2.5e-5)
+    assert out["scene"]["start_lateral"] == {"per_axis": 0.009}
     for ep in out["per_episode"]:
         assert ep["search"]["steps"] >= 1
         if ep["insert"] is None:

@@ -66,7 +66,7 @@ def run(args: argparse.Namespace) -> int:
     overrides = overrides_of(args)
     from pegrl.core.seeding import check_reporting
 
-    seed_range = check_reporting(args.seed, args.episodes, args.report)
+    check_reporting(args.seed, args.episodes, args.report)
     import torch
 
     from pegrl.commands._format import jsonable, write_json
@@ -76,7 +76,6 @@ def run(args: argparse.Namespace) -> int:
     search, insert = load_pair_with(args.search, args.insert, args.recipe, overrides)
     torch.set_num_threads(max(1, min(search.cfg.train.eval.threads, insert.cfg.train.eval.threads)))
     summary = evaluate_assembly(search, insert, args.episodes, args.seed)
-    summary["seed_range"] = seed_range
     if args.json:
         write_json(jsonable(summary))
     else:

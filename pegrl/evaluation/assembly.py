@@ -30,7 +30,7 @@ from torchrl.envs import EnvBase
 from torchrl.envs.transforms import Compose
 
 from pegrl.config import RecipeConfig, load_recipe, to_dict, with_overrides
-from pegrl.core.seeding import derive_seed
+from pegrl.core.seeding import derive_seed, seed_range
 from pegrl.envs.assembly import PhaseView
 from pegrl.envs.composer_env import ComposerEnv
 from pegrl.envs.factory import PegrlEnv
@@ -45,6 +45,7 @@ from pegrl.evaluation.episodes import (
 from pegrl.policies.sources import GUIDE, LoadedPolicy, load_policy
 from pegrl.sim.assembly import AssemblyEnvironment, make_assembly_composer_env
 from pegrl.sim.phases import INSERT, SEARCH
+from pegrl.sim.randomize import scene_of
 
 PHASE_ORDER = (SEARCH.name, INSERT.name)
 """The phases of an assembly episode, in order."""
@@ -252,6 +253,8 @@ def evaluate_assembly(
         notes = list(asm.notes)
     out = summarize_assembly(eps)
     out["seed"] = seed
+    out["seed_range"] = seed_range(seed, episodes)  # docs/method.md, "Seed ranges"
+    out["scene"] = scene_of(asm.cfg)  # what the episodes played (the search phase's start)
     out["policies"] = {"search": search.describe(), "insert": insert.describe()}
     out["notes"] = notes
     out["per_episode"] = [e.as_dict() for e in eps]
