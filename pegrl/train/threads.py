@@ -53,9 +53,10 @@ def fit_threads(cfg: RecipeConfig) -> tuple[RecipeConfig, str | None]:
         pretrain=dataclasses.replace(train.pretrain, threads=fitted["train.pretrain.threads"]),
         eval=dataclasses.replace(train.eval, threads=fitted["train.eval.threads"]),
     )
+    learner_lowered = fitted["train.threads"] != asked["train.threads"]
+    for_collector = ", one for the collector" if collector and learner_lowered else ""
     note = (
         f"threads: {', '.join(lowered)} ({cores} cores, load {load:.1f}: {free} free"
-        f"{', one for the collector' if collector and 'train.threads' in ' '.join(lowered) else ''}"
-        "; more threads than free cores spin and slow every update)"
+        f"{for_collector}; more threads than free cores spin and slow every update)"
     )
     return dataclasses.replace(cfg, train=train), note
