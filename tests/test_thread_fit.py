@@ -19,19 +19,12 @@ def _machine(monkeypatch, cores: int, load: float) -> None:
 
 
 @pytest.mark.parametrize(
-    ("cores", "load", "reserved", "free"),
-    [
-        (2, 0.0, 0, 2),
-        (2, 0.4, 0, 2),
-        (2, 1.4, 0, 1),
-        (2, 3.0, 0, 1),
-        (8, 2.6, 1, 4),
-        (2, 0.0, 1, 1),
-    ],
+    ("cores", "load", "free"),
+    [(2, 0.0, 2), (2, 0.4, 2), (2, 1.4, 1), (2, 3.0, 1), (8, 2.6, 5), (1, 0.0, 1)],
 )
-def test_free_cores_by_hand(monkeypatch, cores, load, reserved, free) -> None:
+def test_free_cores_by_hand(monkeypatch, cores, load, free) -> None:
     _machine(monkeypatch, cores, load)
-    assert core_threads.free_cores(reserved) == (cores, load, free)
+    assert core_threads.free_cores() == (cores, load, free)
 
 
 def test_the_default_single_thread_is_never_touched(monkeypatch) -> None:

@@ -560,7 +560,7 @@ def test_each_stage_runs_at_its_thread_count(tmp_path, monkeypatch):
     monkeypatch.setattr(loop.Trainer, "_learn", spy("learn", loop.Trainer._learn))
     # an idle 2-core machine: the counts asked for fit (pegrl.train.threads would lower
     # them on a loaded one; tests/test_thread_fit.py)
-    monkeypatch.setattr("pegrl.train.threads.free_cores", lambda reserved=0: (2, 0.0, 2))
+    monkeypatch.setattr("pegrl.train.threads.free_cores", lambda: (2, 0.0, 2))
     cfg = load_recipe(
         SMOKE,
         ["name=thr", "train.pretrain.threads=2", "train.threads=1", "train.eval.threads=2",

@@ -35,14 +35,13 @@ def machine_cores() -> int:
         return os.cpu_count() or 1
 
 
-def free_cores(reserved: int = 0) -> tuple[int, float, int]:
+def free_cores() -> tuple[int, float, int]:
     """(cores, load, free): this machine's cores, its 1-minute load average (the runnable
     processes of everyone, this one's few seconds of start-up included) and the cores left
-    for torch's threads, `cores - round(load) - reserved`, at least 1. `reserved`: cores
-    this process needs for other work (a collector thread beside the learner)."""
+    for torch's threads, `cores - round(load)`, at least 1."""
     cores = machine_cores()
     try:
         load = os.getloadavg()[0]
     except OSError:  # no load average on this platform: assume an idle machine
         load = 0.0
-    return cores, load, max(1, cores - round(load) - reserved)
+    return cores, load, max(1, cores - round(load))

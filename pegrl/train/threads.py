@@ -12,21 +12,19 @@ fits (the default, 1) is never touched, so the same seed gives the same run.
 
 from __future__ import annotations
 
-import dataclasses
-
-from pegrl.config import RecipeConfig
+from pegrl.config import RecipeConfig, with_overrides
 from pegrl.core.threads import free_cores
 from pegrl.errors import PegrlError
 
-STAGES = ("train.pretrain.threads", "train.threads", "train.eval.threads")
-"""The recipe keys of the stages' thread counts (pretraining, learning, evaluation)."""
+LEARNER = "train.threads"
+"""The learner's key: while it learns, the background collector holds a core."""
 
 
-def _count(cfg: RecipeConfig, key: str) -> int:
-    node = cfg
-    for part in key.split("."):
-        node = getattr(node, part)
-    return int(node)  # type: ignore[call-overload]
+def _asked(cfg: RecipeConfig) -> dict[str, int]:
+    """Each stage's thread count by its recipe key (pretraining, learning, evaluation)."""
+    t = cfg.train
+    return {"train.pretrain.threads": t.pretrain.threads, LEARNER: t.threads,
+            "train.eval.threads": t.eval.threads}  # fmt: skip
 
 
 def fit_threads(cfg: RecipeConfig) -> tuple[RecipeConfig, str | None]:
@@ -35,28 +33,18 @@ def fit_threads(cfg: RecipeConfig) -> tuple[RecipeConfig, str | None]:
     one-line `PegrlError`."""
     collector = 0 if cfg.train.collector.sync else 1  # the background collector's core
     cores, load, free = free_cores()
-    asked = {key: _count(cfg, key) for key in STAGES}
+    asked = _asked(cfg)
     for key, n in asked.items():
         if n > cores:
             raise PegrlError(f"{key}={n}: this machine has {cores} cores; use at most {cores}")
-    fitted = dict(asked)
-    for key, n in asked.items():
-        room = max(1, free - collector) if key == "train.threads" else free
-        fitted[key] = min(n, room)
-    lowered = [f"{k} {asked[k]} -> {fitted[k]}" for k in STAGES if fitted[k] != asked[k]]
+    room = {key: max(1, free - collector) if key == LEARNER else free for key in asked}
+    lowered = {key: room[key] for key, n in asked.items() if n > room[key]}
     if not lowered:
         return cfg, None
-    train = cfg.train
-    train = dataclasses.replace(
-        train,
-        threads=fitted["train.threads"],
-        pretrain=dataclasses.replace(train.pretrain, threads=fitted["train.pretrain.threads"]),
-        eval=dataclasses.replace(train.eval, threads=fitted["train.eval.threads"]),
-    )
-    learner_lowered = fitted["train.threads"] != asked["train.threads"]
-    for_collector = ", one for the collector" if collector and learner_lowered else ""
+    for_collector = ", one for the collector" if collector and LEARNER in lowered else ""
     note = (
-        f"threads: {', '.join(lowered)} ({cores} cores, load {load:.1f}: {free} free"
-        f"{for_collector}; more threads than free cores spin and slow every update)"
+        f"threads: {', '.join(f'{k} {asked[k]} -> {v}' for k, v in lowered.items())} "
+        f"({cores} cores, load {load:.1f}: {free} free{for_collector}; more threads than free "
+        "cores spin and slow every update)"
     )
-    return dataclasses.replace(cfg, train=train), note
+    return with_overrides(cfg, lowered), note
