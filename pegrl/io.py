@@ -145,9 +145,9 @@ def portable_path(path: str | Path) -> str:
     if not p.is_absolute():
         return str(path)
     cwd = Path.cwd()
-    for path, root in ((Path(os.path.abspath(p)), cwd), (p.resolve(), cwd.resolve())):
-        if path.is_relative_to(root):  # as named first (a link), then as resolved
-            return str(path.relative_to(root))
+    for named, root in ((Path(os.path.abspath(p)), cwd), (p.resolve(), cwd.resolve())):
+        if named.is_relative_to(root):  # as named first (a link), then as resolved
+            return str(named.relative_to(root))
     return ".../" + "/".join(p.parts[-2:])
 
 

@@ -97,6 +97,8 @@ screening and reporting ranges with a chance of about 1e-4 per seed."""
 
 REPORTING = "reporting"
 """The range a command plays only when told it reports (`--report`)."""
+_REPORT = next(r for r in SEED_RANGES if r.name == REPORTING)
+_SCREEN = next(r for r in SEED_RANGES if r.name == "screening")
 
 
 def seed_range(first: int, episodes: int) -> str:
@@ -117,9 +119,7 @@ def check_reporting(first: int, episodes: int, report: bool) -> str:
     reporting range without `report` (the protocol: a reporting seed is played only to
     report a decision already made), or when `report` is asked for elsewhere."""
     name = seed_range(first, episodes)
-    touches = name == REPORTING or (
-        name == "mixed" and first < _REPORT.stop and first + episodes > _REPORT.first
-    )
+    touches = first < _REPORT.stop and first + episodes > _REPORT.first  # any seed inside
     if touches and not report:
         raise PegrlError(
             f"seeds {first}..{first + episodes - 1} are in the reporting range "
@@ -133,7 +133,3 @@ def check_reporting(first: int, episodes: int, report: bool) -> str:
             f"({_REPORT.first}-{_REPORT.stop - 1}), they are {name}"
         )
     return name
-
-
-_REPORT = next(r for r in SEED_RANGES if r.name == REPORTING)
-_SCREEN = next(r for r in SEED_RANGES if r.name == "screening")
