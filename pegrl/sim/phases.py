@@ -110,18 +110,16 @@ class Phase(abc.ABC):
         steps (the TD3+BC anchor)."""
         return ()
 
-    def start_scene(self, cfg: RecipeConfig) -> dict[str, object]:
-        """The start rule an episode of `cfg` plays (`pegrl.sim.randomize.scene_of`): the
-        tilt (deg) and lateral offset (m) as `sim.randomize` magnitude ranges where drawn,
-        else the phase's own per-axis limits (`{"per_axis": v}`)."""
+    draws_start: bool = True
+    """Whether `sample_start` takes the `sim.randomize` start magnitudes (tilt, lateral)."""
+
+    def start_rule(self, cfg: RecipeConfig) -> dict[str, dict[str, float]]:
+        """The phase's own start limits (`pegrl.sim.randomize.scene_of`): the tilt (deg)
+        and lateral offset (m), each uniform within +-v per axis (`{"per_axis": v}`)."""
         pc = self.config(cfg)
-        randomize = cfg.sim.randomize
-        own = {"start_tilt_deg": pc.start_tilt_deg, "start_lateral": pc.start_lateral}
         return {
-            name: {"per_axis": v}
-            if getattr(randomize, name) is None
-            else list(getattr(randomize, name))
-            for name, v in own.items()
+            "start_tilt_deg": {"per_axis": pc.start_tilt_deg},
+            "start_lateral": {"per_axis": pc.start_lateral},
         }
 
     # ---- the task's rules, on the true state ------------------------------------------
@@ -219,8 +217,9 @@ class SearchPhase(Phase):
     def observe(self, state: PegState) -> np.ndarray:
         return np.concatenate([state.position, state.force])
 
-    def start_scene(self, cfg):
-        # its own start rule always (sample_start): +-start_xy and +-start_tilt_deg per axis
+    draws_start = False  # its own start rule always (sample_start, below)
+
+    def start_rule(self, cfg):
         pc = cfg.search
         return {
             "start_tilt_deg": {"per_axis": pc.start_tilt_deg},

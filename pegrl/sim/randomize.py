@@ -186,11 +186,14 @@ def scene_of(cfg: RecipeConfig) -> dict[str, object]:
     """The scene an episode of `cfg` plays, quantity by quantity (`RANDOMIZED` order): the
     `sim.randomize` range where it draws (`[low, high]`, or `[v]` fixed at v), else the
     recipe's own value (friction, radial clearance in m, holder stiffness scale 1.0 or
-    "rigid", peg mass in kg, zero biases). The insert start's tilt (deg) and lateral offset
-    (m) are the phase's (`Phase.start_scene`). What an evaluation records as the scene it
-    ran."""
+    "rigid", peg mass in kg, zero biases, the start's per-axis limits, `Phase.start_rule`).
+    A phase that keeps its own start rule (`Phase.draws_start` false: the search) plays
+    its limits whatever the start magnitudes' ranges. What an evaluation records as the
+    scene it ran."""
     randomize = cfg.sim.randomize
     holder = cfg.sim.holder
+    phase = PHASE_SPECS[cfg.phase]
+    start = phase.start_rule(cfg)
     own: dict[str, object] = {
         "friction": cfg.sim.contact.friction,
         "clearance": cfg.sim.geometry.radial_clearance,
@@ -198,10 +201,12 @@ def scene_of(cfg: RecipeConfig) -> dict[str, object]:
         "peg_mass": holder.peg_mass,
         "force_bias": 0.0,
         "torque_bias": 0.0,
+        **start,
     }
-    scene = {
-        name: own[name] if getattr(randomize, name) is None else list(getattr(randomize, name))
-        for name in own
+    kept = () if phase.draws_start else tuple(start)
+    return {
+        name: own[name]
+        if getattr(randomize, name) is None or name in kept
+        else list(getattr(randomize, name))
+        for name in RANDOMIZED
     }
-    scene.update(PHASE_SPECS[cfg.phase].start_scene(cfg))
-    return {name: scene[name] for name in RANDOMIZED}
