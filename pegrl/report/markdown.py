@@ -35,9 +35,10 @@ MEASURES = (
     "speed), F/T noise in N (forces) and N m (torques). Peak ratio = mean per-episode peak "
     "|F| (the largest step-mean contact force of an episode) under noise over that without, "
     f"pooled over the seeds, with a {100 * CI_LEVEL:.0f}% percentile bootstrap interval "
-    f"({BOOTSTRAP_DRAWS:,} resamples of each side, seeded): the robustness JSON keeps only "
-    "each setting's maximum over its episodes, so the per-episode peaks are those of the "
-    "stored force traces, one episode per seed and setting (the first successful one). The "
+    f"({BOOTSTRAP_DRAWS:,} resamples of each side, seeded), on every episode's peak where the "
+    "robustness JSON stores it (`episode_peak_force_n`, evaluations since 2026-12-24), else "
+    "on the stored force traces, one episode per seed and setting (the first successful "
+    "one). The "
     f"noise claim's peak part holds if the whole interval lies within 1 ± {TOL}, does not "
     'hold if it lies wholly outside, and is inconclusive otherwise. "was:" gives the '
     "verdict of the criterion a row had before (noise: the mean over seeds of the ratio of "
