@@ -22,7 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from pegrl.errors import PegrlError
-from pegrl.runs.folder import read_metrics
+from pegrl.runs.folder import METRICS_FILE, read_metrics
 
 
 def _sessions(rows: list[dict[str, Any]]) -> list[dict[str, float]]:
@@ -67,12 +67,12 @@ def run_profile(run_dir: str | Path) -> dict[str, Any]:
     final evaluation), the collector in parallel; `PegrlError` if it has no finished
     session."""
     path = Path(run_dir)
-    metrics = path / "metrics.csv"
+    metrics = path / METRICS_FILE
     if not metrics.is_file():
-        raise PegrlError(f"{path}: not a run folder (no metrics.csv)")
+        raise PegrlError(f"{path}: not a run folder (no {METRICS_FILE})")
     sessions = _sessions(read_metrics(metrics))
     if not sessions:
-        raise PegrlError(f"{path}: no finished training session in metrics.csv (no time/wall_s)")
+        raise PegrlError(f"{path}: no finished training session in {METRICS_FILE} (no time/wall_s)")
     total = {
         "pretraining": sum(s.get("pretrain_s", 0.0) for s in sessions),
         "learner (TD3 updates)": sum(
