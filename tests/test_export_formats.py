@@ -121,6 +121,17 @@ def test_controller_yaml_gives_the_phase_s_own_tool_speed() -> None:
     assert describe_controller(search, "onnx", "x")["output"]["max_linear_speed_m_s"] == 0.05
 
 
+def test_controller_yaml_names_the_inner_loops_the_policy_was_trained_with() -> None:
+    """A deployment must add what the arm added in training: the yaw hold always, the
+    search phase's eq. 5 loop, and the insert tilt hold only where the recipe has it."""
+    insert = load_policy(MEMORYLESS["insert"], "insert")
+    assert len(describe_controller(insert, "onnx", "x")["inner_loops"]) == 1  # the yaw hold
+    held = describe_controller(insert.with_overrides(["insert.tilt_hold_gain=-10"]), "onnx", "x")
+    assert held["inner_loops"][1].startswith("[wx, wy] += -10 x [roll, pitch] of the tool")
+    search = describe_controller(load_policy(MEMORYLESS["search"], "search"), "onnx", "x")
+    assert search["inner_loops"][1].startswith("[wx, wy] = [-5 roll + ")
+
+
 def test_export_refuses_to_overwrite_without_force(tmp_path: Path, capsys) -> None:
     out = tmp_path / "ctrl"
     args = ["export", "pretrained", "--phase", "insert", "--format", "onnx", "--out", str(out)]

@@ -237,6 +237,12 @@ class InsertConfig:
     """Success when pz <= this (28.5 mm deep)."""
     force_abort: float = 50.0
     """Abort when |Fz| exceeds this, N."""
+    tilt_hold_gain: float = 0.0
+    """rad/s per rad, <= 0: the tool's roll and pitch rate gains gain x the arm's own tilt
+    (its joint encoders' tool frame, not the peg's true pose), on top of every
+    controller's wx, wy: the search phase's inner orientation loop (eq. 4) in the insert
+    phase, so a peg that starts tilted is levelled before the bore wedges it. 0: off, the
+    paper's insert (eq. 9: the controller commands the rotation alone)."""
     max_linear_speed: float | None = None
     """Tool speed for |action| = 1 on this phase's translational axes, m/s; None:
     sim.control.max_linear_speed. A phase's own value, because the two agents share one

@@ -206,6 +206,11 @@ def _check_phases(cfg: RecipeConfig) -> None:
 
 
 def _check_insert_guide(cfg: RecipeConfig) -> None:
+    gain = cfg.insert.tilt_hold_gain
+    if not (math.isfinite(gain) and gain <= 0):
+        raise PegrlError(
+            f"insert.tilt_hold_gain must be <= 0 (a gain > 0 tilts the peg further), got {gain}"
+        )
     guide = cfg.insert.guide
     _one_of("insert.guide.law", guide.law, INSERT_GUIDE_LAWS)
     _check_rim(guide.rim, "insert.guide.rim")

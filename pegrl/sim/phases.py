@@ -65,6 +65,15 @@ class PegState:
     """F the environment exerts on the peg, at the TCP, tool frame, N."""
     torque: np.ndarray
     """T likewise, N m."""
+    tool_orientation: np.ndarray | None = None
+    """(roll, pitch, yaw) of the commanded tool frame (the undeflected holder's tip), rad,
+    what the arm's joint encoders give; None: `orientation` (no holder compliance)."""
+
+    @property
+    def tool_tilt(self) -> np.ndarray:
+        """(roll, pitch) of the tool frame, rad: the arm's own tilt, deployable."""
+        own = self.orientation if self.tool_orientation is None else self.tool_orientation
+        return own[:2]
 
 
 FRICTION_KEY = "friction"
@@ -319,7 +328,10 @@ class InsertPhase(Phase):
     def tool_twist(self, cfg, state, action):
         control = cfg.control(self.name)
         v = action[:3] * control.max_linear_speed
-        w_xy = action[3:5] * control.max_angular_speed
+        # The tilt hold (insert.tilt_hold_gain, beyond the paper): the search phase's inner
+        # orientation loop (eq. 4) on the arm's own tilt, added to whatever the controller
+        # commands, so that a peg that starts tilted is levelled before the bore wedges it.
+        w_xy = action[3:5] * control.max_angular_speed + cfg.insert.tilt_hold_gain * state.tool_tilt
         return np.concatenate([v, w_xy, [_yaw_hold(cfg, state)]])
 
     def reward_terms(self, cfg, state):

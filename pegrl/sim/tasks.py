@@ -255,8 +255,14 @@ class PegTask(composer.Task):
             wrench = self.wrench(physics, self._ft_sum / self._ft_count)
         else:
             wrench = self.wrench(physics)
+        tool = data.site_xmat[self._tool_id].reshape(3, 3)
         state = PegState(
-            position.copy(), rotation, rpy_from_matrix(rotation), wrench[:3], wrench[3:]
+            position.copy(),
+            rotation,
+            rpy_from_matrix(rotation),
+            wrench[:3],
+            wrench[3:],
+            rpy_from_matrix(tool),
         )
         self._state_cache = (t, state)
         return state
