@@ -19,6 +19,7 @@ from pegrl.core.seeding import derive_seed
 
 __all__ = [
     "EpsilonAnnealer",
+    "convergence",
     "EpisodeOutcome",
     "fine_tuning",
     "run_annealing_test",
@@ -61,6 +62,8 @@ class EpsilonAnnealer:
         """Tests recorded so far."""
         self.halvings: int = 0
         """Times epsilon was halved."""
+        self.perfect: int = 0
+        """Consecutive tests, up to the last, that completed every test episode."""
         self.test_every: int = int(g.test_every_episodes)
         self.test_episodes: int = int(g.test_episodes)
         self.passes_to_halve: int = int(g.passes_to_halve)
@@ -78,6 +81,7 @@ class EpsilonAnnealer:
         if not 0 <= completions <= self.test_episodes:
             raise ValueError(f"completions must be in [0, {self.test_episodes}], got {completions}")
         self.tests_done += 1
+        self.perfect = self.perfect + 1 if completions == self.test_episodes else 0
         if completions > self.threshold:
             self.count += 1
         else:
@@ -98,6 +102,7 @@ class EpsilonAnnealer:
             "count": self.count,
             "tests_done": self.tests_done,
             "halvings": self.halvings,
+            "perfect": self.perfect,
         }
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
@@ -107,6 +112,21 @@ class EpsilonAnnealer:
         self.count = int(state["count"])
         self.tests_done = int(state["tests_done"])
         self.halvings = int(state["halvings"])
+        self.perfect = int(state.get("perfect", 0))  # absent from checkpoints before it
+
+
+def convergence(cfg: RecipeConfig, annealer: EpsilonAnnealer, frames: int) -> str:
+    """Why a run that has `frames` frames may stop before total_frames, or "" where it
+    may not (`guidance.converged_tests`, `converged_min_frames`; 0 tests: never)."""
+    g = cfg.train.guidance
+    if g.converged_tests <= 0 or frames < g.converged_min_frames:
+        return ""
+    if annealer.perfect < g.converged_tests:
+        return ""
+    return (
+        f"converged: the last {annealer.perfect} tests completed {annealer.test_episodes} of "
+        f"{annealer.test_episodes} each (train.guidance.converged_tests={g.converged_tests})"
+    )
 
 
 class EpisodeOutcome(Protocol):

@@ -108,6 +108,11 @@ def run(args: argparse.Namespace) -> int:
 def exit_line(result: TrainResult) -> str:
     """The one line a session ends with: what happened and what to run next."""
     c, run_dir, status = result.counters, result.run_dir, result.status
+    if status == "finished" and c.stopped:
+        return (
+            f"pegrl: run {run_dir} is finished ({c.frames} frames, {c.stopped}); to train on: "
+            f"pegrl train --resume {run_dir} train.guidance.converged_tests=0"
+        )
     if status == "finished":
         return (
             f"pegrl: run {run_dir} is finished ({c.frames} frames, {run_dir}/final_eval.json);"
@@ -124,4 +129,4 @@ def exit_line(result: TrainResult) -> str:
         return line + f" (checkpointed): `pegrl train --resume {run_dir}` continues it"
     if result.final_eval is not None:
         line += f", final success rate {result.final_eval['success_rate']:.3f}"
-    return line
+    return line + (f"; stopped early, {c.stopped}" if c.stopped else "")

@@ -197,6 +197,12 @@ class GuidanceConfig:
     anchor's weight are 0 there, so the guide neither acts nor anchors and only the reward
     drives the actor (method §6: what the teacher taught is where the stage starts, not a
     bound on where it ends). 0: no such stage."""
+    converged_tests: int = 0
+    """Stop the run before total_frames once this many consecutive tests in a row each
+    completed every test episode, and the run has at least `converged_min_frames` frames
+    (docs/method.md, "a budget that stops when the tests pass"). 0: run to total_frames."""
+    converged_min_frames: int = 0
+    """No convergence stop before this many frames."""
 
 
 @dataclass

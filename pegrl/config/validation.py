@@ -357,6 +357,13 @@ def _check_train(cfg: RecipeConfig) -> None:
     )
     _check_memory(cfg)
     _check_curriculum(cfg)
+    _at_least(
+        {
+            "train.guidance.converged_tests": g.converged_tests,
+            "train.guidance.converged_min_frames": g.converged_min_frames,
+        },
+        0,
+    )
     if not 0 <= g.finetune_frames <= c.total_frames:
         raise PegrlError(
             f"train.guidance.finetune_frames must be in [0, train.collector.total_frames = "

@@ -58,3 +58,16 @@ class Stopwatch:
     def total(self, *stages: str) -> float:
         """The seconds of `stages` together."""
         return sum(self.seconds[s] for s in stages)
+
+    def session_timings(self, wall_s: float) -> dict[str, float]:
+        """A training session's timing figures (logged as `time/<key>`): its collected
+        frames, the collector's and learner's rates, the tests' seconds, every stage's
+        seconds (`pegrl runs profile` reads `stage_<stage>_s`) and the wall time."""
+        return {
+            "session_frames": float(self.counts["collect"]),
+            "collect_fps": self.rate("collect"),
+            "learn_updates_per_s": self.rate("learn"),
+            "tests_total_s": self.total("test", "select"),
+            **{f"stage_{k}_s": v for k, v in self.seconds.items()},
+            "wall_s": wall_s,
+        }

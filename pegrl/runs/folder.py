@@ -53,6 +53,8 @@ CHECKPOINT_VERSION = 1
 
 RESUME_MUTABLE = (
     "train.collector.total_frames",
+    "train.guidance.converged_tests",
+    "train.guidance.converged_min_frames",
     "train.eval.*",
     "train.logger.log_every",
     "train.checkpoint_every",
@@ -60,7 +62,7 @@ RESUME_MUTABLE = (
     "train.pretrain.threads",
 )
 """The recipe keys `pegrl train --resume RUN key=value` may change: how long the run goes
-on (total_frames, no fewer than the frames it has), and what does not change what was
+on (total_frames, no fewer than the frames it has; the convergence stop), and what does not change what was
 learned so far (the final evaluation, how often it logs and checkpoints, threads). Any
 other key would make the checkpoint a state of another experiment."""
 

@@ -8,7 +8,8 @@ actor and critics (fresh runs), then for each collector batch
    epsilon, else the actor's plus Gaussian noise;
 2. every `guidance.test_every_episodes` finished training episodes, test the deterministic
    actor (`guidance.test_episodes` episodes); the completion count feeds the
-   `EpsilonAnnealer` (Algorithm 3), which may halve epsilon and raise N;
+   `EpsilonAnnealer` (Algorithm 3), which may halve epsilon and raise N, and may end the
+   run before total_frames (`guidance.converged_tests`: `annealing.convergence`);
 3. learn what is owed: `updates_per_batch` TD3 updates per batch once
    `init_random_frames` steps are stored (`TD3Updater`: twin critics, delayed actor, soft
    targets), then publish the actor's weights to the collector;
@@ -55,7 +56,7 @@ from tensordict.nn import TensorDictModule
 
 from pegrl.agents.pretrain import pretrain
 from pegrl.agents.updater import guide_anchor_scale
-from pegrl.collection.annealing import fine_tuning, run_annealing_test
+from pegrl.collection.annealing import convergence, fine_tuning, run_annealing_test
 from pegrl.collection.replay import TRAJ_KEY, next_segment, replay_keys, trajectory_segments
 from pegrl.config import RecipeConfig
 from pegrl.core.progress import Progress
@@ -216,7 +217,9 @@ class Trainer:
             if not c.pretrained and not self._pretrain():
                 # stopped while pretraining: no checkpoint of a half-pretrained network
                 return TrainResult(self.run_dir, "interrupted", c, None, self._timings())
-            remaining = cfg.train.collector.total_frames - c.frames
+            if cfg.train.guidance.converged_tests <= 0:
+                c.stopped = ""  # a resume with the stop off trains on to total_frames
+            remaining = 0 if c.stopped else cfg.train.collector.total_frames - c.frames
             if remaining > 0 and not self.stop.is_set():
                 self._collect_and_learn(remaining)
             status = "interrupted" if self.stop.is_set() else "complete"
@@ -319,8 +322,12 @@ class Trainer:
                     selected = self._maybe_select()
                     if selected:
                         self._log(selected)
+                    c.stopped = convergence(cfg, self.state.annealer, c.frames)
                     self._maybe_checkpoint()
                     self._progress(batch.numel())
+                    if c.stopped:  # the tests say the job is done: the budget ends here
+                        self._log({"train/stopped_at_frames": c.frames})
+                        break
         except Exception as exc:
             if not worker_lost(exc):
                 raise
@@ -441,7 +448,7 @@ class Trainer:
         has its frames or `stop` is set): `run` writes that one after the session's
         timings."""
         c = self.counters
-        if self.stop.is_set() or c.frames >= self.cfg.train.collector.total_frames:
+        if self.stop.is_set() or c.stopped or c.frames >= self.cfg.train.collector.total_frames:
             return
         if c.batches - self._last_ckpt_batches >= self.cfg.train.checkpoint_every:
             self.checkpoint()
@@ -470,14 +477,7 @@ class Trainer:
         return final
 
     def _timings(self) -> dict[str, float]:
-        return {
-            "session_frames": float(self.clock.counts["collect"]),
-            "collect_fps": self.clock.rate("collect"),
-            "learn_updates_per_s": self.clock.rate("learn"),
-            "tests_total_s": self.clock.total("test", "select"),
-            **{f"stage_{k}_s": v for k, v in self.clock.seconds.items()},  # runs profile
-            "wall_s": self.sink.wall_time if self.sink else 0.0,
-        }
+        return self.clock.session_timings(self.sink.wall_time if self.sink else 0.0)
 
     # ---------------------------------------------------------------- logging
 

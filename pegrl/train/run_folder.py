@@ -138,6 +138,12 @@ def _finished_at(run_dir: Path) -> int | None:
     return frames if isinstance(frames, int) else None
 
 
+def _stays_stopped(counters: Counters, cfg: RecipeConfig) -> bool:
+    """A run the convergence stop ended stays ended while the stop is on (a resume with
+    `train.guidance.converged_tests=0` trains it on to total_frames)."""
+    return bool(counters.stopped) and cfg.train.guidance.converged_tests > 0
+
+
 def resume(
     run_dir: str | Path,
     progress: bool | None = None,
@@ -161,7 +167,7 @@ def resume(
         finished = _finished_at(path) == counters.frames
         if (
             finished
-            and counters.frames >= cfg.train.collector.total_frames
+            and (counters.frames >= cfg.train.collector.total_frames or _stays_stopped(counters, cfg))
             and cfg.train.eval == saved.train.eval
         ):
             if cfg != saved:

@@ -55,6 +55,8 @@ class Counters:
     """Completion rate of the last test."""
     run_id: str = ""
     """Logger run id (wandb resumes into the same run)."""
+    stopped: str = ""
+    """Why the run ended before total_frames (`annealing.convergence`); "" if it did not."""
     metrics_bytes: int | None = None
     """Length of metrics.csv when the checkpoint was written: a resume cuts the file back
     to it, so rows logged after the checkpoint are not logged twice (None: a checkpoint
