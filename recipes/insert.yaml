@@ -1,4 +1,4 @@
-# The shipped hole-insert agent (`make train-insert`; models/insert is its seed 1), written
+# The shipped hole-insert agent (`make train-insert`; models/insert is its seed 3), written
 # out whole: no `base:`, every value of the scene and of the method here, so that what
 # `make train-insert` trains is what this file says (tests/test_shipped_recipe.py pins it to
 # the recipe models/insert/policy.yaml records). Left to the geometry on purpose: the
@@ -8,9 +8,11 @@
 # marked `# paper recipe: ...`): scenes randomised per episode (friction, clearance, holder
 # stiffness, peg mass, start tilt and offset, sensor bias) with a sensor tare; the rim law
 # as the teacher (guide and TD3+BC anchor); a GRU memory over the last 16 observations;
-# and an insert tool that may move at 75 mm/s (insert.max_linear_speed; the search agent
-# keeps 50 mm/s), with the learning's noise and anchor in the same m/s. The last actor is
-# shipped (train.selection off). Why each value is what it is, with the measurements:
+# an insert tool that may move at 75 mm/s (insert.max_linear_speed; the search agent
+# keeps 50 mm/s), with the learning's noise and anchor in the same m/s; a tilt hold on the
+# arm's own tilt (insert.tilt_hold_gain, the search phase's inner orientation loop carried
+# into the insert phase); and a third of the updates (150 per 450-frame batch). The last
+# actor is shipped (train.selection off). Why each value is what it is, with the measurements:
 # docs/robustness.md ("The shipped recipe") and the dated entries of docs/journal/.
 # Train: `pegrl train recipes/insert.yaml [key=value ...]`.
 name: insert
@@ -105,6 +107,7 @@ insert:
   limit_lateral: 0.002
   success_z: 0.0
   force_abort: 50.0
+  tilt_hold_gain: -10.0                     # paper recipe: 0.0
   max_linear_speed: 0.075                   # paper recipe: null
   reward:
     k: 0.5
@@ -202,7 +205,7 @@ train:
     total_frames: 36000
     frames_per_batch: 450
     init_random_frames: 2000
-    updates_per_batch: 0
+    updates_per_batch: 150                  # paper recipe: 0
     exploration_std: 0.0667                 # paper recipe: 0.1
     sync: false                             # paper recipe: true
     workers: 1

@@ -1,8 +1,8 @@
 """What the README promises about training, checked against the code: the recipe and seed
 `make train-insert` trains against what `models/insert` was trained with, `make seeds`'
 recipe and seeds against the Makefile, the smoke run's sample output and its recipe's
-comment against the numbers of recipes/smoke.yaml, the train-insert times against
-docs/robustness.md."""
+comment against the numbers of recipes/smoke.yaml, the train-insert times against the
+timed run's metrics (results/seeds/insert/)."""
 
 from __future__ import annotations
 
@@ -39,7 +39,7 @@ def test_train_insert_seed_is_said_as_it_is() -> None:
     default, shipped, again = map(int, said.groups())
     assert default == load_recipe(REPO / _make_variable("INSERT_RECIPE")).seed == 0
     meta = yaml.safe_load((REPO / "models" / "insert" / "policy.yaml").read_text())
-    assert shipped == again == meta["seed"] == 1
+    assert shipped == again == meta["seed"] == 3
 
 
 def test_make_seeds_row_names_its_recipe_and_seeds() -> None:
@@ -70,10 +70,18 @@ def test_smoke_recipe_comment_and_sample_output_match_its_numbers() -> None:
 
 
 def test_train_insert_times_are_the_measured_ones() -> None:
+    """The README's time alone is the timed run's (seed 4, `make train-insert ARGS=seed=4`
+    with nothing else running): its training wall time plus its final evaluation; its
+    range, the five seeds' own, two at a time or alone."""
     line = next(line for line in README.splitlines() if line.startswith("make train-insert "))
     low, high = map(int, re.search(r"(\d+) to (\d+) min", line).groups())
-    said = re.search(r"time is the host's: (\d+) min alone on a 2-core AMD EPYC, (\d+) min",
-                     README)  # fmt: skip
-    assert said and tuple(map(int, said.groups())) == (low, high) == (28, 85)
-    cost = (REPO / "docs" / "robustness.md").read_text()
-    assert f"{low} min wall alone" in cost and f"took {high}.1 min" in cost
+    alone = float(re.search(r"time is the host's: (\d+\.\d) min alone", README).group(1))
+
+    def minutes(run: str) -> float:
+        rows = (REPO / "results/seeds/insert" / run / "metrics.csv").read_text().splitlines()
+        wall = {r.split(",")[4]: float(r.split(",")[5]) for r in rows[1:]}
+        return (wall["time/wall_s"] + wall["time/final_eval_s"]) / 60
+
+    assert alone == round(minutes("hold10-utd3-s4"), 1) == 10.6
+    runs = [minutes(f"hold10-utd3-s{s}") for s in range(5)]
+    assert (low, high) == (round(min(runs)), round(max(runs))) == (11, 13)

@@ -1,26 +1,26 @@
 format: 1
 phase: insert
-seed: 1
-commit: 0775594135f79c187fb8c7a497091922b95739e7
-run: insert-tool75-a015-s1
+seed: 3
+commit: d9fe2077b1ad3e9853f63bd648fead6ea0d6b44c-dirty
+run: hold10-utd3-s3
 frames: 36000
-updates: 34200
+updates: 11400
 evaluation:
   episodes: 100
   seed: 10000
-  success_rate: 0.92
-  wilson_low: 0.8500189229905127
-  mean_steps: 133.6413043478261
-  p95_steps: 185.05
-  peak_force_n: 77.78988451349308
-  mean_abs_force_n: 4.237215290556177
-  mean_reward_per_step: -0.18817358542260348
+  success_rate: 1.0
+  wilson_low: 0.9630065017930143
+  mean_steps: 107.13
+  p95_steps: 112.0
+  peak_force_n: 30.679087534329458
+  mean_abs_force_n: 1.5257596480086213
+  mean_reward_per_step: -0.10278776095270016
 export_overrides: []
-actor_sha256: a360002731a0480379995a4cd28c1f68dcce9724889c1ac49ec179b135453737
+actor_sha256: 312d1a80e7d767d3128b59d72992d6619d376c0afe93422113b7f8a2a7da1f63
 recipe:
-  name: insert-tool75-a015-s1
+  name: hold10-utd3-s3
   phase: insert
-  seed: 1
+  seed: 3
   sim:
     geometry:
       peg_diameter: 0.02495
@@ -149,6 +149,7 @@ recipe:
     limit_lateral: 0.002
     success_z: 0.0
     force_abort: 50.0
+    tilt_hold_gain: -10.0
     max_linear_speed: 0.075
     reward:
       k: 0.5
@@ -235,6 +236,7 @@ recipe:
       memory: gru
       memory_hidden: 32
       memory_window: 16
+      critic_privileged: false
     loss:
       gamma: 0.99
       normalized_return: true
@@ -248,6 +250,7 @@ recipe:
       guide_bc_descent_weight: 1.0
       guide_bc_slower_weight: 1.0
       guide_bc_alpha: 0.15
+      guide_bc_filter: none
       guide_bc_schedule: constant
       actor_lr: 0.0001
       critic_lr: 0.0003
@@ -264,7 +267,7 @@ recipe:
       total_frames: 36000
       frames_per_batch: 450
       init_random_frames: 2000
-      updates_per_batch: 0
+      updates_per_batch: 150
       exploration_std: 0.0667
       sync: false
       workers: 1
@@ -276,6 +279,7 @@ recipe:
       test_every_episodes: 100
       test_episodes: 10
       passes_to_halve: 3
+      finetune_frames: 0
     pretrain:
       actor: true
       critic: true
@@ -298,6 +302,9 @@ recipe:
       every_frames: 0
       episodes: 20
       seed: 20000
+    curriculum:
+      bins: 0
+      mix: 0.5
     checkpoint_every: 20
     threads: 1
     device: auto

@@ -1,4 +1,4 @@
-# The shipped insert recipe (`make train-insert`, models/insert = its seed 1):
+# The shipped insert recipe of 2026-12-23 to 12-24 (models/insert was its seed 1; now the base of insert-hold.yaml):
 # recipes/insert-memory.yaml in a cell whose tool may move at 75 mm/s instead of 50 mm/s:
 # the insert agent's action scale (insert.max_linear_speed;
 # the search agent keeps sim.control's 50 mm/s) and the teacher's descent in the bore below
