@@ -117,7 +117,9 @@ def test_the_levels_out_of_the_box(hard, label: str, condition: str) -> None:
 
 def test_the_rigid_holder_beside_every_controller(hard) -> None:
     shown = _numbers(_bullet("rigid holder"))
-    assert shown == [_percent(hard[k]["rigid-holder"]) for k in ("policy", "teacher", "paper", "bound")]
+    assert shown == [
+        _percent(hard[k]["rigid-holder"]) for k in ("policy", "teacher", "paper", "bound")
+    ]
 
 
 def test_the_five_training_seeds() -> None:
@@ -144,9 +146,13 @@ def test_the_assemblies_with_the_shipped_search_policy() -> None:
 
 
 def _robustness_rows() -> dict[str, list[str]]:
-    """docs/robustness.md's table rows: first cell -> the other cells."""
+    """The table rows of docs/robustness.md's section "The shipped policy": first cell ->
+    the other cells (the page's later sections hold older tables of the same rows)."""
+    text = (REPO / "docs" / "robustness.md").read_text()
+    match = re.search(r"^## The shipped policy .*?\n(.*?)(?=^## )", text, re.M | re.S)
+    assert match, "docs/robustness.md has no section 'The shipped policy'"
     rows = {}
-    for line in (REPO / "docs" / "robustness.md").read_text().splitlines():
+    for line in match.group(1).splitlines():
         if line.startswith("| ") and not line.startswith("|---"):
             cells = [c.strip() for c in re.split(r"(?<!\\)\|", line.strip().strip("|"))]
             rows[cells[0]] = cells[1:]
@@ -160,4 +166,6 @@ def test_the_robustness_page_shows_the_reporting_hard_grid(hard) -> None:
     for condition in hard["policy"]:
         assert condition in rows, f"docs/robustness.md has no row {condition!r}"
         shown = [int(re.match(r"\**(\d+) %", c).group(1)) for c in rows[condition][:4]]
-        assert shown == [_percent(hard[k][condition]) for k in ("policy", "teacher", "paper", "bound")]
+        assert shown == [
+            _percent(hard[k][condition]) for k in ("policy", "teacher", "paper", "bound")
+        ]

@@ -48,7 +48,8 @@ def test_a_gain_that_tilts_the_peg_further_is_refused() -> None:
 
 def _tilt_after(cfg, steps: int) -> tuple[float, float]:
     """The tool's tilt (rad) at the start and after `steps` insert steps of zero action,
-    the tip at 29.2 mm, its low rim 0.65 mm above the chamfer top (free space: nothing but the hold turns the peg)."""
+    the tip at 29.2 mm, its low rim 0.65 mm above the chamfer top (free space: nothing but
+    the hold turns the peg)."""
     env = make_composer_env(cfg, "insert", seed=0)
     env.reset()
     tilt = math.radians(3.0)

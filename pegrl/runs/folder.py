@@ -62,8 +62,8 @@ RESUME_MUTABLE = (
     "train.pretrain.threads",
 )
 """The recipe keys `pegrl train --resume RUN key=value` may change: how long the run goes
-on (total_frames, no fewer than the frames it has; the convergence stop), and what does not change what was
-learned so far (the final evaluation, how often it logs and checkpoints, threads). Any
+on (total_frames, no fewer than the frames it has; the convergence stop), and what does
+not change what was learned so far (the final evaluation, how often it logs and checkpoints, threads). Any
 other key would make the checkpoint a state of another experiment."""
 
 

@@ -167,7 +167,9 @@ def resume(
         finished = _finished_at(path) == counters.frames
         if (
             finished
-            and (counters.frames >= cfg.train.collector.total_frames or _stays_stopped(counters, cfg))
+            and (
+                counters.frames >= cfg.train.collector.total_frames or _stays_stopped(counters, cfg)
+            )
             and cfg.train.eval == saved.train.eval
         ):
             if cfg != saved:
