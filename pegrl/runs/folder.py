@@ -63,8 +63,9 @@ RESUME_MUTABLE = (
 )
 """The recipe keys `pegrl train --resume RUN key=value` may change: how long the run goes
 on (total_frames, no fewer than the frames it has; the convergence stop), and what does
-not change what was learned so far (the final evaluation, how often it logs and checkpoints, threads). Any
-other key would make the checkpoint a state of another experiment."""
+not change what was learned so far (the final evaluation, how often it logs and
+checkpoints, threads). Any other key would make the checkpoint a state of another
+experiment."""
 
 
 def run_dir_of(runs_dir: str | Path, name: str) -> Path:
