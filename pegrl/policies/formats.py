@@ -218,25 +218,6 @@ def state_shape(policy: LoadedPolicy) -> tuple[int, int]:
     return recurrent_state_shape(policy.module.sequence.gru, policy.module.window)
 
 
-def _inner_loops(cfg: Any, phase: str) -> list[str]:
-    """What the arm's controller adds to the exported action, as the policy was trained
-    with it (method §2): the deployment must run the same loops."""
-    control = cfg.sim.control
-    loops = [f"wz = {control.yaw_hold_gain:g} x yaw (rad/s per rad): the yaw held at 0"]
-    if phase == "search":
-        g = cfg.search.guide
-        loops.append(
-            f"[wx, wy] = [{g.kx3:g} roll + {g.kx4:g} Tx, {g.ky3:g} pitch + {g.ky4:g} Ty] "
-            "(rad/s; eq. 5's rotational part, on the TCP's tilt and torque)"
-        )
-    elif cfg.insert.tilt_hold_gain:
-        loops.append(
-            f"[wx, wy] += {cfg.insert.tilt_hold_gain:g} x [roll, pitch] of the tool frame "
-            "from the arm's joints (rad/s per rad; insert.tilt_hold_gain)"
-        )
-    return loops
-
-
 def describe_controller(policy: LoadedPolicy, fmt: str, file: str) -> dict[str, Any]:
     """controller.yaml: the exported file's inputs, outputs and origin."""
     spec = get_phase(policy.phase)
@@ -277,7 +258,7 @@ def describe_controller(policy: LoadedPolicy, fmt: str, file: str) -> dict[str, 
             "max_angular_speed_rad_s": float(control.max_angular_speed),
             "control_period_s": float(cfg.phase_config(policy.phase).control_period),
         },
-        "inner_loops": _inner_loops(cfg, policy.phase),
+        "inner_loops": spec.inner_loops(cfg),
         "source": policy.describe(),
         "commit": policy.meta.get("commit") or git_commit(),
     }

@@ -155,6 +155,12 @@ class Phase(abc.ABC):
     def tool_twist(self, cfg: RecipeConfig, state: PegState, action: np.ndarray) -> np.ndarray:
         """World-frame TCP twist [vx, vy, vz, wx, wy, wz] commanded by a normalised action."""
 
+    def inner_loops(self, cfg: RecipeConfig) -> list[str]:
+        """What the arm adds to this phase's commanded twist (`tool_twist`), in words, for
+        a deployment to run as the policy was trained with it (controller.yaml)."""
+        gain = cfg.sim.control.yaw_hold_gain
+        return [f"wz = {gain:g} x yaw (rad/s per rad): the yaw held at 0"]
+
     @abc.abstractmethod
     def reward_terms(self, cfg: RecipeConfig, state: PegState) -> dict[str, np.ndarray]:
         """The step's reward terms by name, `total` included."""
@@ -250,6 +256,14 @@ class SearchPhase(Phase):
         w_xy = guide.search_orientation_hold(state.orientation, state.torque, cfg.search.guide)
         return np.concatenate([v, w_xy, [_yaw_hold(cfg, state)]])
 
+    def inner_loops(self, cfg):
+        g = cfg.search.guide
+        return [
+            *super().inner_loops(cfg),
+            f"[wx, wy] = [{g.kx3:g} roll + {g.kx4:g} Tx, {g.ky3:g} pitch + {g.ky4:g} Ty] "
+            "(rad/s; eq. 5's rotational part, on the TCP's tilt and torque)",
+        ]
+
     def reward_terms(self, cfg, state):
         return rewards.search_reward_terms(
             state.force, state.position, _handover_point(cfg), cfg.search.reward
@@ -333,6 +347,15 @@ class InsertPhase(Phase):
         # commands, so that a peg that starts tilted is levelled before the bore wedges it.
         w_xy = action[3:5] * control.max_angular_speed + cfg.insert.tilt_hold_gain * state.tool_tilt
         return np.concatenate([v, w_xy, [_yaw_hold(cfg, state)]])
+
+    def inner_loops(self, cfg):
+        loops = super().inner_loops(cfg)
+        if gain := cfg.insert.tilt_hold_gain:
+            loops.append(
+                f"[wx, wy] += {gain:g} x [roll, pitch] of the tool frame from the arm's "
+                "joints (rad/s per rad; insert.tilt_hold_gain)"
+            )
+        return loops
 
     def reward_terms(self, cfg, state):
         return rewards.insert_reward_terms(
