@@ -218,6 +218,8 @@ train:
     test_episodes: 10
     passes_to_halve: 3
     finetune_frames: 0
+    converged_tests: 0
+    converged_min_frames: 0
   pretrain:
     actor: true
     critic: true

@@ -32,8 +32,9 @@ def test_the_hold_adds_gain_times_the_tool_tilt_to_the_commanded_rotation() -> N
     twist = INSERT.tool_twist(cfg, state, np.array([0.0, 0.0, 0.0, 0.5, 0.0]))
     # wx = 0.5 * 0.2 - 10 * 0.01 = 0.0; wy = 0 - 10 * (-0.02) = 0.2 rad/s
     assert twist[3:5].tolist() == pytest.approx([0.5 * w_max - 0.1, 0.2])
-    # off (the shipped default): the action's rotation alone, eq. 9
-    off = INSERT.tool_twist(CFG, state, np.array([0.0, 0.0, 0.0, 0.5, 0.0]))
+    # off (the schema's default, the paper's eq. 9): the action's rotation alone
+    paper = with_overrides(CFG, ["insert.tilt_hold_gain=0"])
+    off = INSERT.tool_twist(paper, state, np.array([0.0, 0.0, 0.0, 0.5, 0.0]))
     assert off[3:5].tolist() == pytest.approx([0.5 * w_max, 0.0])
 
 

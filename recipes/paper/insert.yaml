@@ -93,6 +93,7 @@ insert:
   limit_lateral: 0.002
   success_z: 0.0
   force_abort: 50.0
+  tilt_hold_gain: 0.0           # eq. 9: the agent commands the rotation alone
   reward:
     k: 0.5
     force_max: 50.0
@@ -183,6 +184,8 @@ train:
     test_episodes: 10
     passes_to_halve: 3
     finetune_frames: 0          # no stage without the guide at the run's end
+    converged_tests: 0          # Algorithm 3 trains to the budget
+    converged_min_frames: 0
   pretrain:                     # the paper's §4
     actor: true
     critic: true
