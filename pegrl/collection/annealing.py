@@ -20,6 +20,7 @@ from pegrl.core.seeding import derive_seed
 __all__ = [
     "EpsilonAnnealer",
     "convergence",
+    "stays_stopped",
     "EpisodeOutcome",
     "fine_tuning",
     "run_annealing_test",
@@ -127,6 +128,13 @@ def convergence(cfg: RecipeConfig, annealer: EpsilonAnnealer, frames: int) -> st
         f"converged: the last {annealer.perfect} tests completed {annealer.test_episodes} of "
         f"{annealer.test_episodes} each (train.guidance.converged_tests={g.converged_tests})"
     )
+
+
+def stays_stopped(cfg: RecipeConfig, stopped: str) -> bool:
+    """Whether a run the convergence stop ended (`stopped`: its reason, "" if it was not)
+    stays ended: while the stop is on; a resume with `train.guidance.converged_tests=0`
+    trains it on to total_frames."""
+    return bool(stopped) and cfg.train.guidance.converged_tests > 0
 
 
 class EpisodeOutcome(Protocol):

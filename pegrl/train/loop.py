@@ -56,7 +56,7 @@ from tensordict.nn import TensorDictModule
 
 from pegrl.agents.pretrain import pretrain
 from pegrl.agents.updater import guide_anchor_scale
-from pegrl.collection.annealing import convergence, fine_tuning, run_annealing_test
+from pegrl.collection.annealing import convergence, fine_tuning, run_annealing_test, stays_stopped
 from pegrl.collection.replay import TRAJ_KEY, next_segment, replay_keys, trajectory_segments
 from pegrl.config import RecipeConfig
 from pegrl.core.progress import Progress
@@ -217,7 +217,7 @@ class Trainer:
             if not c.pretrained and not self._pretrain():
                 # stopped while pretraining: no checkpoint of a half-pretrained network
                 return TrainResult(self.run_dir, "interrupted", c, None, self._timings())
-            if cfg.train.guidance.converged_tests <= 0:
+            if not stays_stopped(cfg, c.stopped):
                 c.stopped = ""  # a resume with the stop off trains on to total_frames
             remaining = 0 if c.stopped else cfg.train.collector.total_frames - c.frames
             if remaining > 0 and not self.stop.is_set():

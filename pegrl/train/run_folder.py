@@ -24,6 +24,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
+from pegrl.collection.annealing import stays_stopped
 from pegrl.config import RecipeConfig, load_recipe, require_extras
 from pegrl.errors import PegrlError
 from pegrl.policies.export import export_run
@@ -138,12 +139,6 @@ def _finished_at(run_dir: Path) -> int | None:
     return frames if isinstance(frames, int) else None
 
 
-def _stays_stopped(counters: Counters, cfg: RecipeConfig) -> bool:
-    """A run the convergence stop ended stays ended while the stop is on (a resume with
-    `train.guidance.converged_tests=0` trains it on to total_frames)."""
-    return bool(counters.stopped) and cfg.train.guidance.converged_tests > 0
-
-
 def resume(
     run_dir: str | Path,
     progress: bool | None = None,
@@ -168,7 +163,8 @@ def resume(
         if (
             finished
             and (
-                counters.frames >= cfg.train.collector.total_frames or _stays_stopped(counters, cfg)
+                counters.frames >= cfg.train.collector.total_frames
+                or stays_stopped(cfg, counters.stopped)
             )
             and cfg.train.eval == saved.train.eval
         ):
