@@ -1,8 +1,9 @@
-# The shipped hole-insert agent (`make train-insert`; models/insert is its seed 3), written
-# out whole: no `base:`, every value of the scene and of the method here, so that what
-# `make train-insert` trains is what this file says (tests/test_shipped_recipe.py pins it to
-# the recipe models/insert/policy.yaml records). Left to the geometry on purpose: the
-# derived keys (start and hand-over heights, the rim law's heights, the pz scale).
+# The shipped hole-insert agent (`make train-insert`; models/insert is the median of its
+# five seeds), written out whole: no `base:`, every value of the scene and of the method
+# here, so that what `make train-insert` trains is what this file says
+# (tests/test_shipped_recipe.py pins it to the recipe models/insert/policy.yaml records).
+# Left to the geometry on purpose: the derived keys (start and hand-over heights, the rim
+# law's heights, the pz scale).
 #
 # What it adds to the paper's method (recipes/paper/insert.yaml; each value that differs is
 # marked `# paper recipe: ...`): scenes randomised per episode (friction, clearance, holder
@@ -11,9 +12,11 @@
 # an insert tool that may move at 75 mm/s (insert.max_linear_speed; the search agent
 # keeps 50 mm/s), with the learning's noise and anchor in the same m/s; a tilt hold on the
 # arm's own tilt (insert.tilt_hold_gain, the search phase's inner orientation loop carried
-# into the insert phase); and a third of the updates (150 per 450-frame batch). The last
-# actor is shipped (train.selection off). Why each value is what it is, with the measurements:
-# docs/robustness.md ("The shipped recipe") and the dated entries of docs/journal/.
+# into the insert phase); a third of the updates (150 per 450-frame batch); and a budget
+# that stops when two annealing tests in a row complete every episode
+# (train.guidance.converged_tests). The last actor is shipped (train.selection off). Why
+# each value is what it is, with the measurements: docs/robustness.md ("The shipped
+# recipe") and the dated entries of docs/journal/.
 # Train: `pegrl train recipes/insert.yaml [key=value ...]`.
 name: insert
 phase: insert
@@ -218,7 +221,7 @@ train:
     test_episodes: 10
     passes_to_halve: 3
     finetune_frames: 0
-    converged_tests: 0
+    converged_tests: 2                      # paper recipe: 0
     converged_min_frames: 0
   pretrain:
     actor: true

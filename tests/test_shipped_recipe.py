@@ -54,9 +54,9 @@ def test_the_shipped_recipe_is_what_models_insert_was_trained_with() -> None:
 
 
 def test_the_shipped_recipe_is_its_history_written_out() -> None:
-    """recipes/history/insert-hold.yaml (the chain it was built as) resolves the same."""
+    """recipes/history/insert-stop.yaml (the chain it was built as) resolves the same."""
     a = flatten(to_dict(load_recipe(SHIPPED)))
-    b = flatten(to_dict(load_recipe(RECIPES / "history" / "insert-hold.yaml")))
+    b = flatten(to_dict(load_recipe(RECIPES / "history" / "insert-stop.yaml")))
     assert {k for k in a if a[k] != b[k]} == {"name"}
 
 
