@@ -204,6 +204,7 @@ train:
     beta: 0.4
     slice_len: 16
     burn_in: 8
+    mirror: false
   collector:
     total_frames: 36000
     frames_per_batch: 450

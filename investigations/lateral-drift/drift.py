@@ -30,7 +30,7 @@ if src.startswith("guide:"):
     policy = load_guide("insert", src.removeprefix("guide:")).with_overrides(overrides)
 else:
     policy = load_policy(src, "insert").with_overrides(overrides)
-env = policy.make_env(seed=SEED)
+env = policy.build_env(seed=SEED)
 inserted = 0
 for i in range(episodes):
     td = rollout_episode(env, policy.module, SEED + i, 450)

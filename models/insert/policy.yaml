@@ -1,26 +1,26 @@
 format: 1
 phase: insert
-seed: 3
-commit: d9fe2077b1ad3e9853f63bd648fead6ea0d6b44c-dirty
-run: hold10-utd3-s3
-frames: 36000
-updates: 11400
+seed: 0
+commit: 91e5e67b158af7e65a5be8f7a55056ae56bb8d8f
+run: stop2-s0
+frames: 21600
+updates: 6600
 evaluation:
   episodes: 100
   seed: 10000
   success_rate: 1.0
   wilson_low: 0.9630065017930143
-  mean_steps: 107.13
-  p95_steps: 112.0
-  peak_force_n: 30.679087534329458
-  mean_abs_force_n: 1.5257596480086213
-  mean_reward_per_step: -0.10278776095270016
+  mean_steps: 106.63
+  p95_steps: 110.0
+  peak_force_n: 31.830711316034687
+  mean_abs_force_n: 1.4266612661416929
+  mean_reward_per_step: -0.10244680878321215
 export_overrides: []
-actor_sha256: 312d1a80e7d767d3128b59d72992d6619d376c0afe93422113b7f8a2a7da1f63
+actor_sha256: 508d408598c1344b66365c58aee7db315055549efb93bf310fde1c4e8c9ee455
 recipe:
-  name: hold10-utd3-s3
+  name: stop2-s0
   phase: insert
-  seed: 3
+  seed: 0
   sim:
     geometry:
       peg_diameter: 0.02495
@@ -280,6 +280,8 @@ recipe:
       test_episodes: 10
       passes_to_halve: 3
       finetune_frames: 0
+      converged_tests: 2
+      converged_min_frames: 0
     pretrain:
       actor: true
       critic: true

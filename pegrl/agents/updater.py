@@ -24,8 +24,11 @@ from tensordict import TensorDict, TensorDictBase
 from tensordict.nn import CudaGraphModule
 from torchrl.objectives import SoftUpdate, TD3Loss
 
+from pegrl.agents.symmetry import MirrorDraw
 from pegrl.collection.replay import LearnerBatch, sample_learner_batch, write_priorities
 from pegrl.config import RecipeConfig
+from pegrl.core.seeding import derive_seed
+from pegrl.envs.chain import stacked_dim
 from pegrl.sim.phases import FRICTION_KEY, get_phase
 
 
@@ -115,6 +118,15 @@ class TD3Updater:
         self.anchor_scale = torch.ones((), device=loss.min_action.device)
         """The TD3+BC anchor's weight (`set_anchor_scale`); a tensor, so that a captured
         CUDA graph reads its current value."""
+        self.mirror: MirrorDraw | None = None
+        """`train.replay.mirror`: each sampled slice seen in a mirror drawn for it."""
+        if cfg.train.replay.mirror:
+            self.mirror = MirrorDraw(
+                spec.observation_names,
+                spec.action_names,
+                stacked_dim(cfg, cfg.phase),
+                derive_seed(cfg.seed, "mirror"),
+            )
         self.burn_in = int(cfg.train.replay.burn_in) if cfg.train.network.recurrent else 0
         """Steps of each sampled slice that only warm the GRUs up (a recurrent learner)."""
         self.policy_delay = int(lc.policy_delay)
@@ -248,6 +260,8 @@ class TD3Updater:
         (`write_priorities`: prioritised buffers; a uniform one has nothing to write).
         Returns `step`'s figures, 0-d tensors."""
         batch = sample_learner_batch(replay, burn_in=self.burn_in)
+        if self.mirror is not None:
+            batch = self.mirror.apply(batch)  # priorities go back to the same indices
         td_error, out = self.step(batch)
         write_priorities(replay, batch.index, td_error)
         return out
@@ -297,6 +311,7 @@ class TD3Updater:
             "actor_optim": self.actor_optim.state_dict(),
             "critic_optim": self.critic_optim.state_dict(),
             "num_updates": self.num_updates,
+            **({"mirror": self.mirror.state_dict()} if self.mirror is not None else {}),
         }
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
@@ -309,3 +324,5 @@ class TD3Updater:
         self.actor_optim.load_state_dict(copy.deepcopy(state["actor_optim"]))
         self.critic_optim.load_state_dict(copy.deepcopy(state["critic_optim"]))
         self.num_updates = int(state["num_updates"])
+        if self.mirror is not None and "mirror" in state:
+            self.mirror.load_state_dict(state["mirror"])

@@ -148,6 +148,12 @@ class ReplayConfig:
     in every episode's first burn_in steps (a window or a carried state starts from zero
     at reset): 0 trains every age from 1 to slice_len (docs/journal/, "Training the
     episode's first steps")."""
+    mirror: bool = False
+    """Replay every sampled slice through one of the scene's four mirror symmetries
+    (identity, x -> -x, y -> -y, both: the half turn about the hole's axis), drawn per slice
+    from the recipe's seed: observations, next observations and actions sign-flipped as
+    polar and axial vectors, rewards unchanged (`pegrl.agents.symmetry`; docs/method.md,
+    "Mirrored replay"). Not with `network.critic_privileged`."""
 
 
 @dataclass

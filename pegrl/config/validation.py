@@ -303,6 +303,11 @@ def _check_train(cfg: RecipeConfig) -> None:
         raise PegrlError("train.cuda_graph=true needs train.device cuda (or auto on a GPU)")
     if t.compile and t.cuda_graph:
         raise PegrlError("train.compile=true and train.cuda_graph=true: choose one")
+    if r.mirror and n.critic_privileged:
+        raise PegrlError(
+            "train.replay.mirror=true and train.network.critic_privileged=true: the "
+            "privileged scene state has no mirror here; choose one"
+        )
     for key, widths in (("actor_hidden", n.actor_hidden), ("critic_hidden", n.critic_hidden)):
         if not widths or any(w < 1 for w in widths):
             raise PegrlError(f"train.network.{key} needs one or more widths >= 1, got {widths}")

@@ -165,6 +165,7 @@ train:
     beta: 0.4
     slice_len: 16               # unused without memory (trajectory slices of a recurrent learner)
     burn_in: 8
+    mirror: false
   collector:
     total_frames: 36000         # the experiment's budget; the no-guidance window is 25,000 steps
     frames_per_batch: 450       # one full-length episode

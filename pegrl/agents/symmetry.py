@@ -1,0 +1,107 @@
+"""The mirror symmetries of a round peg in a round hole, as sign flips of the learner's
+observations and actions (`train.replay.mirror`, docs/method.md, "Mirrored replay").
+
+Why: the scene is the same seen in a mirror through the hole's axis. A mirror that sends
+y to -y flips the y component of every polar vector (position, force, linear velocity) and
+the x and z components of every axial one (torque, angular velocity: T = r x F); the mirror
+in x likewise; the two together are the half turn about the axis, which flips both lateral
+components of everything and keeps z. The reward terms (|F|, |T|, pz), the aborts (|px|,
+|py| and the tilt against their limits) and the teacher's gains (x and y the same) do not
+change under any of the four, so a transition seen in a mirror is another transition of
+the same task.
+
+A learner that does not know it can be wrong in one direction only: the insert policy
+trained without it moves its first steps, before any contact, the same way whatever the
+offset (docs/journal/, "The lateral drift"). The teacher commands nothing lateral there.
+Replaying each sampled slice through one of the four mirrors, drawn per slice, shows the
+critic and the actor every transition in all four orientations; the actor, the exported
+controller and the env are unchanged.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
+import torch
+
+if TYPE_CHECKING:
+    from pegrl.collection.replay import LearnerBatch
+
+MIRRORS: tuple[tuple[str, ...], ...] = ((), ("x",), ("y",), ("x", "y"))
+"""The symmetry group: the identity, the mirror that flips x, the one that flips y, and
+both (the half turn about the hole's axis)."""
+
+_POLAR = {"p", "F", "v"}
+"""Name prefixes of polar vectors (position, force, linear velocity)."""
+_AXIAL = {"T", "w"}
+"""Name prefixes of axial vectors (torque, angular velocity)."""
+
+
+def mirror_sign(name: str, flipped: Sequence[str]) -> float:
+    """The sign a mirror flipping the axes `flipped` (a subset of x, y) puts on the named
+    component (`px`, `Fy`, `Tx`, `wy`, ...): -1 where it changes sign, else 1.
+
+    A polar component changes sign under each mirror of its own axis; an axial component
+    under each mirror of the other axes (for z: of x and of y)."""
+    kind, axis = name[:1], name[1:]
+    if kind not in _POLAR | _AXIAL or axis not in ("x", "y", "z"):
+        raise ValueError(f"no mirror rule for the component {name!r}")
+    flips = sum((ax == axis) == (kind in _POLAR) for ax in flipped)
+    return -1.0 if flips % 2 else 1.0
+
+
+def mirror_signs(names: Sequence[str], repeat: int = 1) -> torch.Tensor:
+    """[len(MIRRORS), repeat x len(names)]: each mirror's signs on a vector of the named
+    components (`repeat` frames of them side by side, for stacked observations)."""
+    rows = [[mirror_sign(n, m) for n in names] * repeat for m in MIRRORS]
+    return torch.tensor(rows, dtype=torch.float32)
+
+
+class MirrorDraw:
+    """Draws one mirror per sampled slice and applies it to a learner batch's observations
+    and actions (`apply`). Its generator is seeded from the recipe, and its state travels
+    with the learner's checkpoint (`state_dict`)."""
+
+    def __init__(
+        self, observation_names: Sequence[str], action_names: Sequence[str], obs_dim: int, seed: int
+    ) -> None:
+        base = len(observation_names)
+        if obs_dim % base:
+            raise ValueError(f"observation width {obs_dim} is not a multiple of {base}")
+        self.obs_signs = mirror_signs(observation_names, obs_dim // base)
+        self.action_signs = mirror_signs(action_names)
+        self.generator = torch.Generator().manual_seed(int(seed))
+
+    def draw(self, n: int) -> torch.Tensor:
+        """n mirror indices into `MIRRORS`, uniform."""
+        return torch.randint(len(MIRRORS), (n,), generator=self.generator)
+
+    def signs(self, index: torch.Tensor, like: torch.Tensor, table: torch.Tensor) -> torch.Tensor:
+        """The rows `index` of `table`, shaped to broadcast over `like` ([B, D] or a slice
+        batch's [B, L, D]) and on its device."""
+        rows = table.index_select(0, index).to(like.device, like.dtype)
+        return rows.unsqueeze(1) if like.dim() == 3 else rows
+
+    def apply(self, batch: LearnerBatch) -> LearnerBatch:
+        """`batch` with each slice (or transition) seen in its drawn mirror: observations,
+        next observations and actions sign-flipped; reward, termination, priorities and
+        the scene's friction (scalars) unchanged. A batch with privileged critic inputs is
+        refused (their mirror is not defined here; the recipe check refuses the pair)."""
+        if batch.privileged is not None:
+            raise ValueError("a mirrored replay cannot carry privileged critic inputs")
+        index = self.draw(batch.observation.shape[0])
+        obs = self.signs(index, batch.observation, self.obs_signs)
+        return batch._replace(
+            observation=batch.observation * obs,
+            next_observation=batch.next_observation * obs,
+            action=batch.action * self.signs(index, batch.action, self.action_signs),
+        )
+
+    def state_dict(self) -> dict[str, torch.Tensor]:
+        """The generator's state (a resumed run draws on where it stopped)."""
+        return {"generator": self.generator.get_state()}
+
+    def load_state_dict(self, state: dict[str, torch.Tensor]) -> None:
+        """Restore `state_dict`'s generator."""
+        self.generator.set_state(state["generator"])
