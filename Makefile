@@ -44,7 +44,7 @@ lint: $(STAMP)
 # The shipped insert agent (models/insert): recipes/insert.yaml, written out whole
 # (randomised scenes with the rim law as teacher, a GRU memory over the last 16
 # observations, a 75 mm/s insert tool, a tilt hold on the arm's own tilt, a third of the
-# updates; docs/robustness.md). `pegrl export runs/insert --out
+# updates, a stop once two annealing tests in a row are perfect; docs/robustness.md). `pegrl export runs/insert --out
 # models/insert` ships a run. Its predecessors are in recipes/history/ (e.g.
 # INSERT_RECIPE=recipes/history/insert-memory.yaml, the same agent for a 50 mm/s tool), the
 # paper's experiment is recipes/paper/insert.yaml.
@@ -58,7 +58,7 @@ train-search: $(STAMP)
 train-smoke: $(STAMP)
 	$(BIN)/pegrl train recipes/smoke.yaml $(ARGS)
 
-# What `make train-insert` trains, on 5 seeds (11-13 min each here; resumable: rerun to go
+# What `make train-insert` trains, on 5 seeds (7-11 min each here; resumable: rerun to go
 # on), each evaluated on the same 100 held-out seeds beside the guide: results/seeds/<recipe
 # file name>/ (results/seeds/insert/ for the shipped recipe).
 SEED_RECIPE ?= $(INSERT_RECIPE)

@@ -82,6 +82,6 @@ def test_train_insert_times_are_the_measured_ones() -> None:
         wall = {r.split(",")[4]: float(r.split(",")[5]) for r in rows[1:]}
         return (wall["time/wall_s"] + wall["time/final_eval_s"]) / 60
 
-    assert alone == round(minutes("hold10-utd3-s4"), 1) == 10.6
-    runs = [minutes(f"hold10-utd3-s{s}") for s in range(5)]
-    assert (low, high) == (round(min(runs)), round(max(runs))) == (11, 13)
+    assert alone == round(minutes("stop2-s4"), 1) == 7.2
+    runs = [minutes(f"stop2-s{s}") for s in range(5)]
+    assert (low, high) == (round(min(runs)), round(max(runs))) == (7, 11)

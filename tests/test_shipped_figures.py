@@ -18,7 +18,7 @@ REPORTING = REPO / "results" / "reporting"
 ranges"): the hard grid from 800000, nominal from 801000, the five seeds from 802000, the
 assemblies from 803000."""
 SHIPPED_RUN = yaml.safe_load((REPO / "models/insert/policy.yaml").read_text())["run"]
-SEED_RUNS = [f"hold10-utd3-s{seed}" for seed in range(5)]
+SEED_RUNS = [f"stop2-s{seed}" for seed in range(5)]
 OUT_OF_THE_BOX = {"friction 0.45": "friction-0.45", "tilt 4 deg": "tilt-4deg",
                   "clearance 0.005 mm": "clearance-5um"}  # fmt: skip
 

@@ -47,14 +47,17 @@ from torch import nn
 from torchrl.modules import MLP, GRUModule
 
 from pegrl.agents.layers import CatThen
+from pegrl.agents.symmetry import HalfTurn
 from pegrl.envs.chain import MEMORY_KEY, MEMORY_STATE_KEY, MEMORY_WINDOW_KEY
 
 __all__ = [
     "RecurrentActor",
     "SequenceActor",
     "SequenceCritic",
+    "TurnedWindowActor",
     "WindowedGRU",
     "push_window",
+    "turned_window_step",
     "unroll",
     "window_memory",
     "window_step",
@@ -69,13 +72,23 @@ class SequenceActor(nn.Module):
     starts from zero at the slice's first step; the first `burn_in` outputs are dropped.
     """
 
-    def __init__(self, gru: nn.GRU, head: nn.Module, burn_in: int) -> None:
+    def __init__(
+        self, gru: nn.GRU, head: nn.Module, burn_in: int, turn: HalfTurn | None = None
+    ) -> None:
         super().__init__()
         self.gru = gru
         self.head = head
         self.burn_in = int(burn_in)
+        self.turn = turn
+        """`train.network.equivariant`: the actor averaged over the half turn about the
+        hole's axis (`pegrl.agents.symmetry.HalfTurn`); None: the plain actor."""
 
     def forward(self, observation: torch.Tensor) -> torch.Tensor:
+        if self.turn is None:
+            return self._act(observation)
+        return self.turn.combine(self._act(self.turn.pair(observation)))
+
+    def _act(self, observation: torch.Tensor) -> torch.Tensor:
         memory = unroll(self.gru, observation)
         k = self.burn_in
         return self.head(torch.cat([observation[..., k:, :], memory[..., k:, :]], -1))
@@ -158,6 +171,48 @@ def window_step(
     return window_memory(gru, window, traceable), window
 
 
+def turned_window_step(
+    gru: nn.GRU,
+    head: nn.Module,
+    turn: HalfTurn,
+    window: torch.Tensor,
+    observation: torch.Tensor,
+    traceable: bool = False,
+) -> tuple[torch.Tensor, torch.Tensor]:
+    """One acting step of the equivariant windowed actor: `observation` pushed into
+    `window` (which keeps the observations as seen), the GRU and the head run on the
+    window and on its half turn in one batch, the two actions averaged (`HalfTurn`).
+    Returns (action, the next window). The env's acting module and the exported
+    controller both step this way."""
+    window = push_window(window, observation)
+    memory = window_memory(gru, turn.pair(window, flagged=True), traceable)
+    action = turn.combine(head(torch.cat([turn.pair(observation), memory], -1)))
+    return action, window
+
+
+class TurnedWindowActor(TensorDictModuleBase):
+    """The acting step of an equivariant windowed actor (`train.network.equivariant` with
+    `memory_window: K`), in the env's TensorDict: reads `observation`, `MEMORY_WINDOW_KEY`
+    and `is_init`; writes `action` and `("next", MEMORY_WINDOW_KEY)` (`turned_window_step`).
+    Its `gru` and `head` are the learner's `SequenceActor`'s."""
+
+    def __init__(self, sequence: SequenceActor) -> None:
+        super().__init__()
+        if sequence.turn is None:
+            raise ValueError("TurnedWindowActor needs a SequenceActor with a half turn")
+        self.gru, self.head, self.turn = sequence.gru, sequence.head, sequence.turn
+        self.in_keys = ["observation", MEMORY_WINDOW_KEY, "is_init"]
+        self.out_keys = ["action", ("next", MEMORY_WINDOW_KEY)]
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        observation, window, is_init = (tensordict.get(k) for k in self.in_keys)
+        window = torch.where(is_init.unsqueeze(-1), torch.zeros_like(window), window)
+        action, window = turned_window_step(self.gru, self.head, self.turn, window, observation)
+        tensordict.set("action", action)
+        tensordict.set(("next", MEMORY_WINDOW_KEY), window)
+        return tensordict
+
+
 class WindowedGRU(TensorDictModuleBase):
     """One acting step of `train.network.memory_window: K`, in the env's TensorDict:
     reads `observation` [..., D], `MEMORY_WINDOW_KEY` [..., K, D + 1] and `is_init`;
@@ -195,6 +250,14 @@ class RecurrentActor(TensorDictSequential):
 
     def __init__(self, sequence: SequenceActor, window: int = 0) -> None:
         gru: TensorDictModuleBase
+        if sequence.turn is not None:
+            # the equivariant actor: GRU and head in one step, on the window and its turn
+            if not window:
+                raise ValueError("an equivariant recurrent actor acts on a window (memory_window)")
+            super().__init__(TurnedWindowActor(sequence))
+            self.window = int(window)
+            self.__dict__["sequence"] = sequence
+            return
         if window:
             gru = WindowedGRU(sequence.gru)
         else:

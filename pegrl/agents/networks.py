@@ -14,7 +14,9 @@ from torchrl.modules import MLP
 
 from pegrl.agents.layers import CatThen, ThenTanh
 from pegrl.agents.memory import RecurrentActor, SequenceActor, SequenceCritic
+from pegrl.agents.symmetry import HalfTurn, HalfTurnAveraged
 from pegrl.config import RecipeConfig
+from pegrl.sim.phases import get_phase
 
 
 def action_bounds(action_spec: TensorSpec) -> tuple[torch.Tensor, torch.Tensor]:
@@ -55,6 +57,10 @@ def make_actor(cfg: RecipeConfig, obs_dim: int, action_spec: TensorSpec) -> Tens
     low, high = action_bounds(action_spec)
     net_cfg = cfg.train.network
     memory = net_cfg.memory_hidden if net_cfg.recurrent else 0
+    turn = None
+    if net_cfg.equivariant:  # the half-turn average (pegrl.agents.symmetry)
+        phase = get_phase(cfg.phase)
+        turn = HalfTurn(phase.observation_names, phase.action_names, obs_dim)
     net = nn.Sequential(
         MLP(
             in_features=obs_dim + memory,
@@ -66,8 +72,10 @@ def make_actor(cfg: RecipeConfig, obs_dim: int, action_spec: TensorSpec) -> Tens
     )
     if memory:
         gru = nn.GRU(obs_dim, memory, batch_first=True)
-        sequence = SequenceActor(gru, net, cfg.train.replay.burn_in)
+        sequence = SequenceActor(gru, net, cfg.train.replay.burn_in, turn)
         return RecurrentActor(sequence, net_cfg.memory_window)
+    if turn is not None:
+        net = HalfTurnAveraged(net, turn)
     return TensorDictModule(net, in_keys=["observation"], out_keys=["action"])
 
 

@@ -24,6 +24,7 @@ from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 import torch
+from torch import nn
 
 if TYPE_CHECKING:
     from pegrl.collection.replay import LearnerBatch
@@ -105,3 +106,55 @@ class MirrorDraw:
     def load_state_dict(self, state: dict[str, torch.Tensor]) -> None:
         """Restore `state_dict`'s generator."""
         self.generator.set_state(state["generator"])
+
+
+class HalfTurn(nn.Module):
+    """The half turn about the hole's axis (the mirrors of x and of y together) as the
+    averaging of an equivariant actor (`train.network.equivariant`):
+
+        pi(s) = (f(s) + M_a f(M_s s)) / 2
+
+    M_s, M_a: the half turn's signs on the observation and the action (-1 on every
+    lateral component, x and y, of a polar or an axial vector). Then pi(M_s s) = M_a pi(s)
+    for any network f, exactly: the actor cannot prefer a direction the scene does not
+    give it, and where the observation is the same after the half turn (before any
+    contact, or a peg on the hole's axis) its lateral action is 0.
+
+    `pair(x)` stacks x and its half turn along a new first dimension (one forward of f for
+    both, any batch shape); `combine(a)` averages f's two halves back. A window of observations
+    [..., K, D + 1] (the observed flag last) is turned with the flag kept (`pair(window,
+    flagged=True)`)."""
+
+    def __init__(self, observation_names: Sequence[str], action_names: Sequence[str], obs_dim: int):
+        super().__init__()
+        base = len(observation_names)
+        if obs_dim % base:
+            raise ValueError(f"observation width {obs_dim} is not a multiple of {base}")
+        turn = MIRRORS.index(("x", "y"))
+        self.register_buffer("obs_sign", mirror_signs(observation_names, obs_dim // base)[turn])
+        self.register_buffer("action_sign", mirror_signs(action_names)[turn])
+
+    def pair(self, x: torch.Tensor, flagged: bool = False) -> torch.Tensor:
+        """stack([x, M_s x]) (a new first dimension of 2); `flagged`: x's last column is a
+        flag, left as it is."""
+        sign = self.obs_sign
+        if flagged:
+            sign = torch.cat([sign, sign.new_ones(1)])
+        return torch.stack([x, x * sign])
+
+    def combine(self, action: torch.Tensor) -> torch.Tensor:
+        """(a[0] + M_a a[1]) / 2 for a = f(pair(x))."""
+        return 0.5 * (action[0] + action[1] * self.action_sign)
+
+
+class HalfTurnAveraged(nn.Module):
+    """A memoryless actor network made equivariant by `HalfTurn` (observation [..., D] in,
+    action [..., A] out); `net` is the plain network (its state_dict keys under `net.`)."""
+
+    def __init__(self, net: nn.Module, turn: HalfTurn) -> None:
+        super().__init__()
+        self.net = net
+        self.turn = turn
+
+    def forward(self, observation: torch.Tensor) -> torch.Tensor:
+        return self.turn.combine(self.net(self.turn.pair(observation)))

@@ -43,6 +43,14 @@ class NetworkConfig:
     observation alone and stays deployable. Why: the critic that rates the teacher's action
     against the actor's (`train.loss.guide_bc_filter`) can then tell the scenes where the
     teacher fails from those where it succeeds, which pz and F/T alone blur."""
+    equivariant: bool = False
+    """The actor averaged over the half turn about the hole's axis: pi(s) = (f(s) + M_a
+    f(M_s s)) / 2, M the sign flip of every lateral (x, y) component (pegrl.agents.symmetry.
+    HalfTurn), so that pi(M_s s) = M_a pi(s) exactly and, where the observation is the
+    same after the half turn (before any contact), the lateral action is 0. Why: the
+    plain actor moves its first steps one way whatever the offset (docs/journal/, "The
+    lateral drift"). A recurrent actor needs `memory_window` >= 1. The critics are
+    unchanged; the exported controller averages the same way."""
 
     @property
     def recurrent(self) -> bool:

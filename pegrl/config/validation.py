@@ -447,6 +447,11 @@ def _check_memory(cfg: RecipeConfig) -> None:
             f"train.replay.slice_len ({r.slice_len}) with train.network.memory={n.memory} "
             "(a batch is whole slices)"
         )
+    if n.equivariant and not n.memory_window:
+        raise PegrlError(
+            "train.network.equivariant=true with train.network.memory=gru needs "
+            "train.network.memory_window >= 1 (a carried GRU state has no half turn)"
+        )
     if cfg.train.cuda_graph or cfg.train.compile:
         raise PegrlError(
             f"train.network.memory={n.memory} runs eager: train.cuda_graph and train.compile "

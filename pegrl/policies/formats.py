@@ -53,7 +53,8 @@ import torch
 import yaml
 from torch import nn
 
-from pegrl.agents.memory import RecurrentActor, window_step
+from pegrl.agents.memory import RecurrentActor, turned_window_step, window_step
+from pegrl.agents.symmetry import HalfTurn
 from pegrl.config import RecipeLike, resolve_recipe
 from pegrl.core.extras import require
 from pegrl.envs.transforms import Deadband, ObservationScale
@@ -129,13 +130,20 @@ class RecurrentControllerPolicy(nn.Module):
     zero state is the state at an episode's start."""
 
     def __init__(
-        self, observation_steps: list[nn.Module], gru: nn.GRU, head: nn.Module, window: int = 0
+        self,
+        observation_steps: list[nn.Module],
+        gru: nn.GRU,
+        head: nn.Module,
+        window: int = 0,
+        turn: HalfTurn | None = None,
     ) -> None:
         super().__init__()
         self.observation_steps = nn.Sequential(*observation_steps)
         self.gru = gru
         self.head = head
         self.window = int(window)
+        self.turn = turn
+        """An equivariant actor's half-turn average (`turned_window_step`); None: plain."""
 
     @property
     def state_shape(self) -> tuple[int, int]:
@@ -146,6 +154,8 @@ class RecurrentControllerPolicy(nn.Module):
         self, observation: torch.Tensor, memory_state: torch.Tensor
     ) -> tuple[torch.Tensor, torch.Tensor]:
         x = self.observation_steps(observation)
+        if self.turn is not None:
+            return turned_window_step(self.gru, self.head, self.turn, memory_state, x, True)
         if self.window:
             memory, state = window_step(self.gru, memory_state, x, traceable=True)
             return self.head(torch.cat([x, memory], -1)), state
@@ -188,7 +198,9 @@ def controller_policy(policy: LoadedPolicy) -> ControllerPolicy | RecurrentContr
     module: nn.Module
     if is_recurrent(policy):
         sequence = policy.module.sequence  # RecurrentActor's learner view: its GRU and head
-        module = RecurrentControllerPolicy(steps, sequence.gru, sequence.head, policy.module.window)
+        module = RecurrentControllerPolicy(
+            steps, sequence.gru, sequence.head, policy.module.window, sequence.turn
+        )
     else:
         network = policy.module.module  # the TensorDictModule's nn.Module (MLP + bounded tanh)
         module = ControllerPolicy(steps, network)

@@ -133,6 +133,7 @@ train:
     memory_hidden: 32           # unused without memory
     memory_window: 0            # unused without memory (0: a recurrent actor carries its state)
     critic_privileged: false    # the paper's critics see what the actor sees
+    equivariant: false          # the paper's actor: a plain MLP
   loss:
     gamma: 0.99                 # the plain-TD3 target's discount (the no-normret variant)
     normalized_return: true     # eq. 13
