@@ -189,15 +189,21 @@ def test_the_guide_is_not_exportable(tmp_path: Path, capsys) -> None:
 STEPS, BATCH = 30, 3
 
 
-def _recurrent_run(tmp_path: Path, window: int = 0) -> Path:
+def _recurrent_run(tmp_path: Path, window: int = 0, equivariant: bool = False) -> Path:
     """A run folder holding a freshly initialised recurrent insert actor (seeded), acting
-    on a `window` of observations (0: the carried state)."""
+    on a `window` of observations (0: the carried state), averaged over the half turn
+    about the hole's axis where `equivariant`."""
     from pegrl.config import load_recipe, with_overrides
     from pegrl.policies.sources import build_actor
 
     cfg = with_overrides(
         load_recipe("recipes/smoke.yaml"),
-        {**GRU, "phase": "insert", "train.network.memory_window": window},
+        {
+            **GRU,
+            "phase": "insert",
+            "train.network.memory_window": window,
+            "train.network.equivariant": equivariant,
+        },
     )
     torch.manual_seed(0)
     return _run_folder(tmp_path / "runs" / "gru", cfg, build_actor(cfg, "insert"))
@@ -231,20 +237,21 @@ def _recurrent_reference(src: str, raw: np.ndarray) -> np.ndarray:
 
 
 @pytest.mark.parametrize(
-    ("trained", "window"),
-    [(False, 0), (True, 0), (False, 4)],
-    ids=["fresh-gru8", "trained-gru32", "fresh-gru8-window4"],
+    ("trained", "window", "equivariant"),
+    [(False, 0, False), (True, 0, False), (False, 4, False), (False, 4, True)],
+    ids=["fresh-gru8", "trained-gru32", "fresh-gru8-window4", "fresh-gru8-window4-equivariant"],
 )
 def test_a_recurrent_policy_exports_with_its_hidden_state_in_and_out(
-    tmp_path: Path, trained: bool, window: int
+    tmp_path: Path, trained: bool, window: int, equivariant: bool
 ) -> None:
     """ONNX and TorchScript of a GRU actor (a freshly initialised one, a trained policy
     folder of recipes/insert-memory.yaml, and a fresh one acting on a window of 4
-    observations), called once per step with the previous call's state (zeros first),
+    observations, and that one averaged over the half turn about the hole's axis), called
+    once per step with the previous call's state (zeros first),
     give the acting RecurrentActor's actions over a sequence (longer than the window); the
     state is a real input (a zero state at every step acts otherwise) and controller.yaml
     names it."""
-    src = str(TRAINED_GRU) if trained else str(_recurrent_run(tmp_path, window))
+    src = str(TRAINED_GRU) if trained else str(_recurrent_run(tmp_path, window, equivariant))
     hidden = load_policy(src, "insert").cfg.train.network.memory_hidden
     state_shape = (window, 7) if window else (1, hidden)  # window: 6 insert inputs + a flag
     onnx_path = export_policy(src, tmp_path / "ctrl", "onnx")
