@@ -3,7 +3,8 @@ drift"): randomisation off, friction 0.05, clearance 25 um, no tilt, the offset 
 1.5 mm in a uniform direction, episodes from the screening seeds 700000 + i. One line per
 episode: the start offset's direction (deg from +x), the start (px, py), the largest
 |px| and |py| reached (the LATERAL abort is at 2 mm on either axis), the step of that
-largest excursion, the episode's end and the mean action (vx, vy) over the first 20 steps.
+largest excursion, the episode's end and the mean action (vx, vy) over the first 20 steps;
+last, the first action (the same observation starts every episode) and its spread.
 
     python investigations/lateral-drift/drift.py models/insert 60
     python investigations/lateral-drift/drift.py guide:recipes/insert.yaml 60
@@ -31,12 +32,13 @@ if src.startswith("guide:"):
 else:
     policy = load_policy(src, "insert").with_overrides(overrides)
 env = policy.build_env(seed=SEED)
-inserted = 0
+inserted, firsts = 0, []
 for i in range(episodes):
     td = rollout_episode(env, policy.module, SEED + i, 450)
     p = td["next", "position"].numpy() * 1000
     p0 = td["position"][0].numpy() * 1000
     a = td["action"].numpy()
+    firsts.append(a[0])
     ok = bool(td["next", "success"][-1].any())
     inserted += ok
     k = int(np.abs(p[:, :2]).max(axis=1).argmax())
@@ -48,4 +50,8 @@ for i in range(episodes):
         f"{len(p)} steps  a0-20 ({a[:20, 0].mean():+.3f}, {a[:20, 1].mean():+.3f})",
         flush=True,
     )
-print(f"{src}: {inserted}/{episodes} inserted")
+first = np.array(firsts)
+print(
+    f"{src}: {inserted}/{episodes} inserted; first action (vx, vy, vz, wx, wy) "
+    f"{np.array2string(first.mean(0), precision=3)}, spread over episodes {np.ptp(first, 0).max():.1e}"
+)
