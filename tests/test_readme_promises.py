@@ -33,13 +33,11 @@ def _smoke_updates() -> tuple[int, int]:
 
 
 def test_train_insert_seed_is_said_as_it_is() -> None:
-    said = re.search(r"at\s+the recipe's seed (\d+) \(the shipped actor is its seed (\d+): "
-                     r"`make train-insert ARGS=seed=(\d+)`", README)  # fmt: skip
+    said = re.search(r"at\s+the recipe's seed (\d+), which is the shipped actor's", README)
     assert said, "README does not say which seed make train-insert trains"
-    default, shipped, again = map(int, said.groups())
-    assert default == load_recipe(REPO / _make_variable("INSERT_RECIPE")).seed == 0
     meta = yaml.safe_load((REPO / "models" / "insert" / "policy.yaml").read_text())
-    assert shipped == again == meta["seed"] == 3
+    default = load_recipe(REPO / _make_variable("INSERT_RECIPE")).seed
+    assert int(said.group(1)) == default == meta["seed"] == 0
 
 
 def test_make_seeds_row_names_its_recipe_and_seeds() -> None:

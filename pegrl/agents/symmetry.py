@@ -1,5 +1,7 @@
 """The mirror symmetries of a round peg in a round hole, as sign flips of the learner's
-observations and actions (`train.replay.mirror`, docs/method.md, "Mirrored replay").
+observations and actions (`train.replay.mirror`), and the half-turn average of an
+equivariant actor (`train.network.equivariant`; docs/method.md, "a learner free to leave
+its teacher").
 
 Why: the scene is the same seen in a mirror through the hole's axis. A mirror that sends
 y to -y flips the y component of every polar vector (position, force, linear velocity) and

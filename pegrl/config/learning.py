@@ -161,7 +161,7 @@ class ReplayConfig:
     (identity, x -> -x, y -> -y, both: the half turn about the hole's axis), drawn per slice
     from the recipe's seed: observations, next observations and actions sign-flipped as
     polar and axial vectors, rewards unchanged (`pegrl.agents.symmetry`; docs/method.md,
-    "Mirrored replay"). Not with `network.critic_privileged`."""
+    "a learner free to leave its teacher"). Not with `network.critic_privileged`."""
 
 
 @dataclass
