@@ -53,5 +53,6 @@ for i in range(episodes):
 first = np.array(firsts)
 print(
     f"{src}: {inserted}/{episodes} inserted; first action (vx, vy, vz, wx, wy) "
-    f"{np.array2string(first.mean(0), precision=3)}, spread over episodes {np.ptp(first, 0).max():.1e}"
+    f"{np.array2string(first.mean(0), precision=3)}, "
+    f"spread over episodes {np.ptp(first, 0).max():.1e}"
 )
