@@ -1,0 +1,31 @@
+# What each training session of this run ran on (pegrl.runs.info); the recipe is config.yaml.
+sessions:
+- started: '2026-12-24T19:36:52Z'
+  frames: 0
+  recipe_sha256: 833d503533d8bfd6682778c95a8d27314ec343709c4d7b2f82dfe68584168a2b
+  commit: f0264bd47daf4b98440212fd5caa288dda9ae7f4
+  dirty:
+    files: []
+    diff_sha256: null
+  packages:
+    pegrl: 0.1.0
+    torch: 2.14.1
+    torchrl: 0.14.1
+    tensordict: 0.14.3
+    mujoco: 4.0.1
+    dm-control: 1.0.52
+    numpy: 2.4.6
+    python: 3.11.7
+  platform: Linux-6.18.44-fc-v5725-x86_64-with-glibc2.36
+  cpu:
+    model: AMD EPYC
+    cores: 2
+    usable: 2
+    capability: AVX512
+  threads:
+    torch_intra_op: 2
+    torch_inter_op: 2
+    train: 1
+    pretrain: 1
+    eval: 1
+    env: {}
