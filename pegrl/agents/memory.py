@@ -57,6 +57,7 @@ __all__ = [
     "TurnedWindowActor",
     "WindowedGRU",
     "push_window",
+    "reset_window",
     "turned_window_step",
     "unroll",
     "window_memory",
@@ -160,6 +161,12 @@ def push_window(window: torch.Tensor, observation: torch.Tensor) -> torch.Tensor
     return torch.cat([window[..., 1:, :], row.unsqueeze(-2)], -2)
 
 
+def reset_window(window: torch.Tensor, is_init: torch.Tensor) -> torch.Tensor:
+    """`window` [..., K, D + 1] emptied (all zeros) where `is_init` [..., 1]: an episode's
+    first step starts from no observed rows."""
+    return torch.where(is_init.unsqueeze(-1), torch.zeros_like(window), window)
+
+
 def window_step(
     gru: nn.GRU, window: torch.Tensor, observation: torch.Tensor, traceable: bool = False
 ) -> tuple[torch.Tensor, torch.Tensor]:
@@ -206,7 +213,7 @@ class TurnedWindowActor(TensorDictModuleBase):
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
         observation, window, is_init = (tensordict.get(k) for k in self.in_keys)
-        window = torch.where(is_init.unsqueeze(-1), torch.zeros_like(window), window)
+        window = reset_window(window, is_init)
         action, window = turned_window_step(self.gru, self.head, self.turn, window, observation)
         tensordict.set("action", action)
         tensordict.set(("next", MEMORY_WINDOW_KEY), window)
@@ -231,8 +238,7 @@ class WindowedGRU(TensorDictModuleBase):
         self, observation: torch.Tensor, window: torch.Tensor, is_init: torch.Tensor
     ) -> tuple[torch.Tensor, torch.Tensor]:
         """(memory, next window) of one step (is_init [..., 1])."""
-        window = torch.where(is_init.unsqueeze(-1), torch.zeros_like(window), window)
-        return window_step(self.gru, window, observation)
+        return window_step(self.gru, reset_window(window, is_init), observation)
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
         memory, window = self.step(*(tensordict.get(k) for k in self.in_keys))
@@ -249,27 +255,26 @@ class RecurrentActor(TensorDictSequential):
     (`SequenceActor`)."""
 
     def __init__(self, sequence: SequenceActor, window: int = 0) -> None:
-        gru: TensorDictModuleBase
+        modules: list[TensorDictModuleBase]
         if sequence.turn is not None:
             # the equivariant actor: GRU and head in one step, on the window and its turn
             if not window:
                 raise ValueError("an equivariant recurrent actor acts on a window (memory_window)")
-            super().__init__(TurnedWindowActor(sequence))
-            self.window = int(window)
-            self.__dict__["sequence"] = sequence
-            return
-        if window:
-            gru = WindowedGRU(sequence.gru)
+            modules = [TurnedWindowActor(sequence)]
         else:
-            gru = GRUModule(
-                gru=sequence.gru,
-                in_keys=["observation", MEMORY_STATE_KEY, "is_init"],
-                out_keys=[MEMORY_KEY, ("next", MEMORY_STATE_KEY)],
+            if window:
+                gru: TensorDictModuleBase = WindowedGRU(sequence.gru)
+            else:
+                gru = GRUModule(
+                    gru=sequence.gru,
+                    in_keys=["observation", MEMORY_STATE_KEY, "is_init"],
+                    out_keys=[MEMORY_KEY, ("next", MEMORY_STATE_KEY)],
+                )
+            head = TensorDictModule(
+                CatThen(sequence.head), in_keys=["observation", MEMORY_KEY], out_keys=["action"]
             )
-        head = TensorDictModule(
-            CatThen(sequence.head), in_keys=["observation", MEMORY_KEY], out_keys=["action"]
-        )
-        super().__init__(gru, head)
+            modules = [gru, head]
+        super().__init__(*modules)
         self.window = int(window)
         # not a submodule: its GRU and head are the two modules above (no second copy of
         # the weights in state_dict); deepcopy keeps the sharing through its memo

@@ -15,9 +15,10 @@ the same task.
 A learner that does not know it can be wrong in one direction only: the insert policy
 trained without it moves its first steps, before any contact, the same way whatever the
 offset (docs/journal/, "The lateral drift"). The teacher commands nothing lateral there.
-Replaying each sampled slice through one of the four mirrors, drawn per slice, shows the
-critic and the actor every transition in all four orientations; the actor, the exported
-controller and the env are unchanged.
+Two uses: `MirrorDraw` replays each sampled slice through one of the four mirrors, drawn
+per slice, so the critic and the actor see every transition in all four orientations
+(the actor, the exported controller and the env unchanged); `HalfTurn` averages the actor
+itself over the half turn, so that it commutes with it exactly.
 """
 
 from __future__ import annotations
@@ -61,6 +62,14 @@ def mirror_signs(names: Sequence[str], repeat: int = 1) -> torch.Tensor:
     return torch.tensor(rows, dtype=torch.float32)
 
 
+def observation_mirror_signs(names: Sequence[str], obs_dim: int) -> torch.Tensor:
+    """`mirror_signs` of an observation `obs_dim` wide: whole frames of the named channels
+    (`env.history` of them stacked), refused otherwise."""
+    if obs_dim % len(names):
+        raise ValueError(f"observation width {obs_dim} is not a multiple of {len(names)}")
+    return mirror_signs(names, obs_dim // len(names))
+
+
 class MirrorDraw:
     """Draws one mirror per sampled slice and applies it to a learner batch's observations
     and actions (`apply`). Its generator is seeded from the recipe, and its state travels
@@ -69,10 +78,7 @@ class MirrorDraw:
     def __init__(
         self, observation_names: Sequence[str], action_names: Sequence[str], obs_dim: int, seed: int
     ) -> None:
-        base = len(observation_names)
-        if obs_dim % base:
-            raise ValueError(f"observation width {obs_dim} is not a multiple of {base}")
-        self.obs_signs = mirror_signs(observation_names, obs_dim // base)
+        self.obs_signs = observation_mirror_signs(observation_names, obs_dim)
         self.action_signs = mirror_signs(action_names)
         self.generator = torch.Generator().manual_seed(int(seed))
 
@@ -129,20 +135,18 @@ class HalfTurn(nn.Module):
 
     def __init__(self, observation_names: Sequence[str], action_names: Sequence[str], obs_dim: int):
         super().__init__()
-        base = len(observation_names)
-        if obs_dim % base:
-            raise ValueError(f"observation width {obs_dim} is not a multiple of {base}")
         turn = MIRRORS.index(("x", "y"))
-        self.register_buffer("obs_sign", mirror_signs(observation_names, obs_dim // base)[turn])
+        obs_sign = observation_mirror_signs(observation_names, obs_dim)[turn]
+        self.register_buffer("obs_sign", obs_sign)
         self.register_buffer("action_sign", mirror_signs(action_names)[turn])
+        # a window row is an observation and its observed flag, which the turn keeps;
+        # derived from obs_sign, so not saved with the weights
+        self.register_buffer("window_sign", torch.cat([obs_sign, obs_sign.new_ones(1)]), False)
 
     def pair(self, x: torch.Tensor, flagged: bool = False) -> torch.Tensor:
         """stack([x, M_s x]) (a new first dimension of 2); `flagged`: x's last column is a
         flag, left as it is."""
-        sign = self.obs_sign
-        if flagged:
-            sign = torch.cat([sign, sign.new_ones(1)])
-        return torch.stack([x, x * sign])
+        return torch.stack([x, x * (self.window_sign if flagged else self.obs_sign)])
 
     def combine(self, action: torch.Tensor) -> torch.Tensor:
         """(a[0] + M_a a[1]) / 2 for a = f(pair(x))."""
