@@ -178,7 +178,7 @@ train:
     memory_hidden: 32
     memory_window: 16                       # paper recipe: 0
     critic_privileged: false
-    equivariant: false
+    equivariant: true                       # paper recipe: false
   loss:
     gamma: 0.99
     normalized_return: true

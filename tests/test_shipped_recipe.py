@@ -39,25 +39,24 @@ def test_make_trains_the_shipped_recipe_and_its_seeds_the_same() -> None:
 
 
 def test_the_shipped_recipe_is_what_models_insert_was_trained_with() -> None:
-    """Every value of models/insert/policy.yaml's resolved recipe but the run's name (the
-    training seed is the recipe's own: models/insert is seed 0 of this recipe); a key the
-    schema gained since (absent from the record) holds its default, which is how that run
-    was trained."""
+    """Every value of models/insert/policy.yaml's resolved recipe but the run's name and
+    seed (models/insert is seed 2 of this recipe, the median of the five seeds `make seeds`
+    trains; the recipe keeps seed 0); a key the schema gained since (absent from the record)
+    holds its default, which is how that run was trained."""
     shipped = flatten(to_dict(load_recipe(SHIPPED)))
     trained = flatten(yaml.safe_load((REPO / "models/insert/policy.yaml").read_text())["recipe"])
     defaults = flatten(to_dict(load_recipe(None)))
     newer = set(shipped) - set(trained)
-    assert newer <= {"train.replay.mirror", "train.network.equivariant"}
     assert {k: shipped[k] for k in newer} == {k: defaults[k] for k in newer}
     differ = {k for k in (set(shipped) | set(trained)) - newer if shipped.get(k) != trained.get(k)}
-    assert differ == {"name"}
-    assert shipped["seed"] == trained["seed"] == 0
+    assert differ == {"name", "seed"}
+    assert (shipped["seed"], trained["seed"]) == (0, 2)
 
 
 def test_the_shipped_recipe_is_its_history_written_out() -> None:
-    """recipes/history/insert-stop.yaml (the chain it was built as) resolves the same."""
+    """recipes/history/insert-equi.yaml (the chain it was built as) resolves the same."""
     a = flatten(to_dict(load_recipe(SHIPPED)))
-    b = flatten(to_dict(load_recipe(RECIPES / "history" / "insert-stop.yaml")))
+    b = flatten(to_dict(load_recipe(RECIPES / "history" / "insert-equi.yaml")))
     assert {k for k in a if a[k] != b[k]} == {"name"}
 
 

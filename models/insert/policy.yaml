@@ -1,26 +1,26 @@
 format: 1
 phase: insert
-seed: 0
-commit: 91e5e67b158af7e65a5be8f7a55056ae56bb8d8f
-run: stop2-s0
-frames: 21600
-updates: 6600
+seed: 2
+commit: f0264bd47daf4b98440212fd5caa288dda9ae7f4
+run: equi-s2
+frames: 22950
+updates: 7050
 evaluation:
   episodes: 100
   seed: 10000
   success_rate: 1.0
   wilson_low: 0.9630065017930143
-  mean_steps: 106.63
-  p95_steps: 110.0
-  peak_force_n: 31.830711316034687
-  mean_abs_force_n: 1.4266612661416929
-  mean_reward_per_step: -0.10244680878321215
+  mean_steps: 113.13
+  p95_steps: 117.05
+  peak_force_n: 27.63012405022948
+  mean_abs_force_n: 1.6744917084365685
+  mean_reward_per_step: -0.11383529379238225
 export_overrides: []
-actor_sha256: 508d408598c1344b66365c58aee7db315055549efb93bf310fde1c4e8c9ee455
+actor_sha256: 769ea15768d3d823f8ba8498c8077e3aad0a7370bc120a86af8a257dea2e9c0e
 recipe:
-  name: stop2-s0
+  name: equi-s2
   phase: insert
-  seed: 0
+  seed: 2
   sim:
     geometry:
       peg_diameter: 0.02495
@@ -237,6 +237,7 @@ recipe:
       memory_hidden: 32
       memory_window: 16
       critic_privileged: false
+      equivariant: true
     loss:
       gamma: 0.99
       normalized_return: true
@@ -263,6 +264,7 @@ recipe:
       beta: 0.4
       slice_len: 16
       burn_in: 8
+      mirror: false
     collector:
       total_frames: 36000
       frames_per_batch: 450
