@@ -33,11 +33,16 @@ def _smoke_updates() -> tuple[int, int]:
 
 
 def test_train_insert_seed_is_said_as_it_is() -> None:
-    said = re.search(r"at\s+the recipe's seed (\d+), which is the shipped actor's", README)
+    said = re.search(
+        r"at\s+the recipe's seed (\d+) \(the shipped actor is its seed (\d+), the median of"
+        r"\s+five:\s+`make train-insert ARGS=seed=(\d+)`\)",
+        README,
+    )
     assert said, "README does not say which seed make train-insert trains"
     meta = yaml.safe_load((REPO / "models" / "insert" / "policy.yaml").read_text())
     default = load_recipe(REPO / _make_variable("INSERT_RECIPE")).seed
-    assert int(said.group(1)) == default == meta["seed"] == 0
+    assert int(said.group(1)) == default == 0
+    assert int(said.group(2)) == int(said.group(3)) == meta["seed"] == 2
 
 
 def test_make_seeds_row_names_its_recipe_and_seeds() -> None:
@@ -68,18 +73,20 @@ def test_smoke_recipe_comment_and_sample_output_match_its_numbers() -> None:
 
 
 def test_train_insert_times_are_the_measured_ones() -> None:
-    """The README's time alone is the timed run's (seed 4, `make train-insert ARGS=seed=4`
-    with nothing else running): its training wall time plus its final evaluation; its
-    range, the five seeds' own, two at a time or alone."""
+    """The README's time alone is the timed run's (`make train-insert ARGS="seed=2
+    name=equi-s2-timed"` with nothing else running, results/speed/): its training wall time
+    plus its final evaluation; the range two at a time, the five seeds' own."""
     line = next(line for line in README.splitlines() if line.startswith("make train-insert "))
-    low, high = map(int, re.search(r"(\d+) to (\d+) min", line).groups())
+    said = int(re.search(r"; (\d+) min alone on 2 CPU cores\)", line).group(1))
     alone = float(re.search(r"time is the host's: (\d+\.\d) min alone", README).group(1))
+    low, high = map(int, re.search(r"(\d+) to (\d+) min two at a time", README).groups())
 
-    def minutes(run: str) -> float:
-        rows = (REPO / "results/seeds/insert" / run / "metrics.csv").read_text().splitlines()
+    def minutes(folder: str) -> float:
+        rows = (REPO / "results" / folder / "metrics.csv").read_text().splitlines()
         wall = {r.split(",")[4]: float(r.split(",")[5]) for r in rows[1:]}
         return (wall["time/wall_s"] + wall["time/final_eval_s"]) / 60
 
-    assert alone == round(minutes("stop2-s4"), 1) == 7.2
-    runs = [minutes(f"stop2-s{s}") for s in range(5)]
-    assert (low, high) == (round(min(runs)), round(max(runs))) == (7, 11)
+    assert alone == round(minutes("speed/equi-s2-timed"), 1) == 9.9
+    assert said == round(alone)
+    runs = [minutes(f"seeds/insert/equi-s{s}") for s in range(5)]
+    assert (low, high) == (round(min(runs)), round(max(runs))) == (16, 23)

@@ -18,7 +18,7 @@ REPORTING = REPO / "results" / "reporting"
 ranges"): the hard grid from 800000, nominal from 801000, the five seeds from 802000, the
 assemblies from 803000."""
 SHIPPED_RUN = yaml.safe_load((REPO / "models/insert/policy.yaml").read_text())["run"]
-SEED_RUNS = [f"stop2-s{seed}" for seed in range(5)]
+SEED_RUNS = [f"equi-s{seed}" for seed in range(5)]
 OUT_OF_THE_BOX = {"friction 0.45": "friction-0.45", "tilt 4 deg": "tilt-4deg",
                   "clearance 0.005 mm": "clearance-5um"}  # fmt: skip
 
@@ -129,8 +129,14 @@ def test_the_five_training_seeds() -> None:
         assert cells["own-scenes"]["episodes"] == cells["nominal"]["episodes"] == 200
         own.append(_wins(cells["own-scenes"]))
         nominal.append(_wins(cells["nominal"]))
-    shown = _numbers(_bullet("five training seeds"))
-    assert shown[:5] == [min(own), max(own), 200, min(nominal), max(nominal)]
+    line = _bullet("five training seeds")
+
+    def said(wins: list[int]) -> str:  # "a-b of 200", or "a of 200" where every seed has a
+        return (
+            f"{min(wins)} of 200" if min(wins) == max(wins) else f"{min(wins)}-{max(wins)} of 200"
+        )
+
+    assert f"{said(own)} of their own randomised scenes each, {said(nominal)} nominal" in line
 
 
 def test_the_assemblies_with_the_shipped_search_policy() -> None:

@@ -40,5 +40,7 @@ for i in range(episodes):
     end = "inserted" if ok else f"abort {int(td['next', 'abort_reason'][-1])}"
     print(f"{src} holder {holder} episode {SEED + i}: {end} after {len(a)} steps", flush=True)
     for t in range(max(0, len(a) - LAST), len(a)):
-        print(f"  step {t:3d}  action {np.array2string(a[t], precision=2, sign='+')}"
-              f"  force {np.array2string(f[t], precision=1, sign='+')} N")
+        print(
+            f"  step {t:3d}  action {np.array2string(a[t], precision=2, sign='+')}"
+            f"  force {np.array2string(f[t], precision=1, sign='+')} N"
+        )
