@@ -39,10 +39,10 @@ def test_train_insert_seed_is_said_as_it_is() -> None:
         README,
     )
     assert said, "README does not say which seed make train-insert trains"
+    default, shipped, again = map(int, said.groups())
+    assert default == load_recipe(REPO / _make_variable("INSERT_RECIPE")).seed == 0
     meta = yaml.safe_load((REPO / "models" / "insert" / "policy.yaml").read_text())
-    default = load_recipe(REPO / _make_variable("INSERT_RECIPE")).seed
-    assert int(said.group(1)) == default == 0
-    assert int(said.group(2)) == int(said.group(3)) == meta["seed"] == 2
+    assert shipped == again == meta["seed"] == 2
 
 
 def test_make_seeds_row_names_its_recipe_and_seeds() -> None:
