@@ -23,6 +23,8 @@ phase: insert
 seed: 0
 sim:
   geometry:
+    shape: round
+    aspect: 1.0
     peg_diameter: 0.02495
     peg_length: 0.06
     hole_diameter: 0.025

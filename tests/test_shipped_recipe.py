@@ -47,7 +47,12 @@ def test_the_shipped_recipe_is_what_models_insert_was_trained_with() -> None:
     trained = flatten(yaml.safe_load((REPO / "models/insert/policy.yaml").read_text())["recipe"])
     defaults = flatten(to_dict(load_recipe(None)))
     newer = set(shipped) - set(trained)
-    assert newer <= {"train.replay.mirror", "train.network.equivariant"}
+    assert newer <= {
+        "train.replay.mirror",
+        "train.network.equivariant",
+        "sim.geometry.shape",  # the part family: models/insert's part is round, aspect 1
+        "sim.geometry.aspect",
+    }
     assert {k: shipped[k] for k in newer} == {k: defaults[k] for k in newer}
     differ = {k for k in (set(shipped) | set(trained)) - newer if shipped.get(k) != trained.get(k)}
     assert differ == {"name", "seed"}

@@ -15,6 +15,7 @@ COMMANDS: tuple[str, ...] = (
     "grid",
     "assemble",
     "render",
+    "parts",
     "export",
     "bench",
     "ablations",

@@ -130,8 +130,31 @@ def add_recipe_args(
         p.add_argument("--recipe", default=None, metavar="FILE", help=recipe_help)
     p.add_argument("overrides", nargs="*", default=[], metavar="KEY=VALUE", help=OVERRIDES_HELP)
     add_set_arg(p)
+    add_part_arg(p)
     if nominal:
         p.add_argument("--nominal", action="store_true", help=NOMINAL_HELP)
+
+
+PART_HELP = (
+    "play a part of the family (`pegrl parts`): its sim.geometry overrides, before the "
+    "key=value ones"
+)
+
+
+def add_part_arg(p: argparse.ArgumentParser) -> None:
+    """`--part NAME`: a part of the family (`pegrl.config.parts`), as its overrides."""
+    p.add_argument("--part", default=None, metavar="NAME", help=PART_HELP)
+
+
+def part_overrides_of(args: argparse.Namespace) -> list[str]:
+    """The overrides of `--part NAME` (none without it); an unknown name is a one-line
+    `PegrlError`."""
+    name = getattr(args, "part", None)
+    if name is None:
+        return []
+    from pegrl.config.parts import get_part
+
+    return get_part(name).overrides()
 
 
 def add_set_arg(p: argparse.ArgumentParser) -> None:
@@ -142,13 +165,13 @@ def add_set_arg(p: argparse.ArgumentParser) -> None:
 
 
 def overrides_of(args: argparse.Namespace) -> list[str]:
-    """The recipe overrides of a command line (positional, `--key=value` and `--set`), in
-    the normalised `key=value` form, after `--nominal`'s; a malformed one is a one-line
-    `PegrlError`."""
+    """The recipe overrides of a command line (`--part`'s, then positional, `--key=value`
+    and `--set`), in the normalised `key=value` form, after `--nominal`'s; a malformed
+    one is a one-line `PegrlError`."""
     from pegrl.config import normalise_override
 
     given = [*(getattr(args, "overrides", None) or []), *(getattr(args, "set", None) or [])]
-    given = [normalise_override(text) for text in given]
+    given = [*part_overrides_of(args), *(normalise_override(text) for text in given)]
     if getattr(args, "nominal", False):  # first: an override may set a draw again
         from pegrl.config.sim import nominal_overrides
 

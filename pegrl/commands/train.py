@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from typing import TYPE_CHECKING
 
-from pegrl.commands._args import add_set_arg
+from pegrl.commands._args import add_part_arg, add_set_arg, part_overrides_of
 from pegrl.errors import PegrlError
 
 if TYPE_CHECKING:
@@ -30,6 +30,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("recipe", nargs="?", default=None, help="recipe YAML (recipes/*.yaml)")
     p.add_argument("overrides", nargs="*", help="recipe overrides key=value")
     add_set_arg(p)
+    add_part_arg(p)
     p.add_argument(
         "--resume",
         metavar="RUN_DIR",
@@ -82,6 +83,8 @@ def run(args: argparse.Namespace) -> int:
         run_dir = Path(args.resume)
         if not (run_dir / CONFIG_FILE).is_file():
             raise PegrlError(f"{run_dir}: not a pegrl run folder (no {CONFIG_FILE})")
+        if args.part is not None:
+            raise PegrlError("--part changes what a run learns: it cannot be given with --resume")
         overrides = _resume_overrides(args)
         check_unlocked(run_dir)
         resume_config(load_recipe(run_dir / CONFIG_FILE), overrides, 0)  # the keys only
@@ -90,7 +93,7 @@ def run(args: argparse.Namespace) -> int:
         if not args.recipe:
             raise PegrlError("pegrl train needs a recipe file (or --resume runs/<name>)")
         # Under a wandb sweep agent each trial gets its own run folder (first: `name=` wins).
-        given = [*args.overrides, *(args.set or [])]
+        given = [*part_overrides_of(args), *args.overrides, *(args.set or [])]
         cfg = load_recipe(args.recipe, [*sweep_run_overrides(), *given])
         require_extras(cfg)
         check_unlocked(run_dir_of(args.runs_dir, cfg.name))

@@ -6,23 +6,45 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, fields
 
+SHAPES: tuple[str, ...] = ("round", "square", "rectangle", "hexagon")
+"""The part cross-sections `sim.geometry.shape` takes."""
+SHAPE_FACES: dict[str, int] = {"square": 4, "rectangle": 4, "hexagon": 6}
+"""The faces of each polygonal cross-section (round: `sim.geometry.bore_segments`)."""
+
 
 @dataclass
 class GeometryConfig:
-    """Peg and hole dimensions (method §1), in metres."""
+    """Peg and hole dimensions (method §1), in metres.
 
+    The part's cross-section is `shape`; its size is measured across the flats that face
+    +x and -x (the diameter of a round part), so the radial clearance, (hole_diameter -
+    peg_diameter) / 2, is the gap at every face. `pegrl parts` lists a family of parts
+    as overrides of these keys (docs/parts.md)."""
+
+    shape: str = "round"
+    """Cross-section of the peg and of its hole: round (a cylinder in a bore of
+    bore_segments faces), square, rectangle (short side aspect x long side) or hexagon
+    (sizes across flats, a flat facing +x). Every shape keeps the same clearance at each
+    face and the same chamfer profile."""
+    aspect: float = 1.0
+    """Rectangle: the hole's short side (along y) over its long side (hole_diameter,
+    along x), in (0, 1]; the peg's short side keeps the clearance of the long one. 1 for
+    every other shape."""
     peg_diameter: float = 0.02495
-    """Peg (cylinder) diameter."""
+    """Peg size across the x flats: the cylinder's diameter (round), the side (square),
+    the long side (rectangle), across flats (hexagon)."""
     peg_length: float = 0.060
     """Peg length; 60 mm so that it can reach the 28.5 mm insertion depth (method §1)."""
     hole_diameter: float = 0.02500
-    """Straight-bore diameter; radial clearance = (hole - peg) / 2."""
+    """Straight-bore size, measured as peg_diameter is; radial clearance = (hole - peg) /
+    2."""
     hole_depth: float = 0.036
     """Total hole depth from the top face, chamfer included."""
     chamfer_depth: float = 0.002
     """Axial depth of the entry chamfer."""
     chamfer_top_diameter: float = 0.040
-    """Chamfer diameter at the top face."""
+    """Chamfer size at the top face, measured as hole_diameter is (every face's chamfer
+    is (chamfer_top_diameter - hole_diameter) / 2 wide)."""
     goal_depth: float = 0.0285
     """Insertion goal below the top face; the task-frame origin sits there (method §1)."""
     wall_thickness: float = 0.012
@@ -35,13 +57,19 @@ class GeometryConfig:
     a well-defined contact normal there (box corners do not, so the rim can rest on the
     corner with a vertical normal and neither slide nor sense a lateral force)."""
     bore_segments: int = 32
-    """Number of boxes tangent to the bore (and tilted boxes in the chamfer ring)."""
+    """Round: the number of boxes tangent to the bore (and tilted boxes in the chamfer
+    ring). A polygonal part has one per face (4 or 6)."""
     plate_half_width: float = 0.045
     """Half width of the square hole block."""
 
     @property
     def radial_clearance(self) -> float:
         return 0.5 * (self.hole_diameter - self.peg_diameter)
+
+    @property
+    def faces(self) -> int:
+        """The number of faces of the hole's cross-section (bore_segments for round)."""
+        return SHAPE_FACES.get(self.shape) or self.bore_segments
 
 
 @dataclass

@@ -12,6 +12,7 @@ from collections.abc import Iterable
 from pegrl.config.learning import CollectorConfig
 from pegrl.config.phases import NoiseConfig, RimGuideConfig
 from pegrl.config.schema import PHASES, RecipeConfig, check_phase
+from pegrl.config.sim import SHAPES
 from pegrl.core.extras import require
 from pegrl.errors import PegrlError
 
@@ -67,6 +68,13 @@ def _one_of(key: str, value: str, allowed: Iterable[str]) -> None:
 
 def _check_geometry(cfg: RecipeConfig) -> None:
     g = cfg.sim.geometry
+    _one_of("sim.geometry.shape", g.shape, SHAPES)
+    if not 0 < g.aspect <= 1:
+        raise PegrlError(f"sim.geometry.aspect must be in (0, 1], got {g.aspect}")
+    if g.aspect != 1 and g.shape != "rectangle":
+        raise PegrlError(
+            f"sim.geometry.aspect ({g.aspect}) is for shape: rectangle, got shape: {g.shape}"
+        )
     _positive(
         {
             "sim.geometry.peg_diameter": g.peg_diameter,
@@ -98,6 +106,12 @@ def _check_geometry(cfg: RecipeConfig) -> None:
     if g.peg_length <= g.goal_depth:
         raise PegrlError(
             f"sim.geometry.peg_length ({g.peg_length}) cannot reach goal_depth ({g.goal_depth})"
+        )
+    short_peg = g.aspect * g.hole_diameter - 2 * g.radial_clearance
+    if g.shape == "rectangle" and short_peg <= 0:
+        raise PegrlError(
+            f"sim.geometry.aspect ({g.aspect}): the peg's short side "
+            f"({short_peg * 1e3:.4f} mm) is not positive"
         )
     if g.bore_segments < 8:
         raise PegrlError(f"sim.geometry.bore_segments must be >= 8, got {g.bore_segments}")

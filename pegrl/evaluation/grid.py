@@ -13,6 +13,8 @@ A grid file is YAML:
         overrides: [sim.contact.friction=0.2]        # `pegrl train`'s key=value ...
       - name: force-bias+1N
         overrides: {env.force_noise.bias: 1.0}       # ... or a mapping
+      - name: hexagon-18
+        part: hexagon-18         # a part of the family (`pegrl parts`), before overrides
 
 Every condition is checked before any episode runs (`load_grid` for the file's shape,
 `condition_policies` for the overrides: keys, values and what a learned policy may not
@@ -51,6 +53,7 @@ from pathlib import Path
 from typing import Any
 
 from pegrl.config import normalise_override, override_keys
+from pegrl.config.parts import get_part
 from pegrl.config.recipes import read_yaml_file
 from pegrl.core.dispatch import HERE, Placement, dispatch
 from pegrl.core.resources import locate
@@ -72,8 +75,9 @@ GRID_EPISODES = 100
 GRID_JSON = "grid.json"
 GRID_KEYS = ("episodes", "seed", "overrides", "conditions")
 """The keys of a grid file."""
-CONDITION_KEYS = ("name", "overrides")
-"""The keys of one condition."""
+CONDITION_KEYS = ("name", "part", "overrides")
+"""The keys of one condition (`part`: a part of the family, `pegrl parts`, whose
+`sim.geometry` overrides come before the condition's own)."""
 SEED_LIMIT = 2**31
 NOISE_TRANSFORM = {
     "env.position_noise": "sensor_noise",
@@ -147,20 +151,29 @@ def _condition(item: Any, index: int, path: str, seen: set[str]) -> Condition:
     if name in seen:
         raise PegrlError(f"{where}: the name is used twice")
     seen.add(name)
+    part: dict[str, Any] = {}
+    if item.get("part") is not None:
+        if not isinstance(item["part"], str):
+            raise PegrlError(f"{where}: part must be a part's name, got {item['part']!r}")
+        try:
+            part = get_part(item["part"]).override_values()
+        except PegrlError as exc:
+            raise PegrlError(f"{where}: {exc}") from None
     overrides = item.get("overrides")
     if overrides is None:
-        return Condition(name, ())
+        return Condition(name, dict(part) if part else ())
     if isinstance(overrides, dict):
         if not all(isinstance(k, str) for k in overrides):
             raise PegrlError(f"{where}: override keys must be strings")
-        return Condition(name, dict(overrides))
+        return Condition(name, {**part, **overrides})
     if not isinstance(overrides, list) or not all(isinstance(o, str) for o in overrides):
         raise PegrlError(
             f"{where}: overrides must be a list of key=value strings or a mapping, "
             f"got {overrides!r}"
         )
+    own = [f"{key}={value}" for key, value in part.items()]
     try:
-        return Condition(name, tuple(normalise_override(o) for o in overrides))
+        return Condition(name, tuple(normalise_override(o) for o in [*own, *overrides]))
     except PegrlError as exc:
         raise PegrlError(f"{where}: {exc}") from None
 

@@ -17,6 +17,7 @@ from mujoco import mju_mat2Quat
 from pegrl.config import ArmConfig, ContactConfig, GeometryConfig, HolderConfig
 from pegrl.core.resources import asset_path
 from pegrl.errors import PegrlError
+from pegrl.sim.sections import chamfer_section, hole_section, peg_section, reach
 
 # assets/ur5.xml of the source checkout or of the wheel (pegrl.core.resources)
 UR5_XML = asset_path("ur5.xml")
@@ -75,8 +76,37 @@ def holder_damping(stiffness: float, inertia: float, ratio: float) -> float:
     return 2 * ratio * math.sqrt(stiffness * inertia)
 
 
+def peg_shapes(geometry: GeometryConfig) -> list[dict]:
+    """The peg's convex geoms for `geometry.shape` (type, size, quat), each framed at the
+    peg's centre with z along its axis, whose union is the peg: a cylinder (round), a box
+    (square, rectangle: the hole's faces less the clearance,
+    `pegrl.sim.sections.peg_section`) or, for a hexagon, three boxes turned by 0, 60 and
+    120 deg about the axis, each as wide as the hexagon across its flats and as long as a
+    side (their corners are the hexagon's, so the union is the prism exactly). Boxes
+    rather than a mesh: MuJoCo's box-box collision gives a flat face on a flat face up to
+    8 contact points, where a convex mesh gets one (mujoco 4.0.1), and a peg resting on
+    one point of a flat face rocks."""
+    half = geometry.peg_length / 2
+    section = peg_section(geometry)
+    if geometry.shape == "round":
+        return [dict(type="cylinder", size=[geometry.peg_diameter / 2, half])]
+    if geometry.shape in ("square", "rectangle"):
+        return [dict(type="box", size=[section.offsets[0], section.offsets[1], half])]
+    apothem = section.offsets[0]
+    side = apothem * math.tan(math.pi / 6)  # half a side
+    return [
+        dict(
+            type="box",
+            size=[apothem, side, half],
+            quat=[math.cos(turn / 2), 0.0, 0.0, math.sin(turn / 2)],
+        )
+        for turn in (0.0, math.pi / 3, 2 * math.pi / 3)
+    ]
+
+
 class Peg(composer.Entity):
-    """A cylinder peg in a holder on the flange, behind a 6-axis force/torque sensor.
+    """A peg (`sim.geometry.shape`, `peg_shapes`) in a holder on the flange, behind a
+    6-axis force/torque sensor.
 
     Holder frame: origin at the flange face, z along the peg towards its tip. The F/T
     sensor site is the holder's attachment point (method §1). The peg hangs from the holder
@@ -118,22 +148,29 @@ class Peg(composer.Entity):
             body.add("joint", name="holder_y", axis=[0, 1, 0], **lateral)
             body.add("joint", name="holder_roll", axis=[1, 0, 0], **angular)
             body.add("joint", name="holder_pitch", axis=[0, 1, 0], **angular)
-        self._geom = body.add(
-            "geom",
-            name="peg",
-            type="cylinder",
-            size=[radius, half],
-            pos=[0, 0, half],
-            mass=mass,
-            contype=PEG_CONTYPE,
-            conaffinity=PEG_CONAFFINITY,
-            condim=4,
-            friction=[contact.friction, contact.torsional_friction, 0.0001],
-            solref=contact.solref,
-            solimp=contact.solimp,
-            margin=contact.margin,
-            rgba=[0.85, 0.55, 0.2, 1],
-        )
+        shapes = peg_shapes(geometry)
+        self._geoms = [
+            body.add(
+                "geom",
+                name="peg" if i == 0 else f"peg_{i}",
+                **shape,
+                pos=[0, 0, half],
+                # the peg's mass shared by its geoms (a hexagon's three overlap at its
+                # centre: its inertia is a few % off a prism's; only the holder's damping
+                # reads it, through tip_inertia)
+                mass=mass / len(shapes),
+                contype=PEG_CONTYPE,
+                conaffinity=PEG_CONAFFINITY,
+                condim=4,
+                friction=[contact.friction, contact.torsional_friction, 0.0001],
+                solref=contact.solref,
+                solimp=contact.solimp,
+                margin=contact.margin,
+                rgba=[0.85, 0.55, 0.2, 1],
+            )
+            for i, shape in enumerate(shapes)
+        ]
+        self._geom = self._geoms[0]
         self._tcp = body.add("site", name="tcp", **tip_frame)
         self._force = self._mjcf_root.sensor.add("force", name="ft_force", site=self._ft_site)
         self._torque = self._mjcf_root.sensor.add("torque", name="ft_torque", site=self._ft_site)
@@ -159,7 +196,13 @@ class Peg(composer.Entity):
 
     @property
     def geom(self):
+        """The peg's first geom (its only one but for a hexagon)."""
         return self._geom
+
+    @property
+    def geoms(self) -> list:
+        """Every geom of the peg (`peg_shapes`)."""
+        return self._geoms
 
     @property
     def tcp(self):
@@ -184,24 +227,27 @@ def hole_boxes(geometry: GeometryConfig) -> list[dict]:
 
     Coordinates are in the task frame: z up the hole axis, origin at the insertion goal
     (`goal_depth` below the top face). Returns dicts with name, size (half extents), pos,
-    quat (w, x, y, z). Each ring box has its inner face tangent to a circle, so the free
-    region is the inscribed polygon and the radial clearance at a face centre is exactly
-    `hole_diameter / 2 - peg_diameter / 2`.
+    quat (w, x, y, z). The hole is built face by face of its cross-section
+    (`pegrl.sim.sections`): each bore box has its inner face on the face's line, so the
+    radial clearance at every face is exactly `hole_diameter / 2 - peg_diameter / 2`
+    (round: the free region is the polygon inscribed in the bore's circle).
     """
     g = geometry
-    n = g.bore_segments
-    half_angle = math.pi / n
+    bore = hole_section(g)
+    chamfer = chamfer_section(g)
+    n = bore.n
     top = g.goal_depth  # z of the top face
     bore_top = top - g.chamfer_depth  # where the straight bore starts
     bottom = top - g.hole_depth  # hole bottom
-    r_bore = g.hole_diameter / 2
-    r_chamfer = g.chamfer_top_diameter / 2
-    r_out = max(g.plate_half_width, r_chamfer + g.wall_thickness)
+    r_out = max(g.plate_half_width, max(chamfer.offsets) + g.wall_thickness)
     boxes: list[dict] = []
+    bore_outer = bore.shifted(g.wall_thickness)
+    top_outer = (r_out,) * n
 
-    def ring_box(name: str, i: int, r_in: float, r_outer: float, z0: float, z1: float):
-        theta = 2 * math.pi * i / n
-        half_tan = r_outer * math.tan(half_angle)  # covers the outer radius: no gaps
+    def ring_box(name: str, i: int, r_in: float, outer: tuple[float, ...], z0: float, z1: float):
+        theta = bore.theta(i)
+        r_outer = outer[i]
+        half_tan = reach(outer, i)  # covers the outer corners: no gaps
         rc = 0.5 * (r_in + r_outer)
         boxes.append(
             dict(
@@ -212,24 +258,23 @@ def hole_boxes(geometry: GeometryConfig) -> list[dict]:
             )
         )
 
-    slope = math.atan2(g.chamfer_depth, r_chamfer - r_bore)  # from horizontal (~15 deg)
-    # Edge fillet of radius rho tangent to the bore wall (r = r_bore) and to the chamfer
-    # cone through (r_bore, bore_top): centre (r_bore + rho, z_fillet), touching the wall at
-    # z_fillet and the cone at (r_low, z_low).
     rho = g.edge_fillet
-    z_fillet = bore_top - rho * (1 - math.sin(slope)) / math.cos(slope)
-    r_low = r_bore + rho * (1 - math.sin(slope))
-    z_low = z_fillet + rho * math.cos(slope)
-    slant = math.hypot(r_chamfer - r_low, top - z_low)
     thickness = g.wall_thickness / 2  # normal thickness of a chamfer box
     for i in range(n):
-        ring_box(
-            "bore", i, r_bore, r_bore + g.wall_thickness, bottom, z_fillet if rho else bore_top
-        )
-        ring_box("top", i, r_chamfer, r_out, bore_top - g.wall_thickness, top)
-        # Chamfer: a box whose upper face lies on the cone's tangent plane along the
-        # segment's centre line, from (r_low, z_low) to (r_chamfer, top).
-        theta = 2 * math.pi * i / n
+        r_bore, r_chamfer = bore.offsets[i], chamfer.offsets[i]
+        slope = math.atan2(g.chamfer_depth, r_chamfer - r_bore)  # from horizontal (~15 deg)
+        # Edge fillet of radius rho tangent to the bore wall (r = r_bore) and to the chamfer
+        # plane through (r_bore, bore_top): centre (r_bore + rho, z_fillet), touching the
+        # wall at z_fillet and the chamfer at (r_low, z_low).
+        z_fillet = bore_top - rho * (1 - math.sin(slope)) / math.cos(slope)
+        r_low = r_bore + rho * (1 - math.sin(slope))
+        z_low = z_fillet + rho * math.cos(slope)
+        slant = math.hypot(r_chamfer - r_low, top - z_low)
+        ring_box("bore", i, r_bore, bore_outer, bottom, z_fillet if rho else bore_top)
+        ring_box("top", i, r_chamfer, top_outer, bore_top - g.wall_thickness, top)
+        # Chamfer: a box whose upper face lies on the chamfer's plane along the face's
+        # centre line, from (r_low, z_low) to (r_chamfer, top).
+        theta = bore.theta(i)
         radial = np.array([math.cos(theta), math.sin(theta), 0.0])
         up = np.array([0.0, 0.0, 1.0])
         along = math.cos(slope) * radial + math.sin(slope) * up  # outward up the slope
@@ -244,7 +289,7 @@ def hole_boxes(geometry: GeometryConfig) -> list[dict]:
         boxes.append(
             dict(
                 name=f"chamfer_{i}",
-                size=[0.5 * slant, r_chamfer * math.tan(half_angle), 0.5 * thickness],
+                size=[0.5 * slant, reach(chamfer.offsets, i), 0.5 * thickness],
                 pos=centre.tolist(),
                 quat=quat.tolist(),
             )
@@ -261,24 +306,26 @@ def hole_boxes(geometry: GeometryConfig) -> list[dict]:
 
 
 def edge_capsules(geometry: GeometryConfig) -> list[dict]:
-    """Capsules (one per bore segment) rounding the chamfer-to-bore edge (`edge_fillet`).
+    """Capsules (one per face of the bore) rounding the chamfer-to-bore edge
+    (`edge_fillet`).
 
-    Each lies tangentially at radius r_bore + rho, so it is tangent to the bore wall and
-    the chamfer cone; neighbours overlap at their caps. Returns dicts with name, size
-    (radius, half length), pos, quat.
+    Each lies along its face at r_bore + rho, so it is tangent to the bore wall and the
+    chamfer; neighbours overlap at their caps. Returns dicts with name, size (radius,
+    half length), pos, quat.
     """
     g = geometry
     rho = g.edge_fillet
     if rho <= 0:
         return []
-    n = g.bore_segments
-    r_bore = g.hole_diameter / 2
-    slope = math.atan2(g.chamfer_depth, g.chamfer_top_diameter / 2 - r_bore)
-    z_fillet = g.goal_depth - g.chamfer_depth - rho * (1 - math.sin(slope)) / math.cos(slope)
-    rc = r_bore + rho
+    bore, chamfer = hole_section(g), chamfer_section(g)
+    centres = bore.shifted(rho)
     capsules = []
-    for i in range(n):
-        theta = 2 * math.pi * i / n
+    for i in range(bore.n):
+        r_bore = bore.offsets[i]
+        slope = math.atan2(g.chamfer_depth, chamfer.offsets[i] - r_bore)
+        z_fillet = g.goal_depth - g.chamfer_depth - rho * (1 - math.sin(slope)) / math.cos(slope)
+        rc = centres[i]
+        theta = bore.theta(i)
         # Capsule axis (local z) along the tangent: rotate z onto (-sin, cos, 0).
         quat = np.zeros(4)
         tangent = np.array([-math.sin(theta), math.cos(theta), 0.0])
@@ -288,7 +335,7 @@ def edge_capsules(geometry: GeometryConfig) -> list[dict]:
         capsules.append(
             dict(
                 name=f"edge_{i}",
-                size=[rho, rc * math.tan(math.pi / n)],
+                size=[rho, reach(centres, i)],
                 pos=[rc * math.cos(theta), rc * math.sin(theta), z_fillet],
                 quat=quat.tolist(),
             )

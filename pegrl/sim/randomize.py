@@ -4,7 +4,7 @@
 at every episode start and writes them into the compiled `physics.model` in place (no
 recompile):
 
-- `friction`: `geom_friction[:, 0]` of the peg and of every hole geom (MuJoCo takes the
+- `friction`: `geom_friction[:, 0]` of the peg's geoms and of every hole geom (MuJoCo takes the
   larger of a pair's two, so the contact gets exactly this);
 - `clearance`: `geom_pos` of the hole's ring geoms (bore, edge fillet, chamfer, top
   ring), each moved along its own radial line by the difference to the nominal
@@ -102,9 +102,9 @@ class SceneRandomizer:
     def after_compile(self, physics) -> None:
         """Bind the model rows and remember the compiled (nominal) values."""
         model = physics.model
-        peg_geom = int(physics.bind(self._peg.geom).element_id)
+        peg_geoms = np.array(physics.bind(self._peg.geoms).element_id)
         hole_geoms = np.array(physics.bind(self._hole.geoms).element_id)
-        self._friction_ids = np.concatenate([[peg_geom], hole_geoms])
+        self._friction_ids = np.concatenate([peg_geoms, hole_geoms])
         self._ring_ids = np.array(physics.bind(self._hole.ring_geoms).element_id)
         ring_pos = model.geom_pos[self._ring_ids].copy()
         radial = ring_pos.copy()

@@ -16,6 +16,8 @@ phase: insert
 seed: 0
 sim:
   geometry:
+    shape: round                # the paper's part: a cylinder in a round hole
+    aspect: 1.0
     peg_diameter: 0.02495
     peg_length: 0.06            # DEVIATION: paper 10 mm, which cannot reach the 28.5 mm goal
     hole_diameter: 0.025
