@@ -86,7 +86,7 @@ class PegrlGymEnv(gymnasium.Env):
         self.render_mode = render_mode
         self._env: PegrlEnv = make_env(phase, recipe, **overrides)
         self.recipe = self._env.recipe  # type: ignore[attr-defined]
-        spec = get_phase(phase)
+        spec = get_phase(phase, self.recipe)
         self.observation_names = spec.observation_names
         self.action_names = spec.action_names
         self.metadata = {**self.metadata, "render_fps": round(1.0 / self._control_period())}

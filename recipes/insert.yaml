@@ -114,6 +114,8 @@ insert:
   force_abort: 50.0
   tilt_hold_gain: -10.0                     # paper recipe: 0.0
   max_linear_speed: 0.075                   # paper recipe: null
+  start_yaw_deg: 0.0
+  yaw_control: false
   reward:
     k: 0.5
     force_max: 50.0
@@ -127,6 +129,7 @@ insert:
     kz5: 0.001
     kx6: 0.3
     ky6: 0.3
+    yaw_gain: 5.0
     rim:
       min_force: 2.0
       lateral_gain: 20.0

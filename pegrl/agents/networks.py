@@ -59,7 +59,7 @@ def make_actor(cfg: RecipeConfig, obs_dim: int, action_spec: TensorSpec) -> Tens
     memory = net_cfg.memory_hidden if net_cfg.recurrent else 0
     turn = None
     if net_cfg.equivariant:  # the half-turn average (pegrl.agents.symmetry)
-        phase = get_phase(cfg.phase)
+        phase = get_phase(cfg.phase, cfg)
         turn = HalfTurn(phase.observation_names, phase.action_names, obs_dim)
     net = nn.Sequential(
         MLP(

@@ -54,7 +54,7 @@ StateFn = Callable[[np.ndarray], np.ndarray]
 def state_ranges(cfg: RecipeConfig, phase: str) -> tuple[np.ndarray, np.ndarray]:
     """(low, high), float64 (obs_dim,), of the uniform pretraining distribution
     (`pegrl.sim.phases.Phase.state_ranges`: the allowed region, the unsaturated forces)."""
-    return get_phase(phase).state_ranges(cfg)
+    return get_phase(phase, cfg).state_ranges(cfg)
 
 
 def sample_states(
@@ -105,14 +105,14 @@ def _per_step(label: torch.Tensor, out: torch.Tensor) -> torch.Tensor:
 def observation_reward(cfg: RecipeConfig, phase: str, states: np.ndarray) -> np.ndarray:
     """The per-step reward computed from observations alone (n,), by the same reward
     functions as the task (`pegrl.sim.phases.Phase.observation_reward`)."""
-    return get_phase(phase).observation_reward(cfg, states)
+    return get_phase(phase, cfg).observation_reward(cfg, states)
 
 
 def observation_done(cfg: RecipeConfig, phase: str, states: np.ndarray) -> np.ndarray:
     """Which states count as done for critic pretraining (n,) bool: the phase's success
     test on observations. Abort states are not drawn (`state_ranges` lies inside the
     allowed region), and must not get the done reward of 0.7 anyway."""
-    return get_phase(phase).observation_done(cfg, states)
+    return get_phase(phase, cfg).observation_done(cfg, states)
 
 
 # --------------------------------------------------------------------------------------
@@ -184,7 +184,7 @@ def pretrain_critic(
     target = torch.where(done, torch.tensor(pc.done_reward), reward.reshape(done.shape))
     target = target.reshape(-1, 1)
     obs = network_observation(cfg, phase, states)
-    action_dim = get_phase(phase).action_dim
+    action_dim = get_phase(phase, cfg).action_dim
     actions = torch.rand(len(obs), action_dim, generator=generator) * 2.0 - 1.0
     if cfg.train.network.critic_privileged:
         # asymmetric critics: the privileged channels uniform over their scaled box too
@@ -229,7 +229,7 @@ def pretrain(
     `pretrain.actor` / `pretrain.critic` is off.
     `on_step()` runs before every step of either (progress; it may raise to stop).
     Returns {"actor": losses, "critic": losses} (an empty list for a skipped part)."""
-    spec = get_phase(phase)
+    spec = get_phase(phase, cfg)
     pc = cfg.train.pretrain
     out: dict[str, list[float]] = {"actor": [], "critic": []}
     if pc.actor:

@@ -106,7 +106,7 @@ class TD3Updater:
         self.bc_alpha = float(lc.guide_bc_alpha)
         self.q_filter = lc.guide_bc_filter == "q"
         """The anchor acts only where Q1(s, guide) > Q1(s, pi) (`_guide_bc_loss`)."""
-        spec = get_phase(cfg.phase)
+        spec = get_phase(cfg.phase, cfg)
         self.loss = loss
         # on the learner's device (`train.device`), where the loss's networks are
         self.bc_weights = torch.ones(spec.action_dim, device=loss.min_action.device)

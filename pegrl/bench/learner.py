@@ -181,7 +181,7 @@ def _bench_setting(
 ) -> LearnerFigures:  # fmt: skip
     torch.manual_seed(seed)
     cfg = with_overrides(cfg, {"train.replay.batch_size": batch_size})
-    spec_phase = get_phase(cfg.phase)
+    spec_phase = get_phase(cfg.phase, cfg)
     obs_dim, act_dim = spec_phase.obs_dim, spec_phase.action_dim
     spec = Bounded(low=-torch.ones(act_dim), high=torch.ones(act_dim), shape=(act_dim,))
     actor = make_actor(cfg, obs_dim, spec)

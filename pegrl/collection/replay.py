@@ -100,7 +100,7 @@ def replay_keys(cfg: RecipeConfig) -> tuple:
     return (
         REPLAY_KEYS
         + ((TRAJ_KEY,) if cfg.train.network.recurrent else ())
-        + get_phase(cfg.phase).guide_scene_keys(cfg)
+        + get_phase(cfg.phase, cfg).guide_scene_keys(cfg)
         + (privileged if cfg.train.network.critic_privileged else ())
     )
 

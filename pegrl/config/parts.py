@@ -6,6 +6,9 @@ profile (7.5 mm wide, `chamfer_depth` deep: 15 deg) and depths, so that what cha
 from part to part is the cross-section alone. `pegrl parts` lists the family;
 `--part NAME` on a command (or the overrides `Part.overrides` writes) plays one.
 
+`check_geometry` is the recipe check of a part's geometry (`pegrl.config.validation`
+calls it at load).
+
 The family is in two sets: `training` parts (4 shapes x 2 sizes, 10-40 mm, clearances
 0.015-0.04 mm) for a policy to learn on, and `held_out` parts that no training run may
 use, to measure how a policy takes a part it was not trained on.
@@ -14,8 +17,14 @@ use, to measure how a policy takes a part it was not trained on.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
+from pegrl.config.checks import one_of, positive
+from pegrl.config.sim import SHAPES
 from pegrl.errors import PegrlError
+
+if TYPE_CHECKING:
+    from pegrl.config.schema import RecipeConfig
 
 CHAMFER_WIDTH = 0.0075
 """Width of every part's chamfer at the top face, m (the shipped part's (40 - 25) / 2 mm)."""
@@ -84,3 +93,62 @@ def get_part(name: str) -> Part:
             return part
     names = ", ".join(p.name for p in PARTS)
     raise PegrlError(f"unknown part {name!r}; the parts are {names} (`pegrl parts`)")
+
+
+def check_geometry(cfg: RecipeConfig) -> None:
+    """The part's geometry (`sim.geometry`) and what depends on it: a one-line
+    `PegrlError` naming the first impossible value."""
+    g = cfg.sim.geometry
+    one_of("sim.geometry.shape", g.shape, SHAPES)
+    if not 0 < g.aspect <= 1:
+        raise PegrlError(f"sim.geometry.aspect must be in (0, 1], got {g.aspect}")
+    if g.aspect != 1 and g.shape != "rectangle":
+        raise PegrlError(
+            f"sim.geometry.aspect ({g.aspect}) is for shape: rectangle, got shape: {g.shape}"
+        )
+    positive(
+        {
+            "sim.geometry.peg_diameter": g.peg_diameter,
+            "sim.geometry.peg_length": g.peg_length,
+            "sim.geometry.hole_diameter": g.hole_diameter,
+            "sim.geometry.hole_depth": g.hole_depth,
+            "sim.geometry.chamfer_depth": g.chamfer_depth,
+            "sim.geometry.goal_depth": g.goal_depth,
+            "sim.geometry.wall_thickness": g.wall_thickness,
+            "sim.geometry.bottom_thickness": g.bottom_thickness,
+        }
+    )
+    if g.peg_diameter >= g.hole_diameter:
+        raise PegrlError(
+            f"sim.geometry.peg_diameter ({g.peg_diameter}) must be smaller than "
+            f"sim.geometry.hole_diameter ({g.hole_diameter}): clearance "
+            f"{g.radial_clearance * 1e3:.4f} mm is not positive"
+        )
+    if g.chamfer_top_diameter <= g.hole_diameter:
+        raise PegrlError(
+            f"sim.geometry.chamfer_top_diameter ({g.chamfer_top_diameter}) must exceed "
+            f"sim.geometry.hole_diameter ({g.hole_diameter})"
+        )
+    if not g.chamfer_depth < g.goal_depth < g.hole_depth:
+        raise PegrlError(
+            "sim.geometry: need chamfer_depth < goal_depth < hole_depth, got "
+            f"{g.chamfer_depth} / {g.goal_depth} / {g.hole_depth}"
+        )
+    if g.peg_length <= g.goal_depth:
+        raise PegrlError(
+            f"sim.geometry.peg_length ({g.peg_length}) cannot reach goal_depth ({g.goal_depth})"
+        )
+    short_peg = g.aspect * g.hole_diameter - 2 * g.radial_clearance
+    if g.shape == "rectangle" and short_peg <= 0:
+        raise PegrlError(
+            f"sim.geometry.aspect ({g.aspect}): the peg's short side "
+            f"({short_peg * 1e3:.4f} mm) is not positive"
+        )
+    if g.bore_segments < 8:
+        raise PegrlError(f"sim.geometry.bore_segments must be >= 8, got {g.bore_segments}")
+    chamfer_width = 0.5 * (g.chamfer_top_diameter - g.peg_diameter)
+    if not 0 < cfg.search.handover_lateral <= chamfer_width:
+        raise PegrlError(
+            f"search.handover_lateral ({cfg.search.handover_lateral}) must be in "
+            f"(0, {chamfer_width:.6g}]: the hand-over lies inside the chamfer"
+        )

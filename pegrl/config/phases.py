@@ -154,6 +154,11 @@ class InsertGuideConfig:
     """wy per unit Ty, rad/s/(N m) (eq. 10)."""
     rim: RimGuideConfig = field(default_factory=RimGuideConfig)
     """Gains of the `rim` law (used only when law is `rim`)."""
+    yaw_gain: float = 5.0
+    """With insert.yaw_control, either law's yaw compliance: wz = yaw_gain x Tz,
+    rad/s per N m (> 0 turns the peg the way its hole's faces push it). 5: on square-20
+    started 5 deg off (screening seeds 700000-700009) 0.5 completes 7 of 10, 2 and 5 all
+    10, 5 the faster (140 steps; docs/parts.md)."""
     low_friction_below: float | None = None
     """A privileged teacher: the episode's contact friction (the scene's `friction` entry,
     which no sensor measures) at or below which the `rim` law acts with
@@ -250,8 +255,18 @@ class InsertConfig:
     assembly otherwise (the scene comes from the insert policy's recipe). The speed cap sets
     the insert stroke's floor (28.5 mm at 50 mm/s: 114 steps of 5 ms; docs/journal/,
     "A faster tool in the bore"); eq. 10's gains are in m/s and do not change with it."""
+    start_yaw_deg: float = 0.0
+    """Start yaw of the peg about the hole's axis, uniform within +-this, deg: a
+    non-round part's faces turned off its hole's (docs/parts.md). 0: no draw, the peg
+    starts with its faces on the hole's."""
+    yaw_control: bool = False
+    """The agent commands the yaw rate (a sixth action, wz, at sim.control.
+    max_angular_speed) and observes the torque about the peg's axis (a seventh channel,
+    Tz): what turns a non-round peg to its hole. False: the arm holds the yaw it starts
+    with (sim.control.yaw_hold_gain), the round part's five actions and six channels."""
     reward: RewardConfig = field(default_factory=RewardConfig)
     guide: InsertGuideConfig = field(default_factory=InsertGuideConfig)
     observation_scale: list[float] | None = None
-    """Per-channel scale of [pz, Fx, Fy, Fz, Tx, Ty] seen by the networks; None:
-    [1 / goal_depth, 0.02, 0.02, 0.02, 0.5, 0.5] (pz in strokes, F / 50 N, T / 2 N m)."""
+    """Per-channel scale of [pz, Fx, Fy, Fz, Tx, Ty] (and Tz with yaw_control) seen by
+    the networks; None: [1 / goal_depth, 0.02, 0.02, 0.02, 0.5, 0.5] (pz in strokes, F /
+    50 N, T / 2 N m; Tz's 0.5 after them)."""

@@ -101,7 +101,8 @@ def _derived_values(cfg: RecipeConfig) -> dict[str, Any]:
         "search.reward.depth_max": top,
         "insert.start_z": top,
         "insert.reward.depth_max": top,
-        "insert.observation_scale": [1.0 / top, 0.02, 0.02, 0.02, 0.5, 0.5],
+        "insert.observation_scale": [1.0 / top, 0.02, 0.02, 0.02, 0.5, 0.5]
+        + ([0.5] if cfg.insert.yaw_control else []),
         "insert.guide.rim.rim_z": bore_top - g.edge_fillet,
         "insert.guide.rim.entry_z": bore_top - RIM_ENTRY_DEPTH,
         "insert.guide.low_friction_rim.rim_z": bore_top - g.edge_fillet,

@@ -7,12 +7,15 @@ recipe fails before a run folder, a network or an environment exists.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable
 
+from pegrl.config.checks import at_least as _at_least
+from pegrl.config.checks import one_of as _one_of
+from pegrl.config.checks import positive as _positive
+from pegrl.config.checks import within as _within
 from pegrl.config.learning import CollectorConfig
+from pegrl.config.parts import check_geometry
 from pegrl.config.phases import NoiseConfig, RimGuideConfig
 from pegrl.config.schema import PHASES, RecipeConfig, check_phase
-from pegrl.config.sim import SHAPES
 from pegrl.core.extras import require
 from pegrl.errors import PegrlError
 
@@ -41,86 +44,6 @@ MEMORY_KINDS = ("none", "gru")
 MAX_HISTORY = 16
 """The longest `env.history` (a stack of 16 insert frames is 96 inputs; replay memory grows
 with it, since every transition stores both stacks)."""
-
-
-def _positive(items: dict[str, float]) -> None:
-    for key, value in items.items():
-        if not (math.isfinite(value) and value > 0):
-            raise PegrlError(f"{key} must be > 0, got {value}")
-
-
-def _at_least(items: dict[str, float], low: float) -> None:
-    for key, value in items.items():
-        if not value >= low:
-            raise PegrlError(f"{key} must be >= {low:g}, got {value}")
-
-
-def _within(key: str, value: float, low: float, high: float) -> None:
-    if not low <= value <= high:
-        raise PegrlError(f"{key} must be in [{low:g}, {high:g}], got {value}")
-
-
-def _one_of(key: str, value: str, allowed: Iterable[str]) -> None:
-    allowed = tuple(allowed)
-    if value not in allowed:
-        raise PegrlError(f"{key} must be one of {', '.join(allowed)}, got {value!r}")
-
-
-def _check_geometry(cfg: RecipeConfig) -> None:
-    g = cfg.sim.geometry
-    _one_of("sim.geometry.shape", g.shape, SHAPES)
-    if not 0 < g.aspect <= 1:
-        raise PegrlError(f"sim.geometry.aspect must be in (0, 1], got {g.aspect}")
-    if g.aspect != 1 and g.shape != "rectangle":
-        raise PegrlError(
-            f"sim.geometry.aspect ({g.aspect}) is for shape: rectangle, got shape: {g.shape}"
-        )
-    _positive(
-        {
-            "sim.geometry.peg_diameter": g.peg_diameter,
-            "sim.geometry.peg_length": g.peg_length,
-            "sim.geometry.hole_diameter": g.hole_diameter,
-            "sim.geometry.hole_depth": g.hole_depth,
-            "sim.geometry.chamfer_depth": g.chamfer_depth,
-            "sim.geometry.goal_depth": g.goal_depth,
-            "sim.geometry.wall_thickness": g.wall_thickness,
-            "sim.geometry.bottom_thickness": g.bottom_thickness,
-        }
-    )
-    if g.peg_diameter >= g.hole_diameter:
-        raise PegrlError(
-            f"sim.geometry.peg_diameter ({g.peg_diameter}) must be smaller than "
-            f"sim.geometry.hole_diameter ({g.hole_diameter}): clearance "
-            f"{g.radial_clearance * 1e3:.4f} mm is not positive"
-        )
-    if g.chamfer_top_diameter <= g.hole_diameter:
-        raise PegrlError(
-            f"sim.geometry.chamfer_top_diameter ({g.chamfer_top_diameter}) must exceed "
-            f"sim.geometry.hole_diameter ({g.hole_diameter})"
-        )
-    if not g.chamfer_depth < g.goal_depth < g.hole_depth:
-        raise PegrlError(
-            "sim.geometry: need chamfer_depth < goal_depth < hole_depth, got "
-            f"{g.chamfer_depth} / {g.goal_depth} / {g.hole_depth}"
-        )
-    if g.peg_length <= g.goal_depth:
-        raise PegrlError(
-            f"sim.geometry.peg_length ({g.peg_length}) cannot reach goal_depth ({g.goal_depth})"
-        )
-    short_peg = g.aspect * g.hole_diameter - 2 * g.radial_clearance
-    if g.shape == "rectangle" and short_peg <= 0:
-        raise PegrlError(
-            f"sim.geometry.aspect ({g.aspect}): the peg's short side "
-            f"({short_peg * 1e3:.4f} mm) is not positive"
-        )
-    if g.bore_segments < 8:
-        raise PegrlError(f"sim.geometry.bore_segments must be >= 8, got {g.bore_segments}")
-    chamfer_width = 0.5 * (g.chamfer_top_diameter - g.peg_diameter)
-    if not 0 < cfg.search.handover_lateral <= chamfer_width:
-        raise PegrlError(
-            f"search.handover_lateral ({cfg.search.handover_lateral}) must be in "
-            f"(0, {chamfer_width:.6g}]: the hand-over lies inside the chamfer"
-        )
 
 
 def _check_physics(cfg: RecipeConfig) -> None:
@@ -193,6 +116,9 @@ def _check_randomize(cfg: RecipeConfig) -> None:
 
 
 def _check_phases(cfg: RecipeConfig) -> None:
+    _within("insert.start_yaw_deg", cfg.insert.start_yaw_deg, 0.0, 45.0)
+    if not math.isfinite(cfg.insert.guide.yaw_gain):
+        raise PegrlError(f"insert.guide.yaw_gain must be finite, got {cfg.insert.guide.yaw_gain}")
     for phase in PHASES:
         pc = cfg.phase_config(phase)
         _positive({f"{phase}.control_period": pc.control_period})
@@ -204,8 +130,11 @@ def _check_phases(cfg: RecipeConfig) -> None:
             )
         if pc.max_steps < 1:
             raise PegrlError(f"{phase}.max_steps must be >= 1, got {pc.max_steps}")
-        if len(pc.observation_scale) != 6:
-            raise PegrlError(f"{phase}.observation_scale needs 6 values")
+        width = 7 if phase == "insert" and cfg.insert.yaw_control else 6  # + Tz
+        if len(pc.observation_scale) != width:
+            raise PegrlError(
+                f"{phase}.observation_scale needs {width} values, got {len(pc.observation_scale)}"
+            )
         if not 0 < pc.reward.k < 1:
             raise PegrlError(f"{phase}.reward.k must be in (0, 1), got {pc.reward.k}")
         _positive(
@@ -492,7 +421,7 @@ def validate(cfg: RecipeConfig) -> RecipeConfig:
     check_phase(cfg.phase)
     if not 0 <= cfg.seed < 2**31:
         raise PegrlError(f"seed must be in [0, 2**31), got {cfg.seed}")
-    _check_geometry(cfg)
+    check_geometry(cfg)
     _check_physics(cfg)
     _check_phases(cfg)
     _check_insert_guide(cfg)

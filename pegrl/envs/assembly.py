@@ -29,7 +29,7 @@ class PhaseView:
     """
 
     def __init__(self, env: AssemblyEnvironment, phase: str) -> None:
-        spec = get_phase(phase)
+        spec = get_phase(phase, env.task.cfg)
         self._env = env
         self.phase = spec.name
         self.starts_episodes = spec is SEARCH

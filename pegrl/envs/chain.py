@@ -76,7 +76,7 @@ def build_transforms(cfg: RecipeConfig, phase: str) -> list[Transform]:
 
     Raises `PegrlError` for an unknown name or a bad value (naming it).
     """
-    spec = get_phase(phase)
+    spec = get_phase(phase, cfg)
     layout = spec.observation_names
     action_dim = spec.action_dim
     out: list[Transform] = []
@@ -158,7 +158,7 @@ def current_frame(observation: torch.Tensor, channels: int) -> torch.Tensor:
 def stacked_dim(cfg: RecipeConfig, phase: str) -> int:
     """The width of the observation the networks take: `env.history` frames of the phase's
     channels (method §2)."""
-    return cfg.env.history * get_phase(phase).obs_dim
+    return cfg.env.history * get_phase(phase, cfg).obs_dim
 
 
 def _insert_tare(chain: list[Transform], layout: tuple[str, ...]) -> None:

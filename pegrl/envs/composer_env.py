@@ -91,7 +91,8 @@ class ComposerEnv(EnvBase):
         reward_terms: Sequence[str] | None = None,
         device: torch.device | str = "cpu",
     ) -> None:
-        spec = get_phase(phase)
+        # the phase as the task's recipe plays it (insert.yaw_control: wz and Tz)
+        spec = get_phase(phase, getattr(getattr(env, "task", None), "cfg", None))
         super().__init__(device=device, batch_size=torch.Size([]))
         self._env = env
         self.phase = phase

@@ -52,7 +52,7 @@ class GuidePolicy(TensorDictModuleBase):
         super().__init__()
         self.phase = check_phase(phase)
         self.cfg = resolve_recipe(recipe)
-        self.spec = get_phase(phase)
+        self.spec = get_phase(phase, self.cfg)
         self.privileged = FRICTION_KEY in self.spec.guide_scene_keys(self.cfg)
         """The teacher reads the scene's `friction` entry (`Phase.guide_scene_keys`)."""
         self.in_keys = [in_key, *self.spec.guide_scene_keys(self.cfg)]

@@ -136,6 +136,8 @@ class PrivilegedServo(TensorDictModuleBase):
         composer = composer_env_of(env)
         if composer is None or get_phase(env.base_env.phase) is not INSERT:
             raise PegrlError("the feasibility bound acts on an insert env of pegrl (make_env)")
+        if env.recipe.insert.yaw_control:
+            raise PegrlError("the feasibility bound does not command the yaw (insert.yaw_control)")
         return cls(composer, env.recipe)
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:

@@ -168,7 +168,7 @@ class RecurrentControllerPolicy(nn.Module):
 def observation_steps(policy: LoadedPolicy) -> tuple[list[nn.Module], list[str]]:
     """The policy's deterministic observation transforms as plain modules, in chain order,
     and their names (for controller.yaml)."""
-    dim = get_phase(policy.phase).obs_dim
+    dim = get_phase(policy.phase, policy.cfg).obs_dim
     steps: list[nn.Module] = []
     names: list[str] = []
     for t in policy.transforms():
@@ -232,7 +232,7 @@ def state_shape(policy: LoadedPolicy) -> tuple[int, int]:
 
 def describe_controller(policy: LoadedPolicy, fmt: str, file: str) -> dict[str, Any]:
     """controller.yaml: the exported file's inputs, outputs and origin."""
-    spec = get_phase(policy.phase)
+    spec = get_phase(policy.phase, policy.cfg)
     cfg = policy.cfg
     _, names = observation_steps(policy)
     units = {"px": "m", "py": "m", "pz": "m", "Fx": "N", "Fy": "N", "Fz": "N"}
@@ -310,7 +310,7 @@ def controller_inputs(
 
 
 def _sample_input(policy: LoadedPolicy) -> torch.Tensor:
-    return torch.zeros(2, get_phase(policy.phase).obs_dim)
+    return torch.zeros(2, get_phase(policy.phase, policy.cfg).obs_dim)
 
 
 def _ignore_gru_trace_warnings() -> None:
@@ -416,6 +416,7 @@ def export_policy(
 def raw_observations(phase: str, n: int, seed: int = 0, cfg: RecipeLike = None) -> np.ndarray:
     """`n` raw observations drawn uniformly over the phase's pretraining ranges (SI), for
     equality tests and the latency benchmark."""
-    low, high = get_phase(phase).state_ranges(resolve_recipe(cfg))
+    recipe = resolve_recipe(cfg)
+    low, high = get_phase(phase, recipe).state_ranges(recipe)
     rng = np.random.default_rng(seed)
     return rng.uniform(low, high, size=(n, len(low))).astype(np.float32)

@@ -219,7 +219,7 @@ def build_actor(cfg: RecipeConfig, phase: str) -> Any:
     """A freshly initialised actor of `phase` shaped by `cfg` (pegrl.agents.networks.make_actor),
     without building an environment: the method §2 sizes (times `env.history` frames) and
     [-1, 1] action bounds."""
-    dim = get_phase(phase).action_dim
+    dim = get_phase(phase, cfg).action_dim
     spec = Bounded(low=-torch.ones(dim), high=torch.ones(dim), shape=(dim,), dtype=torch.float32)
     return make_actor(cfg, stacked_dim(cfg, phase), spec)
 

@@ -94,6 +94,16 @@ def insert_guide_action(
     )
 
 
+def yaw_compliance(
+    torque_z: np.ndarray, gains: InsertGuideConfig, control: ControlConfig
+) -> np.ndarray:
+    """The insert guide's yaw rate (..., 1) from Tz (..., 1) under insert.yaw_control:
+    wz = yaw_gain x Tz, normalised by max_angular_speed and clipped to [-1, 1]. The hole's
+    faces push a turned peg's corners back towards alignment, and complying with that
+    torque turns it there (docs/parts.md)."""
+    return np.clip(gains.yaw_gain * torque_z / control.max_angular_speed, -1.0, 1.0)
+
+
 def _normalised(v: np.ndarray, w: np.ndarray, control: ControlConfig) -> np.ndarray:
     """[v / max_linear_speed, w / max_angular_speed] clipped to [-1, 1]."""
     action = np.concatenate([v / control.max_linear_speed, w / control.max_angular_speed], axis=-1)

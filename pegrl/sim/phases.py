@@ -68,6 +68,9 @@ class PegState:
     tool_orientation: np.ndarray | None = None
     """(roll, pitch, yaw) of the commanded tool frame (the undeflected holder's tip), rad,
     what the arm's joint encoders give; None: `orientation` (no holder compliance)."""
+    held_yaw: float = 0.0
+    """The yaw the arm holds where the agent does not command it: the episode's start yaw
+    (`Phase.sample_yaw`), rad; the arm knows it from its own joints."""
 
     @property
     def tool_tilt(self) -> np.ndarray:
@@ -161,6 +164,11 @@ class Phase(abc.ABC):
         gain = cfg.sim.control.yaw_hold_gain
         return [f"wz = {gain:g} x yaw (rad/s per rad): the yaw held at 0"]
 
+    def sample_yaw(self, cfg: RecipeConfig, random_state: np.random.RandomState) -> float:
+        """The start yaw about the hole's axis, rad, drawn after `sample_start` (0 and no
+        draw where the phase has no yaw range, so the other draws do not move)."""
+        return 0.0
+
     @abc.abstractmethod
     def reward_terms(self, cfg: RecipeConfig, state: PegState) -> dict[str, np.ndarray]:
         """The step's reward terms by name, `total` included."""
@@ -200,9 +208,10 @@ class Phase(abc.ABC):
 
 
 def _yaw_hold(cfg: RecipeConfig, state: PegState) -> float:
-    # A round peg's yaw is irrelevant and neither agent commands it: hold it at 0 so that
-    # the arm does not drift about the hole axis.
-    return cfg.sim.control.yaw_hold_gain * float(state.orientation[2])
+    # A round peg's yaw is irrelevant, and an agent without insert.yaw_control does not
+    # command it: hold it where it started (0 but for a drawn start yaw) so that the arm
+    # does not drift about the hole axis.
+    return cfg.sim.control.yaw_hold_gain * float(state.orientation[2] - state.held_yaw)
 
 
 def tilt_roll_pitch(tilt: float, azimuth: float) -> tuple[float, float]:
@@ -309,12 +318,19 @@ class SearchPhase(Phase):
 
 
 class InsertPhase(Phase):
-    """Hole insert: push the peg from the chamfer to the goal depth (pz <= 0)."""
+    """Hole insert: push the peg from the chamfer to the goal depth (pz <= 0).
+
+    `yaw` (`insert.yaw_control`, `get_phase(name, cfg)`): the agent also commands the
+    yaw rate (action wz) and observes the torque about the axis (channel Tz), for a
+    non-round part that starts turned off its hole (docs/parts.md)."""
 
     name = "insert"
-    observation_names = ("pz", "Fx", "Fy", "Fz", "Tx", "Ty")
-    action_names = ("vx", "vy", "vz", "wx", "wy")
     reward_term_names = ("force", "torque", "depth", "total")
+
+    def __init__(self, yaw: bool = False) -> None:
+        self.yaw = yaw
+        self.observation_names = ("pz", "Fx", "Fy", "Fz", "Tx", "Ty") + (("Tz",) if yaw else ())
+        self.action_names = ("vx", "vy", "vz", "wx", "wy") + (("wz",) if yaw else ())
 
     def config(self, cfg: RecipeConfig) -> InsertConfig:
         return cfg.insert
@@ -323,7 +339,12 @@ class InsertPhase(Phase):
         return (FRICTION_KEY,) if cfg.insert.guide.privileged else ()
 
     def observe(self, state: PegState) -> np.ndarray:
-        return np.concatenate([state.position[2:3], state.force, state.torque[:2]])
+        torque = state.torque if self.yaw else state.torque[:2]
+        return np.concatenate([state.position[2:3], state.force, torque])
+
+    def sample_yaw(self, cfg, random_state):
+        limit = deg(cfg.insert.start_yaw_deg)
+        return float(random_state.uniform(-limit, limit)) if limit > 0 else 0.0
 
     def sample_start(self, cfg, random_state, tilt=None, lateral=None):
         pc = cfg.insert
@@ -346,10 +367,11 @@ class InsertPhase(Phase):
         # orientation loop (eq. 4) on the arm's own tilt, added to whatever the controller
         # commands, so that a peg that starts tilted is levelled before the bore wedges it.
         w_xy = action[3:5] * control.max_angular_speed + cfg.insert.tilt_hold_gain * state.tool_tilt
-        return np.concatenate([v, w_xy, [_yaw_hold(cfg, state)]])
+        wz = action[5] * control.max_angular_speed if self.yaw else _yaw_hold(cfg, state)
+        return np.concatenate([v, w_xy, [wz]])
 
     def inner_loops(self, cfg):
-        loops = super().inner_loops(cfg)
+        loops = [] if self.yaw else super().inner_loops(cfg)
         if gain := cfg.insert.tilt_hold_gain:
             loops.append(
                 f"[wx, wy] += {gain:g} x [roll, pitch] of the tool frame from the arm's "
@@ -379,9 +401,12 @@ class InsertPhase(Phase):
         return bool(state.position[2] <= cfg.insert.success_z)
 
     def guide_action(self, cfg, observation, friction=None):
-        return guide.insert_guide_action(
-            observation, cfg.insert.guide, cfg.control(self.name), friction
-        )
+        control, gains = cfg.control(self.name), cfg.insert.guide
+        action = guide.insert_guide_action(observation[..., :6], gains, control, friction)
+        if not self.yaw:
+            return action
+        wz = guide.yaw_compliance(observation[..., 6:7], gains, control)
+        return np.concatenate([action, wz], axis=-1)
 
     def state_ranges(self, cfg):
         # pz from a little past full insertion (so that some drawn states count as done)
@@ -390,14 +415,18 @@ class InsertPhase(Phase):
         pc = cfg.insert
         f, t = pc.reward.force_max, pc.reward.torque_max
         z_low = pc.success_z - cfg.train.pretrain.insert_z_margin
-        low = [z_low, -f, -f, -f, -t, -t]
-        high = [pc.limit_z, f, f, f, t, t]
+        low = [z_low, -f, -f, -f, -t, -t] + [-t] * self.yaw
+        high = [pc.limit_z, f, f, f, t, t] + [t] * self.yaw
         return np.asarray(low, dtype=np.float64), np.asarray(high, dtype=np.float64)
 
     def observation_reward(self, cfg, obs):
-        # The insert agent observes Tx, Ty only: |T| is taken over those two (Tz = 0).
+        # Without yaw the insert agent observes Tx, Ty only: |T| is taken over those two
+        # (Tz = 0); with it over all three.
         s = np.asarray(obs, dtype=np.float64)
-        torque = np.concatenate([s[:, 4:6], np.zeros((len(s), 1))], axis=1)
+        if self.yaw:
+            torque = s[:, 4:7]
+        else:
+            torque = np.concatenate([s[:, 4:6], np.zeros((len(s), 1))], axis=1)
         terms = rewards.insert_reward_terms(s[:, 1:4], torque, s[:, 0], cfg.insert.reward)
         return np.asarray(terms["total"], dtype=np.float64)
 
@@ -407,10 +436,17 @@ class InsertPhase(Phase):
 
 SEARCH = SearchPhase()
 INSERT = InsertPhase()
+INSERT_YAW = InsertPhase(yaw=True)
+"""The insert phase of a recipe with `insert.yaw_control` (wz commanded, Tz observed)."""
 PHASE_SPECS: dict[str, Phase] = {SEARCH.name: SEARCH, INSERT.name: INSERT}
-"""The phase descriptions by name, in assembly order."""
+"""The phase descriptions by name, in assembly order (the insert one without yaw)."""
 
 
-def get_phase(name: str) -> Phase:
-    """The `Phase` called `name` (a one-line `PegrlError` for an unknown one)."""
-    return PHASE_SPECS[check_phase(name)]
+def get_phase(name: str, cfg: RecipeConfig | None = None) -> Phase:
+    """The `Phase` called `name` as the recipe `cfg` plays it (the insert phase with yaw
+    under `insert.yaw_control`; None: without); a one-line `PegrlError` for an unknown
+    name."""
+    spec = PHASE_SPECS[check_phase(name)]
+    if spec is INSERT and cfg is not None and cfg.insert.yaw_control:
+        return INSERT_YAW
+    return spec

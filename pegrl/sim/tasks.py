@@ -63,7 +63,7 @@ class PegTask(composer.Task):
 
     def __init__(self, cfg: RecipeConfig, phase: str | None = None) -> None:
         self._cfg = cfg
-        self.spec: Phase = get_phase(phase or cfg.phase)
+        self.spec: Phase = get_phase(phase or cfg.phase, cfg)
         """The current phase's rules (`pegrl.sim.phases`)."""
         self._pc = self.spec.config(cfg)
         sim = cfg.sim
@@ -123,6 +123,7 @@ class PegTask(composer.Task):
         """Record the deepest contact at every substep (costs time; `pegrl eval --penetration`
         sets it)."""
         self._state_cache: tuple[float, PegState] | None = None
+        self._start_yaw = 0.0  # the yaw the episode started at (place_peg), rad
         self._reset_bookkeeping()
 
         self._task_observables = {
@@ -143,6 +144,11 @@ class PegTask(composer.Task):
     @property
     def phase(self) -> str:
         return self.spec.name
+
+    @property
+    def cfg(self) -> RecipeConfig:
+        """The recipe the task was built from."""
+        return self._cfg
 
     @property
     def action_dim(self) -> int:
@@ -172,7 +178,7 @@ class PegTask(composer.Task):
 
     def use_phase(self, phase: str) -> None:
         """Switch to `phase`'s rules and control period (the physics is not touched)."""
-        self.spec = get_phase(phase)
+        self.spec = get_phase(phase, self._cfg)
         self._pc = self.spec.config(self._cfg)
         self.set_timesteps(
             control_timestep=self._pc.control_period,
@@ -263,6 +269,7 @@ class PegTask(composer.Task):
             wrench[:3],
             wrench[3:],
             rpy_from_matrix(tool),
+            self._start_yaw,
         )
         self._state_cache = (t, state)
         return state
@@ -316,12 +323,16 @@ class PegTask(composer.Task):
         self._ft_sum = np.zeros(6)
         self._ft_count = 0
 
-    def place_peg(self, physics, position: np.ndarray, roll: float, pitch: float) -> None:
-        """Put the arm at rest with the tip at `position` and the given tilt (IK)."""
+    def place_peg(
+        self, physics, position: np.ndarray, roll: float, pitch: float, yaw: float = 0.0
+    ) -> None:
+        """Put the arm at rest with the tip at `position` and the given tilt and yaw about
+        the hole's axis (IK); the arm then holds that yaw (`PegState.held_yaw`)."""
         target = self._origin + np.asarray(position, dtype=float)
         q = self._controller.solve_ik(
-            physics, target, matrix_from_rpy(roll, pitch), self._ik_seed, iterations=200
+            physics, target, matrix_from_rpy(roll, pitch, yaw), self._ik_seed, iterations=200
         )
+        self._start_yaw = float(yaw)
         physics.data.qpos[self._holder_qpos] = 0.0  # holder at rest, undeflected
         physics.data.qvel[self._dof_ids] = 0.0
         physics.data.qvel[self._holder_dof] = 0.0
@@ -350,7 +361,8 @@ class PegTask(composer.Task):
         position, roll, pitch = self.spec.sample_start(
             self._cfg, random_state, **start_magnitudes(self.randomized)
         )
-        self.place_peg(physics, position, roll, pitch)
+        yaw = self.spec.sample_yaw(self._cfg, random_state)
+        self.place_peg(physics, position, roll, pitch, yaw)
 
     def use_curriculum(self, curriculum: SceneCurriculum | None) -> None:
         """Draw the ranged `sim.randomize` fields from `curriculum` from the next episode

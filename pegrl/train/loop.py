@@ -118,7 +118,7 @@ class Trainer:
         self.progress = progress
         cc = cfg.train.collector
         self.updates_per_batch = cc.updates_per_batch or cc.frames_per_batch
-        self.reward_terms = get_phase(cfg.phase).reward_term_names
+        self.reward_terms = get_phase(cfg.phase, cfg).reward_term_names
         self.replay_keys = replay_keys(cfg)
         self.test_env = make_tagged_env(cfg, "test")
         self.state = TrainState(cfg, self.test_env)

@@ -96,6 +96,8 @@ insert:
   success_z: 0.0
   force_abort: 50.0
   tilt_hold_gain: 0.0           # eq. 9: the agent commands the rotation alone
+  start_yaw_deg: 0.0            # a round part: no yaw
+  yaw_control: false            # eq. 9: five actions, six channels
   reward:
     k: 0.5
     force_max: 50.0
@@ -109,6 +111,7 @@ insert:
     kx6: 0.3
     ky6: 0.3
     law: paper                  # eq. 10 as above; `rim` (pegrl's torque-located chamfer law) is not the paper's
+    yaw_gain: 5.0               # unused without insert.yaw_control
     rim:                        # unused with law: paper (written out so that a new default cannot move the recipe)
       min_force: 2.0
       lateral_gain: 20.0
