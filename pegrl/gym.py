@@ -6,6 +6,8 @@
     env = gym.make("pegrl/HoleInsert-v0")                              # default recipe
     env = gym.make("pegrl/HoleSearch-v0", recipe="recipes/search.yaml",
                    **{"env.deadband": 0.001})                           # recipe overrides
+    env = gym.make("pegrl/HoleInsert-v0", part="hexagon-18",           # a part (pegrl parts)
+                   **{"insert.yaw_control": True})
     obs, info = env.reset(seed=3)
     obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
 
@@ -67,6 +69,7 @@ class PegrlGymEnv(gymnasium.Env):
         phase: "search" or "insert".
         recipe: a `RecipeConfig`, a recipe YAML path or None (the defaults).
         render_mode: None or "rgb_array".
+        part: a part of the family (`pegrl parts`, e.g. "hexagon-18"), under the overrides.
         **overrides: recipe overrides, dotted (`**{"env.deadband": 0.001}`) or with `__`.
     """
 
@@ -77,6 +80,7 @@ class PegrlGymEnv(gymnasium.Env):
         phase: str,
         recipe: RecipeLike = None,
         render_mode: str | None = None,
+        part: str | None = None,
         **overrides: Any,
     ) -> None:
         check_phase(phase)
@@ -84,7 +88,7 @@ class PegrlGymEnv(gymnasium.Env):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         self.phase = phase
         self.render_mode = render_mode
-        self._env: PegrlEnv = make_env(phase, recipe, **overrides)
+        self._env: PegrlEnv = make_env(phase, recipe, part=part, **overrides)
         self.recipe = self._env.recipe  # type: ignore[attr-defined]
         spec = get_phase(phase, self.recipe)
         self.observation_names = spec.observation_names

@@ -144,3 +144,19 @@ def test_stable_baselines3_td3_trains() -> None:
         assert action.shape == (5,) and np.all(np.abs(action) <= 1)
     finally:
         env.close()
+
+
+def test_a_part_and_yaw_control_reach_the_gym_spaces() -> None:
+    # hexagon-18 with yaw control: seven channels (Tz last) and six actions (wz last);
+    # the part's geometry is the catalogue's (17.96 mm across flats in 18.00 mm)
+    env = gym.make(ENV_IDS["insert"], part="hexagon-18", **{"insert.yaw_control": True})
+    assert env.observation_space.shape == (7,) and env.action_space.shape == (6,)
+    geometry = env.unwrapped.recipe.sim.geometry
+    assert (geometry.shape, geometry.peg_diameter, geometry.hole_diameter) == (
+        "hexagon",
+        0.01796,
+        0.018,
+    )
+    obs, _ = env.reset(seed=2)
+    assert obs.shape == (7,)
+    env.close()

@@ -139,3 +139,15 @@ def test_an_env_and_an_actor_of_a_yaw_recipe_have_its_sizes() -> None:
 def test_a_bad_start_yaw_is_a_one_line_error() -> None:
     with pytest.raises(PegrlError, match="insert.start_yaw_deg"):
         load_recipe(None, ["insert.start_yaw_deg=-1"])
+
+
+def test_the_search_starts_with_the_yaw_and_holds_it_to_the_hand_over() -> None:
+    # The search phase draws the same start yaw range (after its own start) and the arm
+    # holds it: 30 zero-action steps later the yaw is where it started.
+    env = make_composer_env(_cfg("insert.start_yaw_deg=10"), "search", 4)
+    ts = env.reset()
+    start = float(ts.observation["orientation"][2])
+    assert 0 < abs(start) <= math.radians(10)
+    for _ in range(10):
+        ts = env.step(np.zeros(3))
+    assert float(ts.observation["orientation"][2]) == pytest.approx(start, abs=1e-4)

@@ -257,8 +257,9 @@ class InsertConfig:
     "A faster tool in the bore"); eq. 10's gains are in m/s and do not change with it."""
     start_yaw_deg: float = 0.0
     """Start yaw of the peg about the hole's axis, uniform within +-this, deg: a
-    non-round part's faces turned off its hole's (docs/parts.md). 0: no draw, the peg
-    starts with its faces on the hole's."""
+    non-round part's faces turned off its hole's (docs/parts.md). The search phase starts
+    with it too and hands it over (the arm holds its yaw). 0: no draw, the peg starts
+    with its faces on the hole's."""
     yaw_control: bool = False
     """The agent commands the yaw rate (a sixth action, wz, at sim.control.
     max_angular_speed) and observes the torque about the peg's axis (a seventh channel,

@@ -24,6 +24,7 @@ from torchrl.envs import EnvBase, ParallelEnv, SerialEnv, TransformedEnv
 from torchrl.envs.transforms import Compose, Transform
 
 from pegrl.config import RecipeConfig, RecipeLike, check_phase, resolve_recipe, with_overrides
+from pegrl.config.parts import get_part
 from pegrl.core.seeding import noise_stream_seed
 from pegrl.envs.chain import build_transforms
 from pegrl.envs.channels import SeededTransform
@@ -93,6 +94,7 @@ def make_env(
     recipe: RecipeLike = None,
     *,
     seed: int | None = None,
+    part: str | None = None,
     **overrides: Any,
 ) -> PegrlEnv:
     """A TorchRL env for `phase` ("search" or "insert") built from `recipe`.
@@ -101,13 +103,17 @@ def make_env(
         phase: method §2 phase.
         recipe: a `RecipeConfig`, a recipe YAML path, or None for the defaults.
         seed: env seed (default: the recipe's `seed`); applied with `set_seed`.
+        part: a part of the family (`pegrl parts`): its `sim.geometry` values, under the
+            overrides.
         **overrides: recipe overrides, dotted (`**{"env.deadband": 0.001}`) or with `__`
             (`env__deadband=0.001`).
 
     Raises:
-        PegrlError: unknown phase, unknown transform name, bad recipe value.
+        PegrlError: unknown phase or part, unknown transform name, bad recipe value.
     """
     check_phase(phase)
+    if part is not None:
+        overrides = {**get_part(part).override_values(), **overrides}
     cfg = with_overrides(resolve_recipe(recipe), overrides)
     seed = cfg.seed if seed is None else int(seed)
     transforms = build_transforms(cfg, phase)  # validates names and values first

@@ -165,9 +165,12 @@ class Phase(abc.ABC):
         return [f"wz = {gain:g} x yaw (rad/s per rad): the yaw held at 0"]
 
     def sample_yaw(self, cfg: RecipeConfig, random_state: np.random.RandomState) -> float:
-        """The start yaw about the hole's axis, rad, drawn after `sample_start` (0 and no
-        draw where the phase has no yaw range, so the other draws do not move)."""
-        return 0.0
+        """The start yaw about the hole's axis, rad, uniform within +-insert.start_yaw_deg,
+        drawn after `sample_start` (0 and no draw when that is 0, so that the other draws
+        do not move). Both phases draw it: the arm holds it through the search, which
+        hands the peg over with the yaw it started with."""
+        limit = deg(cfg.insert.start_yaw_deg)
+        return float(random_state.uniform(-limit, limit)) if limit > 0 else 0.0
 
     @abc.abstractmethod
     def reward_terms(self, cfg: RecipeConfig, state: PegState) -> dict[str, np.ndarray]:
@@ -341,10 +344,6 @@ class InsertPhase(Phase):
     def observe(self, state: PegState) -> np.ndarray:
         torque = state.torque if self.yaw else state.torque[:2]
         return np.concatenate([state.position[2:3], state.force, torque])
-
-    def sample_yaw(self, cfg, random_state):
-        limit = deg(cfg.insert.start_yaw_deg)
-        return float(random_state.uniform(-limit, limit)) if limit > 0 else 0.0
 
     def sample_start(self, cfg, random_state, tilt=None, lateral=None):
         pc = cfg.insert
