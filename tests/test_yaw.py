@@ -39,6 +39,9 @@ def test_the_round_recipe_keeps_five_actions_and_six_channels() -> None:
     assert spec is INSERT_YAW
     assert spec.action_names[-1] == "wz" and spec.observation_names[-1] == "Tz"
     assert (spec.action_dim, spec.obs_dim) == (6, 7)
+    # the arm's yaw hold is an inner loop only where the agent does not command wz
+    assert any(loop.startswith("wz = -5 x (yaw - its start)") for loop in INSERT.inner_loops(cfg))
+    assert not any(loop.startswith("wz") for loop in spec.inner_loops(_cfg(*YAW)))
     # Tz's network scale follows the torques' (T / 2 N m)
     assert _cfg(*YAW).insert.observation_scale[4:] == [0.5, 0.5, 0.5]
     with pytest.raises(PegrlError, match="observation_scale needs 7 values"):

@@ -162,7 +162,10 @@ class Phase(abc.ABC):
         """What the arm adds to this phase's commanded twist (`tool_twist`), in words, for
         a deployment to run as the policy was trained with it (controller.yaml)."""
         gain = cfg.sim.control.yaw_hold_gain
-        return [f"wz = {gain:g} x yaw (rad/s per rad): the yaw held at 0"]
+        return [
+            f"wz = {gain:g} x (yaw - its start) (rad/s per rad): the yaw held where the "
+            "episode started (0 unless insert.start_yaw_deg)"
+        ]
 
     def sample_yaw(self, cfg: RecipeConfig, random_state: np.random.RandomState) -> float:
         """The start yaw about the hole's axis, rad, uniform within +-insert.start_yaw_deg,
