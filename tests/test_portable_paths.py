@@ -77,3 +77,17 @@ def test_a_grid_file_records_its_source_relative(tmp_path, monkeypatch) -> None:
     data = json.loads((out / "grid.json").read_text())
     assert data["source"] == "models/insert"
     assert not ABSOLUTE_PATH.search((out / "grid.md").read_text())
+
+
+def test_an_evaluation_json_records_its_source_relative(tmp_path, monkeypatch, capsys) -> None:
+    # `pegrl eval /abs/path/models/insert --json`, run from the folder that holds it,
+    # records "models/insert" (and a source outside it as `.../<last two parts>`)
+    from pegrl.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    policy = tmp_path / "models" / "insert"
+    policy.parent.mkdir()
+    policy.symlink_to(REPO / "models" / "insert")
+    assert main(["eval", str(policy), "--episodes", "1", "--seed", "700000", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert data["run"] == "models/insert"

@@ -161,6 +161,7 @@ def run(args: argparse.Namespace) -> int:
 
     from pegrl.commands._format import write_json
     from pegrl.evaluation.episodes import evaluate_policy
+    from pegrl.io import portable_path
 
     seed = cfg.train.eval.seed if args.seed is None else args.seed
     episodes = cfg.train.eval.episodes if args.episodes is None else args.episodes
@@ -170,7 +171,7 @@ def run(args: argparse.Namespace) -> int:
         track_penetration=args.penetration,
     )  # fmt: skip
     summary["policy"] = label
-    summary["run"] = str(args.src)
+    summary["run"] = portable_path(args.src)  # no committed result names this machine
     if args.video:  # an mp4 of episode `seed`, logged to wandb if the run uses it
         from pegrl.evaluation.video import eval_video
 
