@@ -17,7 +17,7 @@ from pegrl.config import load_recipe
 from pegrl.config.parts import CHAMFER_WIDTH, PARTS, get_part
 from pegrl.errors import PegrlError, PegrlWarning
 from pegrl.sim.entities import edge_capsules, hole_boxes
-from pegrl.sim.sections import hole_section, peg_section, polygon_vertices
+from pegrl.sim.sections import hole_section
 from pegrl.sim.tasks import make_composer_env
 
 # one training part of each shape, and the held-out rectangle (another size and clearance)
@@ -115,27 +115,26 @@ def test_the_hexagon_is_three_boxes_with_flats_at_plus_x() -> None:
     physics, task = env.physics, env.task
     types = [physics.model.geom_type[physics.bind(g).element_id] for g in task.peg.geoms]
     assert types == [6] * 3  # mjGEOM_BOX
-    # its corners lie on the circle of radius apothem / cos 30 deg, at 30 + 60 k deg
+    # every box corner (the compiled size and turn) lies on the circle of radius
+    # apothem / cos 30 deg, and together they are the hexagon's six, at 30 + 60 k deg
     apothem = cfg.sim.geometry.peg_diameter / 2
-    corners = polygon_vertices(peg_section(cfg.sim.geometry))
-    for k, (x, y) in enumerate(corners):
-        assert math.hypot(x, y) == pytest.approx(apothem / math.cos(math.pi / 6), rel=1e-12)
-        assert math.atan2(y, x) == pytest.approx(math.radians(30 + 60 * k) - (k >= 3) * 2 * math.pi)
+    angles = set()
+    for geom in task.peg.geoms:
+        bound = physics.bind(geom)
+        half_x, half_y = bound.size[:2]
+        w, _, _, z = physics.model.geom_quat[bound.element_id]
+        turn = 2 * math.atan2(z, w)
+        for sx, sy in ((1, 1), (-1, 1), (-1, -1), (1, -1)):
+            x, y = sx * half_x, sy * half_y
+            assert math.hypot(x, y) == pytest.approx(apothem / math.cos(math.pi / 6), rel=1e-12)
+            angles.add(round(math.degrees(math.atan2(y, x) + turn)) % 360)
+    assert angles == {30, 90, 150, 210, 270, 330}
     # pushed along y (between two flats at 60 and 120 deg) by d, it penetrates by
     # d sin 60 - c: a corner does not face +y
     c = cfg.sim.geometry.radial_clearance
     d = c + 5e-6
     deepest = _deepest(env, np.array([0.0, d]))
     assert deepest == pytest.approx(d * math.sin(math.pi / 3) - c, abs=2e-8)
-
-
-def test_polygon_vertices_of_a_unit_square() -> None:
-    from pegrl.sim.sections import CrossSection
-
-    corners = polygon_vertices(CrossSection((1.0, 1.0, 1.0, 1.0)))
-    np.testing.assert_allclose(corners, [(1, 1), (-1, 1), (-1, -1), (1, -1)], atol=1e-15)
-    rect = polygon_vertices(CrossSection((2.0, 1.0, 2.0, 1.0)))
-    np.testing.assert_allclose(rect, [(2, 1), (-2, 1), (-2, -1), (2, -1)], atol=1e-15)
 
 
 def test_the_rectangles_walls_close_its_corners() -> None:

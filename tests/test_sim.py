@@ -173,17 +173,32 @@ def test_a_phase_max_linear_speed_scales_that_phase_alone(cfg):
     assert guide[0, 2] == pytest.approx(fast.insert.guide.b2 / 0.075)
 
 
-def test_free_space_angular_velocity_tracking(cfg):
+@pytest.mark.parametrize(
+    ("overrides", "action", "axis"),
+    [
+        ([], [0.0, 0.0, 0.0, 0.0, 0.5], 1),  # wy
+        # wz, the sixth action of insert.yaw_control (a square part, docs/parts.md)
+        (
+            ["sim.geometry.shape=square", "sim.geometry.peg_diameter=0.01996",
+             "sim.geometry.hole_diameter=0.02", "sim.geometry.chamfer_top_diameter=0.035",
+             "insert.yaw_control=true"],
+            [0.0, 0.0, 0.0, 0.0, 0.0, 0.5],
+            2,
+        ),
+    ],
+)  # fmt: skip
+def test_free_space_angular_velocity_tracking(cfg, overrides, action, axis):
+    cfg = with_overrides(cfg, overrides) if overrides else cfg
     env = _env(cfg, "insert", seed=3)
     task, physics = env.task, env.physics
     task.place_peg(physics, np.array([0.0, 0.0, 0.029]), 0.0, 0.0)
-    action = np.array([0.0, 0.0, 0.0, 0.0, 0.5])  # wy
+    action = np.array(action)
     for _ in range(20):
         ts = env.step(action)
-    b0 = ts.observation["orientation"][1]
+    b0 = ts.observation["orientation"][axis]
     for _ in range(20):
         ts = env.step(action)
-    rate = (ts.observation["orientation"][1] - b0) / (20 * cfg.insert.control_period)
+    rate = (ts.observation["orientation"][axis] - b0) / (20 * cfg.insert.control_period)
     assert rate == pytest.approx(0.5 * cfg.sim.control.max_angular_speed, rel=0.05)
 
 

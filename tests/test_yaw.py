@@ -76,20 +76,10 @@ def test_without_yaw_control_the_arm_holds_the_yaw_it_started_with() -> None:
     assert float(ts.observation["orientation"][2]) == pytest.approx(0.1, abs=1e-4)
 
 
-def test_wz_turns_the_peg_at_the_commanded_rate() -> None:
-    cfg = _cfg(*YAW)
-    env = _env(cfg, seed=3)
-    task, physics = env.task, env.physics
-    task.place_peg(physics, np.array([0.0, 0.0, 0.029]), 0.0, 0.0)
-    action = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.5])
-    for _ in range(20):
-        ts = env.step(action)
-    g0 = ts.observation["orientation"][2]
-    for _ in range(20):
-        ts = env.step(action)
-    rate = (ts.observation["orientation"][2] - g0) / (20 * cfg.insert.control_period)
-    assert rate == pytest.approx(0.5 * cfg.sim.control.max_angular_speed, rel=0.05)
-    # the observation's seventh channel is the torque about the axis (free space: ~0)
+def test_the_seventh_channel_is_the_torque_about_the_axis() -> None:
+    # (wz's rate: tests/test_sim.py, test_free_space_angular_velocity_tracking)
+    env = _env(_cfg(*YAW), seed=3)
+    ts = env.step(np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.5]))
     assert ts.observation["observation"].shape == (7,)
     assert ts.observation["observation"][6] == pytest.approx(ts.observation["torque"][2])
 

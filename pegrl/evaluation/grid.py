@@ -151,27 +151,27 @@ def _condition(item: Any, index: int, path: str, seen: set[str]) -> Condition:
     if name in seen:
         raise PegrlError(f"{where}: the name is used twice")
     seen.add(name)
-    part: dict[str, Any] = {}
+    part = None
     if item.get("part") is not None:
         if not isinstance(item["part"], str):
             raise PegrlError(f"{where}: part must be a part's name, got {item['part']!r}")
         try:
-            part = get_part(item["part"]).override_values()
+            part = get_part(item["part"])
         except PegrlError as exc:
             raise PegrlError(f"{where}: {exc}") from None
     overrides = item.get("overrides")
     if overrides is None:
-        return Condition(name, dict(part) if part else ())
+        return Condition(name, part.override_values() if part else ())
     if isinstance(overrides, dict):
         if not all(isinstance(k, str) for k in overrides):
             raise PegrlError(f"{where}: override keys must be strings")
-        return Condition(name, {**part, **overrides})
+        return Condition(name, {**(part.override_values() if part else {}), **overrides})
     if not isinstance(overrides, list) or not all(isinstance(o, str) for o in overrides):
         raise PegrlError(
             f"{where}: overrides must be a list of key=value strings or a mapping, "
             f"got {overrides!r}"
         )
-    own = [f"{key}={value}" for key, value in part.items()]
+    own = part.overrides() if part else []
     try:
         return Condition(name, tuple(normalise_override(o) for o in [*own, *overrides]))
     except PegrlError as exc:

@@ -76,6 +76,23 @@ def holder_damping(stiffness: float, inertia: float, ratio: float) -> float:
     return 2 * ratio * math.sqrt(stiffness * inertia)
 
 
+def contact_surface(
+    contact: ContactConfig, contype: int, conaffinity: int, rgba: list[float]
+) -> dict:
+    """The geom attributes of a colliding surface, the peg's or the hole's: its collision
+    filter and colour, and the recipe's contact model (`sim.contact`), the same on both."""
+    return dict(
+        contype=contype,
+        conaffinity=conaffinity,
+        condim=4,
+        friction=[contact.friction, contact.torsional_friction, 0.0001],
+        solref=contact.solref,
+        solimp=contact.solimp,
+        margin=contact.margin,
+        rgba=rgba,
+    )
+
+
 def peg_shapes(geometry: GeometryConfig) -> list[dict]:
     """The peg's convex geoms for `geometry.shape` (type, size, quat), each framed at the
     peg's centre with z along its axis, whose union is the peg: a cylinder (round), a box
@@ -159,14 +176,7 @@ class Peg(composer.Entity):
                 # centre: its inertia is a few % off a prism's; only the holder's damping
                 # reads it, through tip_inertia)
                 mass=mass / len(shapes),
-                contype=PEG_CONTYPE,
-                conaffinity=PEG_CONAFFINITY,
-                condim=4,
-                friction=[contact.friction, contact.torsional_friction, 0.0001],
-                solref=contact.solref,
-                solimp=contact.solimp,
-                margin=contact.margin,
-                rgba=[0.85, 0.55, 0.2, 1],
+                **contact_surface(contact, PEG_CONTYPE, PEG_CONAFFINITY, [0.85, 0.55, 0.2, 1]),
             )
             for i, shape in enumerate(shapes)
         ]
@@ -349,16 +359,7 @@ class HoleBlock(composer.Entity):
     def _build(self, geometry: GeometryConfig, contact: ContactConfig) -> None:
         self._mjcf_root = mjcf.RootElement(model="hole")
         body = self._mjcf_root.worldbody.add("body", name="hole")
-        surface = dict(
-            contype=HOLE_CONTYPE,
-            conaffinity=HOLE_CONAFFINITY,
-            condim=4,
-            friction=[contact.friction, contact.torsional_friction, 0.0001],
-            solref=contact.solref,
-            solimp=contact.solimp,
-            margin=contact.margin,
-            rgba=[0.55, 0.6, 0.65, 1],
-        )
+        surface = contact_surface(contact, HOLE_CONTYPE, HOLE_CONAFFINITY, [0.55, 0.6, 0.65, 1])
         self._geoms = [body.add("geom", type="box", **surface, **b) for b in hole_boxes(geometry)]
         self._geoms += [
             body.add("geom", type="capsule", **surface, **c) for c in edge_capsules(geometry)

@@ -55,11 +55,9 @@ def reach(offsets: tuple[float, ...], i: int) -> float:
 
 
 def _faces(geometry: GeometryConfig, long_half: float, short_half: float) -> tuple[float, ...]:
-    if geometry.shape == "round":
-        return (long_half,) * geometry.bore_segments
     if geometry.shape == "rectangle":
         return (long_half, short_half, long_half, short_half)
-    return (long_half,) * geometry.faces
+    return (long_half,) * geometry.faces  # equal faces (round: bore_segments of them)
 
 
 def hole_section(geometry: GeometryConfig) -> CrossSection:
@@ -85,21 +83,3 @@ def chamfer_section(geometry: GeometryConfig) -> CrossSection:
         return CrossSection((g.chamfer_top_diameter / 2,) * g.bore_segments)
     width = 0.5 * (g.chamfer_top_diameter - g.hole_diameter)
     return CrossSection(hole_section(g).shifted(width))
-
-
-def polygon_vertices(section: CrossSection) -> list[tuple[float, float]]:
-    """The corners of a polygonal cross-section, counter-clockwise (corner i between
-    faces i and i + 1)."""
-    out = []
-    n = section.n
-    for i in range(n):
-        a, b = section.theta(i), section.theta((i + 1) % n)
-        da, db = section.offsets[i], section.offsets[(i + 1) % n]
-        det = math.sin(b - a)  # n_a x n_b
-        out.append(
-            (
-                (da * math.sin(b) - db * math.sin(a)) / det,
-                (db * math.cos(a) - da * math.cos(b)) / det,
-            )
-        )
-    return out
