@@ -75,6 +75,7 @@ sim:
     start_lateral: [0.0, 0.0015]            # paper recipe: null
     force_bias: [0.0, 1.0]                  # paper recipe: null
     torque_bias: [0.0, 0.05]                # paper recipe: null
+  parts: null                               # one part, sim.geometry's (a family: pegrl parts)
 search:
   control_period: 0.05
   max_steps: 20

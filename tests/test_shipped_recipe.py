@@ -55,6 +55,7 @@ def test_the_shipped_recipe_is_what_models_insert_was_trained_with() -> None:
         "insert.start_yaw_deg",  # and it started aligned, without yaw control
         "insert.yaw_control",
         "insert.guide.yaw_gain",
+        "sim.parts",  # one part, not a family
     }
     assert {k: shipped[k] for k in newer} == {k: defaults[k] for k in newer}
     differ = {k for k in (set(shipped) | set(trained)) - newer if shipped.get(k) != trained.get(k)}

@@ -66,6 +66,7 @@ def run(args: argparse.Namespace) -> int:
     [key=value ...]`; exit status 130 when Ctrl-C interrupted the run (resume it), 0 when
     it completed or was finished already."""
     from pegrl.config import load_recipe, require_extras
+    from pegrl.config.parts import refuse_held_out
     from pegrl.experiments.sweeps import sweep_run_overrides
     from pegrl.runs.folder import CONFIG_FILE, check_unlocked, resume_config, run_dir_of
 
@@ -96,6 +97,7 @@ def run(args: argparse.Namespace) -> int:
         given = [*part_overrides_of(args), *args.overrides, *(args.set or [])]
         cfg = load_recipe(args.recipe, [*sweep_run_overrides(), *given])
         require_extras(cfg)
+        refuse_held_out(cfg)
         check_unlocked(run_dir_of(args.runs_dir, cfg.name))
 
     from pegrl.train import resume, train

@@ -62,11 +62,15 @@ class Part:
             "sim.geometry.peg_diameter": round(self.size - 2 * self.clearance, 9),
             "sim.geometry.hole_diameter": self.size,
             "sim.geometry.chamfer_top_diameter": round(self.size + 2 * CHAMFER_WIDTH, 9),
+            "sim.parts": None,  # this part alone, also on a recipe that names a family
         }
 
     def overrides(self) -> list[str]:
         """`override_values` as `key=value` overrides."""
-        return [f"{key}={value}" for key, value in self.override_values().items()]
+        return [
+            f"{key}={'null' if value is None else value}"
+            for key, value in self.override_values().items()
+        ]
 
 
 PARTS: tuple[Part, ...] = (
@@ -93,6 +97,43 @@ def get_part(name: str) -> Part:
             return part
     names = ", ".join(p.name for p in PARTS)
     raise PegrlError(f"unknown part {name!r}; the parts are {names} (`pegrl parts`)")
+
+
+TRAINING_PARTS: tuple[str, ...] = tuple(p.name for p in PARTS if not p.held_out)
+"""The training parts' names: what `sim.parts` names for a generalist (docs/parts.md)."""
+
+
+def check_parts(names: list[str] | None) -> None:
+    """`sim.parts`: null, or a list of distinct part names; a one-line `PegrlError`."""
+    if names is None:
+        return
+    if not names:
+        raise PegrlError("sim.parts is an empty list: name parts (`pegrl parts`) or null")
+    for name in names:
+        get_part(name)
+    if len(set(names)) != len(names):
+        raise PegrlError(f"sim.parts names a part twice: {list(names)}")
+
+
+def refuse_held_out(cfg: RecipeConfig) -> None:
+    """A one-line `PegrlError` when `cfg` would train on a held-out part (by `sim.parts`,
+    or by a geometry that is a held-out part's): those measure what training never saw."""
+    names = list(cfg.sim.parts or ())
+    g = cfg.sim.geometry
+    for part in PARTS:
+        own = part.override_values()
+        if not cfg.sim.parts and all(
+            getattr(g, key.rsplit(".", 1)[1]) == value
+            for key, value in own.items()
+            if key.startswith("sim.geometry.")
+        ):
+            names.append(part.name)
+    held = [name for name in names if get_part(name).held_out]
+    if held:
+        raise PegrlError(
+            f"{', '.join(held)}: held-out part(s), for measuring only (`pegrl parts`); "
+            f"train on the training parts ({', '.join(TRAINING_PARTS)})"
+        )
 
 
 def check_geometry(cfg: RecipeConfig) -> None:

@@ -238,3 +238,7 @@ class SimConfig:
     arm: ArmConfig = field(default_factory=ArmConfig)
     control: ControlConfig = field(default_factory=ControlConfig)
     randomize: RandomizeConfig = field(default_factory=RandomizeConfig)
+    parts: list[str] | None = None
+    """A family of parts to play, by name (`pegrl parts`): every episode draws one of them
+    uniformly, with the scene draws of `randomize` (each part at its own clearance, so the
+    clearance draw is off). null: the one part `geometry` describes."""

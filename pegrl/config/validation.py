@@ -13,7 +13,7 @@ from pegrl.config.checks import one_of as _one_of
 from pegrl.config.checks import positive as _positive
 from pegrl.config.checks import within as _within
 from pegrl.config.learning import CollectorConfig
-from pegrl.config.parts import check_geometry
+from pegrl.config.parts import check_geometry, check_parts
 from pegrl.config.phases import NoiseConfig, RimGuideConfig
 from pegrl.config.schema import PHASES, RecipeConfig, check_phase
 from pegrl.core.extras import require
@@ -251,6 +251,11 @@ def _check_train(cfg: RecipeConfig) -> None:
             "train.replay.mirror=true and train.network.critic_privileged=true: the "
             "privileged scene state has no mirror here; choose one"
         )
+    if n.critic_privileged and cfg.sim.parts:
+        raise PegrlError(
+            "train.network.critic_privileged=true and sim.parts: the privileged state "
+            "holds one part's clearance; choose one"
+        )
     for key, widths in (("actor_hidden", n.actor_hidden), ("critic_hidden", n.critic_hidden)):
         if not widths or any(w < 1 for w in widths):
             raise PegrlError(f"train.network.{key} needs one or more widths >= 1, got {widths}")
@@ -422,6 +427,7 @@ def validate(cfg: RecipeConfig) -> RecipeConfig:
     if not 0 <= cfg.seed < 2**31:
         raise PegrlError(f"seed must be in [0, 2**31), got {cfg.seed}")
     check_geometry(cfg)
+    check_parts(cfg.sim.parts)
     _check_physics(cfg)
     _check_phases(cfg)
     _check_insert_guide(cfg)

@@ -104,6 +104,8 @@ class EpisodeRecord:
     """Deepest contact penetration, m (only where the task tracks it)."""
     peak_abs_fz_n: float | None = None
     """Largest |Fz| of the step-mean wrench, N (the axial push)."""
+    part: str | None = None
+    """The part the episode played, on a recipe with a family (`sim.parts`); else None."""
 
     @property
     def failure(self) -> str | None:
@@ -186,6 +188,7 @@ def episode_record(
             float(task.max_penetration) if task is not None and task.track_penetration else None
         ),
         peak_abs_fz_n=float(nxt["force"].reshape(-1, 3)[:, 2].double().abs().max()),
+        part=getattr(task, "part_name", None),
     )
 
 

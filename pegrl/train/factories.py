@@ -105,7 +105,9 @@ def make_collector(
         return make_worker_collector(cfg, policy, total_frames, session)
     env = make_tagged_env(cfg, f"collect:{session}")
     if curriculum is not None:
-        composer_env_of(env).task.use_curriculum(curriculum)
+        composer = composer_env_of(env)
+        for task in getattr(composer, "tasks", (composer.task,)):  # every part of a family
+            task.use_curriculum(curriculum)
     return Collector(
         env,
         policy,

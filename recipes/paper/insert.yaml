@@ -59,6 +59,7 @@ sim:
     max_linear_speed: 0.05      # NOT GIVEN: 50 mm/s sets a floor of 114 steps on the 28.5 mm stroke
     max_angular_speed: 0.2      # NOT GIVEN
     yaw_hold_gain: -5.0         # NOT GIVEN: neither agent commands yaw (round peg)
+  parts: null                   # the paper's one part
 search:                         # the insert experiment's pretraining draws no search state;
   control_period: 0.05          # the section is written out so that the recipe is the paper's
   max_steps: 20                 # whole scene (an assembly built from it searches like the paper)

@@ -1,0 +1,123 @@
+"""`PartFamilyEnvironment`: one composer environment per part, the part drawn per episode.
+
+A part changes the compiled model (the peg's and the hole's geoms, `pegrl.sim.sections`),
+and a composer environment compiles its MJCF once, so a recipe that names several parts
+(`sim.parts`, docs/parts.md) is played by one `PegEnvironment` per part. They share one
+`np.random.RandomState`: every reset first draws the part (uniformly), then the chosen
+part's task draws its scene from the same stream, so one seed gives one sequence of parts
+and scenes (the synchronous mode's reproducibility, docs/method.md §8).
+
+The family looks like a composer environment to what wraps it (`ComposerEnv`, the
+evaluation's episode records): `reset`, `step`, the specs, and `task` / `physics` of the
+part now played. Every part has the same observation and action specs (the phase's), which
+is checked when the family is built.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import dm_env
+import numpy as np
+
+from pegrl.errors import PegrlError
+
+
+class PartFamilyEnvironment:
+    """Several composer environments over one random state; `reset` draws which one plays.
+
+    Args:
+        members: one environment per part, built with `random_state` as their own.
+        names: the parts' names (`pegrl parts`), in `members` order.
+        random_state: the stream the members share (the part draw comes first).
+    """
+
+    def __init__(
+        self,
+        members: Sequence[Any],
+        names: Sequence[str],
+        random_state: np.random.RandomState,
+    ) -> None:
+        if not members or len(members) != len(names):
+            raise PegrlError(f"a part family needs one environment per part, got {len(members)}")
+        if any(m.random_state is not random_state for m in members):
+            raise PegrlError("every part's environment must share the family's random state")
+        first_obs, first_act = members[0].observation_spec(), members[0].action_spec()
+        for name, member in zip(names[1:], members[1:], strict=True):
+            obs, act = member.observation_spec(), member.action_spec()
+            same_obs = {k: v.shape for k, v in obs.items()} == {
+                k: v.shape for k, v in first_obs.items()
+            }
+            if not same_obs or act.shape != first_act.shape:
+                raise PegrlError(f"part {name!r} has other observation or action specs")
+        self._members = tuple(members)
+        self.part_names: tuple[str, ...] = tuple(names)
+        self._random_state = random_state
+        self._current = 0
+        for name, member in zip(self.part_names, self._members, strict=True):
+            member.task.part_name = name  # what an episode record names (pegrl.evaluation)
+
+    # -- the part now played ------------------------------------------------------------
+    @property
+    def part_index(self) -> int:
+        """Index (in `part_names`) of the part of the current episode."""
+        return self._current
+
+    @property
+    def part_name(self) -> str:
+        return self.part_names[self._current]
+
+    @property
+    def current(self) -> Any:
+        """The composer environment of the current episode's part."""
+        return self._members[self._current]
+
+    @property
+    def members(self) -> tuple[Any, ...]:
+        return self._members
+
+    @property
+    def tasks(self) -> tuple[Any, ...]:
+        """Every part's task (a scene curriculum is set on each)."""
+        return tuple(m.task for m in self._members)
+
+    @property
+    def task(self) -> Any:
+        return self.current.task
+
+    @property
+    def physics(self) -> Any:
+        return self.current.physics
+
+    @property
+    def random_state(self) -> np.random.RandomState:
+        return self._random_state
+
+    @property
+    def _physics(self) -> Any:
+        # ComposerEnv.close asks for it: None once the members are closed
+        return getattr(self._members[0], "_physics", None)
+
+    # -- the composer environment's interface ---------------------------------------------
+    def reset(self) -> dm_env.TimeStep:
+        """Draw the part (uniformly, from the shared stream), then reset it."""
+        self._current = int(self._random_state.randint(len(self._members)))
+        return self.current.reset()
+
+    def step(self, action: np.ndarray) -> dm_env.TimeStep:
+        return self.current.step(action)
+
+    def observation_spec(self) -> Any:
+        return self._members[0].observation_spec()
+
+    def action_spec(self) -> Any:
+        return self._members[0].action_spec()
+
+    def close(self) -> None:
+        for member in self._members:
+            if getattr(member, "_physics", None) is not None:
+                member.close()
+
+    def __repr__(self) -> str:
+        return f"PartFamilyEnvironment({', '.join(self.part_names)})"
