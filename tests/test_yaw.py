@@ -144,3 +144,31 @@ def test_the_search_starts_with_the_yaw_and_holds_it_to_the_hand_over() -> None:
     for _ in range(10):
         ts = env.step(np.zeros(3))
     assert float(ts.observation["orientation"][2]) == pytest.approx(start, abs=1e-4)
+
+
+def test_an_assembly_hands_over_to_a_yaw_insert_policy(tmp_path) -> None:
+    # The shared two-phase env is in its search phase (6 observed values) when the insert
+    # view is built: the view still says the insert phase's 7, and the hand-over's first
+    # step takes the 6 actions and observes Tz.
+    from pegrl.evaluation.assembly import Assembly, load_pair
+    from pegrl.evaluation.episodes import rollout_episode
+
+    recipe = tmp_path / "square.yaml"
+    recipe.write_text(  # square-20 on the defaults
+        "sim:\n  geometry:\n    shape: square\n    peg_diameter: 0.01996\n"
+        "    hole_diameter: 0.02\n    chamfer_top_diameter: 0.035\n"
+        "insert:\n  start_yaw_deg: 5.0\n  yaw_control: true\n"
+    )
+    search, insert = load_pair("guide", "guide", recipe=str(recipe))
+    with Assembly(search, insert, seed=0) as asm:
+        assert asm.insert_env.observation_spec["observation"].shape == (7,)
+        for seed in range(4):
+            asm.seed(seed)
+            td_s = rollout_episode(asm.search_env, search.module, None, asm.cfg.search.max_steps)
+            if bool(td_s["next", "success"][-1]):
+                td0 = asm.insert_env.reset()  # the hand-over
+                assert td0["observation"].shape == (7,)
+                td1 = asm.insert_env.step(insert.module(td0))
+                assert td1["action"].shape == (6,) and td1["next", "observation"].shape == (7,)
+                return
+    pytest.fail("the guide found the chamfer in none of 4 searches")

@@ -35,6 +35,7 @@ class PhaseView:
         self.starts_episodes = spec is SEARCH
         """True for the view whose `reset()` starts an episode (else: the hand-over)."""
         self._action_spec = spec.dm_action_spec()
+        self._obs_dim = spec.obs_dim
         # The insert view never starts episodes: re-seeding it must not touch the start
         # distribution's generator, so it gets a private (unused) one.
         self._random_state = env.random_state if self.starts_episodes else np.random.RandomState(0)
@@ -53,7 +54,12 @@ class PhaseView:
         return self._random_state
 
     def observation_spec(self):
-        return self._env.observation_spec()
+        # The shared environment's spec is the phase it is in (the search, at first); the
+        # insert view's observation is the insert phase's (7 values with yaw control).
+        out = dict(self._env.observation_spec())
+        for key in [k for k in out if k.split("/")[-1] == "observation"]:
+            out[key] = out[key].replace(shape=(self._obs_dim,))
+        return out
 
     def action_spec(self) -> specs.BoundedArray:
         return self._action_spec

@@ -33,6 +33,7 @@ from pegrl.envs.composer_env import ComposerEnv
 from pegrl.envs.factory import make_env
 from pegrl.errors import PegrlError
 from pegrl.sim.phases import AbortReason
+from pegrl.sim.family import tasks_of
 from pegrl.sim.randomize import scene_of
 
 WILSON_Z95 = 1.959963984540054
@@ -237,7 +238,9 @@ def summarize(records: Sequence[EpisodeRecord]) -> dict[str, Any]:
       episodes the step limit ended);
     - where every record has it: peak_abs_fz_success_n (the largest |Fz| of the successful
       episodes, None without one) and max_penetration_mm (the deepest contact penetration,
-      where the task tracked it).
+      where the task tracked it);
+    - where the episodes played a family of parts (`sim.parts`): parts, per part its
+      episodes, successes and success rate.
     """
     n = len(records)
     if n == 0:
@@ -264,6 +267,18 @@ def summarize(records: Sequence[EpisodeRecord]) -> dict[str, Any]:
         out["peak_abs_fz_success_n"] = max((r.peak_abs_fz_n for r in wins), default=None)
     if all(r.max_penetration_m is not None for r in records):
         out["max_penetration_mm"] = 1e3 * max(r.max_penetration_m for r in records)
+    if any(r.part is not None for r in records):
+        out["parts"] = per_part(records)
+    return out
+
+
+def per_part(records: Sequence[EpisodeRecord]) -> dict[str, dict[str, Any]]:
+    """Episodes, successes and success rate of each part the records played, by name."""
+    out: dict[str, dict[str, Any]] = {}
+    for name in sorted({str(r.part) for r in records}):
+        mine = [r for r in records if str(r.part) == name]
+        wins = sum(r.success for r in mine)
+        out[name] = {"episodes": len(mine), "successes": wins, "success_rate": wins / len(mine)}
     return out
 
 
@@ -294,11 +309,13 @@ def evaluate_policy(
     if env is None:
         env = make_env(cfg.phase, recipe=cfg, seed=seed)
     composer = composer_env_of(env)
-    tracked = composer is not None and composer.task.track_penetration
+    tasks = () if composer is None else tasks_of(composer)  # every part of a family
+    tracked = [task.track_penetration for task in tasks]
     if track_penetration:
         if composer is None:
             raise PegrlError("penetration tracking needs a pegrl env (make_env)")
-        composer.task.track_penetration = True
+        for task in tasks:
+            task.track_penetration = True
     max_steps = cfg.phase_config().max_steps
     records: list[EpisodeRecord] = []
     try:
@@ -309,8 +326,8 @@ def evaluate_policy(
                 wins = sum(r.success for r in records)
                 bar.update(1, success_rate=round(wins / len(records), 3))
     finally:
-        if composer is not None:
-            composer.task.track_penetration = tracked  # a caller's env as it was
+        for task, was in zip(tasks, tracked, strict=True):
+            task.track_penetration = was  # a caller's env as it was
         if own_env:
             env.close()
     out = summarize(records)

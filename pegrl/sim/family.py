@@ -121,3 +121,8 @@ class PartFamilyEnvironment:
 
     def __repr__(self) -> str:
         return f"PartFamilyEnvironment({', '.join(self.part_names)})"
+
+
+def tasks_of(env: Any) -> tuple[Any, ...]:
+    """The tasks of a composer environment: every part's for a family, else its one."""
+    return tuple(getattr(env, "tasks", (env.task,)))

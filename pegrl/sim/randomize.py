@@ -204,9 +204,15 @@ def scene_of(cfg: RecipeConfig) -> dict[str, object]:
         **start,
     }
     kept = () if phase.draws_start else tuple(start)
-    return {
+    if cfg.sim.parts:  # a family: each part plays its own clearance (pegrl.sim.family)
+        own["clearance"] = "per part"
+        kept = (*kept, "clearance")
+    scene = {
         name: own[name]
         if getattr(randomize, name) is None or name in kept
         else list(getattr(randomize, name))
         for name in RANDOMIZED
     }
+    if cfg.sim.parts:
+        scene["parts"] = list(cfg.sim.parts)
+    return scene

@@ -29,6 +29,7 @@ from pegrl.envs.privileged import PRIVILEGED_DIM
 from pegrl.errors import PegrlError
 from pegrl.evaluation.episodes import composer_env_of
 from pegrl.sim.curriculum import SceneCurriculum
+from pegrl.sim.family import tasks_of
 from pegrl.train.workers import make_worker_collector
 
 __all__ = [
@@ -105,8 +106,7 @@ def make_collector(
         return make_worker_collector(cfg, policy, total_frames, session)
     env = make_tagged_env(cfg, f"collect:{session}")
     if curriculum is not None:
-        composer = composer_env_of(env)
-        for task in getattr(composer, "tasks", (composer.task,)):  # every part of a family
+        for task in tasks_of(composer_env_of(env)):  # every part of a family
             task.use_curriculum(curriculum)
     return Collector(
         env,

@@ -1,0 +1,149 @@
+"""A family of parts (`sim.parts`, `pegrl.sim.family`): every reset draws the part from the
+one seeded stream the parts share (the first draw after a seed is
+`RandomState(seed).randint(n)`), each part is the catalogue's own model at its own
+clearance, the same seed gives the same parts and scenes, the draw is uniform, episode
+records and summaries name their part, `--part` plays one part of a family recipe, and
+bad families are one-line errors."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import torch
+
+from pegrl.config import load_recipe
+from pegrl.config.parts import TRAINING_PARTS, get_part
+from pegrl.envs.factory import make_env
+from pegrl.envs.guide_policy import GuidePolicy
+from pegrl.errors import PegrlError, PegrlWarning
+from pegrl.evaluation.episodes import EpisodeRecord, evaluate_policy, summarize
+from pegrl.sim.family import PartFamilyEnvironment
+from pegrl.sim.tasks import make_composer_env
+
+PAIR = ["square-20", "hexagon-14"]
+YAW = ["insert.start_yaw_deg=10", "insert.yaw_control=true"]
+
+
+def _family(parts: list[str], *extra: str, base: str | None = None):
+    return load_recipe(base, [f"sim.parts=[{','.join(parts)}]", *extra])
+
+
+def _hole_geoms(env) -> np.ndarray:
+    """Sizes and positions of the hole block's geoms, as compiled."""
+    model = env.physics.model
+    ids = [i for i in range(model.ngeom) if "hole" in (model.id2name(i, "geom") or "")]
+    return np.concatenate([model.geom_size[ids].ravel(), model.geom_pos[ids].ravel()])
+
+
+def test_each_member_is_the_catalogue_part_at_its_own_clearance() -> None:
+    cfg = _family(PAIR, base="recipes/insert.yaml")  # the shipped recipe draws clearances
+    family = make_composer_env(cfg, "insert", 0)
+    assert isinstance(family, PartFamilyEnvironment)
+    assert family.part_names == tuple(PAIR)
+    for name, member in zip(PAIR, family.members, strict=True):
+        assert member.random_state is family.random_state
+        part = get_part(name)
+        member_cfg = member.task.cfg
+        assert member_cfg.sim.parts is None and member_cfg.sim.randomize.clearance is None
+        assert member_cfg.sim.geometry.radial_clearance == pytest.approx(part.clearance)
+        alone = make_composer_env(
+            load_recipe(None, [*part.overrides(), "sim.randomize.clearance=null"]), "insert", 0
+        )
+        np.testing.assert_array_equal(_hole_geoms(member), _hole_geoms(alone))
+
+
+def test_the_first_part_is_the_seeds_first_draw_and_a_seed_repeats_the_sequence() -> None:
+    cfg = _family(list(TRAINING_PARTS), *YAW)
+    env = make_env("insert", cfg, seed=0)
+    family = env.base_env.composer_env
+    n = len(TRAINING_PARTS)
+    for seed in (3, 11, 700000):
+        env.set_seed(seed)
+        env.reset()
+        assert family.part_index == np.random.RandomState(seed).randint(n)
+
+    def sequence(seed: int) -> tuple[list[str], torch.Tensor]:
+        env.set_seed(seed)
+        names, obs = [], []
+        for _ in range(6):
+            obs.append(env.reset()["orientation"])
+            names.append(family.part_name)
+        return names, torch.stack(obs)
+
+    a, b, c = sequence(5), sequence(5), sequence(6)
+    assert a[0] == b[0] and torch.equal(a[1], b[1])
+    assert (a[0], a[1].tolist()) != (c[0], c[1].tolist())
+    env.close()
+
+
+def test_the_part_draw_is_uniform() -> None:
+    # 240 resets of a two-part family: each part ~ Binomial(240, 1/2), sd 7.7; 120 +- 40 is
+    # more than 5 sd (a false failure about once in 10 million seeds)
+    family = make_composer_env(_family(PAIR), "insert", 1)
+    counts = [0, 0]
+    for _ in range(240):
+        family.reset()
+        counts[family.part_index] += 1
+    assert abs(counts[0] - 120) <= 40, counts
+    family.close()
+
+
+def test_episode_records_and_summaries_name_their_part() -> None:
+    cfg = _family(PAIR, *YAW, "insert.max_steps=5")
+    env = make_env("insert", cfg, seed=0)
+    out = evaluate_policy(
+        cfg, GuidePolicy.from_env(env), episodes=4, seed=0, env=env, with_episodes=True,
+        progress=False,
+    )  # fmt: skip
+    drawn = [PAIR[np.random.RandomState(s).randint(2)] for s in range(4)]
+    assert [e["part"] for e in out["per_episode"]] == drawn
+    assert {k: v["episodes"] for k, v in out["parts"].items()} == {
+        name: drawn.count(name) for name in set(drawn)
+    }
+    assert out["scene"]["parts"] == PAIR and out["scene"]["clearance"] == "per part"
+    env.close()
+
+
+def test_per_part_counts_by_hand() -> None:
+    def record(part: str, success: bool) -> EpisodeRecord:
+        return EpisodeRecord(0, success, 10, 0.0, 1.0, 1.0, 0, "NONE", False, part=part)
+
+    out = summarize([record("a", True), record("a", False), record("b", True)])
+    assert out["parts"] == {
+        "a": {"episodes": 2, "successes": 1, "success_rate": 0.5},
+        "b": {"episodes": 1, "successes": 1, "success_rate": 1.0},
+    }
+    assert "parts" not in summarize([EpisodeRecord(0, True, 10, 0.0, 1.0, 1.0, 0, "NONE", False)])
+
+
+def test_a_part_override_plays_that_part_alone_on_a_family_recipe() -> None:
+    with pytest.warns(PegrlWarning, match="sim.randomize.clearance"):  # the part's own
+        cfg = load_recipe("recipes/experiments/generalist.yaml", get_part("hexagon-18").overrides())
+    assert cfg.sim.parts is None and cfg.sim.geometry.shape == "hexagon"
+    assert not isinstance(make_composer_env(cfg, "insert", 0), PartFamilyEnvironment)
+
+
+@pytest.mark.parametrize(
+    ("overrides", "named"),
+    [
+        (["sim.parts=[]"], "sim.parts is an empty list"),
+        (["sim.parts=[round-25,round-26]"], "unknown part 'round-26'"),
+        (["sim.parts=[round-25,round-25]"], "names a part twice"),
+        (["sim.parts=[round-25]", "train.network.critic_privileged=true"], "critic_privileged"),
+    ],
+)
+def test_a_bad_family_is_a_one_line_error(overrides: list[str], named: str) -> None:
+    with pytest.raises(PegrlError, match=named):
+        load_recipe(None, overrides)
+
+
+def test_pegrl_train_refuses_held_out_parts() -> None:
+    for extra in (["--part", "square-32"], ["sim.parts=[round-25,hexagon-18]"]):
+        cmd = [sys.executable, "-m", "pegrl", "train", "recipes/insert.yaml", *extra]
+        res = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+        assert res.returncode == 2, res.stderr
+        last = res.stderr.strip().splitlines()[-1]
+        assert "held-out part(s)" in last and ("square-32" in last or "hexagon-18" in last)
