@@ -92,3 +92,63 @@ def test_bound_is_an_insert_grid_column_on_request():
     search = contextlib.closing(make_env("search", recipe=CFG, seed=0))
     with search as env, pytest.raises(PegrlError, match="acts on an insert env"):
         PrivilegedServo.from_env(env)
+
+
+def _turned(yaw: float, p=(0.0, 0.0, 0.028)) -> PegState:
+    return PegState(
+        np.asarray(p, dtype=float), np.eye(3), np.array([0.0, 0.0, yaw]), np.zeros(3),
+        np.zeros(3),
+    )  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    ("part", "yaw_deg", "off_deg"),
+    [
+        ("square-20", 89.0, -1.0),  # the square fits every 90 deg: 89 is 1 short of a fit
+        ("square-20", 46.0, -44.0),
+        ("rectangle-24x12", 179.0, -1.0),  # every 180 deg
+        ("rectangle-24x12", 91.0, 91.0 - 180.0),
+        ("hexagon-14", 59.5, -0.5),  # every 60 deg
+        ("hexagon-14", -2.0, -2.0),
+        ("round-15", 37.0, 0.0),  # every yaw fits
+    ],
+)
+def test_servo_turns_the_peg_to_its_nearest_fit_by_hand(part, yaw_deg, off_deg):
+    from pegrl.config.parts import get_part
+
+    cfg = load_recipe(None, [*get_part(part).overrides(), "insert.yaw_control=true"])
+    geometry = cfg.sim.geometry
+    psi = geometry.yaw_misalignment(math.radians(yaw_deg))
+    assert math.degrees(psi) == pytest.approx(off_deg)
+    speed = cfg.control("insert").max_angular_speed
+    a = servo_action(_turned(math.radians(yaw_deg)), cfg)
+    assert a.shape == (6,)  # the sixth action: wz = -10 psi, at the angular speed scale
+    assert a[5] == pytest.approx(float(np.clip(-10.0 * psi / speed, -1, 1)))
+    # the coarse gate holds the descent until |psi| < 0.3 deg; the fine one at the entry
+    # until |psi| < 0.5 c / (D / 2) (square-20: 0.5 * 20 um / 9.98 mm = 1.0e-3 rad)
+    gate = BORE_Z + 3e-4 + 1e-3
+    descends = servo_action(_turned(math.radians(yaw_deg), (0, 0, gate)), cfg)[2] < 0
+    assert descends == (abs(off_deg) < 0.3)
+    if part == "square-20":
+        fine = 0.5 * geometry.radial_clearance / (0.5 * geometry.peg_diameter)
+        assert fine == pytest.approx(1.002e-3, rel=1e-3)
+        z = BORE_Z - 1e-4
+        assert servo_action(_turned(0.99 * fine, (0, 0, z)), cfg)[2] < 0
+        assert servo_action(_turned(1.01 * fine, (0, 0, z)), cfg)[2] > 0
+
+
+def test_the_bound_turns_a_square_peg_in_where_the_teacher_chatters():
+    # square-20 started up to 10 deg off its hole at friction 0.3 and 2 deg of tilt: the
+    # teacher's yaw compliance turns it by ~3 deg in 450 steps (docs/parts.md); the bound
+    # turns it above the hole, then enters
+    from pegrl.config.parts import get_part
+
+    cfg = load_recipe(
+        "recipes/insert.yaml",
+        [*get_part("square-20").overrides(), "insert.start_yaw_deg=10", "insert.yaw_control=true",
+         "sim.contact.friction=0.3", "sim.randomize.friction=null",
+         "sim.randomize.start_tilt_deg=[2.0]"],
+    )  # fmt: skip
+    with contextlib.closing(make_env("insert", recipe=cfg, seed=0)) as env:
+        record = run_episode(env, PrivilegedServo.from_env(env), 700_000, cfg.insert.max_steps)
+    assert record.success and record.peak_force_n < 20.0

@@ -4,6 +4,7 @@ physics, the arm, its Cartesian control and the per-episode scene randomisation;
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field, fields
 
 SHAPES: tuple[str, ...] = ("round", "square", "rectangle", "hexagon")
@@ -70,6 +71,22 @@ class GeometryConfig:
     def faces(self) -> int:
         """The number of faces of the hole's cross-section (bore_segments for round)."""
         return SHAPE_FACES.get(self.shape) or self.bore_segments
+
+    @property
+    def yaw_period(self) -> float | None:
+        """The smallest turn about the axis that maps the cross-section onto itself, rad
+        (square pi/2, rectangle pi, hexagon pi/3); None for round (every yaw fits)."""
+        if self.shape == "round":
+            return None
+        return math.pi if self.shape == "rectangle" else 2 * math.pi / self.faces
+
+    def yaw_misalignment(self, yaw: float) -> float:
+        """The peg's yaw off its nearest fit in the hole, rad, in [-period/2, period/2)
+        (0 for round)."""
+        period = self.yaw_period
+        if period is None:
+            return 0.0
+        return (yaw + 0.5 * period) % period - 0.5 * period
 
 
 @dataclass

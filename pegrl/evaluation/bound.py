@@ -10,8 +10,12 @@ this controller sees the true tip position p and tilt (roll, pitch) in the task 
 (`PegTask.state`, free of the sensor's bias, noise and deadband) and acts with the same
 action, speeds and step as they do. Its law, in SI units (`ServoGains`):
 
-- always: v_xy = -k_p p_xy and w_xy = -k_w (roll, pitch) (the yaw is held by the phase, as
-  for every insert controller);
+- always: v_xy = -k_p p_xy and w_xy = -k_w (roll, pitch); with yaw control
+  (`insert.yaw_control`, a non-round part) also w_z = -k_y psi, psi the peg's yaw off its
+  nearest fit (`GeometryConfig.yaw_misalignment`), and both gates below also need |psi|
+  small (coarse: `approach_yaw_deg`; fine: `entry_yaw_clearances` c / (D / 2), the turn
+  at which a corner at D / 2 from the axis moves by that many clearances); without it the
+  yaw is held by the phase, as for every insert controller;
 - above the bore (pz > h = bore_z + entry_margin): descend towards h at
   min(`approach_speed`, `height_gain` (pz - h)), never below `entry_speed`, once the peg
   is within `approach_lateral` of the axis and `approach_tilt` of vertical, else hold
@@ -82,12 +86,19 @@ class ServoGains:
     descent backs off."""
     force_gain: float = 0.002
     """m/s per N above `force_limit`."""
+    yaw_gain: float = 10.0
+    """k_y, 1/s: w_z = -k_y psi (with yaw control)."""
+    approach_yaw_deg: float = 0.3
+    """deg: the coarse alignment's yaw tolerance."""
+    entry_yaw_clearances: float = 0.5
+    """The fine yaw tolerance in clearances c at the corner, c / (D / 2) rad each."""
 
 
 def servo_action(
     state: PegState, cfg: RecipeConfig, gains: ServoGains = ServoGains()
 ) -> np.ndarray:
-    """The servo's insert action [vx, vy, vz, wx, wy] in [-1, 1] from the true `state`."""
+    """The servo's insert action [vx, vy, vz, wx, wy] (and wz with yaw control) in
+    [-1, 1] from the true `state`."""
     geometry, control = cfg.sim.geometry, cfg.control("insert")
     c = geometry.radial_clearance
     bore_z = cfg.insert.start_z - geometry.chamfer_depth
@@ -95,15 +106,23 @@ def servo_action(
     lateral = float(np.hypot(p[0], p[1]))
     tilt = math.hypot(roll, pitch)
     wedge = 2.0 * c / geometry.peg_diameter
+    yaw_control = cfg.insert.yaw_control
+    psi = geometry.yaw_misalignment(float(state.orientation[2])) if yaw_control else 0.0
     pz = float(p[2])
     gate = bore_z + gains.entry_margin
     if pz > gate:
-        aligned = lateral < gains.approach_lateral and tilt < math.radians(gains.approach_tilt_deg)
+        aligned = (
+            lateral < gains.approach_lateral
+            and tilt < math.radians(gains.approach_tilt_deg)
+            and abs(psi) < math.radians(gains.approach_yaw_deg)
+        )
         slowed = min(gains.approach_speed, gains.height_gain * (pz - gate))
         vz = -max(slowed, gains.entry_speed) if aligned else 0.0
     elif pz > bore_z - gains.entry_depth:
         aligned = (
-            lateral < gains.entry_lateral_clearances * c and tilt < gains.entry_tilt_wedge * wedge
+            lateral < gains.entry_lateral_clearances * c
+            and tilt < gains.entry_tilt_wedge * wedge
+            and abs(psi) < gains.entry_yaw_clearances * c / (0.5 * geometry.peg_diameter)
         )
         retreat = gains.retreat_speed if pz < bore_z else 0.0
         vz = -gains.entry_speed if aligned else retreat
@@ -114,6 +133,8 @@ def servo_action(
         vz += gains.force_gain * push
     v = np.array([-gains.lateral_gain * p[0], -gains.lateral_gain * p[1], vz])
     w = -gains.tilt_gain * np.array([roll, pitch])
+    if yaw_control:
+        w = np.append(w, -gains.yaw_gain * psi)
     action = np.concatenate([v / control.max_linear_speed, w / control.max_angular_speed])
     return np.clip(action, -1.0, 1.0)
 
@@ -136,8 +157,6 @@ class PrivilegedServo(TensorDictModuleBase):
         composer = composer_env_of(env)
         if composer is None or get_phase(env.base_env.phase) is not INSERT:
             raise PegrlError("the feasibility bound acts on an insert env of pegrl (make_env)")
-        if env.recipe.insert.yaw_control:
-            raise PegrlError("the feasibility bound does not command the yaw (insert.yaw_control)")
         return cls(composer, env.recipe)
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
