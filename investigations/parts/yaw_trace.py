@@ -1,0 +1,62 @@
+"""Why the teacher stalls a turned part at friction 0.3 (docs/parts.md, "Why the teacher
+fails a turned part at friction 0.3"): the teacher on one part on the hard condition
+(friction 0.3, tilt 2 deg, start yaw up to 10 deg, yaw control; the rest nominal).
+
+    python investigations/parts/yaw_trace.py hexagon-27 --seeds 700000 10     # outcomes
+    python investigations/parts/yaw_trace.py hexagon-27 --trace 700001 80 90  # steps
+
+The first form prints each episode's start yaw, end yaw, outcome and steps; the second,
+one episode's steps: height, yaw, Fz, Tz and the commanded yaw rate.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+from pegrl.config import load_recipe
+from pegrl.config.parts import get_part
+from pegrl.config.sim import nominal_overrides
+from pegrl.envs.factory import make_env
+from pegrl.envs.guide_policy import GuidePolicy
+from pegrl.evaluation.episodes import rollout_episode
+
+HARD = ["insert.start_yaw_deg=10", "insert.yaw_control=true", "sim.contact.friction=0.3"]
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("part")
+    p.add_argument("--seeds", nargs=2, type=int, metavar=("FIRST", "COUNT"))
+    p.add_argument("--trace", nargs=3, type=int, metavar=("SEED", "FROM", "TO"))
+    args = p.parse_args()
+    overrides = [*nominal_overrides(), *get_part(args.part).overrides(), *HARD,
+                 "sim.randomize.start_tilt_deg=[2.0]"]  # fmt: skip
+    cfg = load_recipe("recipes/insert.yaml", overrides)
+    env = make_env("insert", cfg, seed=0)
+    guide = GuidePolicy.from_env(env)
+    steps = cfg.insert.max_steps
+    if args.seeds:
+        first, count = args.seeds
+        for seed in range(first, first + count):
+            td = rollout_episode(env, guide, seed, steps)
+            nxt = td["next"]
+            start = math.degrees(float(td["orientation"][0, 2]))
+            end = math.degrees(float(nxt["orientation"][-1, 2]))
+            won = bool(nxt["success"][-1])
+            print(f"{args.part} seed {seed}: yaw {start:+.1f} -> {end:+.2f} deg, "
+                  f"{'success' if won else 'fail'}, {td.shape[0]} steps")  # fmt: skip
+    if args.trace:
+        seed, lo, hi = args.trace
+        td = rollout_episode(env, guide, seed, steps)
+        nxt = td["next"]
+        for i in range(lo, min(hi, td.shape[0])):
+            print(f"step {i}: pz {1e3 * float(nxt['position'][i, 2]):.2f} mm, yaw "
+                  f"{math.degrees(float(nxt['orientation'][i, 2])):.2f} deg, Fz "
+                  f"{float(nxt['force'][i, 2]):.1f} N, Tz {float(nxt['torque'][i, 2]):+.3f} N m, "
+                  f"wz {float(td['action'][i, 5]):+.2f}")  # fmt: skip
+    env.close()
+
+
+if __name__ == "__main__":
+    main()
