@@ -147,3 +147,14 @@ def test_pegrl_train_refuses_held_out_parts() -> None:
         assert res.returncode == 2, res.stderr
         last = res.stderr.strip().splitlines()[-1]
         assert "held-out part(s)" in last and ("square-32" in last or "hexagon-18" in last)
+
+
+def test_the_generalist_recipes_train_on_the_training_parts() -> None:
+    from pegrl.config.parts import refuse_held_out
+
+    for name in ("generalist", "generalist-q"):
+        cfg = load_recipe(f"recipes/experiments/{name}.yaml")
+        assert cfg.sim.parts == list(TRAINING_PARTS) and len(TRAINING_PARTS) == 8
+        assert cfg.insert.yaw_control and cfg.insert.start_yaw_deg == 10.0
+        refuse_held_out(cfg)  # no error: none is held out
+    assert load_recipe("recipes/experiments/generalist-q.yaml").train.loss.guide_bc_filter == "q"

@@ -32,8 +32,8 @@ from pegrl.core.threads import torch_threads
 from pegrl.envs.composer_env import ComposerEnv
 from pegrl.envs.factory import make_env
 from pegrl.errors import PegrlError
-from pegrl.sim.phases import AbortReason
 from pegrl.sim.family import tasks_of
+from pegrl.sim.phases import AbortReason
 from pegrl.sim.randomize import scene_of
 
 WILSON_Z95 = 1.959963984540054
