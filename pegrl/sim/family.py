@@ -15,13 +15,18 @@ is checked when the family is built.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from typing import Any
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING, Any
 
 import dm_env
 import numpy as np
 
+from pegrl.config import with_overrides
+from pegrl.config.parts import get_part
 from pegrl.errors import PegrlError
+
+if TYPE_CHECKING:
+    from pegrl.config import RecipeConfig
 
 
 class PartFamilyEnvironment:
@@ -121,6 +126,24 @@ class PartFamilyEnvironment:
 
     def __repr__(self) -> str:
         return f"PartFamilyEnvironment({', '.join(self.part_names)})"
+
+
+def part_recipe(cfg: RecipeConfig, name: str) -> RecipeConfig:
+    """The recipe of one part of `cfg`'s family: the part's geometry (`pegrl parts`), with
+    the part's own clearance (the recipe's clearance draw, if any, is off: a part fixes it)."""
+    values = {**get_part(name).override_values(), "sim.randomize.clearance": None}
+    return with_overrides(cfg, values)
+
+
+def make_family(
+    cfg: RecipeConfig,
+    build: Callable[[RecipeConfig], Any],
+    random_state: np.random.RandomState,
+) -> PartFamilyEnvironment:
+    """The family of `cfg.sim.parts`: `build(part_recipe(cfg, name))` for each part, every
+    one built over `random_state`."""
+    names = list(cfg.sim.parts or ())
+    return PartFamilyEnvironment([build(part_recipe(cfg, n)) for n in names], names, random_state)
 
 
 def tasks_of(env: Any) -> tuple[Any, ...]:

@@ -17,25 +17,17 @@ import numpy as np
 from dm_control import composer
 from dm_control.composer.observation import observable
 
-from pegrl.config import RecipeConfig, with_overrides
-from pegrl.config.parts import get_part
+from pegrl.config import RecipeConfig
 from pegrl.sim import rewards
 from pegrl.sim.controller import CartesianVelocityController
 from pegrl.sim.curriculum import SceneCurriculum
 from pegrl.sim.entities import HoleBlock, Peg, UR5Arm
 from pegrl.sim.environment import PegEnvironment
-from pegrl.sim.family import PartFamilyEnvironment
+from pegrl.sim.family import PartFamilyEnvironment, make_family
 from pegrl.sim.phases import PHASE_SPECS, AbortReason, PegState, Phase, get_phase
 from pegrl.sim.randomize import SceneRandomizer, start_magnitudes, value_size
 
-__all__ = [
-    "AbortReason",
-    "PegState",
-    "PegTask",
-    "make_composer_env",
-    "make_task",
-    "part_recipe",
-]
+__all__ = ["AbortReason", "PegState", "PegTask", "make_composer_env", "make_task"]
 
 # A comfortable tool-down UR5 posture above the hole (used as the IK seed).
 _IK_SEED = np.array([0.0, -1.2, 1.8, -2.17, -1.5708, 0.0])
@@ -491,28 +483,15 @@ def make_composer_env(
     """A composer.Environment for one phase, seeded (default: the recipe's seed); with
     `sim.parts`, a `PartFamilyEnvironment` of one per part, the part drawn per episode."""
     random_state = np.random.RandomState(cfg.seed if seed is None else seed)
-    if not cfg.sim.parts:
-        return _peg_environment(make_task(cfg, phase), random_state)
-    members = [
-        _peg_environment(make_task(part_recipe(cfg, name), phase), random_state)
-        for name in cfg.sim.parts
-    ]
-    return PartFamilyEnvironment(members, cfg.sim.parts, random_state)
 
+    def build(recipe: RecipeConfig) -> PegEnvironment:
+        return PegEnvironment(
+            make_task(recipe, phase),
+            random_state=random_state,
+            strip_singleton_obs_buffer_dim=True,
+            recompile_mjcf_every_episode=False,  # the MJCF never changes between episodes
+            raise_exception_on_physics_error=False,
+            time_limit=float("inf"),
+        )
 
-def part_recipe(cfg: RecipeConfig, name: str) -> RecipeConfig:
-    """The recipe of one part of `cfg`'s family: the part's geometry (`pegrl parts`), with
-    the part's own clearance (the recipe's clearance draw, if any, is off: a part fixes it)."""
-    values = {**get_part(name).override_values(), "sim.randomize.clearance": None}
-    return with_overrides(cfg, values)
-
-
-def _peg_environment(task: PegTask, random_state: np.random.RandomState) -> PegEnvironment:
-    return PegEnvironment(
-        task,
-        random_state=random_state,
-        strip_singleton_obs_buffer_dim=True,
-        recompile_mjcf_every_episode=False,  # the MJCF never changes between episodes
-        raise_exception_on_physics_error=False,
-        time_limit=float("inf"),
-    )
+    return make_family(cfg, build, random_state) if cfg.sim.parts else build(cfg)
