@@ -4,9 +4,12 @@ fails a turned part at friction 0.3"): the teacher on one part on the hard condi
 
     python investigations/parts/yaw_trace.py hexagon-27 --seeds 700000 10     # outcomes
     python investigations/parts/yaw_trace.py hexagon-27 --trace 700001 80 90  # steps
+    python investigations/parts/yaw_trace.py rectangle-24x12 --seeds 700000 10 \
+        --policy results/parts/generalist-s1/policy                          # a policy
 
 The first form prints each episode's start yaw, end yaw, outcome and steps; the second,
-one episode's steps: height, yaw, Fz, Tz and the commanded yaw rate.
+one episode's steps: height, yaw, Fz, Tz and the commanded yaw rate. `--policy SRC` plays
+a learned insert policy (a policy folder or run) instead of the teacher.
 """
 
 from __future__ import annotations
@@ -17,9 +20,8 @@ import math
 from pegrl.config import load_recipe
 from pegrl.config.parts import get_part
 from pegrl.config.sim import nominal_overrides
-from pegrl.envs.factory import make_env
-from pegrl.envs.guide_policy import GuidePolicy
 from pegrl.evaluation.episodes import rollout_episode
+from pegrl.policies.sources import load_policy
 
 HARD = ["insert.start_yaw_deg=10", "insert.yaw_control=true", "sim.contact.friction=0.3"]
 
@@ -29,13 +31,17 @@ def main() -> None:
     p.add_argument("part")
     p.add_argument("--seeds", nargs=2, type=int, metavar=("FIRST", "COUNT"))
     p.add_argument("--trace", nargs=3, type=int, metavar=("SEED", "FROM", "TO"))
+    p.add_argument("--policy", default="guide", metavar="SRC")
     args = p.parse_args()
     overrides = [*nominal_overrides(), *get_part(args.part).overrides(), *HARD,
                  "sim.randomize.start_tilt_deg=[2.0]"]  # fmt: skip
-    cfg = load_recipe("recipes/insert.yaml", overrides)
-    env = make_env("insert", cfg, seed=0)
-    guide = GuidePolicy.from_env(env)
-    steps = cfg.insert.max_steps
+    if args.policy == "guide":
+        loaded = load_policy("guide", "insert", recipe=load_recipe("recipes/insert.yaml"))
+    else:
+        loaded = load_policy(args.policy, "insert")
+    loaded = loaded.with_overrides(overrides)
+    env, guide = loaded.build_env(seed=0), loaded.module
+    steps = loaded.cfg.insert.max_steps
     if args.seeds:
         first, count = args.seeds
         for seed in range(first, first + count):
