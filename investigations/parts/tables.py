@@ -1,13 +1,17 @@
 """The part tables of docs/parts.md from the committed grids (results/grids/parts-*):
-one row a part, a column per (grid, controller) with its successes of 30, mean steps of
-the successes and aborts.
+one row a part, a column per (grid, controller) with its successes, mean steps of the
+successes and aborts; with `--report`, the generalist's report (reporting seeds 800000 +
+i, 100 a part) beside the teacher, the bound and each part's specialist
+(results/parts/report/), and the assemblies.
 
-    python investigations/parts/tables.py
+    python investigations/parts/tables.py [--report]
 """
 
 from __future__ import annotations
 
 import json
+import sys
+from collections.abc import Callable
 from pathlib import Path
 
 GRIDS = Path("results/grids")
@@ -26,7 +30,16 @@ TRANSFER = (
     ("square-20 specialist", "parts-yaw10-spec-square-20", "policy"),
     ("square-35 specialist", "parts-yaw10-spec-square-35", "policy"),
 )
+SCREEN = (  # the generalists' choice (docs/parts.md, "The generalist"): 30 a part, 700000+
+    ("teacher", "parts-yaw10-f0.3-t2-teacher", "guide"),
+    ("generalist-s0", "parts-hard-generalist-s0", "policy"),
+    ("generalist-s1", "parts-hard-generalist-s1", "policy"),
+    ("generalist-q-s0", "parts-hard-generalist-q-s0", "policy"),
+    ("generalist-q-s1", "parts-hard-generalist-q-s1", "policy"),
+)
 SPECIALISTS = Path("results/parts")
+REPORT = SPECIALISTS / "report"
+CHOSEN = "generalist-s1"  # by the rule of docs/parts.md, on the screening table
 
 
 def cell(result: dict) -> str:
@@ -38,18 +51,64 @@ def cell(result: dict) -> str:
     return f"{wins}{steps}" + (f" ({tail})" if tail else "")
 
 
+def grid_column(folder: str, controller: str) -> Callable[[str], str]:
+    """A column of one grid's controller: its cell for a part, `-` where the grid is not
+    (yet) there."""
+    path = GRIDS / folder / "grid.json"
+    if not path.is_file():
+        return lambda name: "-"
+    by_name = {c["name"]: c for c in json.loads(path.read_text())["conditions"]}
+    return lambda name: cell(by_name[name]["results"][controller]) if name in by_name else "-"
+
+
+def specialist_column(condition: str) -> Callable[[str], str]:
+    """A column of the specialists' reporting evaluations on their own part."""
+
+    def one(name: str) -> str:
+        path = REPORT / f"spec-{name}-{condition}.json"
+        return cell(json.loads(path.read_text())) if path.is_file() else "-"
+
+    return one
+
+
 def table(columns: tuple[tuple[str, str, str], ...]) -> str:
-    folders = {folder for _, folder, _ in columns}
-    grids = {folder: json.loads((GRIDS / folder / "grid.json").read_text()) for folder in folders}
-    names = [c["name"] for c in next(iter(grids.values()))["conditions"]]
-    lines = ["| part | " + " | ".join(t for t, _, _ in columns) + " |",
+    return rows([(title, grid_column(folder, ctl)) for title, folder, ctl in columns])
+
+
+def rows(columns: list[tuple[str, Callable[[str], str]]]) -> str:
+    names = [c["name"] for c in json.loads((GRIDS / "parts-shipped" / "grid.json").read_text())[
+        "conditions"]]  # fmt: skip
+    lines = ["| part | " + " | ".join(t for t, _ in columns) + " |",
              "|---|" + "---|" * len(columns)]  # fmt: skip
     for name in names:
-        row = []
-        for _, folder, controller in columns:
-            by_name = {c["name"]: c for c in grids[folder]["conditions"]}
-            row.append(cell(by_name[name]["results"][controller]))
-        lines.append(f"| {name} | " + " | ".join(row) + " |")
+        lines.append(f"| {name} | " + " | ".join(fn(name) for _, fn in columns) + " |")
+    return "\n".join(lines)
+
+
+def report() -> str:
+    """The chosen generalist on the reporting seeds, both conditions, beside the teacher,
+    the bound and the part's specialist on the same seeds."""
+    hard, aligned = f"parts-report-hard-{CHOSEN}", f"parts-report-aligned-{CHOSEN}"
+    return rows(
+        [
+            ("generalist, hard", grid_column(hard, "policy")),
+            ("teacher, hard", grid_column(hard, "guide")),
+            ("bound, hard", grid_column(hard, "bound")),
+            ("specialist, hard", specialist_column("hard")),
+            ("generalist, aligned", grid_column(aligned, "policy")),
+            ("teacher, aligned", grid_column(aligned, "guide")),
+            ("specialist, aligned", specialist_column("aligned")),
+        ]
+    )
+
+
+def assemblies() -> str:
+    """The assemblies (the shipped search, then the chosen generalist) per training part."""
+    lines = ["| part | assembly (100) | search | insert |", "|---|---|---|---|"]
+    for path in sorted(REPORT.glob(f"assembly-{CHOSEN}-*.json")):
+        out = json.loads(path.read_text())
+        part = path.stem.removeprefix(f"assembly-{CHOSEN}-")
+        lines.append(f"| {part} | {cell(out)} | {cell(out['search'])} | {cell(out['insert'])} |")
     return "\n".join(lines)
 
 
@@ -80,6 +139,14 @@ def specialists() -> str:
 
 
 if __name__ == "__main__":
+    if "--report" in sys.argv[1:]:
+        print("The generalists on the hard condition (screening, 30 a part, 700000+):\n")
+        print(table(SCREEN))
+        print(f"\n{CHOSEN} on the reporting seeds (100 a part, 800000+):\n")
+        print(report())
+        print(f"\nAssemblies, the shipped search then {CHOSEN} (100 a part, 800000+):\n")
+        print(assemblies())
+        sys.exit(0)
     print("Aligned (start yaw 0):\n")
     print(table(ALIGNED))
     print("\nStarted up to 10 deg off the hole's yaw (insert.start_yaw_deg=10):\n")
