@@ -66,7 +66,8 @@ def specialist_column(condition: str) -> Callable[[str], str]:
 
     def one(name: str) -> str:
         path = REPORT / f"spec-{name}-{condition}.json"
-        return cell(json.loads(path.read_text())) if path.is_file() else "-"
+        text = path.read_text() if path.is_file() else ""
+        return cell(json.loads(text)) if text.strip() else "-"
 
     return one
 
