@@ -109,7 +109,9 @@ def assemblies() -> str:
     for path in sorted(REPORT.glob(f"assembly-{CHOSEN}-*.json")):
         out = json.loads(path.read_text())
         part = path.stem.removeprefix(f"assembly-{CHOSEN}-")
-        lines.append(f"| {part} | {cell(out)} | {cell(out['search'])} | {cell(out['insert'])} |")
+        fails = ", ".join(f"{k} {v}" for k, v in sorted(out["failure_reasons"].items()))
+        whole = f"{rate(out)}" + (f" ({fails})" if fails else "")
+        lines.append(f"| {part} | {whole} | {cell(out['search'])} | {cell(out['insert'])} |")
     return "\n".join(lines)
 
 
