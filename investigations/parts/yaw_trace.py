@@ -9,7 +9,8 @@ fails a turned part at friction 0.3"): the teacher on one part on the hard condi
 
 The first form prints each episode's start yaw, end yaw, outcome and steps; the second,
 one episode's steps: height, yaw, Fz, Tz and the commanded yaw rate. `--policy SRC` plays
-a learned insert policy (a policy folder or run) instead of the teacher.
+a learned insert policy (a policy folder or run) instead of the teacher; `KEY=VALUE`
+arguments override the recipe further (`insert.guide.b2=-0.01`).
 """
 
 from __future__ import annotations
@@ -32,9 +33,10 @@ def main() -> None:
     p.add_argument("--seeds", nargs=2, type=int, metavar=("FIRST", "COUNT"))
     p.add_argument("--trace", nargs=3, type=int, metavar=("SEED", "FROM", "TO"))
     p.add_argument("--policy", default="guide", metavar="SRC")
-    args = p.parse_args()
+    p.add_argument("overrides", nargs="*", metavar="KEY=VALUE", help="more recipe overrides")
+    args = p.parse_intermixed_args()
     overrides = [*nominal_overrides(), *get_part(args.part).overrides(), *HARD,
-                 "sim.randomize.start_tilt_deg=[2.0]"]  # fmt: skip
+                 "sim.randomize.start_tilt_deg=[2.0]", *args.overrides]  # fmt: skip
     if args.policy == "guide":
         loaded = load_policy("guide", "insert", recipe=load_recipe("recipes/insert.yaml"))
     else:
