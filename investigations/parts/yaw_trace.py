@@ -42,12 +42,12 @@ def main() -> None:
     else:
         loaded = load_policy(args.policy, "insert")
     loaded = loaded.with_overrides(overrides)
-    env, guide = loaded.build_env(seed=0), loaded.module
+    env, policy = loaded.build_env(seed=0), loaded.module
     steps = loaded.cfg.insert.max_steps
     if args.seeds:
         first, count = args.seeds
         for seed in range(first, first + count):
-            td = rollout_episode(env, guide, seed, steps)
+            td = rollout_episode(env, policy, seed, steps)
             nxt = td["next"]
             start = math.degrees(float(td["orientation"][0, 2]))
             end = math.degrees(float(nxt["orientation"][-1, 2]))
@@ -56,7 +56,7 @@ def main() -> None:
                   f"{'success' if won else 'fail'}, {td.shape[0]} steps")  # fmt: skip
     if args.trace:
         seed, lo, hi = args.trace
-        td = rollout_episode(env, guide, seed, steps)
+        td = rollout_episode(env, policy, seed, steps)
         nxt = td["next"]
         for i in range(lo, min(hi, td.shape[0])):
             print(f"step {i}: pz {1e3 * float(nxt['position'][i, 2]):.2f} mm, yaw "

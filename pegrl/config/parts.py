@@ -115,20 +115,27 @@ def check_parts(names: list[str] | None) -> None:
         raise PegrlError(f"sim.parts names a part twice: {list(names)}")
 
 
+def part_of(cfg: RecipeConfig) -> Part | None:
+    """The catalogue part whose geometry `cfg.sim.geometry` is (every value its overrides
+    set), or None."""
+    g = cfg.sim.geometry
+    for part in PARTS:
+        values = part.override_values().items()
+        if all(
+            getattr(g, k.rsplit(".", 1)[1]) == v for k, v in values if k.startswith("sim.geometry.")
+        ):
+            return part
+    return None
+
+
 def refuse_held_out(cfg: RecipeConfig) -> None:
     """A one-line `PegrlError` when `cfg` would train on a held-out part (by `sim.parts`,
     or by a geometry that is a held-out part's): those measure what training never saw."""
-    names = list(cfg.sim.parts or ())
-    g = cfg.sim.geometry
-    for part in PARTS:
-        own = part.override_values()
-        if not cfg.sim.parts and all(
-            getattr(g, key.rsplit(".", 1)[1]) == value
-            for key, value in own.items()
-            if key.startswith("sim.geometry.")
-        ):
-            names.append(part.name)
-    held = [name for name in names if get_part(name).held_out]
+    if cfg.sim.parts:
+        parts = [get_part(name) for name in cfg.sim.parts]
+    else:
+        parts = [p for p in (part_of(cfg),) if p is not None]
+    held = [p.name for p in parts if p.held_out]
     if held:
         raise PegrlError(
             f"{', '.join(held)}: held-out part(s), for measuring only (`pegrl parts`); "

@@ -48,13 +48,9 @@ class PartFamilyEnvironment:
             raise PegrlError(f"a part family needs one environment per part, got {len(members)}")
         if any(m.random_state is not random_state for m in members):
             raise PegrlError("every part's environment must share the family's random state")
-        first_obs, first_act = members[0].observation_spec(), members[0].action_spec()
+        first = _spec_shapes(members[0])
         for name, member in zip(names[1:], members[1:], strict=True):
-            obs, act = member.observation_spec(), member.action_spec()
-            same_obs = {k: v.shape for k, v in obs.items()} == {
-                k: v.shape for k, v in first_obs.items()
-            }
-            if not same_obs or act.shape != first_act.shape:
+            if _spec_shapes(member) != first:
                 raise PegrlError(f"part {name!r} has other observation or action specs")
         self._members = tuple(members)
         self.part_names: tuple[str, ...] = tuple(names)
@@ -126,6 +122,11 @@ class PartFamilyEnvironment:
 
     def __repr__(self) -> str:
         return f"PartFamilyEnvironment({', '.join(self.part_names)})"
+
+
+def _spec_shapes(env: Any) -> tuple[dict[str, tuple[int, ...]], tuple[int, ...]]:
+    """The shapes of a composer environment's observations (by key) and action."""
+    return {k: v.shape for k, v in env.observation_spec().items()}, env.action_spec().shape
 
 
 def part_recipe(cfg: RecipeConfig, name: str) -> RecipeConfig:

@@ -204,15 +204,12 @@ def scene_of(cfg: RecipeConfig) -> dict[str, object]:
         **start,
     }
     kept = () if phase.draws_start else tuple(start)
-    if cfg.sim.parts:  # a family: each part plays its own clearance (pegrl.sim.family)
-        own["clearance"] = "per part"
-        kept = (*kept, "clearance")
     scene = {
         name: own[name]
         if getattr(randomize, name) is None or name in kept
         else list(getattr(randomize, name))
         for name in RANDOMIZED
     }
-    if cfg.sim.parts:
-        scene["parts"] = list(cfg.sim.parts)
+    if cfg.sim.parts:  # a family: each part plays its own clearance (pegrl.sim.family)
+        scene.update(clearance="per part", parts=list(cfg.sim.parts))
     return scene
