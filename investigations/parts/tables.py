@@ -104,15 +104,24 @@ def report() -> str:
 
 
 def assemblies() -> str:
-    """The assemblies (the shipped search, then the chosen generalist) per training part."""
-    lines = ["| part | assembly (100) | search | insert |", "|---|---|---|---|"]
+    """The assemblies per training part: the shipped search, then the chosen generalist,
+    beside the shipped search then the teacher on the same seeds."""
+    lines = ["| part | assembly (100) | search | insert | teacher's assembly | its insert |",
+             "|---|---|---|---|---|---|"]  # fmt: skip
     for path in sorted(REPORT.glob(f"assembly-{CHOSEN}-*.json")):
-        out = json.loads(path.read_text())
         part = path.stem.removeprefix(f"assembly-{CHOSEN}-")
-        fails = ", ".join(f"{k} {v}" for k, v in sorted(out["failure_reasons"].items()))
-        whole = f"{rate(out)}" + (f" ({fails})" if fails else "")
-        lines.append(f"| {part} | {whole} | {cell(out['search'])} | {cell(out['insert'])} |")
+        ours = json.loads(path.read_text())
+        theirs = json.loads((REPORT / f"assembly-teacher-{part}.json").read_text())
+        row = [part, whole(ours), cell(ours["search"]), cell(ours["insert"]), whole(theirs),
+               cell(theirs["insert"])]  # fmt: skip
+        lines.append("| " + " | ".join(row) + " |")
     return "\n".join(lines)
+
+
+def whole(assembly: dict) -> str:
+    """An assembly's successes and, if any, its failures by reason."""
+    fails = ", ".join(f"{k} {v}" for k, v in sorted(assembly["failure_reasons"].items()))
+    return rate(assembly) + (f" ({fails})" if fails else "")
 
 
 def rate(result: dict) -> str:
