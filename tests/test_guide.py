@@ -171,6 +171,57 @@ def test_rim_law_approach_slow_z_slows_the_free_approach_before_the_chamfer() ->
         np.testing.assert_array_equal(_act(slowing, row), _act(fast, row))
 
 
+def test_rim_law_turning_push_acts_on_the_chamfer_while_tz_reads() -> None:
+    # turn_torque 0.01 N m, turn_descent -0.005 m/s; the 7th column is Tz (yaw control).
+    # On the chamfer (pz 27 mm, Fz 20 N): |Tz| 0.02 > 0.01 -> vz = -0.005 + 0.001 * 20 =
+    # 0.015 m/s = 0.3; the lateral terms as on the chamfer above (-0.32, -0.48).
+    turn = [*RIM, "insert.guide.rim.turn_torque=0.01", "insert.guide.rim.turn_descent=-0.005"]
+    chamfer = [0.027, 1.0, -1.0, 20.0, 0.02, -0.02]
+    for tz in (0.02, -0.02):
+        np.testing.assert_allclose(
+            _act(turn, [*chamfer, tz]), [-0.32, -0.48, 0.3, 0.0, 0.0], atol=1e-12
+        )
+    # |Tz| at or below turn_torque, no Tz column, or turn_torque unset: b2, vz = -0.2
+    assert _act(turn, [*chamfer, 0.01])[2] == pytest.approx(-0.2)
+    assert _act(turn, chamfer)[2] == pytest.approx(-0.2)
+    assert _act(RIM, [*chamfer, 0.02])[2] == pytest.approx(-0.2)
+    # before the first contact (Fz 1 N): the approach, -0.03 + 0.001 = -0.029 m/s = -0.58
+    assert _act(turn, [0.027, 1.0, -1.0, 1.0, 0.02, -0.02, 0.02])[2] == pytest.approx(-0.58)
+    # in the bore entry (pz 25 mm) the entry law, vz = -0.01 + 0.02 = 0.2, whatever Tz
+    assert _act(turn, [0.025, 1.0, -1.0, 20.0, 0.01, -0.02, 0.02])[2] == pytest.approx(0.2)
+
+
+def test_rim_law_lateral_speed_caps_the_chamfer_correction_keeping_its_direction() -> None:
+    # pz 27 mm, Fz 20 N, T = (0.02, -0.02) N m: c = (1, 1) mm, so -lateral_gain c =
+    # (-0.02, -0.02) m/s, |v| = 0.0283 m/s. A 0.01 m/s cap scales it to
+    # (-0.00707, -0.00707) m/s = -0.1414 each; Fx 1 N adds eq. 10's 0.004 m/s = 0.08 on x,
+    # uncapped; vz = -0.2 as before.
+    capped = [*RIM, "insert.guide.rim.lateral_speed=0.01"]
+    obs = [0.027, 1.0, 0.0, 20.0, 0.02, -0.02]
+    side = -0.01 / np.sqrt(2.0) / 0.05
+    np.testing.assert_allclose(
+        _act(capped, obs), [0.08 + side, side, -0.2, 0.0, 0.0], atol=1e-12
+    )
+    # a cap above the correction's speed changes nothing: -0.4 + 0.08 and -0.4
+    wide = [*RIM, "insert.guide.rim.lateral_speed=0.05"]
+    np.testing.assert_allclose(_act(wide, obs), [-0.32, -0.4, -0.2, 0.0, 0.0], atol=1e-12)
+
+
+def test_a_yaw_phase_guide_pushes_lightly_while_turning() -> None:
+    # Through the insert phase with yaw control: the rim law reads Tz (7th column) and
+    # wz = yaw_gain Tz / 0.2 rad/s: 40 * 0.004 = 0.16 rad/s = 0.8.
+    cfg = load_recipe(
+        None,
+        [*RIM, "insert.yaw_control=true", "insert.guide.yaw_gain=40",
+         "insert.guide.rim.turn_torque=0", "insert.guide.rim.turn_descent=-0.003"],
+    )  # fmt: skip
+    action = get_phase("insert", cfg).guide_action(
+        cfg, np.array([0.027, 0.0, 0.0, 20.0, 0.0, 0.0, 0.004])
+    )
+    # vz = -0.003 + 0.001 * 20 = 0.017 m/s = 0.34
+    np.testing.assert_allclose(action, [0.0, 0.0, 0.34, 0.0, 0.0, 0.8], atol=1e-12)
+
+
 def test_rim_law_saturates_and_broadcasts() -> None:
     rows = np.array(
         [
@@ -216,6 +267,10 @@ def test_rim_heights_follow_the_geometry() -> None:
         ("insert.guide.rim.approach_descent=.inf", "insert.guide.rim.approach_descent"),
         ("insert.guide.rim.approach_slow_z=0.026", "insert.guide.rim.approach_slow_z"),
         ("insert.guide.rim.approach_slow_z=.nan", "insert.guide.rim.approach_slow_z"),
+        ("insert.guide.rim.turn_torque=-0.01", "insert.guide.rim.turn_torque"),
+        ("insert.guide.rim.turn_descent=0.0", "insert.guide.rim.turn_descent"),
+        ("insert.guide.rim.lateral_speed=0", "insert.guide.rim.lateral_speed"),
+        ("insert.guide.rim.lateral_speed=.nan", "insert.guide.rim.lateral_speed"),
     ],
 )
 def test_bad_law_or_gain_is_one_line_naming_the_key(override: str, key: str) -> None:

@@ -78,6 +78,12 @@ class RimGuideConfig:
     """Lateral speed per metre of contact offset, 1/s: v_xy = -lateral_gain c, with
     c = (-Ty, Tx) / Fz the contact point relative to the tip centre (T = r x F for a
     vertical contact force). Must be >= 0."""
+    lateral_speed: float | None = None
+    """The most lateral speed the chamfer correction -lateral_gain c may command, m/s
+    (its direction kept); None: the tool's speed cap. A turned square's or rectangle's
+    corner rests far from the tip centre (up to half its diagonal), and the full
+    correction carries the peg past insert.limit_lateral in a few steps (docs/parts.md,
+    "A turning push"). Must be > 0."""
     approach_descent: float | None = None
     """Constant descent above rim_z while the rim touches nothing (Fz <= min_force), m/s
     (< 0: down); None: eq. 10's b2. The tip starts in free space above the chamfer, where
@@ -128,6 +134,15 @@ class RimGuideConfig:
     """wx, wy per unit Tx, Ty below rim_z, rad/s/(N m) (eq. 10's kx6, ky6 there; zero
     above rim_z, where the torque says where the rim rests, not how the peg is tilted).
     Must be >= 0."""
+    turn_torque: float | None = None
+    """With insert.yaw_control, the |Tz| (N m) above which the push down the chamfer is
+    turn_descent instead of eq. 10's b2: a turned peg resting on the chamfer turns to its
+    hole only while the push is light, for friction on the rim resists the turn in
+    proportion to the push (docs/parts.md, "A turning push"). None: b2 throughout, as
+    without yaw control (a round peg, or no Tz channel, never turns). Must be >= 0."""
+    turn_descent: float = -0.01
+    """The chamfer's constant descent while |Tz| > turn_torque, m/s (< 0: down): with
+    kz5 = 0.001 m/s per N the push settles near 10 N instead of b2's 30 N."""
 
 
 @dataclass

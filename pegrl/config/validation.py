@@ -179,6 +179,7 @@ def _check_rim(rim: RimGuideConfig, prefix: str) -> None:
         f"{prefix}.lateral_gain": rim.lateral_gain,
         f"{prefix}.entry_descent": rim.entry_descent,
         f"{prefix}.angular_gain": rim.angular_gain,
+        f"{prefix}.turn_descent": rim.turn_descent,
     }
     optional = {  # None: eq. 10's b2 and kz5 (bore, entry, approach), entry_z for bore_fast_z
         f"{prefix}.bore_descent": rim.bore_descent,
@@ -187,6 +188,8 @@ def _check_rim(rim: RimGuideConfig, prefix: str) -> None:
         f"{prefix}.bore_fast_z": rim.bore_fast_z,
         f"{prefix}.approach_descent": rim.approach_descent,
         f"{prefix}.approach_slow_z": rim.approach_slow_z,
+        f"{prefix}.turn_torque": rim.turn_torque,
+        f"{prefix}.lateral_speed": rim.lateral_speed,
     }
     gains.update({key: value for key, value in optional.items() if value is not None})
     for key, value in gains.items():
@@ -198,12 +201,15 @@ def _check_rim(rim: RimGuideConfig, prefix: str) -> None:
         "angular_gain",
         "bore_force_gain",
         "entry_force_gain",
+        "turn_torque",
     )
     _at_least({k: gains[k] for k in (f"{prefix}.{n}" for n in non_negative) if k in gains}, 0.0)
-    descents = ("entry_descent", "bore_descent", "approach_descent")
+    descents = ("entry_descent", "bore_descent", "approach_descent", "turn_descent")
     for key in (f"{prefix}.{name}" for name in descents):
         if key in gains and not gains[key] < 0:
             raise PegrlError(f"{key} must be < 0 (down), got {gains[key]}")
+    if rim.lateral_speed is not None and not rim.lateral_speed > 0:
+        raise PegrlError(f"{prefix}.lateral_speed must be > 0, got {rim.lateral_speed}")
     if not rim.entry_z < rim.rim_z:
         raise PegrlError(
             f"{prefix}.entry_z ({rim.entry_z}) must lie below {prefix}.rim_z ({rim.rim_z})"

@@ -69,7 +69,8 @@ def insert_guide_action(
     control: ControlConfig,
     friction: np.ndarray | None = None,
 ) -> np.ndarray:
-    """The insert guide's action from [pz, Fx, Fy, Fz, Tx, Ty] by the law `gains.law`
+    """The insert guide's action from [pz, Fx, Fy, Fz, Tx, Ty] (and Tz, which only the
+    rim law's turn_torque reads) by the law `gains.law`
     selects (`INSERT_GUIDE_LAWS`): the one entry point of guided collection, pretraining
     and every evaluation of the guide (method §5).
 
@@ -150,8 +151,8 @@ def rim_insert_action(
     """Eq. 10 with three changes by tip height pz (gains `gains.rim`, docs/robustness.md):
 
     - on the chamfer (pz > rim_z): `v_xy = k5 F_xy - lateral_gain c`, c the contact
-      offset from the torque (`rim_contact_offset`): the peg moves away from the side it
-      rests on, which eq. 10 cannot do once friction holds the rim (F_xy ~ 0 in the
+      offset from the torque (`rim_contact_offset`), at most lateral_speed (None: no
+      cap): the peg moves away from the side it rests on, which eq. 10 cannot do once friction holds the rim (F_xy ~ 0 in the
       friction cone); no rotation (there the torque locates the contact, not a tilt);
       before the first contact (Fz <= min_force) vz descends at approach_descent (None:
       b2), in free space, and at b2 again below approach_slow_z (None: no slow-down);
@@ -161,7 +162,10 @@ def rim_insert_action(
     - below entry_z: `vz = d + bore_force_gain Fz` (None: kz5), d = bore_descent below
       bore_fast_z (None: entry_z) and eq. 10's b2 above it, b2 also for an unset
       bore_descent: a fast descent only where the peg no longer sticks and slips;
-    - below rim_z: `w = angular_gain T` instead of eq. 10's kx6, ky6.
+    - below rim_z: `w = angular_gain T` instead of eq. 10's kx6, ky6;
+    - on the chamfer with Tz observed (a 7th column, insert.yaw_control) and turn_torque
+      set: the push is turn_descent where |Tz| > turn_torque, so that a turned peg is
+      pushed lightly while its hole's faces turn it (docs/parts.md, "A turning push").
 
     Elsewhere (and for vz on the chamfer once the rim touches it) it is eq. 10. `rim`: the
     rim gains to act with (None: `gains.rim`; the privileged teacher passes
@@ -174,6 +178,9 @@ def rim_insert_action(
     on_chamfer = pz > rim.rim_z
     cx, cy = rim_contact_offset(obs, rim.min_force)
     lateral = np.where(on_chamfer, rim.lateral_gain, 0.0)
+    if rim.lateral_speed is not None:  # at most lateral_speed, c's direction kept
+        reach = np.hypot(cx, cy) * rim.lateral_gain
+        lateral = lateral * np.minimum(1.0, rim.lateral_speed / np.maximum(reach, 1e-12))
     entering = ~on_chamfer & (pz > rim.entry_z)
     in_bore = pz <= rim.entry_z
     bore = gains.b2 if rim.bore_descent is None else rim.bore_descent
@@ -182,7 +189,10 @@ def rim_insert_action(
     approach = gains.b2 if rim.approach_descent is None else rim.approach_descent
     if rim.approach_slow_z is not None:  # slow again before the highest first contact
         approach = np.where(pz > rim.approach_slow_z, approach, gains.b2)
-    chamfer = np.where(fz > rim.min_force, gains.b2, approach)
+    push = gains.b2
+    if rim.turn_torque is not None and obs.shape[-1] > 6:  # Tz, with insert.yaw_control
+        push = np.where(np.abs(obs[..., 6]) > rim.turn_torque, rim.turn_descent, gains.b2)
+    chamfer = np.where(fz > rim.min_force, push, approach)
     descent = np.select(
         [on_chamfer, entering, pz <= fast_z], [chamfer, rim.entry_descent, bore], gains.b2
     )

@@ -404,7 +404,7 @@ class InsertPhase(Phase):
 
     def guide_action(self, cfg, observation, friction=None):
         control, gains = cfg.control(self.name), cfg.insert.guide
-        action = guide.insert_guide_action(observation[..., :6], gains, control, friction)
+        action = guide.insert_guide_action(observation, gains, control, friction)
         if not self.yaw:
             return action
         wz = guide.yaw_compliance(observation[..., 6:7], gains, control)
