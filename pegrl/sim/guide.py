@@ -154,8 +154,9 @@ def rim_insert_action(
       offset from the torque (`rim_contact_offset`), at most lateral_speed (None: no
       cap): the peg moves away from the side it rests on, which eq. 10 cannot do once
       friction holds the rim (F_xy ~ 0 in the friction cone); no rotation (there the
-      torque locates the contact, not a tilt); before the first contact (Fz <= min_force) vz descends at approach_descent (None:
-      b2), in free space, and at b2 again below approach_slow_z (None: no slow-down);
+      torque locates the contact, not a tilt); before the first contact (Fz <=
+      min_force) vz descends at approach_descent (None: b2), in free space, and at b2
+      again below approach_slow_z (None: no slow-down);
     - in the bore entry (entry_z < pz <= rim_z): `vz = entry_descent + entry_force_gain Fz`
       (None: kz5), a slow push, so that the rotation rights the peg before a two-point
       contact wedges it (or a fast one that slows as the peg resists);
