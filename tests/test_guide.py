@@ -199,9 +199,7 @@ def test_rim_law_lateral_speed_caps_the_chamfer_correction_keeping_its_direction
     capped = [*RIM, "insert.guide.rim.lateral_speed=0.01"]
     obs = [0.027, 1.0, 0.0, 20.0, 0.02, -0.02]
     side = -0.01 / np.sqrt(2.0) / 0.05
-    np.testing.assert_allclose(
-        _act(capped, obs), [0.08 + side, side, -0.2, 0.0, 0.0], atol=1e-12
-    )
+    np.testing.assert_allclose(_act(capped, obs), [0.08 + side, side, -0.2, 0.0, 0.0], atol=1e-12)
     # a cap above the correction's speed changes nothing: -0.4 + 0.08 and -0.4
     wide = [*RIM, "insert.guide.rim.lateral_speed=0.05"]
     np.testing.assert_allclose(_act(wide, obs), [-0.32, -0.4, -0.2, 0.0, 0.0], atol=1e-12)
