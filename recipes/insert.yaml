@@ -142,6 +142,9 @@ insert:
       bore_force_gain: 0.0045               # paper recipe: null
       bore_fast_z: 0.0235                   # paper recipe: null
       angular_gain: 10.0
+      turn_torque: null                     # the turning push: off (recipes/experiments/generalist-turn.yaml)
+      turn_descent: -0.003
+      lateral_speed: null
     low_friction_below: null
     low_friction_rim:
       min_force: 2.0
@@ -154,6 +157,9 @@ insert:
       bore_force_gain: null
       bore_fast_z: null
       angular_gain: 10.0
+      turn_torque: null
+      turn_descent: -0.003
+      lateral_speed: null
 env:
   transforms: [action_noise, sensor_noise, deadband, scale]
   deadband: 0.0005

@@ -56,6 +56,12 @@ def test_the_shipped_recipe_is_what_models_insert_was_trained_with() -> None:
         "insert.yaw_control",
         "insert.guide.yaw_gain",
         "sim.parts",  # one part, not a family
+        # the turning push (off: turn_torque and lateral_speed unset)
+        *(
+            f"insert.guide.{rim}.{key}"
+            for rim in ("rim", "low_friction_rim")
+            for key in ("turn_torque", "turn_descent", "lateral_speed")
+        ),
     }
     assert {k: shipped[k] for k in newer} == {k: defaults[k] for k in newer}
     differ = {k for k in (set(shipped) | set(trained)) - newer if shipped.get(k) != trained.get(k)}

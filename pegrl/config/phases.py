@@ -140,9 +140,10 @@ class RimGuideConfig:
     hole only while the push is light, for friction on the rim resists the turn in
     proportion to the push (docs/parts.md, "A turning push"). None: b2 throughout, as
     without yaw control (a round peg, or no Tz channel, never turns). Must be >= 0."""
-    turn_descent: float = -0.01
+    turn_descent: float = -0.003
     """The chamfer's constant descent while |Tz| > turn_torque, m/s (< 0: down): with
-    kz5 = 0.001 m/s per N the push settles near 10 N instead of b2's 30 N."""
+    kz5 = 0.001 m/s per N the push settles near 3 N instead of b2's 30 N (-0.003: the
+    most completions of a turned part at friction 0.3 among -0.015 to -0.003)."""
 
 
 @dataclass

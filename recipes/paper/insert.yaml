@@ -122,12 +122,18 @@ insert:
       bore_fast_z: null
       approach_descent: null    # eq. 10's b2 before the first contact too
       angular_gain: 10.0
+      turn_torque: null         # no light push while turning (pegrl's, for turned parts)
+      turn_descent: -0.003
+      lateral_speed: null
     low_friction_below: null    # no privileged teacher (pegrl's; the paper's guide reads no scene fact)
     low_friction_rim:           # unused without low_friction_below (written out as rim is)
       min_force: 2.0
       lateral_gain: 20.0
       entry_descent: -0.01
       angular_gain: 10.0
+      turn_torque: null
+      turn_descent: -0.003
+      lateral_speed: null
 env:
   deadband: 0.0005              # NOT GIVEN (Fig. 1's a); search only: insert observes no px, py
 train:
