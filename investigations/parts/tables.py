@@ -4,7 +4,10 @@ successes and aborts; with `--report`, the generalist's report (reporting seeds 
 i, 100 a part) beside the teacher, the bound and each part's specialist
 (results/parts/report/), and the assemblies.
 
-    python investigations/parts/tables.py [--report]
+    python investigations/parts/tables.py [--report | --turn generalist-turn-sS]
+
+`--turn NAME`: the turning teacher's generalists (docs/parts.md, "A turning push"), their
+screening, and NAME's report beside the turning teacher, the rim law and the bound.
 """
 
 from __future__ import annotations
@@ -36,6 +39,12 @@ SCREEN = (  # the generalists' choice (docs/parts.md, "The generalist"): 30 a pa
     ("generalist-s1", "parts-hard-generalist-s1", "policy"),
     ("generalist-q-s0", "parts-hard-generalist-q-s0", "policy"),
     ("generalist-q-s1", "parts-hard-generalist-q-s1", "policy"),
+)
+TURN_SCREEN = (  # the turning teacher's generalists (docs/parts.md, "A turning push")
+    ("rim law", "parts-yaw10-f0.3-t2-teacher", "guide"),
+    ("turning teacher", "parts-turn-screen/hard-turn0-d0.003-g40-ls0.05", "guide"),
+    ("generalist-turn-s0", "parts-hard-generalist-turn-s0", "policy"),
+    ("generalist-turn-s1", "parts-hard-generalist-turn-s1", "policy"),
 )
 SPECIALISTS = Path("results/parts")
 REPORT = SPECIALISTS / "report"
@@ -86,21 +95,27 @@ def rows(columns: list[tuple[str, Callable[[str], str]]]) -> str:
     return "\n".join(lines)
 
 
-def report() -> str:
-    """The chosen generalist on the reporting seeds, both conditions, beside the teacher,
-    the bound and the part's specialist on the same seeds."""
-    hard, aligned = f"parts-report-hard-{CHOSEN}", f"parts-report-aligned-{CHOSEN}"
-    return rows(
-        [
-            ("generalist, hard", grid_column(hard, "policy")),
-            ("teacher, hard", grid_column(hard, "guide")),
-            ("bound, hard", grid_column(hard, "bound")),
-            ("specialist, hard", specialist_column("hard")),
-            ("generalist, aligned", grid_column(aligned, "policy")),
-            ("teacher, aligned", grid_column(aligned, "guide")),
-            ("specialist, aligned", specialist_column("aligned")),
-        ]
-    )
+def report(chosen: str = CHOSEN) -> str:
+    """A generalist on the reporting seeds, both conditions, beside its teacher, the bound
+    and the part's specialist on the same seeds; a generalist other than CHOSEN also beside
+    CHOSEN's teacher (the rim law) and the bound of CHOSEN's grid (the same seeds)."""
+    hard, aligned = f"parts-report-hard-{chosen}", f"parts-report-aligned-{chosen}"
+    first = f"parts-report-hard-{CHOSEN}"
+    columns = [
+        ("generalist, hard", grid_column(hard, "policy")),
+        ("teacher, hard", grid_column(hard, "guide")),
+    ]
+    if chosen != CHOSEN:
+        columns.append(("rim law, hard", grid_column(first, "guide")))
+    columns += [
+        ("bound, hard", grid_column(first, "bound")),
+        ("specialist, hard", specialist_column("hard")),
+        ("generalist, aligned", grid_column(aligned, "policy")),
+        ("teacher, aligned", grid_column(aligned, "guide")),
+    ]
+    if chosen != CHOSEN:
+        columns.append(("rim law, aligned", grid_column(f"parts-report-aligned-{CHOSEN}", "guide")))
+    return rows([*columns, ("specialist, aligned", specialist_column("aligned"))])
 
 
 def assemblies() -> str:
@@ -151,6 +166,13 @@ def specialists() -> str:
 
 
 if __name__ == "__main__":
+    if "--turn" in sys.argv[1:]:
+        chosen = sys.argv[sys.argv.index("--turn") + 1]
+        print("The turning teacher's generalists, hard condition (screening, 30 a part):\n")
+        print(table(TURN_SCREEN))
+        print(f"\n{chosen} on the reporting seeds (100 a part, 800000+):\n")
+        print(report(chosen))
+        sys.exit(0)
     if "--report" in sys.argv[1:]:
         print("The generalists on the hard condition (screening, 30 a part, 700000+):\n")
         print(table(SCREEN))
