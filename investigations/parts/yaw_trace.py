@@ -8,7 +8,8 @@ fails a turned part at friction 0.3"): the teacher on one part on the hard condi
         --policy results/parts/generalist-s1/policy                          # a policy
 
 The first form prints each episode's start yaw, end yaw, outcome and steps; the second,
-one episode's steps: height, yaw, Fz, Tz and the commanded yaw rate. `--policy SRC` plays
+one episode's steps: height, yaw, Fz, Tz and the commanded descent and yaw rate (for a
+policy, beside the teacher's on the same observation). `--policy SRC` plays
 a learned insert policy (a policy folder or run) instead of the teacher; `KEY=VALUE`
 arguments override the recipe further (`insert.guide.b2=-0.01`).
 """
@@ -18,11 +19,14 @@ from __future__ import annotations
 import argparse
 import math
 
+import numpy as np
+
 from pegrl.config import load_recipe
 from pegrl.config.parts import get_part
 from pegrl.config.sim import nominal_overrides
 from pegrl.evaluation.episodes import rollout_episode
 from pegrl.policies.sources import load_policy
+from pegrl.sim.phases import get_phase
 
 HARD = ["insert.start_yaw_deg=10", "insert.yaw_control=true", "sim.contact.friction=0.3"]
 
@@ -57,12 +61,22 @@ def main() -> None:
     if args.trace:
         seed, lo, hi = args.trace
         td = rollout_episode(env, policy, seed, steps)
-        nxt = td["next"]
+        nxt, action = td["next"], td["action"].numpy()
+        # the teacher's action on the observation each action was taken on (physical units)
+        seen = np.concatenate(
+            [td["position"][:, 2:3].numpy(), td["force"].numpy(), td["torque"].numpy()], axis=1
+        )
+        teacher = get_phase("insert", loaded.cfg).guide_action(loaded.cfg, seen)
         for i in range(lo, min(hi, td.shape[0])):
+            beside = (
+                ""
+                if args.policy == "guide"
+                else f" (teacher on the same: vz {teacher[i, 2]:+.2f}, wz {teacher[i, 5]:+.2f})"
+            )
             print(f"step {i}: pz {1e3 * float(nxt['position'][i, 2]):.2f} mm, yaw "
                   f"{math.degrees(float(nxt['orientation'][i, 2])):.2f} deg, Fz "
                   f"{float(nxt['force'][i, 2]):.1f} N, Tz {float(nxt['torque'][i, 2]):+.3f} N m, "
-                  f"wz {float(td['action'][i, 5]):+.2f}")  # fmt: skip
+                  f"vz {action[i, 2]:+.2f}, wz {action[i, 5]:+.2f}{beside}")  # fmt: skip
     env.close()
 
 
