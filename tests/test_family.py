@@ -152,9 +152,21 @@ def test_pegrl_train_refuses_held_out_parts() -> None:
 def test_the_generalist_recipes_train_on_the_training_parts() -> None:
     from pegrl.config.parts import refuse_held_out
 
-    for name in ("generalist", "generalist-q"):
+    for name in ("generalist", "generalist-q", "generalist-turn", "generalist-turn-tz"):
         cfg = load_recipe(f"recipes/experiments/{name}.yaml")
         assert cfg.sim.parts == list(TRAINING_PARTS) and len(TRAINING_PARTS) == 8
         assert cfg.insert.yaw_control and cfg.insert.start_yaw_deg == 10.0
         refuse_held_out(cfg)  # no error: none is held out
     assert load_recipe("recipes/experiments/generalist-q.yaml").train.loss.guide_bc_filter == "q"
+    # the turning teacher (docs/parts.md, "A turning push"), and Tz seen at 20 per N m
+    turn = load_recipe("recipes/experiments/generalist-turn-tz.yaml")
+    rim = turn.insert.guide.rim
+    assert (turn.insert.guide.yaw_gain, rim.turn_torque, rim.turn_descent, rim.lateral_speed) == (
+        40.0,
+        0.0,
+        -0.003,
+        0.05,
+    )
+    # every channel but Tz at the generalist's own (geometry-derived) scale
+    plain = load_recipe("recipes/experiments/generalist.yaml").insert.observation_scale
+    assert turn.insert.observation_scale == pytest.approx([*plain[:6], 20.0])

@@ -45,6 +45,8 @@ TURN_SCREEN = (  # the turning teacher's generalists (docs/parts.md, "A turning 
     ("turning teacher", "parts-turn-screen/hard-turn0-d0.003-g40-ls0.05", "guide"),
     ("generalist-turn-s0", "parts-hard-generalist-turn-s0", "policy"),
     ("generalist-turn-s1", "parts-hard-generalist-turn-s1", "policy"),
+    ("generalist-turn-tz-s0", "parts-hard-generalist-turn-tz-s0", "policy"),
+    ("generalist-turn-tz-s1", "parts-hard-generalist-turn-tz-s1", "policy"),
 )
 SPECIALISTS = Path("results/parts")
 REPORT = SPECIALISTS / "report"
@@ -97,25 +99,27 @@ def rows(columns: list[tuple[str, Callable[[str], str]]]) -> str:
 
 def report(chosen: str = CHOSEN) -> str:
     """A generalist on the reporting seeds, both conditions, beside its teacher, the bound
-    and the part's specialist on the same seeds; a generalist other than CHOSEN also beside
-    CHOSEN's teacher (the rim law) and the bound of CHOSEN's grid (the same seeds)."""
+    and the part's specialist on the same seeds; a turning teacher's generalist (not
+    CHOSEN) beside the turning teacher's grids and the rim law of CHOSEN's (the same
+    seeds)."""
     hard, aligned = f"parts-report-hard-{chosen}", f"parts-report-aligned-{chosen}"
-    first = f"parts-report-hard-{CHOSEN}"
+    first, first_aligned = f"parts-report-hard-{CHOSEN}", f"parts-report-aligned-{CHOSEN}"
+    turn = chosen != CHOSEN
+    teacher = ("parts-report-hard-teacher-turn", "parts-report-aligned-teacher-turn")
+    if not turn:
+        teacher = (hard, aligned)
     columns = [
         ("generalist, hard", grid_column(hard, "policy")),
-        ("teacher, hard", grid_column(hard, "guide")),
-    ]
-    if chosen != CHOSEN:
-        columns.append(("rim law, hard", grid_column(first, "guide")))
-    columns += [
+        ("teacher, hard", grid_column(teacher[0], "guide")),
+        *([("rim law, hard", grid_column(first, "guide"))] if turn else []),
         ("bound, hard", grid_column(first, "bound")),
         ("specialist, hard", specialist_column("hard")),
         ("generalist, aligned", grid_column(aligned, "policy")),
-        ("teacher, aligned", grid_column(aligned, "guide")),
+        ("teacher, aligned", grid_column(teacher[1], "guide")),
+        *([("rim law, aligned", grid_column(first_aligned, "guide"))] if turn else []),
+        ("specialist, aligned", specialist_column("aligned")),
     ]
-    if chosen != CHOSEN:
-        columns.append(("rim law, aligned", grid_column(f"parts-report-aligned-{CHOSEN}", "guide")))
-    return rows([*columns, ("specialist, aligned", specialist_column("aligned"))])
+    return rows(columns)
 
 
 def assemblies() -> str:
