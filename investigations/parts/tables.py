@@ -122,13 +122,13 @@ def report(chosen: str = CHOSEN) -> str:
     return rows(columns)
 
 
-def assemblies() -> str:
-    """The assemblies per training part: the shipped search, then the chosen generalist,
-    beside the shipped search then the teacher on the same seeds."""
+def assemblies(chosen: str = CHOSEN) -> str:
+    """The assemblies per training part: the shipped search, then a generalist (CHOSEN:
+    the reported one), beside the shipped search then the rim law on the same seeds."""
     lines = ["| part | assembly (100) | search | insert | teacher's assembly | its insert |",
              "|---|---|---|---|---|---|"]  # fmt: skip
-    for path in sorted(REPORT.glob(f"assembly-{CHOSEN}-*.json")):
-        part = path.stem.removeprefix(f"assembly-{CHOSEN}-")
+    for path in sorted(REPORT.glob(f"assembly-{chosen}-*.json")):
+        part = path.stem.removeprefix(f"assembly-{chosen}-")
         ours = json.loads(path.read_text())
         theirs = json.loads((REPORT / f"assembly-teacher-{part}.json").read_text())
         row = [part, whole(ours), cell(ours["search"]), cell(ours["insert"]), whole(theirs),
@@ -176,6 +176,8 @@ if __name__ == "__main__":
         print(table(TURN_SCREEN))
         print(f"\n{chosen} on the reporting seeds (100 a part, 800000+):\n")
         print(report(chosen))
+        print(f"\nAssemblies, the shipped search then {chosen} (100 a part, 800000+):\n")
+        print(assemblies(chosen))
         sys.exit(0)
     if "--report" in sys.argv[1:]:
         print("The generalists on the hard condition (screening, 30 a part, 700000+):\n")
