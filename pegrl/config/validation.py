@@ -208,8 +208,7 @@ def _check_rim(rim: RimGuideConfig, prefix: str) -> None:
     for key in (f"{prefix}.{name}" for name in descents):
         if key in gains and not gains[key] < 0:
             raise PegrlError(f"{key} must be < 0 (down), got {gains[key]}")
-    if rim.lateral_speed is not None and not rim.lateral_speed > 0:
-        raise PegrlError(f"{prefix}.lateral_speed must be > 0, got {rim.lateral_speed}")
+    _positive({k: gains[k] for k in (f"{prefix}.lateral_speed",) if k in gains})
     if not rim.entry_z < rim.rim_z:
         raise PegrlError(
             f"{prefix}.entry_z ({rim.entry_z}) must lie below {prefix}.rim_z ({rim.rim_z})"
