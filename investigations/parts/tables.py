@@ -105,9 +105,11 @@ def report(chosen: str = CHOSEN) -> str:
     hard, aligned = f"parts-report-hard-{chosen}", f"parts-report-aligned-{chosen}"
     first, first_aligned = f"parts-report-hard-{CHOSEN}", f"parts-report-aligned-{CHOSEN}"
     turn = chosen != CHOSEN
-    teacher = ("parts-report-hard-teacher-turn", "parts-report-aligned-teacher-turn")
-    if not turn:
-        teacher = (hard, aligned)
+    teacher = (
+        ("parts-report-hard-teacher-turn", "parts-report-aligned-teacher-turn")
+        if turn
+        else (hard, aligned)
+    )
     columns = [
         ("generalist, hard", grid_column(hard, "policy")),
         ("teacher, hard", grid_column(teacher[0], "guide")),

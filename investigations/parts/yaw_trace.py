@@ -62,15 +62,16 @@ def main() -> None:
         seed, lo, hi = args.trace
         td = rollout_episode(env, policy, seed, steps)
         nxt, action = td["next"], td["action"].numpy()
-        # the teacher's action on the observation each action was taken on (physical units)
-        seen = np.concatenate(
-            [td["position"][:, 2:3].numpy(), td["force"].numpy(), td["torque"].numpy()], axis=1
-        )
-        teacher = get_phase("insert", loaded.cfg).guide_action(loaded.cfg, seen)
+        teacher = None  # for a policy: the teacher's action on each observation it acted on
+        if args.policy != "guide":
+            seen = np.concatenate(
+                [td["position"][:, 2:3].numpy(), td["force"].numpy(), td["torque"].numpy()], 1
+            )
+            teacher = get_phase("insert", loaded.cfg).guide_action(loaded.cfg, seen)
         for i in range(lo, min(hi, td.shape[0])):
             beside = (
                 ""
-                if args.policy == "guide"
+                if teacher is None
                 else f" (teacher on the same: vz {teacher[i, 2]:+.2f}, wz {teacher[i, 5]:+.2f})"
             )
             print(f"step {i}: pz {1e3 * float(nxt['position'][i, 2]):.2f} mm, yaw "
