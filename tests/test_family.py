@@ -158,7 +158,7 @@ def test_the_generalist_recipes_train_on_the_training_parts() -> None:
         assert cfg.insert.yaw_control and cfg.insert.start_yaw_deg == 10.0
         refuse_held_out(cfg)  # no error: none is held out
     assert load_recipe("recipes/experiments/generalist-q.yaml").train.loss.guide_bc_filter == "q"
-    # the turning teacher (docs/parts.md, "A turning push"), and Tz seen at 20 per N m
+    # the turning teacher (docs/turning.md, "A turning push"), and Tz seen at 20 per N m
     turn = load_recipe("recipes/experiments/generalist-turn-tz.yaml")
     rim = turn.insert.guide.rim
     assert (turn.insert.guide.yaw_gain, rim.turn_torque, rim.turn_descent, rim.lateral_speed) == (

@@ -6,7 +6,7 @@ i, 100 a part) beside the teacher, the bound and each part's specialist
 
     python investigations/parts/tables.py [--report | --turn generalist-turn-sS]
 
-`--turn NAME`: the turning teacher's generalists (docs/parts.md, "A turning push"), their
+`--turn NAME`: the turning teacher's generalists (docs/turning.md, "A turning push"), their
 screening, and NAME's report beside the turning teacher, the rim law and the bound.
 """
 
@@ -40,7 +40,7 @@ SCREEN = (  # the generalists' choice (docs/parts.md, "The generalist"): 30 a pa
     ("generalist-q-s0", "parts-hard-generalist-q-s0", "policy"),
     ("generalist-q-s1", "parts-hard-generalist-q-s1", "policy"),
 )
-TURN_SCREEN = (  # the turning teacher's generalists (docs/parts.md, "A turning push")
+TURN_SCREEN = (  # the turning teacher's generalists (docs/turning.md, "A turning push")
     ("rim law", "parts-yaw10-f0.3-t2-teacher", "guide"),
     ("turning teacher", "parts-turn-screen/hard-turn0-d0.003-g40-ls0.05", "guide"),
     ("generalist-turn-s0", "parts-hard-generalist-turn-s0", "policy"),

@@ -82,7 +82,7 @@ class RimGuideConfig:
     """The most lateral speed the chamfer correction -lateral_gain c may command, m/s
     (its direction kept); None: the tool's speed cap. A turned square's or rectangle's
     corner rests far from the tip centre (up to half its diagonal), and the full
-    correction carries the peg past insert.limit_lateral in a few steps (docs/parts.md,
+    correction carries the peg past insert.limit_lateral in a few steps (docs/turning.md,
     "A turning push"). Must be > 0."""
     approach_descent: float | None = None
     """Constant descent above rim_z while the rim touches nothing (Fz <= min_force), m/s
@@ -138,7 +138,7 @@ class RimGuideConfig:
     """With insert.yaw_control, the |Tz| (N m) above which the push down the chamfer is
     turn_descent instead of eq. 10's b2: a turned peg resting on the chamfer turns to its
     hole only while the push is light, for friction on the rim resists the turn in
-    proportion to the push (docs/parts.md, "A turning push"). None: b2 throughout, as
+    proportion to the push (docs/turning.md, "A turning push"). None: b2 throughout, as
     without yaw control (a round peg, or no Tz channel, never turns). Must be >= 0."""
     turn_descent: float = -0.003
     """The chamfer's constant descent while |Tz| > turn_torque, m/s (< 0: down): with

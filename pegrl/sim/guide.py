@@ -166,7 +166,7 @@ def rim_insert_action(
     - below rim_z: `w = angular_gain T` instead of eq. 10's kx6, ky6;
     - on the chamfer with Tz observed (a 7th column, insert.yaw_control) and turn_torque
       set: the push is turn_descent where |Tz| > turn_torque, so that a turned peg is
-      pushed lightly while its hole's faces turn it (docs/parts.md, "A turning push").
+      pushed lightly while its hole's faces turn it (docs/turning.md, "A turning push").
 
     Elsewhere (and for vz on the chamfer once the rim touches it) it is eq. 10. `rim`: the
     rim gains to act with (None: `gains.rim`; the privileged teacher passes

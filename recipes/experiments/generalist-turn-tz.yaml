@@ -1,4 +1,4 @@
-# generalist-turn.yaml with the torque about z observed 40 times larger (docs/parts.md, "A
+# generalist-turn.yaml with the torque about z observed 40 times larger (docs/turning.md, "A
 # turning push"): the turning teacher's yaw rate saturates from |Tz| = 0.005 N m on
 # (40 rad/s per N m against the 0.2 rad/s cap), which the shipped scale (0.5 per N m)
 # turns into an input of 0.0025; the students of generalist-turn.yaml copied that step

@@ -1,5 +1,5 @@
 # generalist-turn-tz.yaml with the torque about z observed at 100 per N m instead of 20
-# (docs/parts.md, "The rectangles' slow turn"). The turning teacher's yaw rate saturates
+# (docs/turning.md, "The rectangles' slow turn"). The turning teacher's yaw rate saturates
 # from |Tz| = 0.005 N m; its students turn a rectangle as that teacher does at half its
 # yaw gain (20: 310-420 steps from 5-7 deg on rectangle-24x12, against 230-310 at 40), and
 # time out. At 100 per N m the teacher's -1 to +1 swing spans an input of -0.5 to +0.5

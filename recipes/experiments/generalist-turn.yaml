@@ -1,4 +1,4 @@
-# The generalist (generalist.yaml) taught by the turning rim law (docs/parts.md, "A turning
+# The generalist (generalist.yaml) taught by the turning rim law (docs/turning.md, "A turning
 # push"): on the chamfer the teacher pushes at 3 mm/s (about 3 N, against b2's 30 N) while
 # the wrist reads any torque about z, complies with that torque at 40 rad/s per N m (not 5),
 # and caps its contact-offset correction at 50 mm/s. Chosen on the screening seeds
