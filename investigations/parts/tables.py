@@ -47,6 +47,11 @@ TURN_SCREEN = (  # the turning teacher's generalists (docs/turning.md, "A turnin
     ("generalist-turn-s1", "parts-hard-generalist-turn-s1", "policy"),
     ("generalist-turn-tz-s0", "parts-hard-generalist-turn-tz-s0", "policy"),
     ("generalist-turn-tz-s1", "parts-hard-generalist-turn-tz-s1", "policy"),
+    *(  # the rectangles' variants (docs/turning.md, "The rectangles' slow turn")
+        (f"{v}-s{s}", f"parts-hard-{v}-s{s}", "policy")
+        for v in ("generalist-turn-tz100", "generalist-turn-tz-anchor")
+        for s in (0, 1)
+    ),
 )
 SPECIALISTS = Path("results/parts")
 REPORT = SPECIALISTS / "report"
