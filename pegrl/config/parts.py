@@ -7,7 +7,8 @@ from part to part is the cross-section alone. `pegrl parts` lists the family;
 `--part NAME` on a command (or the overrides `Part.overrides` writes) plays one.
 
 `check_geometry` is the recipe check of a part's geometry (`pegrl.config.validation`
-calls it at load).
+calls it at load). `part_channel_values` is what an insert agent told its part
+(`insert.observe_part`) reads of it.
 
 The family is in two sets: `training` parts (4 shapes x 2 sizes, 10-40 mm, clearances
 0.015-0.04 mm) for a policy to learn on, and `held_out` parts that no training run may
@@ -16,11 +17,11 @@ use, to measure how a policy takes a part it was not trained on.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
 from pegrl.config.checks import one_of, positive
-from pegrl.config.sim import SHAPES
+from pegrl.config.sim import SHAPES, GeometryConfig
 from pegrl.errors import PegrlError
 
 if TYPE_CHECKING:
@@ -200,3 +201,53 @@ def check_geometry(cfg: RecipeConfig) -> None:
             f"search.handover_lateral ({cfg.search.handover_lateral}) must be in "
             f"(0, {chamfer_width:.6g}]: the hand-over lies inside the chamfer"
         )
+
+
+PART_CHANNELS: tuple[str, ...] = (
+    *(f"shape_{shape}" for shape in SHAPES),
+    "size",
+    "short_side",
+    "clearance",
+)
+"""The channels `insert.observe_part` appends to the insert observation, in order. None
+starts with a vector prefix of the mirror rule (p, F, v, T, w; `pegrl.agents.symmetry`):
+they are scalars, which no mirror changes."""
+PART_SIZE_SCALE = 0.040
+"""The size, m, that the size channels read as 1: the family's holes (12-36 mm) at 0.3-0.9."""
+PART_CLEARANCE_SCALE = 50e-6
+"""The radial clearance, m, that the clearance channel reads as 1: the family's 15-40 um
+at 0.3-0.8."""
+
+
+def part_channel_values(geometry: GeometryConfig) -> tuple[float, ...]:
+    """`PART_CHANNELS` of the part `geometry` builds, already scaled to about [0, 1]: the
+    shape's one-hot (`SHAPES` order), the hole's size across its x flats and its short side
+    (aspect x size; the size itself but for a rectangle) over `PART_SIZE_SCALE`, and the
+    nominal radial clearance over `PART_CLEARANCE_SCALE`. The hole's sizes, not the peg's:
+    they name the part as `pegrl parts` does (the peg is the hole less the clearance)."""
+    size = geometry.hole_diameter
+    return (
+        *(float(geometry.shape == shape) for shape in SHAPES),
+        size / PART_SIZE_SCALE,
+        geometry.aspect * size / PART_SIZE_SCALE,
+        geometry.radial_clearance / PART_CLEARANCE_SCALE,
+    )
+
+
+def played_geometries(cfg: RecipeConfig) -> list[GeometryConfig]:
+    """The geometry of every part `cfg` plays: each of `sim.parts`, as its family member is
+    built (`pegrl.sim.family.part_recipe`), else `sim.geometry` alone."""
+    if not cfg.sim.parts:
+        return [cfg.sim.geometry]
+    out = []
+    for name in cfg.sim.parts:
+        values = get_part(name).override_values().items()
+        geometry = {k.rsplit(".", 1)[1]: v for k, v in values if k.startswith("sim.geometry.")}
+        out.append(replace(cfg.sim.geometry, **geometry))
+    return out
+
+
+def part_channel_rows(cfg: RecipeConfig) -> list[tuple[float, ...]]:
+    """`part_channel_values` of every part `cfg` plays (`played_geometries`), in order: what
+    pretraining draws the part channels from."""
+    return [part_channel_values(g) for g in played_geometries(cfg)]

@@ -281,9 +281,21 @@ class InsertConfig:
     max_angular_speed) and observes the torque about the peg's axis (a seventh channel,
     Tz): what turns a non-round peg to its hole. False: the arm holds the yaw it starts
     with (sim.control.yaw_hold_gain), the round part's five actions and six channels."""
+    observe_part: bool = False
+    """The observation also names the part being played (a generalist told its part,
+    docs/parts.md's family): seven channels appended after the sensor ones, constant over
+    an episode and derived from sim.geometry (each family member's own part; a held-out
+    part's under --part): a one-hot of the shape (shape_round, shape_square,
+    shape_rectangle, shape_hexagon), the hole's size across its x flats / 40 mm (size),
+    its short side / 40 mm (short_side: aspect x size; size but for a rectangle) and the
+    nominal radial clearance / 0.05 mm (clearance; sim.randomize.clearance's draw is not
+    told), already scaled (`pegrl.config.parts.part_channel_values`). No noise, tare,
+    deadband or mirror acts on them, and the guide never reads them. False: the sensor
+    channels alone, a policy that can take a part it was not told about."""
     reward: RewardConfig = field(default_factory=RewardConfig)
     guide: InsertGuideConfig = field(default_factory=InsertGuideConfig)
     observation_scale: list[float] | None = None
-    """Per-channel scale of [pz, Fx, Fy, Fz, Tx, Ty] (and Tz with yaw_control) seen by
-    the networks; None: [1 / goal_depth, 0.02, 0.02, 0.02, 0.5, 0.5] (pz in strokes, F /
-    50 N, T / 2 N m; Tz's 0.5 after them)."""
+    """Per-channel scale of [pz, Fx, Fy, Fz, Tx, Ty] (and Tz with yaw_control, then the
+    part channels with observe_part) seen by the networks; None: [1 / goal_depth, 0.02,
+    0.02, 0.02, 0.5, 0.5] (pz in strokes, F / 50 N, T / 2 N m; Tz's 0.5 after them; 1.0
+    for each part channel, which arrives scaled)."""

@@ -19,6 +19,7 @@ from typing import Any
 
 from pegrl.config.envs import EnvConfig
 from pegrl.config.learning import TrainConfig
+from pegrl.config.parts import PART_CHANNELS
 from pegrl.config.phases import InsertConfig, SearchConfig
 from pegrl.config.sim import ControlConfig, SimConfig
 from pegrl.errors import PegrlError
@@ -102,7 +103,8 @@ def _derived_values(cfg: RecipeConfig) -> dict[str, Any]:
         "insert.start_z": top,
         "insert.reward.depth_max": top,
         "insert.observation_scale": [1.0 / top, 0.02, 0.02, 0.02, 0.5, 0.5]
-        + ([0.5] if cfg.insert.yaw_control else []),
+        + ([0.5] if cfg.insert.yaw_control else [])
+        + [1.0] * (len(PART_CHANNELS) if cfg.insert.observe_part else 0),
         "insert.guide.rim.rim_z": bore_top - g.edge_fillet,
         "insert.guide.rim.entry_z": bore_top - RIM_ENTRY_DEPTH,
         "insert.guide.low_friction_rim.rim_z": bore_top - g.edge_fillet,

@@ -13,7 +13,7 @@ from pegrl.config.checks import one_of as _one_of
 from pegrl.config.checks import positive as _positive
 from pegrl.config.checks import within as _within
 from pegrl.config.learning import CollectorConfig
-from pegrl.config.parts import check_geometry, check_parts
+from pegrl.config.parts import PART_CHANNELS, check_geometry, check_parts
 from pegrl.config.phases import NoiseConfig, RimGuideConfig
 from pegrl.config.schema import PHASES, RecipeConfig, check_phase
 from pegrl.core.extras import require
@@ -130,11 +130,7 @@ def _check_phases(cfg: RecipeConfig) -> None:
             )
         if pc.max_steps < 1:
             raise PegrlError(f"{phase}.max_steps must be >= 1, got {pc.max_steps}")
-        width = 7 if phase == "insert" and cfg.insert.yaw_control else 6  # + Tz
-        if len(pc.observation_scale) != width:
-            raise PegrlError(
-                f"{phase}.observation_scale needs {width} values, got {len(pc.observation_scale)}"
-            )
+        _check_scale_width(cfg, phase)
         if not 0 < pc.reward.k < 1:
             raise PegrlError(f"{phase}.reward.k must be in (0, 1), got {pc.reward.k}")
         _positive(
@@ -146,6 +142,23 @@ def _check_phases(cfg: RecipeConfig) -> None:
                 f"{phase}.force_abort": pc.force_abort,
             }
         )
+
+
+def _check_scale_width(cfg: RecipeConfig, phase: str) -> None:
+    """`<phase>.observation_scale` has one value per observation channel: 6, insert's Tz
+    (yaw_control) and the part channels (observe_part) after them."""
+    told = phase == "insert" and cfg.insert.observe_part
+    width = 6 + (phase == "insert" and cfg.insert.yaw_control) + len(PART_CHANNELS) * told
+    got = len(cfg.phase_config(phase).observation_scale)
+    if got == width:
+        return
+    why = ""
+    if told:  # the part channels arrive scaled: say what their entries are
+        why = (
+            f" (insert.observe_part appends the {len(PART_CHANNELS)} part channels "
+            f"{', '.join(PART_CHANNELS)} after the sensor ones; they arrive scaled: 1.0 each)"
+        )
+    raise PegrlError(f"{phase}.observation_scale needs {width} values, got {got}{why}")
 
 
 def _check_insert_guide(cfg: RecipeConfig) -> None:
