@@ -43,7 +43,7 @@ __all__ = [
 StepHook = Callable[[], None]
 """Called before every pretraining step (a progress display; raising stops pretraining)."""
 StateFn = Callable[[np.ndarray], np.ndarray]
-"""A function of physical-unit observations, float64 array (n, 6) -> array (n, ...)."""
+"""A function of physical-unit observations, float64 array (n, obs_dim) -> array (n, ...)."""
 
 
 # --------------------------------------------------------------------------------------
@@ -60,10 +60,18 @@ def state_ranges(cfg: RecipeConfig, phase: str) -> tuple[np.ndarray, np.ndarray]
 def sample_states(
     cfg: RecipeConfig, phase: str, n: int, generator: torch.Generator
 ) -> torch.Tensor:
-    """`n` states drawn uniformly over `state_ranges(cfg, phase)`: float64 (n, 6), SI."""
+    """`n` states drawn uniformly over `state_ranges(cfg, phase)`: float64 (n, obs_dim), SI.
+    Part channels (`insert.observe_part`) are whole rows of a part the recipe plays, drawn
+    per state after the uniform draw (a one-hot stays one-hot; without them the draws are
+    as they were)."""
     low, high = (torch.as_tensor(b) for b in state_ranges(cfg, phase))
     u = torch.rand(n, low.numel(), generator=generator, dtype=torch.float64)
-    return low + u * (high - low)
+    states = low + u * (high - low)
+    rows = get_phase(phase, cfg).part_rows(cfg)
+    if rows is not None:
+        pick = torch.randint(len(rows), (n,), generator=generator)
+        states[:, low.numel() - rows.shape[1] :] = torch.as_tensor(rows)[pick]
+    return states
 
 
 def network_observation(cfg: RecipeConfig, phase: str, states: torch.Tensor) -> torch.Tensor:

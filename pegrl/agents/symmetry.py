@@ -29,6 +29,8 @@ from typing import TYPE_CHECKING
 import torch
 from torch import nn
 
+from pegrl.config.parts import PART_CHANNELS
+
 if TYPE_CHECKING:
     from pegrl.collection.replay import LearnerBatch
 
@@ -47,7 +49,10 @@ def mirror_sign(name: str, flipped: Sequence[str]) -> float:
     component (`px`, `Fy`, `Tx`, `wy`, ...): -1 where it changes sign, else 1.
 
     A polar component changes sign under each mirror of its own axis; an axial component
-    under each mirror of the other axes (for z: of x and of y)."""
+    under each mirror of the other axes (for z: of x and of y). A part channel
+    (`insert.observe_part`) is a scalar: 1 under every mirror."""
+    if name in PART_CHANNELS:
+        return 1.0
     kind, axis = name[:1], name[1:]
     if kind not in _POLAR | _AXIAL or axis not in ("x", "y", "z"):
         raise ValueError(f"no mirror rule for the component {name!r}")

@@ -91,7 +91,10 @@ def build_transforms(cfg: RecipeConfig, phase: str) -> list[Transform]:
             if xy:  # insert observes no px, py (method §2): nothing to deadband
                 out.append(Deadband(cfg.env.deadband, channels=xy, layout=layout))
         elif name == "sensor_noise":
-            sensor = SensorNoise(layout, layout=layout, **_noise_values(layout, cfg))
+            # the channels a sensor reads (a part channel, insert.observe_part, is a scene
+            # constant: no noise); every channel of a plain layout
+            sensed = tuple(c for c in layout if c in NOISE_GROUP_OF)
+            sensor = SensorNoise(sensed, layout=layout, **_noise_values(sensed, cfg))
             if not sensor.is_identity:
                 out.append(sensor)
         elif name == "action_noise":

@@ -6,6 +6,9 @@ generator.
 |--------|-------------------------------------|
 | search | px, py, pz, Fx, Fy, Fz              |
 | insert | pz, Fx, Fy, Fz, Tx, Ty              |
+
+(insert: then Tz with `insert.yaw_control`, then the part channels with
+`insert.observe_part`, scene constants in no `NOISE_GROUP_OF` group: no noise, no tare.)
 """
 
 from __future__ import annotations

@@ -16,12 +16,14 @@ from __future__ import annotations
 import abc
 import dataclasses
 import enum
+import functools
 import math
 
 import numpy as np
 from dm_env import specs
 
 from pegrl.config import InsertConfig, RecipeConfig, SearchConfig, check_phase, deg
+from pegrl.config.parts import PART_CHANNELS, part_channel_rows, part_channel_values
 from pegrl.sim import guide, rewards
 
 
@@ -201,6 +203,11 @@ class Phase(abc.ABC):
     def state_ranges(self, cfg: RecipeConfig) -> tuple[np.ndarray, np.ndarray]:
         """(low, high) of the uniform pretraining distribution over observations."""
 
+    def part_rows(self, cfg: RecipeConfig) -> np.ndarray | None:
+        """The part channels of every part `cfg` plays, (parts, channels), which pretraining
+        draws whole rows of (the last columns of its states); None: no part channels."""
+        return None
+
     @abc.abstractmethod
     def observation_reward(self, cfg: RecipeConfig, obs: np.ndarray) -> np.ndarray:
         """The step reward's `total` on observation vectors (n, obs_dim) -> (n,)."""
@@ -328,15 +335,21 @@ class InsertPhase(Phase):
 
     `yaw` (`insert.yaw_control`, `get_phase(name, cfg)`): the agent also commands the
     yaw rate (action wz) and observes the torque about the axis (channel Tz), for a
-    non-round part that starts turned off its hole (docs/parts.md)."""
+    non-round part that starts turned off its hole (docs/parts.md). `part`
+    (`insert.observe_part`): the part channels' values (`PART_CHANNELS`), appended after
+    the sensor channels of every observation; None: not told its part."""
 
     name = "insert"
     reward_term_names = ("force", "torque", "depth", "total")
 
-    def __init__(self, yaw: bool = False) -> None:
+    def __init__(self, yaw: bool = False, part: tuple[float, ...] | None = None) -> None:
         self.yaw = yaw
-        self.observation_names = ("pz", "Fx", "Fy", "Fz", "Tx", "Ty") + (("Tz",) if yaw else ())
+        self.part = part
+        self.sensor_names = ("pz", "Fx", "Fy", "Fz", "Tx", "Ty") + (("Tz",) if yaw else ())
+        """The sensor channels, the observation's first columns (what the guide reads)."""
+        self.observation_names = self.sensor_names + (PART_CHANNELS if part is not None else ())
         self.action_names = ("vx", "vy", "vz", "wx", "wy") + (("wz",) if yaw else ())
+        self._part = np.asarray(part if part is not None else (), dtype=np.float64)
 
     def config(self, cfg: RecipeConfig) -> InsertConfig:
         return cfg.insert
@@ -346,7 +359,7 @@ class InsertPhase(Phase):
 
     def observe(self, state: PegState) -> np.ndarray:
         torque = state.torque if self.yaw else state.torque[:2]
-        return np.concatenate([state.position[2:3], state.force, torque])
+        return np.concatenate([state.position[2:3], state.force, torque, self._part])
 
     def sample_start(self, cfg, random_state, tilt=None, lateral=None):
         pc = cfg.insert
@@ -404,6 +417,8 @@ class InsertPhase(Phase):
 
     def guide_action(self, cfg, observation, friction=None):
         control, gains = cfg.control(self.name), cfg.insert.guide
+        # the sensor columns only: the laws read Tz by the width (the rim law's turn)
+        observation = observation[..., : len(self.sensor_names)]
         action = guide.insert_guide_action(observation, gains, control, friction)
         if not self.yaw:
             return action
@@ -419,7 +434,15 @@ class InsertPhase(Phase):
         z_low = pc.success_z - cfg.train.pretrain.insert_z_margin
         low = [z_low, -f, -f, -f, -t, -t] + [-t] * self.yaw
         high = [pc.limit_z, f, f, f, t, t] + [t] * self.yaw
+        rows = self.part_rows(cfg)
+        if rows is not None:  # the parts played: what a part channel can read
+            low, high = low + list(rows.min(0)), high + list(rows.max(0))
         return np.asarray(low, dtype=np.float64), np.asarray(high, dtype=np.float64)
+
+    def part_rows(self, cfg):
+        if self.part is None:
+            return None
+        return np.asarray(part_channel_rows(cfg), dtype=np.float64)
 
     def observation_reward(self, cfg, obs):
         # Without yaw the insert agent observes Tx, Ty only: |T| is taken over those two
@@ -444,11 +467,18 @@ PHASE_SPECS: dict[str, Phase] = {SEARCH.name: SEARCH, INSERT.name: INSERT}
 """The phase descriptions by name, in assembly order (the insert one without yaw)."""
 
 
+@functools.cache
+def _told_insert(yaw: bool, part: tuple[float, ...]) -> InsertPhase:
+    return InsertPhase(yaw, part)
+
+
 def get_phase(name: str, cfg: RecipeConfig | None = None) -> Phase:
     """The `Phase` called `name` as the recipe `cfg` plays it (the insert phase with yaw
-    under `insert.yaw_control`; None: without); a one-line `PegrlError` for an unknown
-    name."""
+    under `insert.yaw_control`, told `sim.geometry`'s part under `insert.observe_part`;
+    None: neither); a one-line `PegrlError` for an unknown name."""
     spec = PHASE_SPECS[check_phase(name)]
-    if spec is INSERT and cfg is not None and cfg.insert.yaw_control:
-        return INSERT_YAW
-    return spec
+    if spec is not INSERT or cfg is None:
+        return spec
+    if cfg.insert.observe_part:
+        return _told_insert(bool(cfg.insert.yaw_control), part_channel_values(cfg.sim.geometry))
+    return INSERT_YAW if cfg.insert.yaw_control else spec
