@@ -55,7 +55,8 @@ from torch import nn
 
 from pegrl.agents.memory import RecurrentActor, turned_window_step, window_step
 from pegrl.agents.symmetry import HalfTurn
-from pegrl.config import RecipeLike, resolve_recipe
+from pegrl.config import RecipeConfig, RecipeLike, resolve_recipe
+from pegrl.config.parts import PART_CHANNELS, part_channel_rows, part_of
 from pegrl.core.extras import require
 from pegrl.envs.transforms import Deadband, ObservationScale
 from pegrl.errors import PegrlError
@@ -236,7 +237,7 @@ def describe_controller(policy: LoadedPolicy, fmt: str, file: str) -> dict[str, 
     cfg = policy.cfg
     _, names = observation_steps(policy)
     units = {"px": "m", "py": "m", "pz": "m", "Fx": "N", "Fy": "N", "Fz": "N"}
-    units |= {"Tx": "N m", "Ty": "N m"}
+    units |= {"Tx": "N m", "Ty": "N m", "Tz": "N m"} | dict.fromkeys(PART_CHANNELS, "1")
     control = cfg.control(policy.phase)
     meta: dict[str, Any] = {
         "format": fmt,
@@ -274,6 +275,8 @@ def describe_controller(policy: LoadedPolicy, fmt: str, file: str) -> dict[str, 
         "source": policy.describe(),
         "commit": policy.meta.get("commit") or git_commit(),
     }
+    if spec.part_rows(cfg) is not None:
+        meta["input"]["part"] = told_part(cfg)
     if is_recurrent(policy):
         meta["memory"] = {
             "kind": str(cfg.train.network.memory),
@@ -286,6 +289,21 @@ def describe_controller(policy: LoadedPolicy, fmt: str, file: str) -> dict[str, 
             f"{STATE_OUTPUT_NAME} (a fresh zero state for every insertion)",
         }
     return meta
+
+
+def told_part(cfg: RecipeConfig) -> dict[str, Any]:
+    """controller.yaml's `input.part` for a policy told its part (`insert.observe_part`):
+    what its last channels take, and their values for each part its recipe plays."""
+    names = cfg.sim.parts or [part.name if (part := part_of(cfg)) else "sim.geometry"]
+    rows = part_channel_rows(cfg)
+    return {
+        "channels": list(PART_CHANNELS),
+        "note": "the part being inserted, constant over the insertion and fed as it is "
+        "(already scaled): the shape's one-hot, the hole's size across its x flats and "
+        "its short side / 0.04 m, the radial clearance / 5e-5 m "
+        "(pegrl.config.parts.part_channel_values)",
+        "values": {n: [round(v, 9) for v in r] for n, r in zip(names, rows, strict=True)},
+    }
 
 
 def _check_out(out: Path, fmt: str, force: bool) -> None:

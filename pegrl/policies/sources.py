@@ -184,6 +184,12 @@ class LoadedPolicy:
                 f"{self.source}: env.history cannot be overridden for a learned policy (its "
                 f"weights take {self.cfg.env.history} observation frame(s))"
             )
+        if cfg.insert.observe_part != self.cfg.insert.observe_part and self.phase == "insert":
+            raise PegrlError(
+                f"{self.source}: insert.observe_part cannot be overridden for a learned policy "
+                f"(its weights take {get_phase(self.phase, self.cfg).obs_dim} observation "
+                "channels; a part override tells a told policy the part it plays)"
+            )
         if cfg.phase != self.cfg.phase:
             raise PegrlError(
                 f"{self.source}: phase cannot be overridden for a learned policy (it acts in "
