@@ -117,6 +117,7 @@ insert:
   max_linear_speed: 0.075                   # paper recipe: null
   start_yaw_deg: 0.0
   yaw_control: false
+  observe_part: false                       # told no part (recipes/experiments/generalist-turn-tz-told.yaml)
   reward:
     k: 0.5
     force_max: 50.0

@@ -14,12 +14,13 @@ import numpy as np
 import pytest
 import torch
 
-from pegrl.config import load_recipe
+from pegrl.config import load_recipe, to_dict
 from pegrl.config.parts import TRAINING_PARTS, get_part
 from pegrl.envs.factory import make_env
 from pegrl.envs.guide_policy import GuidePolicy
 from pegrl.errors import PegrlError, PegrlWarning
 from pegrl.evaluation.episodes import EpisodeRecord, evaluate_policy, summarize
+from pegrl.runs.folder import flatten
 from pegrl.sim.family import PartFamilyEnvironment
 from pegrl.sim.tasks import make_composer_env
 
@@ -152,7 +153,8 @@ def test_pegrl_train_refuses_held_out_parts() -> None:
 def test_the_generalist_recipes_train_on_the_training_parts() -> None:
     from pegrl.config.parts import refuse_held_out
 
-    for name in ("generalist", "generalist-q", "generalist-turn", "generalist-turn-tz"):
+    names = ("generalist", "generalist-q", "generalist-turn", "generalist-turn-tz")
+    for name in (*names, "generalist-turn-tz-told"):
         cfg = load_recipe(f"recipes/experiments/{name}.yaml")
         assert cfg.sim.parts == list(TRAINING_PARTS) and len(TRAINING_PARTS) == 8
         assert cfg.insert.yaw_control and cfg.insert.start_yaw_deg == 10.0
@@ -170,3 +172,9 @@ def test_the_generalist_recipes_train_on_the_training_parts() -> None:
     # every channel but Tz at the generalist's own (geometry-derived) scale
     plain = load_recipe("recipes/experiments/generalist.yaml").insert.observation_scale
     assert turn.insert.observation_scale == pytest.approx([*plain[:6], 20.0])
+    # told its part: generalist-turn-tz's scene and scales, the 7 part channels at 1.0
+    told = load_recipe("recipes/experiments/generalist-turn-tz-told.yaml")
+    assert told.insert.observe_part and not turn.insert.observe_part
+    assert told.insert.observation_scale == [*turn.insert.observation_scale, *[1.0] * 7]
+    differ = {k for k, v in flatten(to_dict(told)).items() if flatten(to_dict(turn))[k] != v}
+    assert differ == {"name", "insert.observe_part", "insert.observation_scale"}

@@ -99,6 +99,7 @@ insert:
   tilt_hold_gain: 0.0           # eq. 9: the agent commands the rotation alone
   start_yaw_deg: 0.0            # a round part: no yaw
   yaw_control: false            # eq. 9: five actions, six channels
+  observe_part: false           # eq. 9's six channels: no part channels (pegrl's, for the part family)
   reward:
     k: 0.5
     force_max: 50.0
