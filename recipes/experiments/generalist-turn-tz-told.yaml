@@ -1,4 +1,4 @@
-# generalist-turn-tz.yaml told its part (the "with" side of "a generalist told its part"):
+# generalist-turn-tz.yaml told its part (docs/turning.md, "A generalist told its part"):
 # insert.observe_part appends seven channels after Tz, constant over an episode, from the
 # part being played (each of sim.parts in training; the part a `--part` names in an
 # evaluation, the held-out ones included): the shape's one-hot (round, square, rectangle,
