@@ -154,7 +154,8 @@ def test_the_generalist_recipes_train_on_the_training_parts() -> None:
     from pegrl.config.parts import refuse_held_out
 
     names = ("generalist", "generalist-q", "generalist-turn", "generalist-turn-tz")
-    for name in (*names, "generalist-turn-tz-told"):
+    variants = ("generalist-turn-tz-told", "generalist-turn-tz100", "generalist-turn-ft")
+    for name in (*names, *variants, "generalist-turn-tz-anchor"):
         cfg = load_recipe(f"recipes/experiments/{name}.yaml")
         assert cfg.sim.parts == list(TRAINING_PARTS) and len(TRAINING_PARTS) == 8
         assert cfg.insert.yaw_control and cfg.insert.start_yaw_deg == 10.0
@@ -178,3 +179,13 @@ def test_the_generalist_recipes_train_on_the_training_parts() -> None:
     assert told.insert.observation_scale == [*turn.insert.observation_scale, *[1.0] * 7]
     differ = {k for k, v in flatten(to_dict(told)).items() if flatten(to_dict(turn))[k] != v}
     assert differ == {"name", "insert.observe_part", "insert.observation_scale"}
+    # the rectangles' variants (docs/turning.md, "The rectangles' slow turn"): generalist-
+    # turn-tz's scene and teacher with other sensor scales, or a three times stronger anchor
+    ft = [plain[0], 0.1, 0.1, 0.1, 20.0, 20.0, 20.0]
+    for name, scale in (("generalist-turn-tz100", [*plain[:6], 100.0]), ("generalist-turn-ft", ft)):
+        cfg = load_recipe(f"recipes/experiments/{name}.yaml")
+        assert cfg.insert.observation_scale == pytest.approx(scale)
+        differ = {k for k, v in flatten(to_dict(cfg)).items() if flatten(to_dict(turn))[k] != v}
+        assert differ == {"name", "insert.observation_scale"}
+    anchor = load_recipe("recipes/experiments/generalist-turn-tz-anchor.yaml")
+    assert (anchor.train.loss.guide_bc_alpha, turn.train.loss.guide_bc_alpha) == (0.05, 0.15)

@@ -49,7 +49,7 @@ TURN_SCREEN = (  # the turning teacher's generalists (docs/turning.md, "A turnin
     ("generalist-turn-tz-s1", "parts-hard-generalist-turn-tz-s1", "policy"),
     *(  # the rectangles' variants (docs/turning.md, "The rectangles' slow turn")
         (f"{v}-s{s}", f"parts-hard-{v}-s{s}", "policy")
-        for v in ("generalist-turn-tz100", "generalist-turn-tz-anchor")
+        for v in ("generalist-turn-tz100", "generalist-turn-ft", "generalist-turn-tz-told")
         for s in (0, 1)
     ),
 )
