@@ -184,10 +184,12 @@ class LoadedPolicy:
                 f"{self.source}: env.history cannot be overridden for a learned policy (its "
                 f"weights take {self.cfg.env.history} observation frame(s))"
             )
-        if cfg.insert.observe_part != self.cfg.insert.observe_part and self.phase == "insert":
+        width = get_phase(self.phase, self.cfg).obs_dim  # the search phase is never told
+        told = cfg.insert.observe_part != self.cfg.insert.observe_part
+        if told and get_phase(self.phase, cfg).obs_dim != width:
             raise PegrlError(
                 f"{self.source}: insert.observe_part cannot be overridden for a learned policy "
-                f"(its weights take {get_phase(self.phase, self.cfg).obs_dim} observation "
+                f"(its weights take {width} observation "
                 "channels; a part override tells a told policy the part it plays)"
             )
         if cfg.phase != self.cfg.phase:
