@@ -303,6 +303,11 @@ class CurriculumConfig:
     mix: float = 0.5
     """The share of each field's draws that stays uniform over its bins, so that no scene
     of the range is forgotten; the rest follows the bins' smoothed failure rates."""
+    parts: bool = False
+    """Draw the family's part (`sim.parts`) by the parts' smoothed failure rates, each part
+    a bin, `mix` of the draws uniform (docs/turning.md, "A part curriculum"). Off: every
+    part equally often. Needs a family of two parts or more and one local collector worker;
+    independent of `bins` (0 keeps the scene fields uniform)."""
 
 
 @dataclass

@@ -374,6 +374,13 @@ def _check_curriculum(cfg: RecipeConfig) -> None:
             "train.curriculum.bins > 0 needs train.collector.workers=1 and backend local "
             "(the curriculum is shared with the collector's env in this process)"
         )
+    if cur.parts and len(cfg.sim.parts or ()) < 2:
+        raise PegrlError("train.curriculum.parts needs a family of two parts or more in sim.parts")
+    if cur.parts and (cc.workers > 1 or cc.backend != "local"):
+        raise PegrlError(
+            "train.curriculum.parts needs train.collector.workers=1 and backend local "
+            "(the curriculum is shared with the collector's env in this process)"
+        )
 
 
 def _check_memory(cfg: RecipeConfig) -> None:

@@ -20,6 +20,12 @@ their own, so the corners of the training box are drawn as often as their failur
 The counts are marginal, per field: a corner's failures raise each of its fields' bins.
 Everything is drawn from the task's random state: the same seed and the same recorded
 episodes give the same draws, and the counts are checkpointed (`state_dict`).
+
+A part curriculum (`train.curriculum.parts`, a recipe with a family in `sim.parts`) weighs
+the family's parts the same way, each part a bin of its own: the family
+(`pegrl.sim.family.PartFamilyEnvironment`) draws each episode's part with p_k of the
+formula over the parts' smoothed failure rates, and records each finished episode's part
+and success itself (docs/turning.md, "A part curriculum"). Without it the part is uniform.
 """
 
 from __future__ import annotations
@@ -39,12 +45,16 @@ class SceneCurriculum:
         self.bins, self.mix = int(c.bins), float(c.mix)
         randomize = cfg.sim.randomize
         self.ranges: dict[str, tuple[float, float]] = {}
-        for name in randomize.__dataclass_fields__:
+        for name in randomize.__dataclass_fields__ if self.bins else ():
             bounds = getattr(randomize, name)
             if bounds is not None and len(bounds) == 2 and bounds[1] > bounds[0]:
                 self.ranges[name] = (float(bounds[0]), float(bounds[1]))
         self.episodes = {name: np.zeros(self.bins) for name in self.ranges}
         self.failures = {name: np.zeros(self.bins) for name in self.ranges}
+        self.parts: tuple[str, ...] = tuple(cfg.sim.parts or ()) if c.parts else ()
+        """The family's parts the curriculum weighs (`train.curriculum.parts`), or none."""
+        self.part_episodes = np.zeros(len(self.parts))
+        self.part_failures = np.zeros(len(self.parts))
 
     def bin_of(self, name: str, value: float) -> int:
         """The bin of `value` in `name`'s range (the ends into the first and last bins)."""
@@ -54,8 +64,25 @@ class SceneCurriculum:
 
     def probabilities(self, name: str) -> np.ndarray:
         """p_k of the module's formula for `name`'s bins."""
-        rate = (self.failures[name] + 1.0) / (self.episodes[name] + 2.0)
-        return self.mix / self.bins + (1.0 - self.mix) * rate / rate.sum()
+        return self._weights(self.episodes[name], self.failures[name])
+
+    def _weights(self, episodes: np.ndarray, failures: np.ndarray) -> np.ndarray:
+        rate = (failures + 1.0) / (episodes + 2.0)
+        return self.mix / len(rate) + (1.0 - self.mix) * rate / rate.sum()
+
+    def part_probabilities(self) -> np.ndarray:
+        """p_k of the module's formula over the family's parts (in `parts` order)."""
+        return self._weights(self.part_episodes, self.part_failures)
+
+    def draw_part(self, random_state: np.random.RandomState) -> int:
+        """The index (in `parts`) of the next episode's part: one draw by
+        `part_probabilities`."""
+        return int(random_state.choice(len(self.parts), p=self.part_probabilities()))
+
+    def record_part(self, index: int, success: bool) -> None:
+        """One finished episode of part `index` and whether it succeeded."""
+        self.part_episodes[index] += 1
+        self.part_failures[index] += 0 if success else 1
 
     def draw(self, name: str, random_state: np.random.RandomState) -> float:
         """A value of `name`: a bin by `probabilities`, then uniform in it (two draws)."""
@@ -74,12 +101,17 @@ class SceneCurriculum:
                 self.failures[name][k] += 0 if success else 1
 
     def state_dict(self) -> dict[str, dict[str, list[float]]]:
+        parts = dict(zip(self.parts, zip(self.part_episodes, self.part_failures, strict=True),
+                         strict=True))  # fmt: skip
         return {
             "episodes": {n: v.tolist() for n, v in self.episodes.items()},
             "failures": {n: v.tolist() for n, v in self.failures.items()},
+            "parts": {n: [float(e), float(f)] for n, (e, f) in parts.items()},
         }
 
     def load_state_dict(self, state: Mapping[str, Mapping[str, list[float]]]) -> None:
         for name in self.ranges:
             self.episodes[name] = np.asarray(state["episodes"][name], dtype=float)
             self.failures[name] = np.asarray(state["failures"][name], dtype=float)
+        for k, name in enumerate(self.parts):
+            self.part_episodes[k], self.part_failures[k] = state["parts"][name]

@@ -27,6 +27,7 @@ from pegrl.errors import PegrlError
 
 if TYPE_CHECKING:
     from pegrl.config import RecipeConfig
+    from pegrl.sim.curriculum import SceneCurriculum
 
 
 class PartFamilyEnvironment:
@@ -56,6 +57,7 @@ class PartFamilyEnvironment:
         self.part_names: tuple[str, ...] = tuple(names)
         self._random_state = random_state
         self._current = 0
+        self._curriculum: SceneCurriculum | None = None
         for name, member in zip(self.part_names, self._members, strict=True):
             member.task.part_name = name  # what an episode record names (pegrl.evaluation)
 
@@ -101,13 +103,26 @@ class PartFamilyEnvironment:
         return getattr(self._members[0], "_physics", None)
 
     # -- the composer environment's interface ---------------------------------------------
+    def use_curriculum(self, curriculum: SceneCurriculum | None) -> None:
+        """Draw each episode's part from `curriculum`'s part weights, and record each
+        finished episode into it, from the next reset on (None: uniformly again;
+        `train.curriculum.parts`, pegrl.sim.curriculum)."""
+        if curriculum is not None and curriculum.parts != self.part_names:
+            raise PegrlError(f"the curriculum's parts {curriculum.parts} are not the family's")
+        self._curriculum = curriculum
+
     def reset(self) -> dm_env.TimeStep:
-        """Draw the part (uniformly, from the shared stream), then reset it."""
-        self._current = int(self._random_state.randint(len(self._members)))
+        """Draw the part (uniformly, or from the part curriculum; one draw from the shared
+        stream), then reset it."""
+        rs, cur = self._random_state, self._curriculum
+        self._current = int(rs.randint(len(self._members))) if cur is None else cur.draw_part(rs)
         return self.current.reset()
 
     def step(self, action: np.ndarray) -> dm_env.TimeStep:
-        return self.current.step(action)
+        timestep = self.current.step(action)
+        if self._curriculum is not None and timestep.last():
+            self._curriculum.record_part(self._current, bool(self.current.task.success))
+        return timestep
 
     def observation_spec(self) -> Any:
         return self._members[0].observation_spec()
@@ -131,8 +146,13 @@ def _spec_shapes(env: Any) -> tuple[dict[str, tuple[int, ...]], tuple[int, ...]]
 
 def part_recipe(cfg: RecipeConfig, name: str) -> RecipeConfig:
     """The recipe of one part of `cfg`'s family: the part's geometry (`pegrl parts`), with
-    the part's own clearance (the recipe's clearance draw, if any, is off: a part fixes it)."""
-    values = {**get_part(name).override_values(), "sim.randomize.clearance": None}
+    the part's own clearance (the recipe's clearance draw, if any, is off: a part fixes it).
+    A part alone has no parts to weigh: the family owns the part curriculum."""
+    values = {
+        **get_part(name).override_values(),
+        "sim.randomize.clearance": None,
+        "train.curriculum.parts": False,
+    }
     return with_overrides(cfg, values)
 
 

@@ -19,7 +19,8 @@ class EpisodeTracker:
     batches. A batch is [T] steps of one environment or [W, T] of W collector workers
     (`pegrl.train.workers`): row w continues row w of the previous batch. With a scene
     `curriculum` (`train.curriculum`) each finished episode is also recorded into it
-    (`record_finished_episodes`)."""
+    (`record_finished_episodes`), and a part curriculum's weights are logged
+    (`train/part_weight/<part>`; the family records the parts itself)."""
 
     def __init__(self, curriculum: SceneCurriculum | None = None) -> None:
         self.reward: list[float] = []
@@ -30,7 +31,7 @@ class EpisodeTracker:
         """The finished-episode figures of `batch` (`n`: how many finished; `train/`
         episode_reward, episode_steps, success_rate, reward_per_step when any did)."""
         rows = math.prod(batch.batch_size[:-1])
-        if self.curriculum is not None:
+        if self.curriculum is not None and self.curriculum.ranges:
             record_finished_episodes(self.curriculum, batch)
         if len(self.reward) != rows:
             self.reward, self.steps = [0.0] * rows, [0] * rows
@@ -53,6 +54,10 @@ class EpisodeTracker:
             out["train/episode_steps"] = sum(lengths) / len(lengths)
             out["train/success_rate"] = sum(wins) / len(wins)
             out["train/reward_per_step"] = sum(returns) / sum(lengths)
+        cur = self.curriculum
+        if cur is not None and cur.parts:  # the part curriculum's weights now
+            for name, p in zip(cur.parts, cur.part_probabilities(), strict=True):
+                out[f"train/part_weight/{name}"] = float(p)
         return out
 
 

@@ -106,8 +106,11 @@ def make_collector(
         return make_worker_collector(cfg, policy, total_frames, session)
     env = make_tagged_env(cfg, f"collect:{session}")
     if curriculum is not None:
-        for task in tasks_of(composer_env_of(env)):  # every part of a family
+        composer = composer_env_of(env)
+        for task in tasks_of(composer):  # every part of a family
             task.use_curriculum(curriculum)
+        if curriculum.parts:  # validated: the recipe's family
+            composer.use_curriculum(curriculum)
     return Collector(
         env,
         policy,

@@ -81,8 +81,9 @@ class TrainState:
         """Where the learner runs (`train.device`): the networks move there when the
         updater is built (pretraining runs on the CPU, like the guide it regresses)."""
         self.annealer = EpsilonAnnealer(cfg)
-        self.curriculum = SceneCurriculum(cfg) if cfg.train.curriculum.bins else None
-        """The scene curriculum the collector's env draws from (`train.curriculum`)."""
+        cur = cfg.train.curriculum
+        self.curriculum = SceneCurriculum(cfg) if cur.bins or cur.parts else None
+        """The scene (and part) curriculum the collector's env draws from (`train.curriculum`)."""
         self.selection = ActorSelection(cfg.train.selection)
         """The best tested actor so far (`train.selection`; off by default)."""
         self.replay = make_replay_buffer(cfg, device=self.device)
