@@ -75,10 +75,9 @@ def test_the_family_draws_its_parts_from_the_curriculum_and_records_their_episod
     assert cur.part_episodes.tolist() == [1000, 1000, 4] and cur.part_failures.tolist() == [0, 0, 4]
     family.use_curriculum(None)
     assert {family.reset() and family.part_name for _ in range(30)} == set(TRIO)
+    pair = load_recipe(None, [*ON, "sim.parts=[round-15,square-20]"])
     with pytest.raises(PegrlError, match="not the family's"):
-        family.use_curriculum(SceneCurriculum(load_recipe(None, [*ON[1:], "sim.parts=[round-15,"
-                                                                 "square-20]",
-                                                                 "train.curriculum.parts=true"])))  # fmt: skip
+        family.use_curriculum(SceneCurriculum(pair))
     family.close()
 
 
@@ -96,7 +95,7 @@ def test_the_counts_survive_a_state_round_trip() -> None:
     ("overrides", "fragment"),
     [
         (["train.curriculum.parts=true"], "needs a family of two parts or more"),
-        ([*ON, "train.collector.workers=2"], "train.curriculum.parts needs train.collector.workers=1"),
+        ([*ON, "train.collector.workers=2"], "parts needs train.collector.workers=1"),
     ],
 )
 def test_bad_part_curriculum_settings_are_one_line(overrides: list[str], fragment: str) -> None:
