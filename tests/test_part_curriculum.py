@@ -91,17 +91,20 @@ def test_the_counts_survive_a_state_round_trip() -> None:
     assert cur.state_dict()["parts"]["square-20"] == [1.0, 1.0]
 
 
-@pytest.mark.parametrize(
-    ("overrides", "fragment"),
-    [
-        (["train.curriculum.parts=true"], "needs a family of two parts or more"),
-        ([*ON, "train.collector.workers=2"], "parts needs train.collector.workers=1"),
-    ],
-)
-def test_bad_part_curriculum_settings_are_one_line(overrides: list[str], fragment: str) -> None:
-    with pytest.raises(PegrlError, match=fragment) as info:
-        load_recipe(None, overrides)
+def test_bad_part_curriculum_settings_are_one_line() -> None:
+    with pytest.raises(PegrlError, match="parts needs train.collector.workers=1") as info:
+        load_recipe(None, [*ON, "train.collector.workers=2"])
     assert "\n" not in str(info.value)
+
+
+def test_a_policy_trained_with_it_plays_one_part() -> None:
+    """A grid condition or `--part` plays one part of the family recipe (`sim.parts`
+    null): nothing to weigh, not an error, and the env is the part alone."""
+    for one in (["train.curriculum.parts=true"], [*ON, "sim.parts=null"],
+                [*ON, "sim.parts=[square-20]"]):  # fmt: skip
+        assert SceneCurriculum(load_recipe(None, one)).parts == ()
+    cfg = load_recipe(None, [*ON, "sim.parts=null", "train.collector.workers=2"])
+    assert cfg.train.curriculum.parts  # kept as trained, weighing nothing
 
 
 @pytest.mark.slow

@@ -306,8 +306,9 @@ class CurriculumConfig:
     parts: bool = False
     """Draw the family's part (`sim.parts`) by the parts' smoothed failure rates, each part
     a bin, `mix` of the draws uniform (docs/turning.md, "A part curriculum"). Off: every
-    part equally often. Needs a family of two parts or more and one local collector worker;
-    independent of `bins` (0 keeps the scene fields uniform)."""
+    part equally often. Needs one local collector worker; a recipe without a family of two
+    parts or more (one part played) has nothing for it to weigh. Independent of `bins` (0
+    keeps the scene fields uniform)."""
 
 
 @dataclass

@@ -365,7 +365,8 @@ def _check_curriculum(cfg: RecipeConfig) -> None:
     """`train.curriculum`: bins >= 0, mix in [0, 1]; on, it needs the one local collector
     worker it is shared with (pegrl.sim.curriculum). Without a ranged `sim.randomize`
     field it has nothing to weigh and changes nothing: a policy trained with one is
-    evaluated on fixed scenes that way."""
+    evaluated on fixed scenes that way; so is a part curriculum without a family of two
+    parts or more (a policy trained with one, played on one part)."""
     cur, cc = cfg.train.curriculum, cfg.train.collector
     _within("train.curriculum.mix", cur.mix, 0.0, 1.0)
     _at_least({"train.curriculum.bins": cur.bins}, 0)
@@ -374,9 +375,7 @@ def _check_curriculum(cfg: RecipeConfig) -> None:
             "train.curriculum.bins > 0 needs train.collector.workers=1 and backend local "
             "(the curriculum is shared with the collector's env in this process)"
         )
-    if cur.parts and len(cfg.sim.parts or ()) < 2:
-        raise PegrlError("train.curriculum.parts needs a family of two parts or more in sim.parts")
-    if cur.parts and (cc.workers > 1 or cc.backend != "local"):
+    if cur.parts and len(cfg.sim.parts or ()) > 1 and (cc.workers > 1 or cc.backend != "local"):
         raise PegrlError(
             "train.curriculum.parts needs train.collector.workers=1 and backend local "
             "(the curriculum is shared with the collector's env in this process)"

@@ -51,8 +51,10 @@ class SceneCurriculum:
                 self.ranges[name] = (float(bounds[0]), float(bounds[1]))
         self.episodes = {name: np.zeros(self.bins) for name in self.ranges}
         self.failures = {name: np.zeros(self.bins) for name in self.ranges}
-        self.parts: tuple[str, ...] = tuple(cfg.sim.parts or ()) if c.parts else ()
-        """The family's parts the curriculum weighs (`train.curriculum.parts`), or none."""
+        family = tuple(cfg.sim.parts or ())
+        self.parts: tuple[str, ...] = family if c.parts and len(family) > 1 else ()
+        """The family's parts the curriculum weighs (`train.curriculum.parts`), or none
+        (off, or no family of two parts or more: one part has nothing to weigh)."""
         self.part_episodes = np.zeros(len(self.parts))
         self.part_failures = np.zeros(len(self.parts))
 
