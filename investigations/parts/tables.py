@@ -49,7 +49,12 @@ TURN_SCREEN = (  # the turning teacher's generalists (docs/turning.md, "A turnin
     ("generalist-turn-tz-s1", "parts-hard-generalist-turn-tz-s1", "policy"),
     *(  # the rectangles' variants (docs/turning.md, "The rectangles' slow turn")
         (f"{v}-s{s}", f"parts-hard-{v}-s{s}", "policy")
-        for v in ("generalist-turn-tz100", "generalist-turn-ft", "generalist-turn-tz-told")
+        for v in (
+            "generalist-turn-tz100",
+            "generalist-turn-ft",
+            "generalist-turn-tz-told",
+            "generalist-turn-ft-pc",
+        )  # the part curriculum ("A part curriculum")
         for s in (0, 1)
     ),
 )
@@ -129,17 +134,19 @@ def report(chosen: str = CHOSEN) -> str:
     return rows(columns)
 
 
-def assemblies(chosen: str = CHOSEN) -> str:
-    """The assemblies per training part: the shipped search, then a generalist (CHOSEN:
-    the reported one), beside the shipped search then the rim law on the same seeds."""
+def assemblies(chosen: str = CHOSEN, search: str = "") -> str:
+    """The assemblies per part: the shipped search (or `search`, a file-name prefix such
+    as "search-family-s0-"), then a generalist (CHOSEN: the reported one), beside the
+    shipped search then the rim law on the same seeds (training parts)."""
     lines = ["| part | assembly (100) | search | insert | teacher's assembly | its insert |",
              "|---|---|---|---|---|---|"]  # fmt: skip
-    for path in sorted(REPORT.glob(f"assembly-{chosen}-*.json")):
-        part = path.stem.removeprefix(f"assembly-{chosen}-")
+    for path in sorted(REPORT.glob(f"assembly-{search}{chosen}-*.json")):
+        part = path.stem.removeprefix(f"assembly-{search}{chosen}-")
         ours = json.loads(path.read_text())
-        theirs = json.loads((REPORT / f"assembly-teacher-{part}.json").read_text())
-        row = [part, whole(ours), cell(ours["search"]), cell(ours["insert"]), whole(theirs),
-               cell(theirs["insert"])]  # fmt: skip
+        teacher = REPORT / f"assembly-teacher-{part}.json"  # the training parts'
+        theirs = json.loads(teacher.read_text()) if teacher.is_file() else None
+        row = [part, whole(ours), cell(ours["search"]), cell(ours["insert"])]
+        row += [whole(theirs), cell(theirs["insert"])] if theirs else ["-", "-"]
         lines.append("| " + " | ".join(row) + " |")
     return "\n".join(lines)
 
@@ -165,7 +172,9 @@ def specialists() -> str:
         "|---|---|---|---|---|---|",
     ]
     for run in sorted(SPECIALISTS.glob("spec-*")):
-        part = next(p for p in by_part if run.name.startswith(f"spec-{p}-"))
+        part = next((p for p in by_part if run.name.startswith(f"spec-{p}-")), None)
+        if part is None:  # the turning teacher's (docs/turning.md), another table
+            continue
         own = json.loads((run / "own_part_700000.json").read_text())
         final = json.loads((run / "final_eval.json").read_text())
         guide = json.loads((run / "teacher_final_eval.json").read_text())
@@ -185,6 +194,8 @@ if __name__ == "__main__":
         print(report(chosen))
         print(f"\nAssemblies, the shipped search then {chosen} (100 a part, 800000+):\n")
         print(assemblies(chosen))
+        print(f"\nAssemblies, search-family-s0 then {chosen} (100 a part, 800000+):\n")
+        print(assemblies(chosen, "search-family-s0-"))
         sys.exit(0)
     if "--report" in sys.argv[1:]:
         print("The generalists on the hard condition (screening, 30 a part, 700000+):\n")
