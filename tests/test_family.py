@@ -154,7 +154,8 @@ def test_the_generalist_recipes_train_on_the_training_parts() -> None:
     from pegrl.config.parts import refuse_held_out
 
     names = ("generalist", "generalist-q", "generalist-turn", "generalist-turn-tz")
-    variants = ("generalist-turn-tz-told", "generalist-turn-tz100", "generalist-turn-ft")
+    variants = ("generalist-turn-tz-told", "generalist-turn-tz100", "generalist-turn-ft",
+                "generalist-turn-ft-pc")  # fmt: skip
     for name in (*names, *variants, "generalist-turn-tz-anchor"):
         cfg = load_recipe(f"recipes/experiments/{name}.yaml")
         assert cfg.sim.parts == list(TRAINING_PARTS) and len(TRAINING_PARTS) == 8
@@ -187,5 +188,10 @@ def test_the_generalist_recipes_train_on_the_training_parts() -> None:
         assert cfg.insert.observation_scale == pytest.approx(scale)
         differ = {k for k, v in flatten(to_dict(cfg)).items() if flatten(to_dict(turn))[k] != v}
         assert differ == {"name", "insert.observation_scale"}
+    # the part curriculum (docs/turning.md, "A part curriculum"): generalist-turn-ft with it
+    ft_cfg = load_recipe("recipes/experiments/generalist-turn-ft.yaml")
+    pc = load_recipe("recipes/experiments/generalist-turn-ft-pc.yaml")
+    differ = {k for k, v in flatten(to_dict(pc)).items() if flatten(to_dict(ft_cfg))[k] != v}
+    assert differ == {"name", "train.curriculum.parts"} and pc.train.curriculum.mix == 0.5
     anchor = load_recipe("recipes/experiments/generalist-turn-tz-anchor.yaml")
     assert (anchor.train.loss.guide_bc_alpha, turn.train.loss.guide_bc_alpha) == (0.05, 0.15)
