@@ -155,7 +155,7 @@ def test_the_generalist_recipes_train_on_the_training_parts() -> None:
 
     names = ("generalist", "generalist-q", "generalist-turn", "generalist-turn-tz")
     variants = ("generalist-turn-tz-told", "generalist-turn-tz100", "generalist-turn-ft",
-                "generalist-turn-ft-pc")  # fmt: skip
+                "generalist-turn-ft-pc", "generalist-turn-ft-pc0")  # fmt: skip
     for name in (*names, *variants, "generalist-turn-tz-anchor"):
         cfg = load_recipe(f"recipes/experiments/{name}.yaml")
         assert cfg.sim.parts == list(TRAINING_PARTS) and len(TRAINING_PARTS) == 8
@@ -193,5 +193,8 @@ def test_the_generalist_recipes_train_on_the_training_parts() -> None:
     pc = load_recipe("recipes/experiments/generalist-turn-ft-pc.yaml")
     differ = {k for k, v in flatten(to_dict(pc)).items() if flatten(to_dict(ft_cfg))[k] != v}
     assert differ == {"name", "train.curriculum.parts"} and pc.train.curriculum.mix == 0.5
+    pc0 = load_recipe("recipes/experiments/generalist-turn-ft-pc0.yaml")
+    differ = {k for k, v in flatten(to_dict(pc0)).items() if flatten(to_dict(pc))[k] != v}
+    assert differ == {"name", "train.curriculum.mix"} and pc0.train.curriculum.mix == 0.0
     anchor = load_recipe("recipes/experiments/generalist-turn-tz-anchor.yaml")
     assert (anchor.train.loss.guide_bc_alpha, turn.train.loss.guide_bc_alpha) == (0.05, 0.15)

@@ -53,8 +53,9 @@ TURN_SCREEN = (  # the turning teacher's generalists (docs/turning.md, "A turnin
             "generalist-turn-tz100",
             "generalist-turn-ft",
             "generalist-turn-tz-told",
-            "generalist-turn-ft-pc",
-        )  # the part curriculum ("A part curriculum")
+            "generalist-turn-ft-pc",  # the part curriculum ("A part curriculum")
+            "generalist-turn-ft-pc0",
+        )
         for s in (0, 1)
     ),
 )
