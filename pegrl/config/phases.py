@@ -84,6 +84,12 @@ class RimGuideConfig:
     corner rests far from the tip centre (up to half its diagonal), and the full
     correction carries the peg past insert.limit_lateral in a few steps (docs/turning.md,
     "A turning push"). Must be > 0."""
+    lateral_hold_tz: float | None = None
+    """|Tz|, N m, above which the chamfer correction is held (0) while the peg turns (with
+    insert.yaw_control): a turned square's or rectangle's corner puts the contact far from
+    the tip centre whatever the peg's offset, and the correction read from it slides the
+    peg sideways, up to a LATERAL abort (docs/turning.md, "Sliding while turning"); None:
+    never held. Must be >= 0."""
     approach_descent: float | None = None
     """Constant descent above rim_z while the rim touches nothing (Fz <= min_force), m/s
     (< 0: down); None: eq. 10's b2. The tip starts in free space above the chamfer, where

@@ -203,6 +203,7 @@ def _check_rim(rim: RimGuideConfig, prefix: str) -> None:
         f"{prefix}.approach_slow_z": rim.approach_slow_z,
         f"{prefix}.turn_torque": rim.turn_torque,
         f"{prefix}.lateral_speed": rim.lateral_speed,
+        f"{prefix}.lateral_hold_tz": rim.lateral_hold_tz,
     }
     gains.update({key: value for key, value in optional.items() if value is not None})
     for key, value in gains.items():
@@ -215,6 +216,7 @@ def _check_rim(rim: RimGuideConfig, prefix: str) -> None:
         "bore_force_gain",
         "entry_force_gain",
         "turn_torque",
+        "lateral_hold_tz",
     )
     _at_least({k: gains[k] for k in (f"{prefix}.{n}" for n in non_negative) if k in gains}, 0.0)
     descents = ("entry_descent", "bore_descent", "approach_descent", "turn_descent")

@@ -167,6 +167,8 @@ def rim_insert_action(
     - on the chamfer with Tz observed (a 7th column, insert.yaw_control) and turn_torque
       set: the push is turn_descent where |Tz| > turn_torque, so that a turned peg is
       pushed lightly while its hole's faces turn it (docs/turning.md, "A turning push").
+    - with Tz observed and lateral_hold_tz set: no chamfer correction where |Tz| >
+      lateral_hold_tz (the turning corner, not an offset, places the contact there).
 
     Elsewhere (and for vz on the chamfer once the rim touches it) it is eq. 10. `rim`: the
     rim gains to act with (None: `gains.rim`; the privileged teacher passes
@@ -190,6 +192,8 @@ def rim_insert_action(
     approach = gains.b2 if rim.approach_descent is None else rim.approach_descent
     if rim.approach_slow_z is not None:  # slow again before the highest first contact
         approach = np.where(pz > rim.approach_slow_z, approach, gains.b2)
+    if rim.lateral_hold_tz is not None and obs.shape[-1] > 6:  # turn first, then centre
+        lateral = np.where(np.abs(obs[..., 6]) > rim.lateral_hold_tz, 0.0, lateral)
     push = gains.b2
     if rim.turn_torque is not None and obs.shape[-1] > 6:  # Tz, with insert.yaw_control
         push = np.where(np.abs(obs[..., 6]) > rim.turn_torque, rim.turn_descent, gains.b2)
