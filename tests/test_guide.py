@@ -205,6 +205,21 @@ def test_rim_law_lateral_speed_caps_the_chamfer_correction_keeping_its_direction
     np.testing.assert_allclose(_act(wide, obs), [-0.32, -0.4, -0.2, 0.0, 0.0], atol=1e-12)
 
 
+def test_rim_law_holds_the_chamfer_correction_while_tz_reads_a_turn() -> None:
+    # lateral_hold_tz 0.005 N m; on the chamfer (pz 27 mm, Fz 20 N, T = (0.02, -0.02) N m,
+    # c = (1, 1) mm) with Fx 1 N: |Tz| 0.01 > 0.005 -> no correction, only eq. 10's
+    # 0.004 m/s = 0.08 on x; |Tz| 0.004, or no Tz column: the correction, (-0.32, -0.4).
+    hold = [*RIM, "insert.guide.rim.lateral_hold_tz=0.005"]
+    chamfer = [0.027, 1.0, 0.0, 20.0, 0.02, -0.02]
+    for tz in (0.01, -0.01):
+        np.testing.assert_allclose(_act(hold, [*chamfer, tz])[:2], [0.08, 0.0], atol=1e-12)
+    for obs in ([*chamfer, 0.004], chamfer):
+        np.testing.assert_allclose(_act(hold, obs)[:2], [-0.32, -0.4], atol=1e-12)
+    # in the bore entry there is no correction to hold: eq. 10's 0.08 and 0 either way
+    entry = [0.025, 1.0, 0.0, 20.0, 0.02, -0.02, 0.01]
+    np.testing.assert_allclose(_act(hold, entry)[:2], [0.08, 0.0], atol=1e-12)
+
+
 def test_a_yaw_phase_guide_pushes_lightly_while_turning() -> None:
     # Through the insert phase with yaw control: the rim law reads Tz (7th column) and
     # wz = yaw_gain Tz / 0.2 rad/s: 40 * 0.004 = 0.16 rad/s = 0.8.
@@ -269,6 +284,7 @@ def test_rim_heights_follow_the_geometry() -> None:
         ("insert.guide.rim.turn_descent=0.0", "insert.guide.rim.turn_descent"),
         ("insert.guide.rim.lateral_speed=0", "insert.guide.rim.lateral_speed"),
         ("insert.guide.rim.lateral_speed=.nan", "insert.guide.rim.lateral_speed"),
+        ("insert.guide.rim.lateral_hold_tz=-0.001", "insert.guide.rim.lateral_hold_tz"),
     ],
 )
 def test_bad_law_or_gain_is_one_line_naming_the_key(override: str, key: str) -> None:
