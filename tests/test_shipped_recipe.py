@@ -57,11 +57,12 @@ def test_the_shipped_recipe_is_what_models_insert_was_trained_with() -> None:
         "insert.observe_part",  # told no part (the part channels: off)
         "insert.guide.yaw_gain",
         "sim.parts",  # one part, not a family
-        # the turning push (off: turn_torque and lateral_speed unset)
+        "train.curriculum.parts",  # and no part curriculum
+        # the turning push (off: turn_torque, lateral_speed and lateral_hold_tz unset)
         *(
             f"insert.guide.{rim}.{key}"
             for rim in ("rim", "low_friction_rim")
-            for key in ("turn_torque", "turn_descent", "lateral_speed")
+            for key in ("turn_torque", "turn_descent", "lateral_speed", "lateral_hold_tz")
         ),
     }
     assert {k: shipped[k] for k in newer} == {k: defaults[k] for k in newer}
