@@ -89,9 +89,8 @@ class RimGuideConfig:
     insert.yaw_control): a turned square's or rectangle's corner puts the contact far from
     the tip centre whatever the peg's offset, and the correction read from it slides the
     peg sideways, up to a LATERAL abort (docs/turning.md, "Sliding while turning"); None:
-    never held. Measured at 0.005 and 0.01 it holds the correction at every contact, round
-    parts included (the chamfer's friction torque stays above 0.01 N m while the peg
-    turns), and the teacher loses most episodes there. Must be >= 0."""
+    never held. Screened at 0.01 N m: 239 of 240 hard against the turning teacher's 237.
+    Must be >= 0."""
     approach_descent: float | None = None
     """Constant descent above rim_z while the rim touches nothing (Fz <= min_force), m/s
     (< 0: down); None: eq. 10's b2. The tip starts in free space above the chamfer, where
