@@ -155,7 +155,8 @@ def test_the_generalist_recipes_train_on_the_training_parts() -> None:
 
     names = ("generalist", "generalist-q", "generalist-turn", "generalist-turn-tz")
     variants = ("generalist-turn-tz-told", "generalist-turn-tz100", "generalist-turn-ft",
-                "generalist-turn-ft-pc", "generalist-turn-ft-pc0")  # fmt: skip
+                "generalist-turn-ft-pc", "generalist-turn-ft-pc0",
+                "generalist-turn-ft-pc-hold")  # fmt: skip
     for name in (*names, *variants, "generalist-turn-tz-anchor"):
         cfg = load_recipe(f"recipes/experiments/{name}.yaml")
         assert cfg.sim.parts == list(TRAINING_PARTS) and len(TRAINING_PARTS) == 8
@@ -196,5 +197,9 @@ def test_the_generalist_recipes_train_on_the_training_parts() -> None:
     pc0 = load_recipe("recipes/experiments/generalist-turn-ft-pc0.yaml")
     differ = {k for k, v in flatten(to_dict(pc0)).items() if flatten(to_dict(pc))[k] != v}
     assert differ == {"name", "train.curriculum.mix"} and pc0.train.curriculum.mix == 0.0
+    hold = load_recipe("recipes/experiments/generalist-turn-ft-pc-hold.yaml")
+    differ = {k for k, v in flatten(to_dict(hold)).items() if flatten(to_dict(pc))[k] != v}
+    assert differ == {"name", "insert.guide.rim.lateral_hold_tz"}
+    assert hold.insert.guide.rim.lateral_hold_tz == 0.01
     anchor = load_recipe("recipes/experiments/generalist-turn-tz-anchor.yaml")
     assert (anchor.train.loss.guide_bc_alpha, turn.train.loss.guide_bc_alpha) == (0.05, 0.15)

@@ -55,6 +55,7 @@ TURN_SCREEN = (  # the turning teacher's generalists (docs/turning.md, "A turnin
             "generalist-turn-tz-told",
             "generalist-turn-ft-pc",  # the part curriculum ("A part curriculum")
             "generalist-turn-ft-pc0",
+            "generalist-turn-ft-pc-hold",  # its held-correction teacher ("Sliding while turning")
         )
         for s in (0, 1)
     ),
