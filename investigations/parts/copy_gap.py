@@ -20,16 +20,11 @@ import argparse
 import math
 
 import numpy as np
+from hard import load_hard
 
-from pegrl.config import load_recipe
-from pegrl.config.parts import get_part
-from pegrl.config.sim import nominal_overrides
 from pegrl.evaluation.episodes import rollout_episode
-from pegrl.policies.sources import load_policy
 from pegrl.sim.phases import get_phase
 
-HARD = ["insert.start_yaw_deg=10", "insert.yaw_control=true", "sim.contact.friction=0.3",
-        "sim.randomize.start_tilt_deg=[2.0]"]  # fmt: skip
 CHAMFER_Z = (0.0262, 0.0272)
 """The tip heights, m, of the chamfer's turning steps (the rim law's rim_z is 26.2 mm)."""
 AXES = ("vx", "vy", "vz", "wx", "wy", "wz")
@@ -41,13 +36,7 @@ def main() -> None:
     p.add_argument("seed", type=int)
     p.add_argument("--policy", default="guide", metavar="SRC")
     args = p.parse_args()
-    overrides = [*nominal_overrides(), *get_part(args.part).overrides(), *HARD]
-    if args.policy == "guide":
-        recipe = load_recipe("recipes/experiments/generalist-turn-tz.yaml")
-        loaded = load_policy("guide", "insert", recipe=recipe)
-    else:
-        loaded = load_policy(args.policy, "insert")
-    loaded = loaded.with_overrides(overrides)
+    loaded = load_hard(args.part, args.policy, "recipes/experiments/generalist-turn-tz.yaml")
     env = loaded.build_env(seed=0)
     td = rollout_episode(env, loaded.module, args.seed, loaded.cfg.insert.max_steps)
     env.close()

@@ -19,16 +19,11 @@ import argparse
 import math
 
 import numpy as np
+from hard import load_hard
 
-from pegrl.config import load_recipe
-from pegrl.config.parts import get_part
-from pegrl.config.sim import nominal_overrides
 from pegrl.evaluation.episodes import rollout_episode
-from pegrl.policies.sources import load_policy
 from pegrl.sim.phases import AbortReason
 
-HARD = ["insert.start_yaw_deg=10", "insert.yaw_control=true", "sim.contact.friction=0.3",
-        "sim.randomize.start_tilt_deg=[2.0]"]  # fmt: skip
 TEACHER = "recipes/experiments/generalist-turn-ft.yaml"
 
 
@@ -40,12 +35,7 @@ def main() -> None:
     p.add_argument("--policy", default="guide", metavar="SRC")
     p.add_argument("overrides", nargs="*", metavar="KEY=VALUE", help="more recipe overrides")
     args = p.parse_intermixed_args()
-    overrides = [*nominal_overrides(), *get_part(args.part).overrides(), *HARD, *args.overrides]
-    if args.policy == "guide":
-        loaded = load_policy("guide", "insert", recipe=load_recipe(TEACHER))
-    else:
-        loaded = load_policy(args.policy, "insert")
-    loaded = loaded.with_overrides(overrides)
+    loaded = load_hard(args.part, args.policy, TEACHER, args.overrides)
     env, policy = loaded.build_env(seed=0), loaded.module
     for seed in range(args.first, args.first + args.count):
         td = rollout_episode(env, policy, seed, loaded.cfg.insert.max_steps)
