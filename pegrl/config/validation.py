@@ -372,16 +372,16 @@ def _check_curriculum(cfg: RecipeConfig) -> None:
     cur, cc = cfg.train.curriculum, cfg.train.collector
     _within("train.curriculum.mix", cur.mix, 0.0, 1.0)
     _at_least({"train.curriculum.bins": cur.bins}, 0)
-    if cur.bins and (cc.workers > 1 or cc.backend != "local"):
-        raise PegrlError(
-            "train.curriculum.bins > 0 needs train.collector.workers=1 and backend local "
-            "(the curriculum is shared with the collector's env in this process)"
-        )
-    if cur.parts and len(cfg.sim.parts or ()) > 1 and (cc.workers > 1 or cc.backend != "local"):
-        raise PegrlError(
-            "train.curriculum.parts needs train.collector.workers=1 and backend local "
-            "(the curriculum is shared with the collector's env in this process)"
-        )
+    weighs = {  # what the curriculum weighs, by the key that turns it on
+        "train.curriculum.bins > 0": cur.bins,
+        "train.curriculum.parts": cur.parts and len(cfg.sim.parts or ()) > 1,
+    }
+    for key in (k for k, on in weighs.items() if on):
+        if cc.workers > 1 or cc.backend != "local":
+            raise PegrlError(
+                f"{key} needs train.collector.workers=1 and backend local "
+                "(the curriculum is shared with the collector's env in this process)"
+            )
 
 
 def _check_memory(cfg: RecipeConfig) -> None:

@@ -103,12 +103,11 @@ class SceneCurriculum:
                 self.failures[name][k] += 0 if success else 1
 
     def state_dict(self) -> dict[str, dict[str, list[float]]]:
-        parts = dict(zip(self.parts, zip(self.part_episodes, self.part_failures, strict=True),
-                         strict=True))  # fmt: skip
+        counts = zip(self.parts, self.part_episodes, self.part_failures, strict=True)
         return {
             "episodes": {n: v.tolist() for n, v in self.episodes.items()},
             "failures": {n: v.tolist() for n, v in self.failures.items()},
-            "parts": {n: [float(e), float(f)] for n, (e, f) in parts.items()},
+            "parts": {n: [float(e), float(f)] for n, e, f in counts},
         }
 
     def load_state_dict(self, state: Mapping[str, Mapping[str, list[float]]]) -> None:

@@ -192,11 +192,12 @@ def rim_insert_action(
     approach = gains.b2 if rim.approach_descent is None else rim.approach_descent
     if rim.approach_slow_z is not None:  # slow again before the highest first contact
         approach = np.where(pz > rim.approach_slow_z, approach, gains.b2)
-    if rim.lateral_hold_tz is not None and obs.shape[-1] > 6:  # turn first, then centre
-        lateral = np.where(np.abs(obs[..., 6]) > rim.lateral_hold_tz, 0.0, lateral)
+    tz = np.abs(obs[..., 6]) if obs.shape[-1] > 6 else None  # Tz, with insert.yaw_control
+    if rim.lateral_hold_tz is not None and tz is not None:  # turn first, then centre
+        lateral = np.where(tz > rim.lateral_hold_tz, 0.0, lateral)
     push = gains.b2
-    if rim.turn_torque is not None and obs.shape[-1] > 6:  # Tz, with insert.yaw_control
-        push = np.where(np.abs(obs[..., 6]) > rim.turn_torque, rim.turn_descent, gains.b2)
+    if rim.turn_torque is not None and tz is not None:
+        push = np.where(tz > rim.turn_torque, rim.turn_descent, gains.b2)
     chamfer = np.where(fz > rim.min_force, push, approach)
     descent = np.select(
         [on_chamfer, entering, pz <= fast_z], [chamfer, rim.entry_descent, bore], gains.b2
