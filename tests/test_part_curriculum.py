@@ -74,7 +74,11 @@ def test_the_family_draws_its_parts_from_the_curriculum_and_records_their_episod
     assert played == ["hexagon-14"] * 4
     assert cur.part_episodes.tolist() == [1000, 1000, 4] and cur.part_failures.tolist() == [0, 0, 4]
     family.use_curriculum(None)
-    assert {family.reset() and family.part_name for _ in range(30)} == set(TRIO)
+    uniform = set()
+    for _ in range(30):
+        family.reset()
+        uniform.add(family.part_name)
+    assert uniform == set(TRIO)
     pair = load_recipe(None, [*ON, "sim.parts=[round-15,square-20]"])
     with pytest.raises(PegrlError, match="not the family's"):
         family.use_curriculum(SceneCurriculum(pair))
