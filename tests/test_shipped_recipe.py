@@ -55,6 +55,7 @@ def test_the_shipped_recipe_is_what_models_insert_was_trained_with() -> None:
         "insert.start_yaw_deg",  # and it started aligned, without yaw control
         "insert.yaw_control",
         "insert.observe_part",  # told no part (the part channels: off)
+        "insert.lateral_travel",  # no travel wall
         "insert.guide.yaw_gain",
         "sim.parts",  # one part, not a family
         "train.curriculum.parts",  # and no part curriculum

@@ -271,6 +271,12 @@ class InsertConfig:
     controller's wx, wy: the search phase's inner orientation loop (eq. 4) in the insert
     phase, so a peg that starts tilted is levelled before the bore wedges it. 0: off, the
     paper's insert (eq. 9: the controller commands the rotation alone)."""
+    lateral_travel: float | None = None
+    """m, > 0: the arm keeps the tool within +-this of where the insert began, on each of
+    x and y (a wall on its own joints' position, not the peg's true pose): whatever any
+    controller commands, the tool nears the wall at most at (room left) / 20 ms. With
+    start_lateral + lateral_travel <= limit_lateral no slide carries the peg past the
+    LATERAL limit (docs/turning.md, "A travel limit"). None: no wall, the paper's insert."""
     max_linear_speed: float | None = None
     """Tool speed for |action| = 1 on this phase's translational axes, m/s; None:
     sim.control.max_linear_speed. A phase's own value, because the two agents share one

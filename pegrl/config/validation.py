@@ -167,6 +167,9 @@ def _check_insert_guide(cfg: RecipeConfig) -> None:
         raise PegrlError(
             f"insert.tilt_hold_gain must be <= 0 (a gain > 0 tilts the peg further), got {gain}"
         )
+    travel = cfg.insert.lateral_travel
+    if travel is not None and not (math.isfinite(travel) and travel > 0):
+        raise PegrlError(f"insert.lateral_travel must be > 0 m (or null: no wall), got {travel}")
     guide = cfg.insert.guide
     _one_of("insert.guide.law", guide.law, INSERT_GUIDE_LAWS)
     _check_rim(guide.rim, "insert.guide.rim")

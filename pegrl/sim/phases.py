@@ -25,6 +25,7 @@ from dm_env import specs
 from pegrl.config import InsertConfig, RecipeConfig, SearchConfig, check_phase, deg
 from pegrl.config.parts import PART_CHANNELS, part_channel_rows, part_channel_values
 from pegrl.sim import guide, rewards
+from pegrl.sim.controller import travel_wall
 
 
 class AbortReason(enum.IntEnum):
@@ -73,6 +74,9 @@ class PegState:
     held_yaw: float = 0.0
     """The yaw the arm holds where the agent does not command it: the episode's start yaw
     (`Phase.sample_yaw`), rad; the arm knows it from its own joints."""
+    tool_travel: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(2))
+    """(x, y) of the tool frame now less where the phase began, m: how far the arm has
+    carried the tool sideways, from its own joints (`insert.lateral_travel`)."""
 
     @property
     def tool_tilt(self) -> np.ndarray:
@@ -378,6 +382,8 @@ class InsertPhase(Phase):
     def tool_twist(self, cfg, state, action):
         control = cfg.control(self.name)
         v = action[:3] * control.max_linear_speed
+        if (travel := cfg.insert.lateral_travel) is not None:  # docs/turning.md, "A travel limit"
+            v[:2] = travel_wall(v[:2], state.tool_travel, travel)
         # The tilt hold (insert.tilt_hold_gain, beyond the paper): the search phase's inner
         # orientation loop (eq. 4) on the arm's own tilt, added to whatever the controller
         # commands, so that a peg that starts tilted is levelled before the bore wedges it.
@@ -391,6 +397,11 @@ class InsertPhase(Phase):
             loops.append(
                 f"[wx, wy] += {gain:g} x [roll, pitch] of the tool frame from the arm's "
                 "joints (rad/s per rad; insert.tilt_hold_gain)"
+            )
+        if (travel := cfg.insert.lateral_travel) is not None:
+            loops.append(
+                f"[vx, vy] clipped so that the tool, by the arm's joints, stays within "
+                f"+-{travel:g} m of where the insert began on each axis (insert.lateral_travel)"
             )
         return loops
 

@@ -125,6 +125,7 @@ class PegTask(composer.Task):
         sets it)."""
         self._state_cache: tuple[float, PegState] | None = None
         self._start_yaw = 0.0  # the yaw the episode started at (place_peg), rad
+        self._tool_start: np.ndarray | None = None  # the tool's xy as the phase began (state)
         self._reset_bookkeeping()
 
         self._task_observables = {
@@ -263,6 +264,9 @@ class PegTask(composer.Task):
         else:
             wrench = self.wrench(physics)
         tool = data.site_xmat[self._tool_id].reshape(3, 3)
+        tool_xy = data.site_xpos[self._tool_id, :2] - self._origin[:2]
+        if self._tool_start is None:  # the phase's first state: its travel counts from here
+            self._tool_start = tool_xy.copy()
         state = PegState(
             position.copy(),
             rotation,
@@ -271,6 +275,7 @@ class PegTask(composer.Task):
             wrench[3:],
             rpy_from_matrix(tool),
             self._start_yaw,
+            tool_xy - self._tool_start,
         )
         self._state_cache = (t, state)
         return state
@@ -340,19 +345,13 @@ class PegTask(composer.Task):
         physics.data.act[self._controller.act_adr] = q  # servo targets = current pose: at rest
         self._controller.stop(physics)
         physics.forward()
-        self._state_cache = None
+        self._state_cache, self._tool_start = None, None
 
     def _divergence_warnings(self, physics) -> int:
         """MuJoCo's count of bad qpos/qvel/qacc warnings (it resets the state on them)."""
-        warn = physics.data.warning
-        return sum(
-            int(warn[w].number)
-            for w in (
-                mujoco.mjtWarning.mjWARN_BADQPOS,
-                mujoco.mjtWarning.mjWARN_BADQVEL,
-                mujoco.mjtWarning.mjWARN_BADQACC,
-            )
-        )
+        w = mujoco.mjtWarning
+        bad = (w.mjWARN_BADQPOS, w.mjWARN_BADQVEL, w.mjWARN_BADQACC)
+        return sum(int(physics.data.warning[b].number) for b in bad)
 
     def initialize_episode(self, physics, random_state) -> None:
         self._reset_bookkeeping()
@@ -392,6 +391,10 @@ class PegTask(composer.Task):
         insert hand-over."""
         self._reset_bookkeeping()
         self._warnings_at_start = self._divergence_warnings(physics)
+        self._tool_start = physics.data.site_xpos[self._tool_id, :2] - self._origin[:2]
+        if self._state_cache is not None:  # the hand-over's state: the insert's travel is 0
+            t, held = self._state_cache
+            self._state_cache = (t, dataclasses.replace(held, tool_travel=np.zeros(2)))
 
     def before_step(self, physics, action, random_state) -> None:
         action = np.clip(np.asarray(action, dtype=float), -1.0, 1.0)
