@@ -156,7 +156,7 @@ def test_the_generalist_recipes_train_on_the_training_parts() -> None:
     names = ("generalist", "generalist-q", "generalist-turn", "generalist-turn-tz")
     variants = ("generalist-turn-tz-told", "generalist-turn-tz100", "generalist-turn-ft",
                 "generalist-turn-ft-pc", "generalist-turn-ft-pc0",
-                "generalist-turn-ft-pc-hold")  # fmt: skip
+                "generalist-turn-ft-pc-hold", "generalist-turn-ft-pc-wall")  # fmt: skip
     for name in (*names, *variants, "generalist-turn-tz-anchor"):
         cfg = load_recipe(f"recipes/experiments/{name}.yaml")
         assert cfg.sim.parts == list(TRAINING_PARTS) and len(TRAINING_PARTS) == 8
@@ -201,5 +201,10 @@ def test_the_generalist_recipes_train_on_the_training_parts() -> None:
     differ = {k for k, v in flatten(to_dict(hold)).items() if flatten(to_dict(pc))[k] != v}
     assert differ == {"name", "insert.guide.rim.lateral_hold_tz"}
     assert hold.insert.guide.rim.lateral_hold_tz == 0.01
+    # the travel wall (docs/turning.md, "A travel limit"): start_lateral + travel = the limit
+    wall = load_recipe("recipes/experiments/generalist-turn-ft-pc-wall.yaml")
+    differ = {k for k, v in flatten(to_dict(wall)).items() if flatten(to_dict(pc))[k] != v}
+    assert differ == {"name", "insert.lateral_travel"} and pc.insert.lateral_travel is None
+    assert wall.insert.start_lateral + wall.insert.lateral_travel == wall.insert.limit_lateral
     anchor = load_recipe("recipes/experiments/generalist-turn-tz-anchor.yaml")
     assert (anchor.train.loss.guide_bc_alpha, turn.train.loss.guide_bc_alpha) == (0.05, 0.15)

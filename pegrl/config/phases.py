@@ -273,8 +273,8 @@ class InsertConfig:
     paper's insert (eq. 9: the controller commands the rotation alone)."""
     lateral_travel: float | None = None
     """m, > 0: the arm keeps the tool within +-this of where the insert began, on each of
-    x and y (a wall on its own joints' position, not the peg's true pose): whatever any
-    controller commands, the tool nears the wall at most at (room left) / 20 ms. With
+    x and y (a wall on its own set point, not the peg's true pose): whatever any
+    controller commands, a step's sideways move ends on the wall at most. With
     start_lateral + lateral_travel <= limit_lateral no slide carries the peg past the
     LATERAL limit (docs/turning.md, "A travel limit"). None: no wall, the paper's insert."""
     max_linear_speed: float | None = None

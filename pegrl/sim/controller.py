@@ -10,21 +10,14 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-WALL_APPROACH_TIME = 0.02
-"""s: the travel wall's time constant (`travel_wall`). The arm's servos take about three
-5 ms steps to follow a change of speed (full speed from rest: 0.11, 0.25, 0.34 mm in the
-first three steps, 0.375 after), so a wall met within one step overshoots it: a 1 mm wall
-approached at full speed (75 mm/s) peaks at 1.37 mm at 5 ms, 1.07 mm at 20 ms and 0.99 mm
-at 30 ms. At 20 ms a 1 mm wall still lets the tool leave its start at 0.05 m/s."""
 
-
-def travel_wall(v_xy: np.ndarray, travel_xy: np.ndarray, travel: float) -> np.ndarray:
+def travel_wall(v_xy: np.ndarray, travel_xy: np.ndarray, travel: float, step: float) -> np.ndarray:
     """The sideways speed (vx, vy), m/s, with a wall at +-travel on each axis of the tool's
-    travel from where it began (`travel_xy`, m, from the arm's own joints): the tool nears
-    the wall at most at (room left) / WALL_APPROACH_TIME, and one past it is brought back.
-    Away from the wall, and far from it, the command is kept."""
+    commanded travel since it began (`travel_xy`, m: the arm's set point): this step's
+    move (`step`, s) ends on the wall at most. The servos follow the set point without
+    overshoot (tests/test_lateral_travel.py), so the tool stops on the wall too."""
     room = np.array([-travel, travel])[:, None] - np.asarray(travel_xy, dtype=float)
-    return np.clip(v_xy, *(room / WALL_APPROACH_TIME))
+    return np.clip(v_xy, *(room / step))
 
 
 def dls_solve(jac: np.ndarray, twist: np.ndarray, damping: float) -> np.ndarray:

@@ -75,8 +75,9 @@ class PegState:
     """The yaw the arm holds where the agent does not command it: the episode's start yaw
     (`Phase.sample_yaw`), rad; the arm knows it from its own joints."""
     tool_travel: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(2))
-    """(x, y) of the tool frame now less where the phase began, m: how far the arm has
-    carried the tool sideways, from its own joints (`insert.lateral_travel`)."""
+    """(x, y), m: how far the arm has been commanded to carry the tool sideways since the
+    phase began, the sum of its commanded vx, vy times the step (its own set point, which
+    the servos follow; `insert.lateral_travel`)."""
 
     @property
     def tool_tilt(self) -> np.ndarray:
@@ -383,7 +384,7 @@ class InsertPhase(Phase):
         control = cfg.control(self.name)
         v = action[:3] * control.max_linear_speed
         if (travel := cfg.insert.lateral_travel) is not None:  # docs/turning.md, "A travel limit"
-            v[:2] = travel_wall(v[:2], state.tool_travel, travel)
+            v[:2] = travel_wall(v[:2], state.tool_travel, travel, cfg.insert.control_period)
         # The tilt hold (insert.tilt_hold_gain, beyond the paper): the search phase's inner
         # orientation loop (eq. 4) on the arm's own tilt, added to whatever the controller
         # commands, so that a peg that starts tilted is levelled before the bore wedges it.
@@ -400,8 +401,8 @@ class InsertPhase(Phase):
             )
         if (travel := cfg.insert.lateral_travel) is not None:
             loops.append(
-                f"[vx, vy] clipped so that the tool, by the arm's joints, stays within "
-                f"+-{travel:g} m of where the insert began on each axis (insert.lateral_travel)"
+                f"[vx, vy] clipped so that the tool's set point stays within +-{travel:g} m "
+                "of where the insert began, on each axis (insert.lateral_travel)"
             )
         return loops
 

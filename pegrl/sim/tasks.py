@@ -125,7 +125,7 @@ class PegTask(composer.Task):
         sets it)."""
         self._state_cache: tuple[float, PegState] | None = None
         self._start_yaw = 0.0  # the yaw the episode started at (place_peg), rad
-        self._tool_start: np.ndarray | None = None  # the tool's xy as the phase began (state)
+        self._set_travel = np.zeros(2)  # the tool's commanded (x, y) travel this phase, m
         self._reset_bookkeeping()
 
         self._task_observables = {
@@ -264,9 +264,6 @@ class PegTask(composer.Task):
         else:
             wrench = self.wrench(physics)
         tool = data.site_xmat[self._tool_id].reshape(3, 3)
-        tool_xy = data.site_xpos[self._tool_id, :2] - self._origin[:2]
-        if self._tool_start is None:  # the phase's first state: its travel counts from here
-            self._tool_start = tool_xy.copy()
         state = PegState(
             position.copy(),
             rotation,
@@ -275,7 +272,7 @@ class PegTask(composer.Task):
             wrench[3:],
             rpy_from_matrix(tool),
             self._start_yaw,
-            tool_xy - self._tool_start,
+            self._set_travel.copy(),
         )
         self._state_cache = (t, state)
         return state
@@ -345,7 +342,7 @@ class PegTask(composer.Task):
         physics.data.act[self._controller.act_adr] = q  # servo targets = current pose: at rest
         self._controller.stop(physics)
         physics.forward()
-        self._state_cache, self._tool_start = None, None
+        self._state_cache, self._set_travel = None, np.zeros(2)
 
     def _divergence_warnings(self, physics) -> int:
         """MuJoCo's count of bad qpos/qvel/qacc warnings (it resets the state on them)."""
@@ -391,7 +388,7 @@ class PegTask(composer.Task):
         insert hand-over."""
         self._reset_bookkeeping()
         self._warnings_at_start = self._divergence_warnings(physics)
-        self._tool_start = physics.data.site_xpos[self._tool_id, :2] - self._origin[:2]
+        self._set_travel = np.zeros(2)
         if self._state_cache is not None:  # the hand-over's state: the insert's travel is 0
             t, held = self._state_cache
             self._state_cache = (t, dataclasses.replace(held, tool_travel=np.zeros(2)))
@@ -399,6 +396,7 @@ class PegTask(composer.Task):
     def before_step(self, physics, action, random_state) -> None:
         action = np.clip(np.asarray(action, dtype=float), -1.0, 1.0)
         twist = self.spec.tool_twist(self._cfg, self.state(physics), action)
+        self._set_travel += twist[:2] * self._pc.control_period  # the arm's own set point
         self._controller.apply(physics, twist)
         self._ft_sum[:] = 0.0
         self._ft_count = 0
