@@ -14,8 +14,9 @@ import numpy as np
 def travel_wall(v_xy: np.ndarray, travel_xy: np.ndarray, travel: float, step: float) -> np.ndarray:
     """The sideways speed (vx, vy), m/s, with a wall at +-travel on each axis of the tool's
     commanded travel since it began (`travel_xy`, m: the arm's set point): this step's
-    move (`step`, s) ends on the wall at most. The servos follow the set point without
-    overshoot (tests/test_lateral_travel.py), so the tool stops on the wall too."""
+    move (`step`, s) ends on the wall at most. The servos follow the set point with a lag,
+    so the tool passes the wall by up to 0.14 mm at full speed and then settles on it
+    (tests/test_lateral_travel.py)."""
     room = np.array([-travel, travel])[:, None] - np.asarray(travel_xy, dtype=float)
     return np.clip(v_xy, *(room / step))
 
