@@ -157,7 +157,8 @@ def test_the_generalist_recipes_train_on_the_training_parts() -> None:
     variants = ("generalist-turn-tz-told", "generalist-turn-tz100", "generalist-turn-ft",
                 "generalist-turn-ft-pc", "generalist-turn-ft-pc0",
                 "generalist-turn-ft-pc-hold", "generalist-turn-ft-pc-wall",
-                "generalist-turn-ft-pc-a05", "generalist-turn-ft-pc-a45")  # fmt: skip
+                "generalist-turn-ft-pc-a05", "generalist-turn-ft-pc-a45",
+                "generalist-turn-ft-pc-a135")  # fmt: skip
     for name in (*names, *variants, "generalist-turn-tz-anchor"):
         cfg = load_recipe(f"recipes/experiments/{name}.yaml")
         assert cfg.sim.parts == list(TRAINING_PARTS) and len(TRAINING_PARTS) == 8
@@ -207,8 +208,9 @@ def test_the_generalist_recipes_train_on_the_training_parts() -> None:
     differ = {k for k, v in flatten(to_dict(wall)).items() if flatten(to_dict(pc))[k] != v}
     assert differ == {"name", "insert.lateral_travel"} and pc.insert.lateral_travel is None
     assert wall.insert.start_lateral + wall.insert.lateral_travel == wall.insert.limit_lateral
-    # the anchor's weight (docs/turning.md, "The anchor's weight"): alpha a third and 3 times
-    for name, alpha in (("generalist-turn-ft-pc-a05", 0.05), ("generalist-turn-ft-pc-a45", 0.45)):
+    # the anchor's weight (docs/turning.md, "The anchor's weight"): alpha / 3, x 3 and x 9
+    weights = (("a05", 0.05), ("a45", 0.45), ("a135", 1.35))
+    for name, alpha in ((f"generalist-turn-ft-pc-{w}", a) for w, a in weights):
         cfg = load_recipe(f"recipes/experiments/{name}.yaml")
         differ = {k for k, v in flatten(to_dict(cfg)).items() if flatten(to_dict(pc))[k] != v}
         assert differ == {"name", "train.loss.guide_bc_alpha"}
