@@ -203,12 +203,12 @@ def test_the_generalist_recipes_train_on_the_training_parts() -> None:
     differ = {k for k, v in flatten(to_dict(hold)).items() if flatten(to_dict(pc))[k] != v}
     assert differ == {"name", "insert.guide.rim.lateral_hold_tz"}
     assert hold.insert.guide.rim.lateral_hold_tz == 0.01
-    # the travel wall (docs/turning.md, "A travel limit"): start_lateral + travel = the limit
+    # the travel wall (docs/rectangles.md, "A travel limit"): start_lateral + travel = the limit
     wall = load_recipe("recipes/experiments/generalist-turn-ft-pc-wall.yaml")
     differ = {k for k, v in flatten(to_dict(wall)).items() if flatten(to_dict(pc))[k] != v}
     assert differ == {"name", "insert.lateral_travel"} and pc.insert.lateral_travel is None
     assert wall.insert.start_lateral + wall.insert.lateral_travel == wall.insert.limit_lateral
-    # the anchor's weight (docs/turning.md, "The anchor's weight"): alpha / 3, x 3 and x 9
+    # the anchor's weight (docs/rectangles.md, "The anchor's weight"): alpha / 3, x 3 and x 9
     weights = (("a05", 0.05), ("a45", 0.45), ("a135", 1.35))
     for name, alpha in ((f"generalist-turn-ft-pc-{w}", a) for w, a in weights):
         cfg = load_recipe(f"recipes/experiments/{name}.yaml")

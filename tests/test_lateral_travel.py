@@ -1,5 +1,5 @@
-"""The insert phase's travel wall (`insert.lateral_travel`, docs/turning.md, "A travel
-limit"): on the arm's own position, the sideways move of every insert controller is
+"""The insert phase's travel wall (`insert.lateral_travel`, docs/rectangles.md, "A travel
+limit"): on the arm's own set point, the sideways move of every insert controller is
 clipped so that the tool's set point stays within +-travel of where the insert began."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Where a turned part's LATERAL aborts come from (docs/turning.md, "Sliding while
+"""Where a turned part's LATERAL aborts come from (docs/rectangles.md, "Sliding while
 turning"): a controller on one part under the hard condition (friction 0.3, tilt 2 deg,
 start yaw up to 10 deg, yaw control; the rest nominal), one line an episode (outcome,
 steps, start and end offset and yaw, the largest |px|, |py|), and for each LATERAL abort

@@ -88,7 +88,7 @@ class RimGuideConfig:
     """|Tz|, N m, above which the chamfer correction is held (0) while the peg turns (with
     insert.yaw_control): a turned square's or rectangle's corner puts the contact far from
     the tip centre whatever the peg's offset, and the correction read from it slides the
-    peg sideways, up to a LATERAL abort (docs/turning.md, "Sliding while turning"); None:
+    peg sideways, up to a LATERAL abort (docs/rectangles.md, "Sliding while turning"); None:
     never held. Screened at 0.01 N m: 239 of 240 hard against the turning teacher's 237.
     Must be >= 0."""
     approach_descent: float | None = None
@@ -276,7 +276,7 @@ class InsertConfig:
     x and y (a wall on its own set point, not the peg's true pose): whatever any
     controller commands, a step's sideways move ends on the wall at most. With
     start_lateral + lateral_travel <= limit_lateral no slide carries the peg past the
-    LATERAL limit (docs/turning.md, "A travel limit"). None: no wall, the paper's insert."""
+    LATERAL limit (docs/rectangles.md, "A travel limit"). None: no wall, the paper's insert."""
     max_linear_speed: float | None = None
     """Tool speed for |action| = 1 on this phase's translational axes, m/s; None:
     sim.control.max_linear_speed. A phase's own value, because the two agents share one

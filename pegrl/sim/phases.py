@@ -383,7 +383,8 @@ class InsertPhase(Phase):
     def tool_twist(self, cfg, state, action):
         control = cfg.control(self.name)
         v = action[:3] * control.max_linear_speed
-        if (travel := cfg.insert.lateral_travel) is not None:  # docs/turning.md, "A travel limit"
+        # the travel wall (insert.lateral_travel; docs/rectangles.md, "A travel limit")
+        if (travel := cfg.insert.lateral_travel) is not None:
             v[:2] = travel_wall(v[:2], state.tool_travel, travel, cfg.insert.control_period)
         # The tilt hold (insert.tilt_hold_gain, beyond the paper): the search phase's inner
         # orientation loop (eq. 4) on the arm's own tilt, added to whatever the controller

@@ -1,5 +1,5 @@
 # generalist-turn-ft-pc.yaml (the reported generalist's recipe) taught by the turning
-# teacher with its chamfer correction held while |Tz| > 0.01 N m (docs/turning.md,
+# teacher with its chamfer correction held while |Tz| > 0.01 N m (docs/rectangles.md,
 # "Sliding while turning"): the candidate teacher of that screen, 239 of 240 on the
 # training parts' hard condition against the teacher's 237, two of its three LATERAL
 # aborts gone. Nothing else changes.
