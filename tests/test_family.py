@@ -158,7 +158,7 @@ def test_the_generalist_recipes_train_on_the_training_parts() -> None:
                 "generalist-turn-ft-pc", "generalist-turn-ft-pc0",
                 "generalist-turn-ft-pc-hold", "generalist-turn-ft-pc-wall",
                 "generalist-turn-ft-pc-a05", "generalist-turn-ft-pc-a45",
-                "generalist-turn-ft-pc-a135")  # fmt: skip
+                "generalist-turn-ft-pc-a135", "generalist-turn-ft-pc-72k")  # fmt: skip
     for name in (*names, *variants, "generalist-turn-tz-anchor"):
         cfg = load_recipe(f"recipes/experiments/{name}.yaml")
         assert cfg.sim.parts == list(TRAINING_PARTS) and len(TRAINING_PARTS) == 8
@@ -215,5 +215,11 @@ def test_the_generalist_recipes_train_on_the_training_parts() -> None:
         differ = {k for k, v in flatten(to_dict(cfg)).items() if flatten(to_dict(pc))[k] != v}
         assert differ == {"name", "train.loss.guide_bc_alpha"}
         assert cfg.train.loss.guide_bc_alpha == alpha
+    # the longer budget (docs/rectangles.md, "A longer budget"): twice the frames, no stop
+    long = load_recipe("recipes/experiments/generalist-turn-ft-pc-72k.yaml")
+    differ = {k for k, v in flatten(to_dict(long)).items() if flatten(to_dict(pc))[k] != v}
+    assert differ == {"name", "train.collector.total_frames", "train.guidance.converged_tests"}
+    assert (long.train.collector.total_frames, pc.train.collector.total_frames) == (72000, 36000)
+    assert (long.train.guidance.converged_tests, pc.train.guidance.converged_tests) == (0, 2)
     anchor = load_recipe("recipes/experiments/generalist-turn-tz-anchor.yaml")
     assert (anchor.train.loss.guide_bc_alpha, turn.train.loss.guide_bc_alpha) == (0.05, 0.15)
