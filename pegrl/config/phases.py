@@ -275,8 +275,9 @@ class InsertConfig:
     """m, > 0: the arm keeps the tool within +-this of where the insert began, on each of
     x and y (a wall on its own set point, not the peg's true pose): whatever any
     controller commands, a step's sideways move ends on the wall at most. With
-    start_lateral + lateral_travel <= limit_lateral no slide carries the peg past the
-    LATERAL limit (docs/rectangles.md, "A travel limit"). None: no wall, the paper's insert."""
+    start_lateral + lateral_travel <= limit_lateral the arm does not carry the peg past
+    the LATERAL limit but by the servos' lag (up to 0.14 mm) and the holder's deflection
+    (docs/rectangles.md, "A travel limit"). None: no wall, the paper's insert."""
     max_linear_speed: float | None = None
     """Tool speed for |action| = 1 on this phase's translational axes, m/s; None:
     sim.control.max_linear_speed. A phase's own value, because the two agents share one
