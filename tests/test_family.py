@@ -32,6 +32,12 @@ def _family(parts: list[str], *extra: str, base: str | None = None):
     return load_recipe(base, [f"sim.parts=[{','.join(parts)}]", *extra])
 
 
+def _changed_keys(cfg, base) -> set[str]:
+    """The dotted recipe keys whose value in `cfg` is not `base`'s."""
+    flat, base_flat = flatten(to_dict(cfg)), flatten(to_dict(base))
+    return {k for k, v in flat.items() if base_flat[k] != v}
+
+
 def _hole_geoms(env) -> np.ndarray:
     """Sizes and positions of the hole block's geoms, as compiled."""
     model = env.physics.model
@@ -181,7 +187,7 @@ def test_the_generalist_recipes_train_on_the_training_parts() -> None:
     told = load_recipe("recipes/experiments/generalist-turn-tz-told.yaml")
     assert told.insert.observe_part and not turn.insert.observe_part
     assert told.insert.observation_scale == [*turn.insert.observation_scale, *[1.0] * 7]
-    differ = {k for k, v in flatten(to_dict(told)).items() if flatten(to_dict(turn))[k] != v}
+    differ = _changed_keys(told, turn)
     assert differ == {"name", "insert.observe_part", "insert.observation_scale"}
     # the rectangles' variants (docs/turning.md, "The rectangles' slow turn"): generalist-
     # turn-tz's scene and teacher with other sensor scales, or a three times stronger anchor
@@ -189,35 +195,35 @@ def test_the_generalist_recipes_train_on_the_training_parts() -> None:
     for name, scale in (("generalist-turn-tz100", [*plain[:6], 100.0]), ("generalist-turn-ft", ft)):
         cfg = load_recipe(f"recipes/experiments/{name}.yaml")
         assert cfg.insert.observation_scale == pytest.approx(scale)
-        differ = {k for k, v in flatten(to_dict(cfg)).items() if flatten(to_dict(turn))[k] != v}
+        differ = _changed_keys(cfg, turn)
         assert differ == {"name", "insert.observation_scale"}
     # the part curriculum (docs/turning.md, "A part curriculum"): generalist-turn-ft with it
     ft_cfg = load_recipe("recipes/experiments/generalist-turn-ft.yaml")
     pc = load_recipe("recipes/experiments/generalist-turn-ft-pc.yaml")
-    differ = {k for k, v in flatten(to_dict(pc)).items() if flatten(to_dict(ft_cfg))[k] != v}
+    differ = _changed_keys(pc, ft_cfg)
     assert differ == {"name", "train.curriculum.parts"} and pc.train.curriculum.mix == 0.5
     pc0 = load_recipe("recipes/experiments/generalist-turn-ft-pc0.yaml")
-    differ = {k for k, v in flatten(to_dict(pc0)).items() if flatten(to_dict(pc))[k] != v}
+    differ = _changed_keys(pc0, pc)
     assert differ == {"name", "train.curriculum.mix"} and pc0.train.curriculum.mix == 0.0
     hold = load_recipe("recipes/experiments/generalist-turn-ft-pc-hold.yaml")
-    differ = {k for k, v in flatten(to_dict(hold)).items() if flatten(to_dict(pc))[k] != v}
+    differ = _changed_keys(hold, pc)
     assert differ == {"name", "insert.guide.rim.lateral_hold_tz"}
     assert hold.insert.guide.rim.lateral_hold_tz == 0.01
     # the travel wall (docs/rectangles.md, "A travel limit"): start_lateral + travel = the limit
     wall = load_recipe("recipes/experiments/generalist-turn-ft-pc-wall.yaml")
-    differ = {k for k, v in flatten(to_dict(wall)).items() if flatten(to_dict(pc))[k] != v}
+    differ = _changed_keys(wall, pc)
     assert differ == {"name", "insert.lateral_travel"} and pc.insert.lateral_travel is None
     assert wall.insert.start_lateral + wall.insert.lateral_travel == wall.insert.limit_lateral
     # the anchor's weight (docs/rectangles.md, "The anchor's weight"): alpha / 3, x 3 and x 9
     weights = (("a05", 0.05), ("a45", 0.45), ("a135", 1.35))
     for name, alpha in ((f"generalist-turn-ft-pc-{w}", a) for w, a in weights):
         cfg = load_recipe(f"recipes/experiments/{name}.yaml")
-        differ = {k for k, v in flatten(to_dict(cfg)).items() if flatten(to_dict(pc))[k] != v}
+        differ = _changed_keys(cfg, pc)
         assert differ == {"name", "train.loss.guide_bc_alpha"}
         assert cfg.train.loss.guide_bc_alpha == alpha
     # the longer budget (docs/rectangles.md, "A longer budget"): twice the frames, no stop
     long = load_recipe("recipes/experiments/generalist-turn-ft-pc-72k.yaml")
-    differ = {k for k, v in flatten(to_dict(long)).items() if flatten(to_dict(pc))[k] != v}
+    differ = _changed_keys(long, pc)
     assert differ == {"name", "train.collector.total_frames", "train.guidance.converged_tests"}
     assert (long.train.collector.total_frames, pc.train.collector.total_frames) == (72000, 36000)
     assert (long.train.guidance.converged_tests, pc.train.guidance.converged_tests) == (0, 2)
